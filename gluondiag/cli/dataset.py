@@ -1,0 +1,83 @@
+"""``gluondiag dataset``: simulate the paper's fault scenarios into a stored dataset."""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+from .common import EXIT_OK
+
+
+def _dataset_make(args) -> int:
+    from ..data import make_dataset
+
+    missing = [flag for flag, value in (("--preset", args.preset), ("-o/--output", args.output))
+               if value is None]
+    if missing:
+        args.usage_error(f"the following arguments are required: {', '.join(missing)}")
+    start = time.perf_counter()
+    dataset = make_dataset(
+        args.preset, out=args.output, motion=args.motion, scale=args.scale, seed=args.seed,
+        n_jobs=args.jobs, sampling=args.sampling, progress=not args.quiet,
+        labels=args.labels.split(",") if args.labels else None, window=args.window,
+        stride=args.stride, overwrite=args.overwrite)
+    train, test = dataset.train_test()
+    n, steps, channels = dataset.X.shape
+    print(f"{args.output}: {n} windows ({len(train)} train, {len(test)} test) of {steps} samples "
+          f"x {channels} channels at {dataset.meta['fs']:g} Hz from {len(dataset.meta['runs'])} "
+          f"runs ({time.perf_counter() - start:.1f} s); see `gluondiag dataset info {args.output}`")
+    return EXIT_OK
+
+
+def _dataset_info(args) -> int:
+    from ..data import load
+
+    print(f"{args.path}: {load(args.path).describe()}")
+    return EXIT_OK
+
+
+def _add_dataset_options(parser: argparse.ArgumentParser, required: bool) -> None:
+    # Names are checked by gluondiag.data, which is too heavy to import for --help.
+    parser.add_argument("--preset", required=required,
+                        help="label set: sf, mf (stage 1), jf-sf, jf-mf (stage 2, joint 2)")
+    parser.add_argument("-o", "--output", required=required, help="dataset directory")
+    parser.add_argument("--motion", type=int, choices=(1, 2), default=1, help="planned motion")
+    parser.add_argument("--scale", default="small",
+                        help="windows per label: tiny (tests), small (default), paper")
+    parser.add_argument("--sampling", default="physical",
+                        help="physical: 10 kHz, 1 s windows (default); paper: 100 Hz, 10 s windows")
+    parser.add_argument("--labels", help="only these labels of the preset, e.g. Norm,SF3")
+    parser.add_argument("--window", type=int, help="window length [samples]")
+    parser.add_argument("--stride", type=int, help="start-to-start distance of windows [samples]")
+    parser.add_argument("--seed", type=int, default=0, help="dataset seed")
+    parser.add_argument("-j", "--jobs", type=int, default=None,
+                        help="parallel workers (default 1; -1: all cores)")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="replace a dataset of another configuration in the directory")
+    parser.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    parser.set_defaults(run=_dataset_make, usage_error=parser.error)
+
+
+def register(commands) -> None:
+    """Add the command to the ``gluondiag`` subparsers."""
+    dataset = commands.add_parser(
+        "dataset", help="simulate a dataset of the paper's fault scenarios, or describe one",
+        description="Simulate the runs of a preset (label set x motion x seeded runs) in "
+        "parallel, cut overlapping windows and store X.npy, y.npy, y_label.npy, groups.npy and "
+        "meta.json; a run is wholly in the training or the test split. An interrupted "
+        "generation resumes when run again. `gluondiag dataset make` takes the same options.",
+        epilog="examples: gluondiag dataset --preset sf --motion 1 --scale small "
+        "-o data/sf_m1 -j 2; gluondiag dataset info data/sf_m1")
+    _add_dataset_options(dataset, required=False)
+    actions = dataset.add_subparsers(dest="dataset_command", metavar="{make,info}")
+    make = actions.add_parser(
+        "make", help="simulate and store a dataset (the default action)",
+        description="Simulate and store a dataset (same as `gluondiag dataset` with options).",
+        epilog="example: gluondiag dataset make --preset jf-mf --scale tiny -o data/jfmf_tiny")
+    _add_dataset_options(make, required=True)
+    info = actions.add_parser(
+        "info", help="print sizes, sampling, labels and windows per label and split",
+        description="Describe a stored dataset.",
+        epilog="example: gluondiag dataset info data/sf_m1")
+    info.add_argument("path", help="dataset directory")
+    info.set_defaults(run=_dataset_info)
