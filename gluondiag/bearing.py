@@ -62,6 +62,10 @@ Race = Literal["inner", "outer"]
 RACES = ("inner", "outer")
 CONVENTIONS = ("si", "paper")
 DEFAULT_DEFECT_WIDTH_M = 0.5e-3
+RESONANCE_BAND_HZ = (1500.0, 4500.0)
+"""Band [Hz] where the defect impacts ring: it holds the housings' radial modes
+(``modelica/GluonRobot/HousingChain.mo``: first modes 1.8-3.2 kHz, second modes 1.2 times
+higher), so it is the band-pass of envelope analysis."""
 _PAPER_KN_REPORTED_AS_N = 1e-3
 
 

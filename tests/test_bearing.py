@@ -167,3 +167,17 @@ def test_bad_geometry_raises(kwargs, match):
 def test_bad_material_raises(kwargs, match):
     with pytest.raises(ValueError, match=match):
         BearingMaterial(**(dict(name="x", youngs_modulus_pa=207e9, poisson_ratio=0.29) | kwargs))
+
+
+def test_resonance_band_holds_the_housing_modes():
+    """The envelope band of gluondiag.bearing brackets the modes HousingChain.mo declares."""
+    import re
+    from pathlib import Path
+
+    from gluondiag.bearing import RESONANCE_BAND_HZ
+
+    source = (Path(__file__).parents[1] / "modelica/GluonRobot/HousingChain.mo").read_text()
+    f1 = [float(v) for v in re.search(r"f1\[6\].*?= \{([^}]*)\}", source).group(1).split(",")]
+    ratio = float(re.search(r"f2_ratio.*?= ([0-9.]+)", source).group(1))
+    low, high = RESONANCE_BAND_HZ
+    assert low < min(f1) and max(f1) * ratio < high

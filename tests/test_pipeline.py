@@ -158,7 +158,8 @@ def test_stage_scores(paper_diagnoser, paper_test_data):
 def test_default_stages_fit_and_predict():
     X, Y = synthetic_windows(24, seed=5, label_set=("Norm", "SF1", "MF1"))
     diagnoser = TwoStageDiagnoser(fs=10_000.0).fit(X[:, :128], Y)
-    assert [name for name, _ in diagnoser.locator_.steps] == ["scale", "lstm"]
+    assert [name for name, _ in diagnoser.locator_.steps] == ["envelope", "scale", "lstm"]
+    assert diagnoser.locator_[0].fs == 10_000.0
     assert isinstance(diagnoser.locator_[-1], LSTMClassifier)
     assert isinstance(diagnoser.typer_[-1], DCNNClassifier)
     assert diagnoser.typer_[0].fs == 10_000.0 and diagnoser.typer_[0].image_size == (64, 64)

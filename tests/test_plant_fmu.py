@@ -47,6 +47,14 @@ def test_fmpy_validate_reports_no_problems():
     assert "No problems found" in result.stdout
 
 
+def test_array_variables_keep_their_declared_units():
+    description = read_model_description(str(FMU_PATH))
+    units = {v.name: v.unit for v in description.modelVariables}
+    for j in range(1, 7):
+        assert units[f"fault_onset[{j}]"] == "s" and units[f"defect_width[{j}]"] == "m"
+        assert units[f"acc[{j}]"] == "m/s2" and units[f"tau_ff[{j}]"] == "N.m"
+
+
 def test_fmpy_simulate_runs_motion_1_with_defaults(tmp_path):
     out = tmp_path / "default.csv"
     result = fmpy_cli("simulate", str(FMU_PATH), "--output-file", str(out))
@@ -114,6 +122,8 @@ def _initialise(fmu):
     (lambda f, r: f.setInteger([r["fault_type[2]"]], [9]), "fault_type[2] = 9 is outside [0, 5]"),
     (lambda f, r: f.setReal([r["defect_width[1]"]], [-1e-3]), "defect_width[1] = -0.001 is outside"),
     (lambda f, r: f.setReal([r["noise_std"]], [float("nan")]), "NaN"),
+    (lambda f, r: f.setReal([r["fault_onset[2]"]], [-1.0]), "fault_onset[2] = -1 is outside"),
+    (lambda f, r: f.setReal([r["fault_onset[4]"]], [float("nan")]), "NaN"),
     (lambda f, r: f.setInteger([r["motion"]], [7]), "motion = 7"),
     (lambda f, r: f.doStep(0.0, 1e-4), "fmi2DoStep: not allowed in state 'instantiated'"),
     (lambda f, r: f.exitInitializationMode(), "not allowed in state 'instantiated'"),

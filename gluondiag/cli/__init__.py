@@ -6,10 +6,10 @@ import argparse
 import sys
 
 from .. import __version__
-from . import dataset, plant
+from . import dataset, monitor, plant
 from .common import EXIT_ERROR, EXIT_OK
 
-COMMAND_GROUPS = (plant, dataset)
+COMMAND_GROUPS = (plant, dataset, monitor)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -14,7 +14,13 @@ from sklearn.pipeline import Pipeline
 from sklearn.preprocessing import StandardScaler
 from sklearn.svm import SVC
 
-from gluondiag.features import CWTScalogram, SequenceScaler, WaveletPacketEnergy
+from gluondiag.bearing import RESONANCE_BAND_HZ
+from gluondiag.features import (
+    CWTScalogram,
+    EnvelopeDemodulator,
+    SequenceScaler,
+    WaveletPacketEnergy,
+)
 from gluondiag.nets import DCNNClassifier, LSTMClassifier
 
 from .envelope_features import EnvelopeSpectrumFeatures
@@ -23,6 +29,11 @@ from .envelope_features import EnvelopeSpectrumFeatures
 # two stages within DESIGN §6's 10 ms per window on one CPU core (benchmarks/bench_pipeline.py).
 TYPER_IMAGE_SIZE = (64, 64)
 TYPER_DENSENET = {"module__growth_rate": 8, "module__block_layers": (2, 2, 2)}
+
+# Stage-1 envelope: decimation in the resonance band, and the band (fractions of fs) used when
+# the resonance lies above the Nyquist frequency.
+RESONANCE_DECIMATION = 10
+ALIASED_BAND = (0.1, 0.45)
 
 
 def _wavelet_steps(classifier) -> list:
@@ -109,16 +120,31 @@ def make_baseline(name: str, **params) -> Pipeline:
     return _configured(_BASELINE_STEPS[name](), params)
 
 
-def make_locator(**params) -> Pipeline:
-    """The default stage 1 of :class:`TwoStageDiagnoser`: scaling and a small LSTM.
+def make_locator(fs=None, band=RESONANCE_BAND_HZ, **params) -> Pipeline:
+    """The default stage 1 of :class:`TwoStageDiagnoser`: envelope, scaling and a small LSTM.
 
-    Steps: ``scale`` (:class:`~gluondiag.features.SequenceScaler`) and ``lstm``
+    Steps: ``envelope`` (:class:`~gluondiag.features.EnvelopeDemodulator`), ``scale``
+    (:class:`~gluondiag.features.SequenceScaler`) and ``lstm``
     (:class:`~gluondiag.nets.LSTMClassifier` with its small defaults: 32 units, 10 epochs).
+    The envelope turns the impacts' ringing into the impact-energy sequence an LSTM can
+    follow, free of the arm's rigid-body acceleration:
+
+    - when ``band`` fits below the Nyquist frequency (10 kHz sampling), it is taken in
+      ``band`` and decimated by 10, which also shortens 1 s windows to 1000 steps;
+    - at lower rates (the paper's 100 Hz point sampling) the ringing aliases across the
+      whole spectrum while the motion stays below a few hertz, so it is taken in
+      ``ALIASED_BAND`` × ``fs`` (10-45 Hz at 100 Hz) and not decimated.
+
+    Without ``fs`` the LSTM reads the scaled raw windows (steps ``scale`` and ``lstm``).
 
     Parameters
     ----------
+    fs : float or None, default=None
+        Sampling rate of the windows [Hz].
+    band : (float, float), default=gluondiag.bearing.RESONANCE_BAND_HZ
+        Resonance band of the impacts [Hz].
     **params
-        Step parameters, e.g. ``lstm__max_epochs=20`` or ``lstm__random_state=0``.
+        Step parameters, e.g. ``lstm__max_epochs=20`` or ``envelope__decimate=5``.
 
     Returns
     -------
@@ -128,10 +154,24 @@ def make_locator(**params) -> Pipeline:
     Examples
     --------
     >>> from gluondiag.pipeline import make_locator
+    >>> make_locator(fs=10_000.0).named_steps["envelope"].band
+    (1500.0, 4500.0)
+    >>> make_locator(fs=100.0).named_steps["envelope"].band
+    (10.0, 45.0)
+    >>> [name for name, _ in make_locator().steps]
+    ['scale', 'lstm']
     >>> make_locator(lstm__module__hidden_size=500).get_params()["lstm__module__hidden_size"]
     500
     """
-    return _configured([("scale", SequenceScaler()), ("lstm", LSTMClassifier())], params)
+    steps = [("scale", SequenceScaler()), ("lstm", LSTMClassifier())]
+    if fs is not None:
+        if band[1] < fs / 2:
+            envelope = EnvelopeDemodulator(tuple(band), fs, decimate=RESONANCE_DECIMATION)
+        else:
+            aliased = (ALIASED_BAND[0] * fs, ALIASED_BAND[1] * fs)
+            envelope = EnvelopeDemodulator(aliased, fs, decimate=1)
+        steps.insert(0, ("envelope", envelope))
+    return _configured(steps, params)
 
 
 def make_typer(fs=None, **params) -> Pipeline:

@@ -28,8 +28,9 @@ class TwoStageDiagnoser(MultiOutputMixin, ClassifierMixin, BaseEstimator):
     ----------
     locator : classifier or None, default=None
         Stage 1, a classifier of windows (n_windows, n_steps, n_channels); cloned in ``fit``.
-        None: :func:`make_locator` (a :class:`~gluondiag.features.SequenceScaler` and a
-        small :class:`~gluondiag.nets.LSTMClassifier`).
+        None: :func:`make_locator` with ``fs`` (the envelope in the resonance band when
+        ``fs`` resolves it, a :class:`~gluondiag.features.SequenceScaler` and a small
+        :class:`~gluondiag.nets.LSTMClassifier`).
     typer : classifier or None, default=None
         Stage 2, a classifier of one joint's windows (n_pairs, n_steps, 1) (or of what
         ``typer_channel_transform`` returns); cloned in ``fit``. None: :func:`make_typer`
@@ -45,7 +46,8 @@ class TwoStageDiagnoser(MultiOutputMixin, ClassifierMixin, BaseEstimator):
         :data:`gluondiag.labels.SF_LABELS`; None: all of Table 3. Ignored with "multilabel".
     fs : float or None, default=None
         Sampling rate of the windows [Hz]: recorded in artifacts
-        (:func:`gluondiag.persist.save`) and given to the default typer's scalogram.
+        (:func:`gluondiag.persist.save`) and given to the default locator's envelope and
+        the default typer's scalogram.
     typer_channel_transform : callable or None, default=None
         ``f(X, joint) -> inputs``: what stage 2 sees of joint ``joint`` (0-5) of windows
         ``X`` (n, n_steps, n_channels), one input per window. None: the joint's own channel,
@@ -152,7 +154,7 @@ class TwoStageDiagnoser(MultiOutputMixin, ClassifierMixin, BaseEstimator):
                 "Y has no faulty joint (every code is 0): stage 2 needs faulty joints to learn "
                 "fault types from"
             )
-        locator = self.locator if self.locator is not None else make_locator()
+        locator = self.locator if self.locator is not None else make_locator(fs=self.fs)
         typer = self.typer if self.typer is not None else make_typer(fs=self.fs)
         if self.mode == "paper":
             stage1_targets = self._paper_labels(faulty)

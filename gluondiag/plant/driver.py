@@ -49,6 +49,9 @@ class Scenario:
         ``"3=IF"`` or ``"2=OFY,3=JF1"``.
     defect_width : float or sequence of 6 floats
         Defect width [m] per joint.
+    fault_onset : float or sequence of 6 floats
+        Time [s] from which each joint's defect is present (its impacts begin); 0: from the
+        start. A joint is healthy before its onset whatever its fault type.
     noise_std : float
         Accelerometer noise [m/s²] (rms).
     seed : int
@@ -66,6 +69,7 @@ class Scenario:
     cycles: int = 1
     faults: tuple | str = (0,) * N_JOINTS
     defect_width: float | tuple = 0.5e-3
+    fault_onset: float | tuple = 0.0
     noise_std: float = 0.02
     seed: int = 0
     fs: float = 10_000.0
@@ -81,10 +85,16 @@ class Scenario:
         return faults.astype(int)
 
     def widths(self) -> np.ndarray:
-        widths = np.broadcast_to(np.asarray(self.defect_width, dtype=float), (N_JOINTS,))
+        widths = _per_joint(self.defect_width, "defect_width")
         if not np.all(np.isfinite(widths)) or np.any(widths < 0):
             raise ValueError(f"defect widths must be finite and >= 0 m, got {widths}")
         return widths
+
+    def onsets(self) -> np.ndarray:
+        onsets = _per_joint(self.fault_onset, "fault_onset")
+        if not np.all(np.isfinite(onsets)) or np.any(onsets < 0):
+            raise ValueError(f"fault onsets must be finite and >= 0 s, got {onsets}")
+        return onsets
 
     def period(self) -> float:
         if isinstance(self.motion, Trajectory):
@@ -98,6 +108,14 @@ class Scenario:
         if not np.isfinite(duration) or duration <= 0:
             raise ValueError(f"duration must be positive, got {duration}")
         return float(duration)
+
+
+def _per_joint(value, name: str) -> np.ndarray:
+    """A scalar or 6 values as a (6,) float array."""
+    try:
+        return np.broadcast_to(np.asarray(value, dtype=float), (N_JOINTS,))
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number or {N_JOINTS} numbers, got {value!r}") from None
 
 
 @dataclass(frozen=True)
@@ -144,66 +162,145 @@ class FMUError(RuntimeError):
     """The FMU refused a call; the message carries its logged reason."""
 
 
+class Cosimulation:
+    """One initialised FMU instance of a scenario, advanced block by block.
+
+    ``simulate`` runs a whole scenario in one block; a live consumer (``gluondiag.monitor``)
+    asks for one block per update. Each block is taken by ``gluondiag_do_steps``. Use it as a
+    context manager, or call ``close``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The run; its duration is not enforced here (the caller decides how far to go).
+    fmu_path : path-like, optional
+        The FMU (default ``fmu/fault_robot.fmu``).
+
+    Attributes
+    ----------
+    fs : float
+        Output rate [Hz].
+    initial : ndarray of shape (n_outputs,)
+        The outputs at t = 0.
+    outputs : list of str
+        Output names, the columns of ``initial`` and of ``advance``'s blocks.
+    digest : str
+        SHA-256 of the FMU file.
+    n_samples : int
+        Samples taken after t = 0 so far; the time is ``n_samples / fs``.
+    """
+
+    def __init__(self, scenario: Scenario, fmu_path: Path | None = None):
+        from fmpy import read_model_description
+        from fmpy.fmi2 import FMU2Slave
+
+        fmu_path = Path(fmu_path or default_paths()[2])
+        faults, widths, onsets = scenario.fault_vector(), scenario.widths(), scenario.onsets()
+        self.fs = float(scenario.fs)
+        if not np.isfinite(self.fs) or self.fs <= 0:
+            raise ValueError(f"fs must be positive, got {self.fs}")
+        _warn_if_off_grid(self.fs, scenario.parameters)
+        self.digest = _file_digest(fmu_path)
+        unzipdir = _unzipped(str(fmu_path), self.digest)
+        description = read_model_description(unzipdir)
+        refs = {v.name: v for v in description.modelVariables}
+        self._messages: list[str] = []
+        self._slave = FMU2Slave(guid=description.guid, unzipDirectory=unzipdir,
+                                modelIdentifier=description.coSimulation.modelIdentifier,
+                                instanceName="gluondiag")
+        self._slave.instantiate(callbacks=_collecting_callbacks(self._messages))
+        self._stepping = False
+        try:
+            values = {f"fault_type[{j + 1}]": int(faults[j]) for j in range(N_JOINTS)}
+            values |= {f"defect_width[{j + 1}]": float(widths[j]) for j in range(N_JOINTS)}
+            values |= {f"fault_onset[{j + 1}]": float(onsets[j]) for j in range(N_JOINTS)}
+            values |= {"noise_std": float(scenario.noise_std), "seed": int(scenario.seed),
+                       "sensors.noise_rate": self.fs, **scenario.parameters}
+            user_motion = isinstance(scenario.motion, Trajectory)
+            values["motion"] = 0 if user_motion else int(scenario.motion)
+            self._call(self._slave.setupExperiment, startTime=0.0)
+            self._call(self._slave.enterInitializationMode)
+            for name, value in values.items():
+                if name not in refs:
+                    raise ValueError(f"the FMU has no parameter {name!r}")
+                variable = refs[name]
+                if variable.type == "Integer":
+                    self._call(self._slave.setInteger, [variable.valueReference], [int(value)])
+                else:
+                    self._call(self._slave.setReal, [variable.valueReference], [float(value)])
+            if user_motion:
+                self._set_table(scenario.motion)
+            self._call(self._slave.exitInitializationMode)
+            outputs = [v for v in description.modelVariables if v.causality == "output"]
+            self.outputs = [v.name for v in outputs]
+            self.initial = np.asarray(self._slave.getReal([v.valueReference for v in outputs]))
+        except BaseException:
+            self._slave.freeInstance()
+            raise
+        self._stepping = True
+        self.n_samples = 0
+        self._do_steps = self._slave.dll.gluondiag_do_steps
+        self._do_steps.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_int, ctypes.c_void_p]
+
+    def columns(self, group: str) -> list[int]:
+        """Output columns of ``group[1]`` ... ``group[6]`` (a name of ``OUTPUT_GROUPS``)."""
+        return [self.outputs.index(f"{group}[{j}]") for j in range(1, N_JOINTS + 1)]
+
+    def advance(self, n: int) -> np.ndarray:
+        """The next ``n`` output samples, shape (n, n_outputs); raises FMUError if refused."""
+        if not self._stepping:
+            raise RuntimeError("the co-simulation is closed or has failed")
+        block = np.empty((n, len(self.outputs)))
+        status = self._do_steps(self._slave.component, 1.0 / self.fs, n, block.ctypes.data)
+        if status != 0:
+            self._stepping = False
+            _status(status, self._messages)
+        self.n_samples += n
+        return block
+
+    def close(self) -> None:
+        """Terminate (if it is still running well) and free the FMU instance."""
+        if self._slave is None:
+            return
+        try:
+            if self._stepping:
+                self._stepping = False
+                self._call(self._slave.terminate)
+        finally:
+            self._slave.freeInstance()
+            self._slave = None
+
+    def __enter__(self) -> Cosimulation:
+        return self
+
+    def __exit__(self, *exc_info) -> None:
+        self.close()
+
+    def _set_table(self, trajectory: Trajectory) -> None:
+        table, dt = _trajectory_table(trajectory)
+        set_table = self._slave.dll.gluondiag_set_table
+        set_table.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_double, ctypes.c_double,
+                              ctypes.c_void_p]
+        period = trajectory.duration if trajectory.is_periodic() else 0.0
+        _status(set_table(self._slave.component, len(table), dt, period, table.ctypes.data),
+                self._messages)
+
+    def _call(self, call, *args, **kwargs):
+        return _checked(call, self._messages, *args, **kwargs)
+
+
 def simulate(scenario: Scenario, fmu_path: Path | None = None) -> Signals:
     """Simulate one scenario with the FMU (default ``fmu/fault_robot.fmu``)."""
-    from fmpy import read_model_description
-    from fmpy.fmi2 import FMU2Slave
-
-    fmu_path = Path(fmu_path or default_paths()[2])
-    faults, widths = scenario.fault_vector(), scenario.widths()
-    duration, fs = scenario.total_duration(), float(scenario.fs)
-    if not np.isfinite(fs) or fs <= 0:
-        raise ValueError(f"fs must be positive, got {fs}")
-    n_samples = int(round(duration * fs))
-    _warn_if_off_grid(fs, scenario.parameters)
-    digest = _file_digest(fmu_path)
-    unzipdir = _unzipped(str(fmu_path), digest)
-    description = read_model_description(unzipdir)
-    refs = {v.name: v for v in description.modelVariables}
-    messages: list[str] = []
-    slave = FMU2Slave(guid=description.guid, unzipDirectory=unzipdir,
-                      modelIdentifier=description.coSimulation.modelIdentifier,
-                      instanceName="gluondiag")
-    slave.instantiate(callbacks=_collecting_callbacks(messages))
-    try:
-        values = {f"fault_type[{j + 1}]": int(faults[j]) for j in range(N_JOINTS)}
-        values |= {f"defect_width[{j + 1}]": float(widths[j]) for j in range(N_JOINTS)}
-        values |= {"noise_std": float(scenario.noise_std), "seed": int(scenario.seed),
-                   "sensors.noise_rate": fs, **scenario.parameters}
-        values["motion"] = 0 if isinstance(scenario.motion, Trajectory) else int(scenario.motion)
-        _checked(slave.setupExperiment, messages, startTime=0.0)
-        _checked(slave.enterInitializationMode, messages)
-        for name, value in values.items():
-            if name not in refs:
-                raise ValueError(f"the FMU has no parameter {name!r}")
-            variable = refs[name]
-            if variable.type == "Integer":
-                _checked(slave.setInteger, messages, [variable.valueReference], [int(value)])
-            else:
-                _checked(slave.setReal, messages, [variable.valueReference], [float(value)])
-        if isinstance(scenario.motion, Trajectory):
-            table, dt = _trajectory_table(scenario.motion)
-            set_table = slave.dll.gluondiag_set_table
-            set_table.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_double, ctypes.c_double,
-                                  ctypes.c_void_p]
-            period = scenario.motion.duration if scenario.motion.is_periodic() else 0.0
-            _status(set_table(slave.component, len(table), dt, period, table.ctypes.data), messages)
-        _checked(slave.exitInitializationMode, messages)
-        outputs = [v for v in description.modelVariables if v.causality == "output"]
-        out = np.empty((n_samples + 1, len(outputs)))
-        out[0] = slave.getReal([v.valueReference for v in outputs])
-        do_steps = slave.dll.gluondiag_do_steps
-        do_steps.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_int, ctypes.c_void_p]
-        _status(do_steps(slave.component, 1.0 / fs, n_samples, out[1:].ctypes.data), messages)
-        slave.terminate()
-    finally:
-        slave.freeInstance()
-    columns = {v.name: i for i, v in enumerate(outputs)}
-    group = lambda g: out[:, [columns[f"{g}[{j}]"] for j in range(1, N_JOINTS + 1)]]  # noqa: E731
-    meta = {"scenario": _describe(scenario), "fault_types": faults.tolist(),
-            "defect_width_m": widths.tolist(), "fmu_sha256": digest, "fs": fs}
-    return Signals(t=np.arange(n_samples + 1) / fs, acc=group("acc"), q=group("q"),
-                   qd=group("qd"), tau_motor=group("tau_motor"), fs=fs, meta=meta)
+    duration = scenario.total_duration()
+    with Cosimulation(scenario, fmu_path) as run:
+        n_samples = int(round(duration * run.fs))
+        out = np.vstack([run.initial, run.advance(n_samples)])
+    group = lambda g: out[:, run.columns(g)]  # noqa: E731
+    meta = {"scenario": _describe(scenario), "fault_types": scenario.fault_vector().tolist(),
+            "defect_width_m": scenario.widths().tolist(),
+            "fault_onset_s": scenario.onsets().tolist(), "fmu_sha256": run.digest, "fs": run.fs}
+    return Signals(t=np.arange(n_samples + 1) / run.fs, acc=group("acc"), q=group("q"),
+                   qd=group("qd"), tau_motor=group("tau_motor"), fs=run.fs, meta=meta)
 
 
 def _warn_if_off_grid(fs: float, parameters: dict) -> None:

@@ -125,19 +125,21 @@ def load(package_dir, model_name: str) -> ExplicitModel:
     tree = parse_package(package_dir)
     flat = pymoca_tree.flatten(tree, ast.ComponentRef.from_string(model_name))
     symbols = flat.classes[model_name].symbols
-    comments = {name: symbol.comment for name, symbol in symbols.items()}
+    # pymoca's expanded arrays lose their `each unit`: keep the declared one with the comment
+    declared = {name: (symbol.comment, getattr(symbol.unit, "value", None))
+                for name, symbol in symbols.items()}
     model = api.generate_model(tree, model_name, {"expand_vectors": True})
-    return _explicit(model, model_name, comments, _experiment(package_dir, model_name))
+    return _explicit(model, model_name, declared, _experiment(package_dir, model_name))
 
 
-def _meta(variable, comments, kind=None, start=None) -> Variable:
+def _meta(variable, declared, kind=None, start=None) -> Variable:
     name = str(variable.symbol.name())
-    description = comments.get(_base_name(name)) or comments.get(name) or ""
+    description, declared_unit = declared.get(_base_name(name)) or declared.get(name) or ("", None)
     finite = lambda v: None if v is None or not np.isfinite(v) else float(v)  # noqa: E731
     return Variable(
         name=name,
         description=description,
-        unit=getattr(variable, "unit", None) or None,
+        unit=getattr(variable, "unit", None) or declared_unit or None,
         kind=kind or ("Integer" if variable.python_type is int else "Real"),
         start=start,
         min=finite(variable.min),
@@ -145,7 +147,7 @@ def _meta(variable, comments, kind=None, start=None) -> Variable:
     )
 
 
-def _explicit(model, name, comments, experiment) -> ExplicitModel:
+def _explicit(model, name, declared, experiment) -> ExplicitModel:
     mx = lambda variables: [v.symbol for v in variables]  # noqa: E731
     states, ders = mx(model.states), mx(model.der_states)
     algs, inputs = mx(model.alg_states), mx(model.inputs)
@@ -193,9 +195,9 @@ def _explicit(model, name, comments, experiment) -> ExplicitModel:
         fast_force=ca.cse(b_fast),
         outputs=ca.cse(y),
         initial=ca.vertcat(*[x0[i] for i in slow], *[x0[i] for i in fast]),
-        inputs_meta=[_meta(v, comments, start=0.0) for v in model.inputs],
-        parameters_meta=[_meta(v, comments, start=float(v.value)) for v in independent],
-        outputs_meta=[_meta(v, comments) for v in model.alg_states
+        inputs_meta=[_meta(v, declared, start=0.0) for v in model.inputs],
+        parameters_meta=[_meta(v, declared, start=float(v.value)) for v in independent],
+        outputs_meta=[_meta(v, declared) for v in model.alg_states
                       if str(v.symbol.name()) in model.outputs],
         slow_names=[state_names[i] for i in slow],
         fast_names=[state_names[i] for i in fast],

@@ -2,6 +2,7 @@ within GluonRobot;
 model FaultRobot "Gluon-6L3 with motor-bearing faults: servo-driven arm, bearings, housings and accelerometers"
   parameter Integer fault_type[6](each min = 0, each max = 5) = fill(0, 6) "fault type per joint (Table 6: 0 Norm, 1 IF, 2 OF-Z, 3 OF-Y, 4 IF+OF, 5 OF+OF)";
   parameter Real defect_width[6](each unit = "m", each min = 0, each max = 0.004) = fill(0.0005, 6) "defect width per joint";
+  parameter Real fault_onset[6](each unit = "s", each min = 0) = fill(0, 6) "time from which each joint's defect is present (0: from the start)";
   parameter Real noise_std(unit = "m/s2", min = 0) = 0.02 "rms accelerometer noise";
   parameter Integer seed(min = 0, max = 131071) = 1 "seed of slip, impact amplitudes, background vibration and noise (0 to 2^17 - 1)";
   input Real q_ref[6](each unit = "rad") "reference joint angles";
@@ -13,7 +14,7 @@ model FaultRobot "Gluon-6L3 with motor-bearing faults: servo-driven arm, bearing
   output Real tau_motor[6](each unit = "N.m") "motor torques";
   GluonRobot.Arm arm "rigid arm and drives";
   GluonRobot.Servo servo "joint servos";
-  GluonRobot.MotorBearings bearings(types = fault_type, widths = defect_width, key = seed) "motor bearings";
+  GluonRobot.MotorBearings bearings(types = fault_type, widths = defect_width, onsets = fault_onset, key = seed) "motor bearings";
   GluonRobot.HousingChain housings "motor housings";
   GluonRobot.Accelerometers sensors(noise_sigma = noise_std, key = seed) "accelerometers";
 initial equation

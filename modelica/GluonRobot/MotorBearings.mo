@@ -3,6 +3,7 @@ model MotorBearings "6205-2RS motor bearings of the six joints: defect impact tr
   extends GluonRobot.Gluon6L3Data;
   parameter Integer types[6](each min = 0, each max = 5) = fill(0, 6) "fault type per joint (Table 6: 0 Norm, 1 IF, 2 OF-Z, 3 OF-Y, 4 IF+OF, 5 OF+OF)";
   parameter Real widths[6](each unit = "m", each min = 0, each max = 0.004) = fill(0.0005, 6) "defect width per joint";
+  parameter Real onsets[6](each unit = "s", each min = 0) = fill(0, 6) "time from which each joint's defect is present (impacts that begin earlier are left out)";
   parameter Integer key = 1 "seed of slip jitter, impact amplitudes, shaft angles and background";
   parameter Real impact_gain(min = 0) = 1 "scale of every defect impact force";
   parameter Real slip(min = 0, max = 0.1) = 0.015 "rms relative jitter of the ball-pass intervals";
@@ -47,9 +48,9 @@ equation
     since_i[j] = if fr[j] > 1e-3 then (phase_i[j] - floor(phase_i[j])) / (bpfi_ratio * fr[j]) else 1e3;
     Po[j] = impact_gain * outer_contact_stiffness * GluonRobot.defectDeformation(widths[j], ball_radius, -outer_race_radius) ^ 1.5;
     Pi[j] = impact_gain * inner_contact_stiffness * GluonRobot.defectDeformation(widths[j], ball_radius, inner_race_radius) ^ 1.5;
-    of[j] = Po[j] * (1 + spread * (2 * GluonRobot.hash01(floor(phase_o[j]) + 16777216 * GluonRobot.hash01(128 * key + 64 + j)) - 1)) * GluonRobot.bump(since_o[j] / impact_duration);
+    of[j] = Po[j] * (1 + spread * (2 * GluonRobot.hash01(floor(phase_o[j]) + 16777216 * GluonRobot.hash01(128 * key + 64 + j)) - 1)) * GluonRobot.bump(since_o[j] / impact_duration) * (if time - since_o[j] >= onsets[j] then 1 else 0);
     // an inner-race defect passes through the load zone once per turn: raised-cosine weighting
-    ir[j] = Pi[j] * (1 + spread * (2 * GluonRobot.hash01(floor(phase_i[j]) + 16777216 * GluonRobot.hash01(128 * key + 72 + j)) - 1)) * 0.5 * (1 + cos(theta[j])) * GluonRobot.bump(since_i[j] / impact_duration);
+    ir[j] = Pi[j] * (1 + spread * (2 * GluonRobot.hash01(floor(phase_i[j]) + 16777216 * GluonRobot.hash01(128 * key + 72 + j)) - 1)) * 0.5 * (1 + cos(theta[j])) * GluonRobot.bump(since_i[j] / impact_duration) * (if time - since_i[j] >= onsets[j] then 1 else 0);
     theta[j] = gear_ratio[j] * q[j] + 2 * pi * GluonRobot.hash01(128 * key + 80 + j);
     // one 24-bit draw per sample and joint: its upper and lower 12 bits drive Y and Z
     draw[j] = 4096 * GluonRobot.hash01(floor(background_rate * time) + 16777216 * GluonRobot.hash01(128 * key + 88 + j));
@@ -63,7 +64,8 @@ equation
 integrates BPFO or BPFI (the bearing's ratios times f<sub>r</sub>) with a slip jitter; every
 integer crossing is an impact, a smooth pulse (<code>bump</code>) of length <code>impact_duration</code> whose amplitude
 is the Hertz force of the defect width (paper Eqs. 11-12) with a per-impact spread. Impacts stop
-when the shaft stops. An outer-race defect acts along a fixed housing axis; an inner-race defect
+when the shaft stops, and begin at the defect's onset time (<code>onsets</code>, 0: present from
+the start). An outer-race defect acts along a fixed housing axis; an inner-race defect
 turns with the shaft: its force splits into Excitation_C1 = P cos(theta) on Y and Excitation_C2 =
 P sin(theta) on Z (paper Table 2), weighted by the load zone once per turn. The fault type picks
 the components on each axis (paper Table 6, <code>excitationGain</code>). Healthy bearings and

@@ -1,0 +1,92 @@
+"""``gluondiag monitor``: diagnose a co-simulated robot live, joint by joint."""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from .common import EXIT_OK
+
+DEFAULT_FS_HZ = 10_000.0
+COLUMN = 7  # width of one joint's state: the longest name, "IF+OF", plus a margin
+
+
+def _header(n_joints: int) -> str:
+    joints = "".join(f"{f'J{j}':<{COLUMN}}" for j in range(1, n_joints + 1))
+    return f"{'time [s]':>9}  {joints}{'truth':<16}{'predict [ms]':>12}"
+
+
+def _line(update) -> str:
+    from .. import labels
+
+    states = "".join(
+        f"{name + ('*' if code != true else ''):<{COLUMN}}"
+        for name, code, true in zip(update.names, update.states, update.truth))
+    return (f"{update.time:>9.2f}  {states}{labels.format_fault_spec(update.truth):<16}"
+            f"{update.latency_ms:>12.1f}")
+
+
+def _monitor(args) -> int:
+    from ..labels import parse_fault_spec
+    from ..monitor import model_input, monitor
+    from ..plant import Scenario
+    from ..plant.driver import N_JOINTS
+
+    expected = model_input(args.model)
+    if args.fault_at is not None and not parse_fault_spec(args.fault).any():
+        raise ValueError("--fault-at needs a faulty joint in --fault (e.g. --fault 3=IF)")
+    scenario = Scenario(motion=args.motion, duration=args.duration, faults=args.fault,
+                        defect_width=args.width, fault_onset=args.fault_at or 0.0,
+                        noise_std=args.noise, seed=args.seed,
+                        fs=args.fs or expected.fs or DEFAULT_FS_HZ)
+    updates = monitor(args.model, scenario, hop=args.hop, realtime=args.realtime)
+    onset = f" from {args.fault_at:g} s" if args.fault_at else ""
+    print(f"monitoring motion {args.motion} for {scenario.total_duration():g} s, faults "
+          f"{args.fault}{onset}: {expected.n_steps}-sample windows at {scenario.fs:g} Hz "
+          f"every {args.hop:g} s (* = differs from the truth)")
+    print(_header(N_JOINTS), flush=True)
+    latencies, step_ms = [], 0.0
+    for last in updates:
+        print(_line(last), flush=True)
+        latencies.append(last.latency_ms)
+        step_ms += last.step_ms
+    simulated = scenario.total_duration()
+    print(f"simulated {simulated:g} s in {last.wall_s:.2f} s of wall time (plant "
+          f"{simulated / (step_ms / 1e3):.0f}x real time); predict latency median "
+          f"{np.median(latencies):.1f} ms, max {max(latencies):.1f} ms")
+    return EXIT_OK
+
+
+def register(commands) -> None:
+    """Add ``monitor`` to the ``gluondiag`` subparsers."""
+    parser = commands.add_parser(
+        "monitor", help="co-simulate the robot and diagnose each joint live with a model",
+        description="Co-simulate the FMU step by step (fmpy), buffer the accelerometers into\n"
+        "windows of the length and rate the model was trained on, and every --hop of\n"
+        "simulated time print each joint's predicted state (Norm, IF, OFZ, OFY, IF+OF,\n"
+        "OF+OF), the faults actually present and the latency of the diagnosis.\n"
+        "--fault-at switches the faults on mid-run.",
+        epilog="examples:\n"
+        "  gluondiag monitor --model model.zip --fault 3=IF --fault-at 2 --duration 6\n"
+        "  gluondiag monitor --model model.zip --motion 2 --fault 2=OFY,3=IF --realtime",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--model", required=True,
+                        help="artifact of a fitted per-joint diagnoser (gluondiag.persist.save)")
+    parser.add_argument("--motion", type=int, choices=(1, 2), default=1, help="planned motion")
+    parser.add_argument("--fault", default="Norm",
+                        help="faults per joint, e.g. 3=IF or 2=OFY,3=JF4 (types: Norm, IF, OFZ, "
+                        "OFY, IF+OF, OF+OF or JF0-JF5; default Norm)")
+    parser.add_argument("--fault-at", type=float, default=None, metavar="SECONDS",
+                        help="simulated time at which the faults appear (default: from the start)")
+    parser.add_argument("--width", type=float, default=0.5e-3, help="defect width [m] (default 0.0005)")
+    parser.add_argument("--duration", type=float, default=10.0, help="simulated time [s] (default 10, one cycle)")
+    parser.add_argument("--hop", type=float, default=0.25,
+                        help="simulated time between diagnoses [s] (default 0.25)")
+    parser.add_argument("--realtime", action="store_true",
+                        help="pace the run at real time (default: as fast as it simulates)")
+    parser.add_argument("--fs", type=float, default=None,
+                        help="output rate [Hz] (default: the model's rate, else 10000)")
+    parser.add_argument("--noise", type=float, default=0.02, help="accelerometer noise rms [m/s²] (default 0.02)")
+    parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    parser.set_defaults(run=_monitor)

@@ -1,0 +1,206 @@
+"""Live diagnosis: co-simulate the FMU hop by hop and diagnose the latest window as it comes.
+
+:func:`monitor` advances the plant (:class:`gluondiag.plant.driver.Cosimulation`, fmpy's
+``FMU2Slave``) one hop of simulated time at a time, keeps the latest window of the six
+accelerometer channels in the length and at the rate the model was trained on (from the
+artifact's manifest, or the fitted estimator's ``n_features_in_``, ``n_channels_in_`` and
+``fs``), and yields a :class:`MonitorUpdate` per hop: each joint's predicted fault type, the
+fault types actually in effect, and the wall time ``predict`` took. Switch a fault on mid-run
+with ``Scenario(fault_onset=...)``.
+"""
+
+from __future__ import annotations
+
+import os
+import time as wallclock
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import labels, persist
+from .plant.driver import N_JOINTS, Cosimulation, Scenario
+
+DEFAULT_HOP_S = 0.25
+
+
+@dataclass(frozen=True)
+class ModelInput:
+    """The windows a diagnoser reads: ``n_steps`` samples of ``n_channels`` at ``fs`` [Hz].
+
+    ``fs`` is None where the model does not record its sampling rate.
+    """
+
+    n_steps: int
+    n_channels: int
+    fs: float | None
+
+
+@dataclass(frozen=True)
+class MonitorUpdate:
+    """One diagnosis of a monitored run.
+
+    Attributes
+    ----------
+    time : float
+        Simulated time at the end of the diagnosed window [s].
+    states : ndarray of int, shape (6,)
+        Predicted fault code per joint (0 Norm, 1 IF, 2 OFZ, 3 OFY, 4 IF+OF, 5 OF+OF).
+    truth : ndarray of int, shape (6,)
+        Fault code in effect per joint at ``time`` (0 before the joint's onset).
+    latency_ms : float
+        Wall time of the model's ``predict`` on the window [ms].
+    step_ms : float
+        Wall time of co-simulating since the previous update [ms].
+    wall_s : float
+        Wall time since the run started [s].
+    """
+
+    time: float
+    states: np.ndarray
+    truth: np.ndarray
+    latency_ms: float
+    step_ms: float
+    wall_s: float
+
+    @property
+    def names(self) -> list[str]:
+        """Short fault names of ``states`` (``Norm``, ``IF``, ``OFZ`` ...)."""
+        return [labels.FAULT_TYPES[code].short for code in self.states]
+
+
+def model_input(model) -> ModelInput:
+    """The window shape and rate a diagnoser expects, checked against the FMU's six channels.
+
+    Parameters
+    ----------
+    model : estimator or path-like
+        A fitted per-joint diagnoser (e.g. :class:`~gluondiag.pipeline.TwoStageDiagnoser`) or
+        an artifact written by :func:`gluondiag.persist.save`, whose manifest is read without
+        unpickling the payload.
+
+    Returns
+    -------
+    ModelInput
+
+    Raises
+    ------
+    ValueError
+        If the model records no window length or channel count (not a fitted window
+        diagnoser), or reads other than one channel per joint; ``persist.ArtifactError`` (a
+        ValueError) for a file that is not a valid artifact.
+    FileNotFoundError
+        If there is no artifact at the path.
+    """
+    if isinstance(model, (str, os.PathLike)):
+        described = persist.read_manifest(model)["estimator"]
+        n_steps, n_channels, fs = (described.get(key)
+                                   for key in ("n_features_in_", "n_channels_in_", "fs"))
+        source = str(model)
+    else:
+        n_steps = getattr(model, "n_features_in_", None)
+        n_channels = getattr(model, "n_channels_in_", None)
+        fs = model.get_params().get("fs") if hasattr(model, "get_params") else None
+        source = f"the {type(model).__name__}"
+    if not isinstance(n_steps, (int, np.integer)) or not isinstance(n_channels, (int, np.integer)):
+        raise ValueError(f"{source} records no window shape (n_features_in_, n_channels_in_): "
+                         "the monitor needs a fitted window diagnoser such as TwoStageDiagnoser")
+    if n_channels != N_JOINTS:
+        raise ValueError(f"{source} reads {n_channels} channels, but the FMU gives {N_JOINTS} "
+                         "(one accelerometer per joint)")
+    return ModelInput(int(n_steps), int(n_channels), None if fs is None else float(fs))
+
+
+def monitor(model, scenario: Scenario, *, hop: float = DEFAULT_HOP_S, realtime: bool = False,
+            fmu_path=None) -> Iterator[MonitorUpdate]:
+    """Co-simulate ``scenario`` and diagnose the latest window every ``hop`` of simulated time.
+
+    Parameters
+    ----------
+    model : estimator or path-like
+        A fitted per-joint diagnoser (``predict`` of (1, n_steps, 6) windows gives (1, 6) fault
+        codes) or its artifact file (see :func:`model_input`).
+    scenario : Scenario
+        The run; its ``fs`` must be the model's sampling rate where the model records one.
+    hop : float, default=0.25
+        Simulated time between diagnoses [s], rounded to whole samples. The first diagnosis
+        comes at the first hop that completes a window.
+    realtime : bool, default=False
+        Pace the run at real time: each window is diagnosed no earlier than its simulated time
+        after the start (the plant simulates much faster than real time).
+    fmu_path : path-like, optional
+        The FMU (default ``fmu/fault_robot.fmu``).
+
+    Returns
+    -------
+    iterator of MonitorUpdate
+        Lazy: the plant runs as it is consumed. The arguments are checked on the call.
+
+    Raises
+    ------
+    ValueError
+        For a model that does not fit the FMU's output (see :func:`model_input`, or another
+        sampling rate than the scenario's), a hop that is not positive, shorter than one
+        sample or longer than the run, or a run shorter than the model's window.
+
+    Examples
+    --------
+    >>> from gluondiag.plant import Scenario
+    >>> run = Scenario(motion=1, duration=4.0, faults="3=IF", fault_onset=2.0)
+    >>> for update in monitor("model.zip", run):  # doctest: +SKIP
+    ...     print(f"{update.time:5.2f} s", *update.names, f"{update.latency_ms:.1f} ms")
+    """
+    expected = model_input(model)
+    duration, fs = scenario.total_duration(), float(scenario.fs)
+    faults, onsets = scenario.fault_vector(), scenario.onsets()
+    if expected.fs is not None and not np.isclose(expected.fs, fs):
+        raise ValueError(f"the model was trained on windows sampled at {expected.fs:g} Hz, "
+                         f"the scenario samples at {fs:g} Hz")
+    if not np.isfinite(hop) or hop <= 0 or hop > duration:
+        raise ValueError(f"hop must be positive and at most the duration ({duration:g} s), "
+                         f"got {hop}")
+    hop_samples = int(round(hop * fs))
+    if hop_samples < 1:
+        raise ValueError(f"hop {hop:g} s is shorter than one sample at {fs:g} Hz")
+    if expected.n_steps > duration * fs + 1:
+        raise ValueError(f"the run ({duration:g} s) is shorter than the model's window "
+                         f"({expected.n_steps} samples, {expected.n_steps / fs:g} s)")
+    estimator = persist.load(model) if isinstance(model, (str, os.PathLike)) else model
+    return _updates(estimator, scenario, (faults, onsets), expected.n_steps, hop_samples,
+                    int(round(duration * fs)), realtime, fmu_path)
+
+
+def _updates(estimator, scenario, truth, n_steps, hop_samples, n_total, realtime, fmu_path):
+    faults, onsets = truth
+    start = wallclock.perf_counter()
+    with Cosimulation(scenario, fmu_path) as plant:
+        channels = plant.columns("acc")
+        history = plant.initial[channels][np.newaxis]
+        step_ms = 0.0
+        while plant.n_samples < n_total:
+            tick = wallclock.perf_counter()
+            block = plant.advance(min(hop_samples, n_total - plant.n_samples))
+            step_ms += 1e3 * (wallclock.perf_counter() - tick)
+            history = np.concatenate([history, block[:, channels]])[-n_steps:]
+            if len(history) < n_steps:
+                continue
+            now = plant.n_samples / plant.fs
+            if realtime:
+                wallclock.sleep(max(0.0, now - (wallclock.perf_counter() - start)))
+            tick = wallclock.perf_counter()
+            states = estimator.predict(history[np.newaxis].astype(np.float32))
+            latency_ms = 1e3 * (wallclock.perf_counter() - tick)
+            yield MonitorUpdate(time=now, states=_per_joint_codes(states),
+                                truth=np.where(now >= onsets, faults, 0), latency_ms=latency_ms,
+                                step_ms=step_ms, wall_s=wallclock.perf_counter() - start)
+            step_ms = 0.0
+
+
+def _per_joint_codes(prediction) -> np.ndarray:
+    codes = np.asarray(prediction)
+    if codes.shape != (1, N_JOINTS):
+        raise ValueError(f"the model's predict gave shape {codes.shape} for one window, not one "
+                         f"fault code per joint (1, {N_JOINTS}): use a per-joint diagnoser "
+                         "such as TwoStageDiagnoser")
+    labels.faults_to_mask(codes)  # checks the codes are fault types 0-5
+    return codes[0].astype(int)

@@ -1,0 +1,165 @@
+"""gluondiag.monitor, `gluondiag monitor`, and the FMU's fault onset that switches faults on."""
+
+import numpy as np
+import pytest
+
+from gluondiag import cli, labels, persist
+from gluondiag.cli import monitor as monitor_cli
+from gluondiag.data.windows import sliding_windows
+from gluondiag.features import EnvelopeDemodulator
+from gluondiag.monitor import ModelInput, model_input, monitor
+from gluondiag.pipeline import TwoStageDiagnoser, make_baseline
+from gluondiag.plant import Scenario, simulate
+from gluondiag.robot import constant_speed
+from plant_helpers import vibration_rms
+
+JOINT, SPEED = 3, 1.5  # rad/s, as in test_plant_physics: joint 3 turns throughout
+POSE = np.deg2rad([0.0, 30.0, -60.0, 0.0, 30.0, 0.0])
+FS, WINDOW = 10_000.0, 1000  # 0.1 s windows
+ONSET_S = 0.5
+
+
+def turning_joint(duration=1.0):
+    return constant_speed(JOINT, SPEED, duration, fs=1000.0, pose=POSE)
+
+
+def joint_faults(code):
+    faults = [0] * 6
+    faults[JOINT - 1] = code
+    return tuple(faults)
+
+
+@pytest.fixture(scope="module")
+def training_windows():
+    """Windows of 1 s runs with joint 3 healthy, IF and OFY (19 windows each)."""
+    X, Y = [], []
+    for code in (0, 1, 3):
+        signals = simulate(Scenario(motion=turning_joint(), faults=joint_faults(code), seed=code))
+        windows = sliding_windows(signals.acc, WINDOW, WINDOW // 2)
+        X.append(windows)
+        Y.append(np.tile(joint_faults(code), (len(windows), 1)))
+    return np.concatenate(X).astype(np.float32), np.concatenate(Y)
+
+
+def diagnoser(fs=FS):
+    return TwoStageDiagnoser(locator=make_baseline("nbc"), typer=make_baseline("nbc"), fs=fs)
+
+
+@pytest.fixture(scope="module")
+def model(training_windows):
+    return diagnoser().fit(*training_windows)
+
+
+@pytest.fixture(scope="module")
+def artifact(model, tmp_path_factory):
+    path = tmp_path_factory.mktemp("monitor") / "model.zip"
+    persist.save(model, path)
+    return path
+
+
+@pytest.fixture
+def gluondiag_main(monkeypatch):
+    """``gluondiag.cli.main`` with the monitor command registered (until the lead adds it)."""
+    if monitor_cli not in cli.COMMAND_GROUPS:
+        monkeypatch.setattr(cli, "COMMAND_GROUPS", (*cli.COMMAND_GROUPS, monitor_cli))
+    return cli.main
+
+
+def test_model_input_comes_from_the_manifest_or_the_estimator(model, artifact):
+    expected = ModelInput(n_steps=WINDOW, n_channels=6, fs=FS)
+    assert model_input(artifact) == expected and model_input(model) == expected
+
+
+def test_updates_come_every_hop_with_six_states_and_the_latency(artifact):
+    run = Scenario(motion=turning_joint(), duration=1.0, faults=joint_faults(3),
+                   fault_onset=ONSET_S, seed=9)
+    updates = list(monitor(artifact, run, hop=0.1))
+    np.testing.assert_allclose([u.time for u in updates], np.arange(1, 11) / 10)
+    for update in updates:
+        assert update.states.shape == (6,) and len(update.names) == 6
+        assert set(update.names) <= {fault.short for fault in labels.FAULT_TYPES}
+        assert 0 < update.latency_ms < 1000 and update.step_ms > 0
+        assert update.truth.tolist() == list(joint_faults(3 if update.time >= ONSET_S else 0))
+    # the model is tiny but the fault is plain: healthy before the onset, found after it
+    assert all(u.names[JOINT - 1] == "Norm" for u in updates if u.time < ONSET_S)
+    assert all(u.names[JOINT - 1] == "OFY" for u in updates if u.time >= ONSET_S + 0.1)
+
+
+def test_realtime_paces_each_diagnosis_at_its_simulated_time(model):
+    run = Scenario(motion=turning_joint(0.5), duration=0.5, seed=1)
+    updates = list(monitor(model, run, hop=0.25, realtime=True))
+    assert [u.time for u in updates] == [0.25, 0.5]
+    assert all(u.wall_s >= u.time for u in updates)
+
+
+def test_fault_onset_switches_the_impacts_on_in_the_plant():
+    """Before the onset the run is the healthy one; after it, the faulty one (once the
+    housing's ringing from the first impacts settles, ~50 ms)."""
+    runs = {onset: simulate(Scenario(motion=turning_joint(), faults=joint_faults(3),
+                                     fault_onset=onset, seed=4))
+            for onset in (0.0, ONSET_S, 2.0)}  # always faulty, switched on, never (healthy)
+    level = lambda onset, start, stop: vibration_rms(  # noqa: E731
+        runs[onset].acc[int(start * FS):int(stop * FS)], FS)[JOINT - 1]
+    before, after = (0.1, ONSET_S), (ONSET_S + 0.05, 1.0)
+    assert level(ONSET_S, *before) == pytest.approx(level(2.0, *before), rel=1e-6)
+    assert level(ONSET_S, *after) == pytest.approx(level(0.0, *after), rel=1e-3)
+    assert level(ONSET_S, *after) > 2.5 * level(2.0, *after)
+    assert level(0.0, *before) > 2.5 * level(2.0, *before)
+    np.testing.assert_array_equal(runs[ONSET_S].acc[:int(ONSET_S * FS)],
+                                  runs[2.0].acc[:int(ONSET_S * FS)])
+
+
+def test_cli_prints_a_readable_line_per_hop(artifact, gluondiag_main, capsys):
+    assert gluondiag_main(["monitor", "--model", str(artifact), "--motion", "1", "--fault",
+                           "3=IF", "--fault-at", "1.5", "--duration", "2", "--hop", "0.25"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith("monitoring motion 1 for 2 s, faults 3=IF from 1.5 s")
+    assert lines[1].split() == ["time", "[s]", "J1", "J2", "J3", "J4", "J5", "J6", "truth",
+                                "predict", "[ms]"]
+    rows = [line.split() for line in lines[2:-1]]
+    assert [float(row[0]) for row in rows] == [0.25 * k for k in range(1, 9)]
+    for row in rows:
+        assert len(row) == 9 and float(row[-1]) > 0
+        assert row[7] == ("3=IF" if float(row[0]) >= 1.5 else "Norm")
+    assert "x real time" in lines[-1] and "predict latency median" in lines[-1]
+
+
+def test_cli_help_has_an_example(gluondiag_main, capsys):
+    with pytest.raises(SystemExit):
+        gluondiag_main(["monitor", "--help"])
+    assert "  gluondiag monitor --model model.zip --fault 3=IF --fault-at 2" in capsys.readouterr().out
+
+
+@pytest.fixture(scope="module")
+def bad_artifacts(training_windows, tmp_path_factory):
+    """Artifacts the monitor must refuse: other rate, other channels, not per joint, not one."""
+    X, Y = training_windows
+    folder = tmp_path_factory.mktemp("bad")
+    persist.save(diagnoser(fs=20_000.0).fit(X, Y), folder / "rate.zip")
+    persist.save(EnvelopeDemodulator(band=(1500.0, 4500.0), fs=FS).fit(X[:, :, :3]),
+                 folder / "channels.zip")
+    persist.save(make_baseline("nbc").fit(X, Y[:, JOINT - 1]), folder / "stage1.zip")
+    (folder / "text.zip").write_text("not an artifact")
+    return folder
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--model", "{bad}/missing.zip"], "No such file"),
+    (["--model", "{bad}/text.zip"], "is not a gluondiag artifact"),
+    (["--model", "{bad}/rate.zip", "--fs", "10000"], "trained on windows sampled at 20000 Hz"),
+    (["--model", "{bad}/channels.zip"], "reads 3 channels, but the FMU gives 6"),
+    (["--model", "{bad}/stage1.zip", "--duration", "0.5"], "not one fault code per joint"),
+    (["--fault", "9=IF"], "outside 1-6"),
+    (["--fault", "3=XX"], "unknown fault type"),
+    (["--fault", "3=IF", "--fault-at", "-1"], "fault onsets must be finite and >= 0"),
+    (["--fault-at", "1"], "--fault-at needs a faulty joint"),
+    (["--duration", "1", "--hop", "2"], "hop must be positive and at most the duration"),
+    (["--duration", "0.05", "--hop", "0.05"], "shorter than the model's window"),
+])
+def test_cli_bad_input_exits_1_with_one_line(args, message, artifact, bad_artifacts,
+                                             gluondiag_main, capsys):
+    args = [a.format(bad=bad_artifacts) for a in args]
+    argv = ["monitor", *([] if "--model" in args else ["--model", str(artifact)]), *args]
+    assert gluondiag_main(argv) == 1
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1 and "Traceback" not in err
