@@ -19,21 +19,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import labels, persist
+from .inference import InputSpec, input_spec
 from .plant.driver import N_JOINTS, Cosimulation, Scenario
 
 DEFAULT_HOP_S = 0.25
-
-
-@dataclass(frozen=True)
-class ModelInput:
-    """The windows a diagnoser reads: ``n_steps`` samples of ``n_channels`` at ``fs`` [Hz].
-
-    ``fs`` is None where the model does not record its sampling rate.
-    """
-
-    n_steps: int
-    n_channels: int
-    fs: float | None
 
 
 @dataclass(frozen=True)
@@ -69,8 +58,9 @@ class MonitorUpdate:
         return [labels.FAULT_TYPES[code].short for code in self.states]
 
 
-def model_input(model) -> ModelInput:
-    """The window shape and rate a diagnoser expects, checked against the FMU's six channels.
+def model_input(model) -> InputSpec:
+    """The windows a diagnoser reads (:func:`gluondiag.inference.input_spec`), checked
+    against the FMU's six accelerometers.
 
     Parameters
     ----------
@@ -81,34 +71,21 @@ def model_input(model) -> ModelInput:
 
     Returns
     -------
-    ModelInput
+    InputSpec
 
     Raises
     ------
     ValueError
-        If the model records no window length or channel count (not a fitted window
-        diagnoser), or reads other than one channel per joint; ``persist.ArtifactError`` (a
-        ValueError) for a file that is not a valid artifact.
+        If the model records no window shape, or reads other than one channel per joint;
+        ``persist.ArtifactError`` (a ValueError) for a file that is not a valid artifact.
     FileNotFoundError
         If there is no artifact at the path.
     """
-    if isinstance(model, (str, os.PathLike)):
-        described = persist.read_manifest(model)["estimator"]
-        n_steps, n_channels, fs = (described.get(key)
-                                   for key in ("n_features_in_", "n_channels_in_", "fs"))
-        source = str(model)
-    else:
-        n_steps = getattr(model, "n_features_in_", None)
-        n_channels = getattr(model, "n_channels_in_", None)
-        fs = model.get_params().get("fs") if hasattr(model, "get_params") else None
-        source = f"the {type(model).__name__}"
-    if not isinstance(n_steps, (int, np.integer)) or not isinstance(n_channels, (int, np.integer)):
-        raise ValueError(f"{source} records no window shape (n_features_in_, n_channels_in_): "
-                         "the monitor needs a fitted window diagnoser such as TwoStageDiagnoser")
-    if n_channels != N_JOINTS:
-        raise ValueError(f"{source} reads {n_channels} channels, but the FMU gives {N_JOINTS} "
-                         "(one accelerometer per joint)")
-    return ModelInput(int(n_steps), int(n_channels), None if fs is None else float(fs))
+    spec = input_spec(model)
+    if spec.n_channels != N_JOINTS:
+        raise ValueError(f"the model reads {spec.n_channels} channels, but the FMU gives "
+                         f"{N_JOINTS} (one accelerometer per joint)")
+    return spec
 
 
 def monitor(model, scenario: Scenario, *, hop: float = DEFAULT_HOP_S, realtime: bool = False,

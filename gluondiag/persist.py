@@ -1,22 +1,26 @@
-"""Model artifacts: a joblib payload and a JSON manifest in one zip file.
+"""Model artifacts: a pickled estimator, its torch tensors and a JSON manifest in one zip file.
 
-An artifact is a zip archive holding two members:
+An artifact is a zip archive holding:
 
 - ``manifest.json``: what the payload is (estimator class, classes, input shape, sampling
   rate), the versions it was made with (gluondiag, Python, NumPy, scikit-learn, torch,
-  skorch, joblib), the user's metadata, and the payload's SHA-256 and size.
-- ``model.joblib``: the estimator as ``joblib.dump`` writes it.
+  skorch, joblib), the user's metadata, and the SHA-256 and size of every other member.
+- ``model.pkl``: the estimator pickled without the data of its torch tensors (the weights of
+  skorch nets, their optimizer state): those are references into
+- ``weights.safetensors``: every torch tensor of the estimator in the safetensors format,
+  which is plain data and cannot run code. Absent when the estimator holds no tensor.
 
-One file, so a copy or an upload cannot separate the two; ``unzip -p model.zip
+One file, so a copy or an upload cannot separate the members; ``unzip -p model.zip
 manifest.json`` shows the manifest without Python. :func:`save` writes it atomically (a
 temporary file beside the target, then ``os.replace``); :func:`load` checks the manifest,
-the versions and the payload's hash before it unpickles anything.
+the versions and every member's hash before it unpickles anything. Artifacts of format 1
+(``model.joblib``, a joblib payload with the tensors inside) still load.
 
 .. warning::
-   Loading a joblib (pickle) payload runs code chosen by whoever wrote it. Load only
-   artifacts you trust. The manifest's hash catches corruption and payloads swapped
-   without updating the manifest, but anyone able to write the file can rewrite both: pin
-   ``expected_sha256`` to a hash obtained from a trusted place to rule that out.
+   Unpickling ``model.pkl`` runs code chosen by whoever wrote it (the weights cannot). Load
+   only artifacts you trust. The manifest's hashes catch corruption and members swapped
+   without updating the manifest, but anyone able to write the file can rewrite the manifest
+   too: pin ``expected_sha256`` to a hash obtained from a trusted place to rule that out.
 """
 
 from __future__ import annotations
@@ -25,8 +29,10 @@ import hashlib
 import io
 import json
 import os
+import pickle
 import platform
 import re
+import sys
 import tempfile
 import warnings
 import zipfile
@@ -41,9 +47,12 @@ import numpy as np
 import gluondiag
 
 FORMAT = "gluondiag-artifact"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+READABLE_VERSIONS = (1, 2)
 MANIFEST_NAME = "manifest.json"
-PAYLOAD_NAME = "model.joblib"
+PAYLOAD_NAME = "model.pkl"
+WEIGHTS_NAME = "weights.safetensors"
+V1_PAYLOAD_NAME = "model.joblib"
 # Distributions whose versions every manifest records, and those that must be compatible to load.
 RECORDED_PACKAGES = ("numpy", "scikit-learn", "torch", "skorch", "joblib")
 CHECKED_PACKAGES = ("gluondiag", "scikit-learn", "torch")
@@ -59,13 +68,14 @@ class ArtifactError(ValueError):
 
 
 def save(estimator, path, *, metadata=None) -> dict:
-    """Write ``estimator`` to an artifact file: joblib payload plus manifest, atomically.
+    """Write ``estimator`` to an artifact file: payload, tensors and manifest, atomically.
 
     Parameters
     ----------
     estimator : object
         Usually a fitted scikit-learn estimator (e.g. a :class:`TwoStageDiagnoser`); any
-        object joblib can pickle.
+        picklable object. Its torch tensors, skorch nets' included, go to the safetensors
+        member.
     path : str or path-like
         The artifact file (a zip archive; any suffix, e.g. ``.zip``). Its directory must
         exist; an existing file is replaced.
@@ -76,8 +86,8 @@ def save(estimator, path, *, metadata=None) -> dict:
     Returns
     -------
     manifest : dict
-        The manifest written; ``manifest["payload"]["sha256"]`` is what ``load``'s
-        ``expected_sha256`` pins.
+        The manifest written; ``manifest["payload"]["sha256"]``, a hash over every member's
+        hash, is what ``load``'s ``expected_sha256`` pins.
 
     Raises
     ------
@@ -99,11 +109,10 @@ def save(estimator, path, *, metadata=None) -> dict:
     [1]
     """
     path = Path(path)
-    buffer = io.BytesIO()
-    joblib.dump(estimator, buffer)
-    payload = buffer.getvalue()
-    manifest = _manifest(estimator, payload, metadata)
-    _write_atomically(path, manifest, payload)
+    _check_metadata(metadata)
+    members = _serialise(estimator)
+    manifest = _manifest(estimator, members, metadata)
+    _write_atomically(path, manifest, members)
     return manifest
 
 
@@ -111,10 +120,11 @@ def load(path, *, expected_sha256=None, allow_version_mismatch=False):
     """Read an artifact written by :func:`save`, verifying it before unpickling.
 
     The checks, in order, all before the payload is unpickled: the file is a zip with a
-    manifest of a known format version; the payload's SHA-256 and size match the
-    manifest's (and ``expected_sha256`` if given); the release series (the major version,
-    or major.minor while it is 0) of gluondiag, scikit-learn and torch match the running
-    ones.
+    manifest of a known format version; every member's SHA-256 and size match the
+    manifest's, and their combined hash matches the manifest's (and ``expected_sha256`` if
+    given); the release series (the major version, or major.minor while it is 0) of
+    gluondiag, scikit-learn and torch match the running ones. The tensors are then read from
+    the safetensors member (no code runs there) and the payload is unpickled.
 
     .. warning::
        Unpickling runs code from the file. Load only trusted artifacts, and pin
@@ -125,8 +135,8 @@ def load(path, *, expected_sha256=None, allow_version_mismatch=False):
     path : str or path-like
         The artifact file.
     expected_sha256 : str or None, default=None
-        Hex SHA-256 of the payload (``save``'s ``manifest["payload"]["sha256"]``); an
-        artifact whose payload has any other hash is refused.
+        Hex SHA-256 of the artifact's content (``save``'s ``manifest["payload"]["sha256"]``);
+        an artifact whose members hash to anything else is refused.
     allow_version_mismatch : bool, default=False
         Load despite incompatible package versions, with a warning instead of an error.
 
@@ -139,8 +149,8 @@ def load(path, *, expected_sha256=None, allow_version_mismatch=False):
     ------
     ArtifactError
         If the file is not an artifact, is truncated or damaged, has an unknown format
-        version, a payload that does not match its hash or ``expected_sha256``, or was made
-        with incompatible versions.
+        version, a member that does not match its hash, content that does not match
+        ``expected_sha256``, or was made with incompatible versions.
     FileNotFoundError
         If there is no file at ``path``.
 
@@ -157,10 +167,12 @@ def load(path, *, expected_sha256=None, allow_version_mismatch=False):
     ...
     gluondiag.persist.ArtifactError: ... does not match the pinned expected_sha256 ...
     """
-    manifest, payload = _read(Path(path))
-    _check_payload(path, manifest, payload, expected_sha256)
+    manifest, members = _read(Path(path))
+    _check_members(path, manifest, members, expected_sha256)
     _check_versions(path, manifest, allow_version_mismatch)
-    return joblib.load(io.BytesIO(payload))
+    if manifest["format_version"] == 1:
+        return joblib.load(io.BytesIO(members[V1_PAYLOAD_NAME]))
+    return _deserialise(path, members)
 
 
 def read_manifest(path) -> dict:
@@ -189,13 +201,32 @@ def read_manifest(path) -> dict:
 # --- writing ----------------------------------------------------------------------------------
 
 
-def _manifest(estimator, payload: bytes, metadata) -> dict:
+def _check_metadata(metadata) -> None:
     if metadata is not None and not isinstance(metadata, dict):
         raise ValueError(f"metadata must be a dict or None, got {type(metadata).__name__}")
     try:
         json.dumps(metadata, allow_nan=False)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"metadata must be JSON-serialisable: {exc}") from exc
+
+
+def _serialise(estimator) -> dict[str, bytes]:
+    """The payload member and, if the estimator holds torch tensors, the weights member."""
+    buffer = io.BytesIO()
+    pickler = _TensorPickler(buffer)
+    pickler.dump(estimator)
+    members = {PAYLOAD_NAME: buffer.getvalue()}
+    if pickler.tensors:
+        from safetensors.torch import save as save_tensors
+
+        members[WEIGHTS_NAME] = save_tensors(
+            pickler.tensors, metadata={"devices": json.dumps(pickler.devices)})
+    return members
+
+
+def _manifest(estimator, members: dict[str, bytes], metadata) -> dict:
+    records = {name: {"sha256": hashlib.sha256(data).hexdigest(), "size": len(data)}
+               for name, data in members.items()}
     return {
         "format": FORMAT,
         "format_version": FORMAT_VERSION,
@@ -204,11 +235,65 @@ def _manifest(estimator, payload: bytes, metadata) -> dict:
         "versions": _versions(),
         "metadata": metadata or {},
         "payload": {
-            "name": PAYLOAD_NAME,
-            "sha256": hashlib.sha256(payload).hexdigest(),
-            "size": len(payload),
+            "sha256": _content_sha256(records),
+            "size": sum(record["size"] for record in records.values()),
+            "members": records,
         },
     }
+
+
+def _content_sha256(records: dict) -> str:
+    """One hash over the names, hashes and sizes of the members (what a pin covers)."""
+    lines = "".join(f"{name} {record['sha256']} {record['size']}\n"
+                    for name, record in sorted(records.items()))
+    return hashlib.sha256(lines.encode()).hexdigest()
+
+
+class _TensorPickler(pickle.Pickler):
+    """Pickles an object with its torch tensors left out, collected in ``tensors``.
+
+    Each tensor becomes a persistent reference (its key in ``tensors``, a CPU copy; its device
+    goes to ``devices``). Skorch nets are pickled by their attributes: skorch's own pickling
+    would hide their modules, tensors and all, in a nested pickle.
+    """
+
+    def __init__(self, file):
+        super().__init__(file, protocol=pickle.HIGHEST_PROTOCOL)
+        self.tensors, self.devices = {}, {}
+        self._keys = {}  # id -> key, while the tensors are alive (they are, in the estimator)
+        torch, skorch = sys.modules.get("torch"), sys.modules.get("skorch")
+        self._tensor_type = torch.Tensor if torch else None  # no torch imported: no tensors
+        self._net_type = skorch.NeuralNet if skorch else None
+
+    def persistent_id(self, obj):
+        # Parameters pickle as their .data, a plain tensor, which lands here.
+        if self._tensor_type is None or type(obj) is not self._tensor_type:
+            return None
+        key = self._keys.get(id(obj))
+        if key is None:
+            key = self._keys[id(obj)] = f"tensor_{len(self._keys)}"
+            self.tensors[key] = obj.detach().to("cpu", copy=True).contiguous()
+            self.devices[key] = str(obj.device)
+        return key
+
+    def reducer_override(self, obj):
+        if self._net_type is not None and isinstance(obj, self._net_type):
+            return _rebuild_net, (type(obj), dict(vars(obj)))
+        return NotImplemented
+
+
+def _rebuild_net(cls, state: dict):
+    """A skorch net from its attributes, on CPU if its CUDA device is not available here."""
+    import torch
+
+    device = state.get("device")
+    if device is not None and torch.device(device).type == "cuda" and not torch.cuda.is_available():
+        warnings.warn(f"{cls.__name__} was saved on {device}, which is not available: it runs "
+                      "on cpu", UserWarning, stacklevel=2)
+        state = state | {"device": "cpu"}
+    net = cls.__new__(cls)
+    net.__dict__.update(state)
+    return net
 
 
 def _describe(estimator) -> dict:
@@ -216,14 +301,14 @@ def _describe(estimator) -> dict:
     cls = type(estimator)
     description = {"class": f"{cls.__module__}.{cls.__qualname__}"}
     for name in CLASS_ATTRIBUTES + SHAPE_ATTRIBUTES:
-        value = _fitted_attribute(estimator, name)
+        value = fitted_attribute(estimator, name)
         if value is not None:
             description[name] = _jsonable(value)
-    description["fs"] = _sampling_rate(estimator)
+    description["fs"] = sampling_rate(estimator)
     return description
 
 
-def _fitted_attribute(estimator, name):
+def fitted_attribute(estimator, name):
     """``estimator.name``, else that of a pipeline's first step (where the input is seen)."""
     try:
         return getattr(estimator, name)
@@ -233,7 +318,7 @@ def _fitted_attribute(estimator, name):
     return getattr(steps[0][1], name, None) if steps else None
 
 
-def _sampling_rate(estimator):
+def sampling_rate(estimator):
     """The ``fs`` parameter of the estimator or, failing that, of a nested one (or None)."""
     try:
         params = estimator.get_params(deep=True)
@@ -266,7 +351,7 @@ def _versions() -> dict:
     return versions
 
 
-def _write_atomically(path: Path, manifest: dict, payload: bytes) -> None:
+def _write_atomically(path: Path, manifest: dict, members: dict[str, bytes]) -> None:
     """Write the zip to a temporary file beside ``path``, then rename it over ``path``."""
     handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
@@ -274,7 +359,8 @@ def _write_atomically(path: Path, manifest: dict, payload: bytes) -> None:
             # Stored, not deflated: damage then shows as a CRC error, and weights barely compress.
             with zipfile.ZipFile(file, "w", compression=zipfile.ZIP_STORED) as archive:
                 archive.writestr(MANIFEST_NAME, json.dumps(manifest, indent=2) + "\n")
-                archive.writestr(PAYLOAD_NAME, payload)
+                for name, data in members.items():
+                    archive.writestr(name, data)
             file.flush()
             os.fsync(file.fileno())
         os.chmod(temporary, ARTIFACT_MODE)
@@ -287,16 +373,30 @@ def _write_atomically(path: Path, manifest: dict, payload: bytes) -> None:
 # --- reading ----------------------------------------------------------------------------------
 
 
-def _read(path: Path) -> tuple[dict, bytes]:
+def _read(path: Path) -> tuple[dict, dict[str, bytes]]:
+    """The manifest and the bytes of every member it lists."""
     with _open_archive(path) as archive:
         manifest = _read_manifest(path, archive)
-        try:
-            payload = archive.read(PAYLOAD_NAME)
-        except KeyError:
-            raise ArtifactError(f"{path}: the payload {PAYLOAD_NAME!r} is missing") from None
-        except (zipfile.BadZipFile, EOFError, OSError) as exc:  # CRC error, truncation
-            raise ArtifactError(f"{path}: the payload is damaged ({exc})") from exc
-    return manifest, payload
+        extra = set(archive.namelist()) - {MANIFEST_NAME, *_records(manifest)}
+        if extra:
+            raise ArtifactError(f"{path}: members {sorted(extra)} are not in {MANIFEST_NAME}")
+        members = {}
+        for name in _records(manifest):
+            try:
+                members[name] = archive.read(name)
+            except KeyError:
+                raise ArtifactError(f"{path}: the member {name!r} is missing") from None
+            except (zipfile.BadZipFile, EOFError, OSError) as exc:  # CRC error, truncation
+                raise ArtifactError(f"{path}: the member {name!r} is damaged ({exc})") from exc
+    return manifest, members
+
+
+def _records(manifest: dict) -> dict:
+    """Name -> {"sha256", "size"} of every member but the manifest."""
+    payload = manifest["payload"]
+    if manifest["format_version"] == 1:
+        return {V1_PAYLOAD_NAME: payload}
+    return payload["members"]
 
 
 def _open_archive(path: Path) -> zipfile.ZipFile:
@@ -319,31 +419,90 @@ def _read_manifest(path, archive: zipfile.ZipFile) -> dict:
     if not isinstance(manifest, dict) or manifest.get("format") != FORMAT:
         raise ArtifactError(f"{path}: {MANIFEST_NAME} is not a {FORMAT} manifest")
     found = manifest.get("format_version")
-    if type(found) is not int or found != FORMAT_VERSION:  # True == 1 must not pass
+    if type(found) is not int or found not in READABLE_VERSIONS:  # True == 1 must not pass
         raise ArtifactError(
-            f"{path}: artifact format version {found!r} is not the one this gluondiag "
-            f"{gluondiag.__version__} reads ({FORMAT_VERSION}); use the gluondiag that wrote it"
+            f"{path}: artifact format version {found!r} is not one this gluondiag "
+            f"{gluondiag.__version__} reads {READABLE_VERSIONS}; use the gluondiag that wrote it"
         )
-    payload = manifest.get("payload")
-    if not (isinstance(payload, dict) and {"name", "sha256", "size"} <= payload.keys()):
+    if not _describes_members(manifest):
         raise ArtifactError(f"{path}: {MANIFEST_NAME} does not describe the payload")
     return manifest
 
 
-def _check_payload(path, manifest: dict, payload: bytes, expected_sha256) -> None:
-    digest = hashlib.sha256(payload).hexdigest()
-    recorded = manifest["payload"]
-    if len(payload) != recorded["size"] or digest != recorded["sha256"]:
+def _describes_members(manifest: dict) -> bool:
+    payload = manifest.get("payload")
+    if not (isinstance(payload, dict) and {"sha256", "size"} <= payload.keys()):
+        return False
+    if manifest["format_version"] == 1:
+        return payload.get("name") == V1_PAYLOAD_NAME
+    members = payload.get("members")
+    return (isinstance(members, dict) and PAYLOAD_NAME in members
+            and set(members) <= {PAYLOAD_NAME, WEIGHTS_NAME}
+            and all(isinstance(record, dict) and {"sha256", "size"} <= record.keys()
+                    for record in members.values()))
+
+
+def _check_members(path, manifest: dict, members: dict[str, bytes], expected_sha256) -> None:
+    for name, data in members.items():
+        digest, recorded = hashlib.sha256(data).hexdigest(), _records(manifest)[name]
+        if len(data) != recorded["size"] or digest != recorded["sha256"]:
+            raise ArtifactError(
+                f"{path}: {name} does not match the manifest (sha256 {digest}, {len(data)} "
+                f"bytes; recorded {recorded['sha256']}, {recorded['size']} bytes): it was "
+                f"modified or damaged, and nothing was unpickled"
+            )
+    content = (manifest["payload"]["sha256"] if manifest["format_version"] == 1
+               else _content_sha256(_records(manifest)))
+    if content != manifest["payload"]["sha256"]:
+        raise ArtifactError(f"{path}: the content hash in {MANIFEST_NAME} does not match its "
+                            "members; nothing was unpickled")
+    if expected_sha256 is not None and content != str(expected_sha256).lower():
         raise ArtifactError(
-            f"{path}: the payload does not match the manifest (sha256 {digest}, "
-            f"{len(payload)} bytes; recorded {recorded['sha256']}, {recorded['size']} bytes): "
-            f"it was modified or damaged, and was not unpickled"
+            f"{path}: the content sha256 {content} does not match the pinned "
+            f"expected_sha256 {expected_sha256}; nothing was unpickled"
         )
-    if expected_sha256 is not None and digest != str(expected_sha256).lower():
-        raise ArtifactError(
-            f"{path}: the payload's sha256 {digest} does not match the pinned "
-            f"expected_sha256 {expected_sha256}; it was not unpickled"
-        )
+
+
+def _deserialise(path, members: dict[str, bytes]):
+    """Unpickle the payload of a verified artifact, its tensors read from the weights."""
+    tensors = {}
+    if WEIGHTS_NAME in members:
+        tensors = _read_tensors(path, members[WEIGHTS_NAME])
+    return _TensorUnpickler(io.BytesIO(members[PAYLOAD_NAME]), path, tensors).load()
+
+
+def _read_tensors(path, data: bytes) -> dict:
+    """The tensors of the weights member, each on its saved device where that exists here."""
+    import torch
+    from safetensors.torch import load as load_tensors
+
+    try:
+        tensors = load_tensors(data)
+        # The format: an 8-byte little-endian length, then a JSON header with the metadata.
+        header = json.loads(data[8:8 + int.from_bytes(data[:8], "little")])
+        devices = json.loads(header.get("__metadata__", {}).get("devices", "{}"))
+    except Exception as exc:  # safetensors raises its own SafetensorError, among others
+        raise ArtifactError(f"{path}: {WEIGHTS_NAME} is not a readable safetensors file "
+                            f"({exc})") from exc
+    available = {"cpu"} | ({"cuda"} if torch.cuda.is_available() else set())
+    return {key: tensor.to(device) if torch.device(device).type in available else tensor
+            for key, tensor in tensors.items()
+            for device in [devices.get(key, "cpu")]}
+
+
+class _TensorUnpickler(pickle.Unpickler):
+    """Unpickles a payload written by ``_TensorPickler``, its tensor references from ``tensors``."""
+
+    def __init__(self, file, path, tensors: dict):
+        super().__init__(file)
+        self._path, self._tensors = path, tensors
+
+    def persistent_load(self, key):
+        try:
+            return self._tensors[key]
+        except (KeyError, TypeError):
+            raise ArtifactError(f"{self._path}: the payload refers to a tensor {key!r} that "
+                                f"{WEIGHTS_NAME} does not hold") from None
 
 
 def _check_versions(path, manifest: dict, allow_mismatch: bool) -> None:

@@ -16,3 +16,10 @@ def test_envelope_spectrum_example_writes_its_figure(tmp_path):
     subprocess.run([sys.executable, str(EXAMPLES / "envelope_spectrum.py"), "--out", str(tmp_path),
                     "--seconds", "0.6"], check=True, capture_output=True)
     assert (tmp_path / "envelope_spectra.png").stat().st_size > 20_000
+
+
+def test_quickstart_example_fits_saves_loads_and_predicts(tmp_path):
+    result = subprocess.run([sys.executable, str(EXAMPLES / "quickstart.py"), "--scale", "tiny",
+                             "--out", str(tmp_path)], check=True, capture_output=True, text=True)
+    assert "predicted fault codes per joint" in result.stdout and "exact_match" in result.stdout
+    assert (tmp_path / "model.zip").is_file()

@@ -7,7 +7,8 @@ from gluondiag import cli, labels, persist
 from gluondiag.cli import monitor as monitor_cli
 from gluondiag.data.windows import sliding_windows
 from gluondiag.features import EnvelopeDemodulator
-from gluondiag.monitor import ModelInput, model_input, monitor
+from gluondiag.inference import InputSpec
+from gluondiag.monitor import model_input, monitor
 from gluondiag.pipeline import TwoStageDiagnoser, make_baseline
 from gluondiag.plant import Scenario, simulate
 from gluondiag.robot import constant_speed
@@ -66,7 +67,7 @@ def gluondiag_main(monkeypatch):
 
 
 def test_model_input_comes_from_the_manifest_or_the_estimator(model, artifact):
-    expected = ModelInput(n_steps=WINDOW, n_channels=6, fs=FS)
+    expected = InputSpec(fs=FS, n_steps=WINDOW, n_channels=6)
     assert model_input(artifact) == expected and model_input(model) == expected
 
 

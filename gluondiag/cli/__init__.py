@@ -6,10 +6,10 @@ import argparse
 import sys
 
 from .. import __version__
-from . import dataset, monitor, plant
+from . import dataset, experiments, models, monitor, plant
 from .common import EXIT_ERROR, EXIT_OK
 
-COMMAND_GROUPS = (plant, dataset, monitor)
+COMMAND_GROUPS = (plant, dataset, models, monitor, experiments)
 
 
 def build_parser() -> argparse.ArgumentParser:

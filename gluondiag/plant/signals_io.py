@@ -1,4 +1,4 @@
-"""Write simulated signals as CSV and plot them."""
+"""Write simulated signals as CSV, read them back, and plot them."""
 
 from __future__ import annotations
 
@@ -10,6 +10,9 @@ from ..robot.torque_table import write_csv
 from .driver import N_JOINTS, OUTPUT_GROUPS, Signals
 
 UNITS = {"acc": "m/s²", "q": "rad", "qd": "rad/s", "tau_motor": "N·m"}
+# Largest spread of the time steps of a CSV, relative to the step, still read as uniform
+# sampling (write_signals writes 17 significant digits).
+TIME_STEP_TOLERANCE = 1e-6
 
 
 def signals_table(signals: Signals) -> np.ndarray:
@@ -21,6 +24,68 @@ def signals_table(signals: Signals) -> np.ndarray:
 
 def write_signals(path, signals: Signals) -> Path:
     return write_csv(path, signals_table(signals))
+
+
+def read_signals(path) -> Signals:
+    """Signals from a CSV as :func:`write_signals` writes it (``gluondiag simulate -o``).
+
+    The CSV needs a header row naming ``time`` [s] and ``acc[1]`` ... ``acc[6]`` [m/s²],
+    uniformly sampled; columns of the other outputs (``q[j]``, ``qd[j]``, ``tau_motor[j]``)
+    are read where present and NaN otherwise, so a measurement of the six accelerometers
+    alone is read too.
+
+    Parameters
+    ----------
+    path : str or path-like
+
+    Returns
+    -------
+    Signals
+        ``t`` from the file, ``fs`` from its time step; ``meta`` holds the ``source`` path,
+        ``fs`` and the output groups ``missing`` from the file.
+
+    Raises
+    ------
+    FileNotFoundError
+        If there is no file at ``path``.
+    ValueError
+        If the header lacks ``time`` or an ``acc[j]`` column, a value is not a number, there
+        are fewer than two rows, or the time does not grow in equal steps.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"no signals file {path}")
+    with path.open() as file:
+        names = [name.strip() for name in file.readline().strip().split(",")]
+    required = ["time"] + [f"acc[{j}]" for j in range(1, N_JOINTS + 1)]
+    missing = [name for name in required if name not in names]
+    if missing:
+        raise ValueError(f"{path} has no column {', '.join(missing)}: a signals CSV needs a "
+                         f"header row with time and acc[1] ... acc[{N_JOINTS}]")
+    try:
+        values = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    except ValueError as exc:
+        raise ValueError(f"{path} is not a numeric CSV: {exc}") from None
+    if values.shape[0] < 2 or values.shape[1] != len(names):
+        raise ValueError(f"{path} holds {values.shape[0]} rows of {values.shape[1]} values "
+                         f"under {len(names)} column names; a run needs at least two samples")
+    columns = dict(zip(names, values.T))
+    t = columns["time"]
+    steps = np.diff(t)
+    step = float(np.median(steps))
+    uneven = np.flatnonzero(np.abs(steps - step) > TIME_STEP_TOLERANCE * abs(step))
+    if step <= 0 or uneven.size:
+        row = int(uneven[0]) + 2 if uneven.size else 2
+        raise ValueError(f"{path}: the time does not grow in equal steps (step {step:g} s, "
+                         f"but not between rows {row - 1} and {row} of the data)")
+    fs = float((len(t) - 1) / (t[-1] - t[0]))
+    absent = [group for group in OUTPUT_GROUPS
+              if any(f"{group}[{j}]" not in columns for j in range(1, N_JOINTS + 1))]
+    nan = np.full(len(t), np.nan)
+    groups = {group: np.column_stack([columns.get(f"{group}[{j}]", nan)
+                                      for j in range(1, N_JOINTS + 1)])
+              for group in OUTPUT_GROUPS}
+    return Signals(t=t, fs=fs, meta={"source": str(path), "fs": fs, "missing": absent}, **groups)
 
 
 def plot_signals(path, signals: Signals) -> Path:

@@ -1,0 +1,62 @@
+"""``gluondiag demo`` and ``gluondiag reproduce``: the quick story and the paper's experiments."""
+
+from __future__ import annotations
+
+import argparse
+
+from ..experiments import DEMO_SCALES, REPRODUCE_SCALES
+from .common import EXIT_OK
+
+
+
+def _demo(args) -> int:
+    from ..experiments.demo import run_demo
+
+    run_demo(args.output, scale=args.scale, seed=args.seed, n_jobs=args.jobs,
+             progress=not args.quiet)
+    return EXIT_OK
+
+
+def _reproduce(args) -> int:
+    from ..experiments.reproduce import reproduce
+
+    reproduce(args.output, scale=args.scale, seed=args.seed, n_jobs=args.jobs,
+              progress=not args.quiet)
+    return EXIT_OK
+
+
+def _add_common(parser: argparse.ArgumentParser, scales, default_out: str) -> None:
+    parser.add_argument("--scale", choices=scales, default="small",
+                        help="dataset sizes and training budget (default small)")
+    parser.add_argument("-o", "--output", default=default_out,
+                        help=f"output folder (default {default_out}); datasets in it are reused")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the data and the models")
+    parser.add_argument("-j", "--jobs", type=int, default=None,
+                        help="parallel simulation workers (default: joblib's)")
+    parser.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
+
+
+def register(commands) -> None:
+    """Add the commands to the ``gluondiag`` subparsers."""
+    demo = commands.add_parser(
+        "demo", help="simulate a faulty robot, train both stages, diagnose a new run",
+        description="The whole story in minutes: check the FMU, simulate and plot a healthy "
+        "and a faulty run, generate a stage-1 dataset (sf, motion 1, 100 Hz cycle windows), "
+        "train the two-stage diagnoser (LSTM, then CWT + DCNN), score it on held-out runs, "
+        "and diagnose a new run with an inner-race defect at joint 3, joint by joint. "
+        "Writes model.zip and figures/*.png to the output folder.",
+        epilog="example: gluondiag demo -o demo -j 2   (about 5 min on 2 cores)")
+    _add_common(demo, DEMO_SCALES, "gluondiag-demo")
+    demo.set_defaults(run=_demo)
+
+    reproduce = commands.add_parser(
+        "reproduce", help="regenerate the paper's experiments and write a report",
+        description="Simulate the paper's datasets (sf, mf, jf-sf, jf-mf; motions 1 and 2), "
+        "train and score LSTM, RNN, BPNN, SVM, NBC (stage 1) and DCNN, CNN, BPNN, SVM, NBC "
+        "(stage 2) on run-grouped splits, and write report.md with the analogues of Fig. 10-12 "
+        "and Tables 5, 8 and 9 beside the paper's numbers, plus motion transfer, noise and "
+        "sampling-rate studies.",
+        epilog="example: gluondiag reproduce --scale small -o report -j 2   (about 20 min on "
+        "2 cores; --scale paper is the paper's sizes, a GPU is advised)")
+    _add_common(reproduce, REPRODUCE_SCALES, "gluondiag-report")
+    reproduce.set_defaults(run=_reproduce)

@@ -1,0 +1,345 @@
+"""``gluondiag train``, ``evaluate`` and ``diagnose``: fit a model, score it, diagnose a run."""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+from .common import EXIT_OK
+
+TWO_STAGE = "two-stage"
+DEFAULT_MODELS = {1: TWO_STAGE, 2: "DCNN"}
+SPLITS = ("test", "train", "all")
+OTHER_LABEL = "other"  # a predicted set of faulty joints that no Table 3 label names
+
+
+# --- train ------------------------------------------------------------------------------------
+
+
+def _train(args) -> int:
+    from .. import persist
+    from ..data import load
+
+    dataset = load(args.data)
+    meta = dataset.meta
+    name, estimator, target = _new_model(args, meta)
+    train, test = dataset.train_test()
+    fit_y, test_y = (train.y, test.y) if target == "fault_codes" else (train.y_label, test.y_label)
+    print(f"training {name} (budget {args.budget}, seed {args.seed}) on {len(train)} windows of "
+          f"{args.data}: preset {meta['preset']}, motion {meta['motion']}, "
+          f"{meta['fs']:g} Hz, {meta['window']} samples x {len(meta['channels'])} channels",
+          flush=True)
+    if not args.quiet:
+        _show_epochs(estimator)
+    start = time.perf_counter()
+    estimator.fit(train.X, fit_y)
+    fit_s = time.perf_counter() - start
+    score = float(estimator.score(test.X, test_y)) if len(test) else None
+    scored = "no test windows" if score is None else (
+        f"test {_score_name(target)} {score:.3f} on {len(test)} windows of "
+        f"{len(set(test.groups.tolist()))} held-out runs")
+    metadata = {
+        "dataset": str(Path(args.data).resolve()), "preset": meta["preset"],
+        "stage": meta["stage"], "motion": meta["motion"], "sampling": meta["sampling"],
+        "fs": meta["fs"], "window": meta["window"], "stride": meta["stride"],
+        "channels": meta["channels"], "labels": meta["labels"], "target": target,
+        "model": name, "budget": args.budget, "seed": args.seed, "mode": args.mode,
+        "n_train": len(train), "n_test": len(test), "fit_s": round(fit_s, 3),
+        "test_score": score,
+    }
+    persist.save(estimator, args.output, metadata=metadata)
+    print(f"fitted in {fit_s:.1f} s; {scored}; wrote {args.output}")
+    return EXIT_OK
+
+
+def _new_model(args, meta: dict):
+    """(name, unfitted estimator, target) for the dataset described by ``meta``."""
+    from ..experiments import zoo
+
+    stage = meta["stage"]
+    names = {1: zoo.STAGE1_MODELS, 2: zoo.STAGE2_MODELS}[stage]
+    allowed = {n.lower(): n for n in names + ((TWO_STAGE,) if stage == 1 else ())}
+    name = allowed.get((args.model or DEFAULT_MODELS[stage]).lower())
+    if name is None:
+        raise ValueError(f"unknown model {args.model!r} for the stage-{stage} dataset "
+                         f"{args.data} (preset {meta['preset']}); use one of "
+                         f"{', '.join(allowed.values())}")
+    if args.mode is not None and name != TWO_STAGE:
+        raise ValueError(f"--mode applies to the {TWO_STAGE} model only, not {name}")
+    settings = dict(fs=meta["fs"], budget=args.budget, seed=args.seed)
+    if name == TWO_STAGE:
+        return name, zoo.make_two_stage(mode=args.mode or "paper", **settings), "fault_codes"
+    return name, zoo.make_model(stage, name, **settings), "labels"
+
+
+def _show_epochs(estimator) -> None:
+    """Let the skorch nets inside ``estimator`` print a line per epoch."""
+    from skorch import NeuralNet
+
+    nets = [key for key, value in estimator.get_params().items() if isinstance(value, NeuralNet)]
+    estimator.set_params(**{f"{key}__verbose": 1 for key in nets})
+
+
+def _score_name(target: str) -> str:
+    return "exact-match accuracy" if target == "fault_codes" else "accuracy"
+
+
+# --- evaluate ---------------------------------------------------------------------------------
+
+
+def _evaluate(args) -> int:
+    from .. import persist
+    from ..data import load
+    from ..inference import input_spec
+
+    manifest = persist.read_manifest(args.model)
+    dataset = load(args.data)
+    target = _check_fits(args, input_spec(args.model), manifest, dataset)
+    estimator = persist.load(args.model)
+    part = dataset if args.split == "all" else dict(zip(("train", "test"),
+                                                        dataset.train_test()))[args.split]
+    if not len(part):
+        raise ValueError(f"{args.data} has no {args.split} windows")
+    results = (_two_stage_results if target == "fault_codes" else _label_results)(estimator, part)
+    split = "all runs" if args.split == "all" else f"{args.split} split"
+    print(f"{args.model} on {args.data} ({split}, {len(part)} windows of "
+          f"{len(set(part.groups.tolist()))} runs)")
+    print(results.pop("text"))
+    if args.json:
+        results = {"model": str(args.model), "data": str(args.data), "split": args.split,
+                   "n_windows": len(part), "target": target, **results}
+        Path(args.json).write_text(json.dumps(_finite(results), indent=2) + "\n")
+        print(f"wrote {args.json}")
+    return EXIT_OK
+
+
+def _check_fits(args, spec, manifest: dict, dataset) -> str:
+    """The model's target ("fault_codes" or "labels"), or a ValueError if it misfits the data."""
+    from ..inference import InputSpec
+
+    _, n_steps, n_channels = dataset.X.shape
+    data_spec = InputSpec(float(dataset.meta["fs"]), n_steps, n_channels)
+    if (spec.n_steps, spec.n_channels) != (n_steps, n_channels) or (
+            spec.fs is not None and abs(spec.fs - data_spec.fs) > 1e-9 * data_spec.fs):
+        raise ValueError(f"{args.model} does not fit {args.data}: the model reads "
+                         f"{spec.describe()}, the dataset holds {data_spec.describe()}")
+    described = manifest["estimator"]
+    target = manifest["metadata"].get("target") or (
+        "fault_codes" if "stage1_classes_" in described else "labels")
+    learned = described.get("stage1_classes_" if target == "fault_codes" else "classes_") or []
+    if any(isinstance(label, str) for label in learned):  # not a multilabel two-stage model
+        unknown = [label for label in dataset.labels if label not in learned]
+        if unknown:
+            raise ValueError(f"{args.model} does not fit {args.data}: the dataset holds labels "
+                             f"{', '.join(unknown)}, the model learned only "
+                             f"{', '.join(map(str, learned))}")
+    return target
+
+
+def _label_results(estimator, part) -> dict:
+    """Accuracy, per-label precision/recall/F1 and confusion of a label classifier."""
+    predicted = estimator.predict(part.X)
+    return _label_scores(part.y_label, predicted, part.labels, "accuracy")
+
+
+def _two_stage_results(estimator, part) -> dict:
+    """Both stages' scores, per-joint accuracy, and the stage-1 label and fault-type tables."""
+    import numpy as np
+
+    from .. import labels
+
+    scores = estimator.stage_scores(part.X, part.y)
+    predicted = estimator.predict(part.X)
+    per_joint = (predicted == part.y).mean(axis=0)
+    stage1 = _label_scores(part.y_label, _stage1_labels(predicted != 0), part.labels,
+                           "stage-1 label accuracy")
+    stage1_text = stage1.pop("text")
+    names = [fault.short for fault in labels.FAULT_TYPES]
+    codes = np.arange(labels.N_FAULT_TYPES)
+    fault_matrix = _confusion(part.y.ravel(), predicted.ravel(), codes)
+    text = "\n".join([
+        f"exact-match accuracy (all six joints right) {scores['exact_match']:.3f}",
+        "per-joint accuracy  " + "  ".join(f"J{j + 1} {a:.3f}" for j, a in enumerate(per_joint)),
+        f"stage 2 accuracy on the faulty joints (given stage 1 right) {scores['stage2']:.3f}",
+        stage1_text,
+        "fault types over all (window, joint) pairs (rows: true, columns: predicted)",
+        _matrix_text(names, fault_matrix),
+    ])
+    return {"accuracy": scores["exact_match"], "stage_scores": scores,
+            "per_joint_accuracy": per_joint.tolist(), "stage1": stage1,
+            "fault_confusion": {"labels": names, "matrix": fault_matrix.tolist()}, "text": text}
+
+
+def _stage1_labels(masks):
+    """Table 3 label of each predicted set of faulty joints (n, 6), OTHER_LABEL where none."""
+    import numpy as np
+
+    from .. import labels
+
+    table = labels.label_to_mask(labels.ALL_LABELS)
+    matches = (masks[:, None, :] == table).all(axis=-1)
+    return np.where(matches.any(axis=1), np.asarray(labels.ALL_LABELS)[matches.argmax(axis=1)],
+                    OTHER_LABEL)
+
+
+def _label_scores(truth, predicted, order, what: str) -> dict:
+    from sklearn.metrics import accuracy_score, classification_report
+
+    names = list(order) + sorted(set(map(str, predicted)) - set(order))
+    matrix = _confusion(truth, predicted, names)
+    text = "\n".join([
+        f"{what} {accuracy_score(truth, predicted):.3f}",
+        classification_report(truth, predicted, labels=names, digits=3, zero_division=0),
+        "confusion matrix (rows: true, columns: predicted)",
+        _matrix_text(names, matrix),
+    ])
+    report = classification_report(truth, predicted, labels=names, zero_division=0,
+                                   output_dict=True)
+    return {"accuracy": float(accuracy_score(truth, predicted)), "report": report,
+            "confusion": {"labels": names, "matrix": matrix.tolist()}, "text": text}
+
+
+def _confusion(truth, predicted, names):
+    from sklearn.metrics import confusion_matrix
+
+    return confusion_matrix(truth, predicted, labels=names)
+
+
+def _matrix_text(names, matrix) -> str:
+    width = max(6, *(len(str(name)) + 1 for name in names), len(str(matrix.max())) + 1)
+    lines = [" " * width + "".join(f"{name:>{width}}" for name in names)]
+    lines += [f"{name:<{width}}" + "".join(f"{count:>{width}}" for count in row)
+              for name, row in zip(names, matrix)]
+    return "\n".join(lines)
+
+
+def _finite(value):
+    """``value`` with NaN floats as None, for strict JSON."""
+    if isinstance(value, dict):
+        return {key: _finite(item) for key, item in value.items()}
+    if isinstance(value, list):
+        return [_finite(item) for item in value]
+    return None if isinstance(value, float) and value != value else value
+
+
+# --- diagnose ---------------------------------------------------------------------------------
+
+
+def _diagnose(args) -> int:
+    from ..inference import diagnose_run, input_spec
+    from ..plant.signals_io import read_signals
+
+    spec = input_spec(args.model)
+    if args.signals is not None:
+        given = [flag for flag, value in (("--duration", args.duration), ("--seed", args.seed),
+                                          ("--noise", args.noise), ("--width", args.width))
+                 if value is not None]
+        if given:
+            args.usage_error(f"{', '.join(given)} describe a simulated run, not --signals")
+        signals, truth = read_signals(args.signals), None
+        source = args.signals
+    else:
+        signals, truth = _simulated(args, spec)
+        source = f"simulated motion {args.motion}, faults {args.fault}"
+    diagnosis = diagnose_run(args.model, signals.acc, signals.fs, stride=args.stride)
+    print(f"{args.model} ({spec.describe()}) on {source}: "
+          f"{len(signals.t)} samples at {signals.fs:g} Hz ({signals.t[-1] - signals.t[0]:g} s)")
+    print(diagnosis.describe(truth))
+    return EXIT_OK
+
+
+def _simulated(args, spec):
+    """A run of the scenario of ``args`` at the model's rate, and its fault codes."""
+    from ..data import SAMPLINGS
+    from ..plant import Scenario, simulate
+
+    if spec.fs is None:
+        raise ValueError(f"{args.model} records no sampling rate to simulate at; "
+                         f"give --signals RUN.csv")
+    # The data presets' rates are simulated as gluondiag.data does (the paper's 100 Hz at
+    # 2 kHz, point sampled by cut_windows, the sensor noise drawn at 100 Hz).
+    sampling = next((s for s in SAMPLINGS.values() if s.fs == spec.fs), None)
+    scenario = Scenario(
+        motion=args.motion, faults=args.fault,
+        duration=1.5 * spec.n_steps / spec.fs if args.duration is None else args.duration,
+        defect_width=0.5e-3 if args.width is None else args.width,
+        noise_std=0.02 if args.noise is None else args.noise,
+        seed=0 if args.seed is None else args.seed,
+        fs=spec.fs if sampling is None else sampling.simulation_fs,
+        parameters={} if sampling is None else {"sensors.noise_rate": sampling.fs})
+    truth = scenario.fault_vector()
+    return simulate(scenario), truth
+
+
+# --- parsers ----------------------------------------------------------------------------------
+
+
+def register(commands) -> None:
+    """Add the commands to the ``gluondiag`` subparsers."""
+    train = commands.add_parser(
+        "train", help="fit a model on a stored dataset and save it as an artifact",
+        description="Fit a model on the training runs of a dataset (gluondiag dataset), score "
+        "it on the held-out test runs and save it with gluondiag.persist. Stage-1 datasets "
+        "(presets sf, mf) train the two-stage diagnoser on the per-joint fault codes by "
+        "default; stage-2 datasets (jf-sf, jf-mf) the DCNN on the JF labels. The models of "
+        "gluondiag.experiments.zoo learn the dataset's labels.",
+        epilog="examples: gluondiag train data/sf_m1 -o sf.zip --budget small; "
+        "gluondiag train data/sf_m1 -o sf_svm.zip --model SVM; "
+        "gluondiag train data/jfsf_m1 -o jf.zip --model Envelope")
+    train.add_argument("data", help="dataset directory")
+    train.add_argument("-o", "--output", required=True, help="artifact file to write (.zip)")
+    train.add_argument("--model", help=f"{TWO_STAGE} (default for stage-1 data), DCNN (default "
+                       "for stage-2 data), or another model of gluondiag.experiments.zoo for "
+                       "the dataset's stage, e.g. LSTM, SVM, NBC (an unknown name lists them)")
+    train.add_argument("--budget", choices=("tiny", "small", "paper"), default="small",
+                       help="training budget of the nets: tiny (2 epochs), small (default), "
+                       "paper (the paper's settings)")
+    train.add_argument("--seed", type=int, default=0, help="seed of the nets and baselines")
+    train.add_argument("--mode", choices=("paper", "multilabel"),
+                       help=f"{TWO_STAGE} stage 1: paper (Table 3 labels, default) or "
+                       "multilabel (one decision per joint, any combination)")
+    train.add_argument("-q", "--quiet", action="store_true", help="no epoch lines of the nets")
+    train.set_defaults(run=_train)
+
+    evaluate = commands.add_parser(
+        "evaluate", help="score a saved model on a dataset",
+        description="Accuracy, per-label precision/recall/F1 and the confusion matrix of a "
+        "saved model on a dataset's split; for a two-stage model also the exact-match and "
+        "per-joint accuracy, stage-1 label accuracy and stage 2's accuracy. A model trained "
+        "on other windows (rate, length, channels) or labels than the dataset's is refused.",
+        epilog="example: gluondiag evaluate --model sf.zip data/sf_m2 --split all "
+        "--json sf_on_m2.json")
+    evaluate.add_argument("--model", required=True, help="artifact file (gluondiag train)")
+    evaluate.add_argument("data", help="dataset directory")
+    evaluate.add_argument("--split", choices=SPLITS, default="test",
+                          help="the runs scored (default test; all: the whole dataset)")
+    evaluate.add_argument("--json", help="also write the scores to this JSON file")
+    evaluate.set_defaults(run=_evaluate)
+
+    diagnose = commands.add_parser(
+        "diagnose", help="diagnose a run, recorded or simulated, joint by joint",
+        description="Cut a run's six accelerometer signals into the model's windows "
+        "(point sampling them down to its rate), predict each window and print each joint's "
+        "most frequent fault type with the share of windows agreeing. The run is a CSV "
+        "(gluondiag simulate -o) or is simulated at the model's rate, then printed beside "
+        "the truth.",
+        epilog="examples: gluondiag diagnose --model sf.zip --motion 1 --fault 3=IF; "
+        "gluondiag diagnose --model sf.zip --signals run.csv")
+    diagnose.add_argument("--model", required=True, help="artifact file (gluondiag train)")
+    run = diagnose.add_mutually_exclusive_group(required=True)
+    run.add_argument("--signals", metavar="RUN.csv", help="signals CSV (gluondiag simulate -o)")
+    run.add_argument("--fault", help="simulate a run with these faults, e.g. 3=IF or "
+                     "2=OFY,3=JF4 (Norm: healthy)")
+    diagnose.add_argument("--motion", type=int, choices=(1, 2), default=1,
+                          help="planned motion of the simulated run")
+    diagnose.add_argument("--duration", type=float,
+                          help="simulated time [s] (default 1.5 windows)")
+    diagnose.add_argument("--seed", type=int, help="seed of the simulated run (default 0)")
+    diagnose.add_argument("--noise", type=float,
+                          help="accelerometer noise rms [m/s²] (default 0.02)")
+    diagnose.add_argument("--width", type=float, help="defect width [m] (default 0.5e-3)")
+    diagnose.add_argument("--stride", type=int,
+                          help="window start-to-start distance [samples at the model's rate] "
+                          "(default a tenth of a window)")
+    diagnose.set_defaults(run=_diagnose, usage_error=diagnose.error)

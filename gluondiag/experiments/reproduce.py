@@ -1,0 +1,313 @@
+"""``gluondiag reproduce``: the paper's experiments regenerated on our plant, as a report.
+
+Every dataset is simulated by :func:`gluondiag.data.make_dataset` (resumable: a second call
+reuses finished datasets) and split by run, so no test window shares a run with a training
+window. The main tables use the paper's sampling (100 Hz point samples, one 10 s cycle per
+window); the extra sections compare it with 10 kHz windows of 1 s, test across motions and
+add noise.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .. import labels
+from ..data import load, make_dataset
+from . import REPRODUCE_SCALES, figures, zoo
+from .evaluation import Result, add_noise, fit_and_score
+from .paper_results import TABLE5_LSTM, TABLE8_BACKBONES, TABLE9_DCNN
+from .report import Report
+
+MOTIONS = (1, 2)
+STAGE1_PRESETS = ("sf", "mf")
+STAGE2_PRESETS = ("jf-sf", "jf-mf")
+SNR_DB = (30.0, 20.0, 10.0, 5.0, 0.0)
+# Table 8 analogue: DenseNet sizes of the built-in DCNN (torchvision backbones when installed).
+DENSENET_VARIANTS = {
+    "DenseNet 3x2, growth 8 (default)": {},
+    "DenseNet 3x4, growth 12": {"dcnn__module__block_layers": (4, 4, 4),
+                                "dcnn__module__growth_rate": 12},
+}
+TORCHVISION_BACKBONES = ("densenet121", "mobilenet_v2", "resnet50")
+FIG10_FAULTS = {"healthy": "Norm", "fault at joint 2": "2=IF", "fault at joint 3": "3=IF",
+                "fault at joint 4": "4=IF"}
+
+
+@dataclass
+class _Context:
+    out: Path
+    scale: str
+    seed: int
+    n_jobs: int | None
+    progress: bool
+    log: object
+    timings: dict = field(default_factory=dict)
+
+    def dataset(self, preset: str, motion: int, sampling: str = "paper"):
+        name = f"{preset}_m{motion}" + ("" if sampling == "paper" else f"_{sampling}")
+        path = self.out / "data" / name
+        if (path / "meta.json").exists():
+            return name, load(path)
+        self.log(f"simulating dataset {name} ({self.scale})")
+        start = time.perf_counter()
+        dataset = make_dataset(preset, out=path, motion=motion, scale=self.scale, seed=self.seed,
+                               sampling=sampling, n_jobs=self.n_jobs, progress=self.progress)
+        self.timings[f"dataset {name}"] = time.perf_counter() - start
+        return name, dataset
+
+    def fit(self, stage: int, model: str, name: str, dataset, **params) -> Result:
+        train, test = dataset.train_test()
+        estimator = zoo.make_model(stage, model, fs=dataset.meta["fs"], budget=self.scale,
+                                   seed=self.seed).set_params(**params)
+        result = fit_and_score(model, name, estimator, train, test, dataset.labels)
+        self.log(f"  {model:>9} on {name}: test accuracy {result.test_accuracy:.3f} "
+                 f"({result.fit_seconds:.1f} s)")
+        return result
+
+
+def reproduce(out, scale: str = "small", *, seed: int = 0, n_jobs: int | None = None,
+              progress: bool = True, log=print) -> Path:
+    """Run the paper's experiments at ``scale`` and write ``out/report.md`` with its figures.
+
+    Parameters
+    ----------
+    out : path-like
+        Output directory: ``report.md``, ``figures/*.png`` and the datasets under ``data/``
+        (kept, so a second call reuses them).
+    scale : {"tiny", "small", "paper"}, default="small"
+        Dataset sizes (see :mod:`gluondiag.data.presets`) and the nets' training budget
+        (:mod:`gluondiag.experiments.zoo`). ``small`` takes about 20 min on 2 CPU cores;
+        ``paper`` is the paper's sizes and settings (a GPU is advised).
+    seed : int, default=0
+        Seed of the datasets and the models.
+    n_jobs : int or None, default=None
+        Parallel simulation workers (joblib).
+    progress : bool, default=True
+        Progress bars while simulating.
+    log : callable, default=print
+        Receives one line per step.
+
+    Returns
+    -------
+    Path
+        The report.
+    """
+    if scale not in REPRODUCE_SCALES:
+        raise ValueError(f"unknown scale {scale!r}; use one of {REPRODUCE_SCALES}")
+    out = Path(out)
+    (out / "figures").mkdir(parents=True, exist_ok=True)
+    ctx = _Context(out, scale, seed, n_jobs, progress, log)
+    start = time.perf_counter()
+    report = Report(out, f"gluondiag reproduce — scale {scale}")
+    report.text(_INTRODUCTION)
+    _signals_section(ctx, report)
+    stage1 = _stage_section(ctx, report, 1)
+    stage2 = _stage_section(ctx, report, 2)
+    _backbone_section(ctx, report)
+    _cross_motion_section(ctx, report, stage1, stage2)
+    _noise_section(ctx, report, stage1, stage2)
+    _sampling_section(ctx, report, stage1, stage2)
+    _two_stage_section(ctx, report)
+    ctx.timings["total"] = time.perf_counter() - start
+    report.heading("Run time")
+    report.table(["step", "seconds"], [(k, f"{v:.1f}") for k, v in ctx.timings.items()])
+    path = report.write()
+    log(f"wrote {path} ({ctx.timings['total'] / 60:.1f} min)")
+    return path
+
+
+_INTRODUCTION = """
+The experiments of Sections 4.1-4.2 of the paper, regenerated on the gluondiag plant (the
+Modelica robot exported as an FMU). What differs from the paper:
+
+- **Splits by run.** Test windows come from simulated runs that no training window comes
+  from (the paper split windows of the same runs, which overlap). This is harder and honest.
+- **Sampling.** The main tables use the paper's sampling: 100 Hz point samples (its simulator
+  wrote every 0.01 s, with no anti-alias filter), windows of 1000 points (one 10 s cycle),
+  1 s apart. The bearing impacts ring at 1.8-3.9 kHz, so at 100 Hz they alias; the last
+  sections compare windows of 1 s at 10 kHz.
+- **Plant.** Our robot reads accelerometers that also see the arm's rigid-body acceleration,
+  sensor noise (0.01-0.05 m/s² per run), random slip and defect widths per run; a joint's
+  defect only strikes while that joint turns.
+- **Front ends.** LSTM, RNN and 1-D CNN read the envelope of each channel
+  (`gluondiag.pipeline.make_locator`), not raw samples; the DCNN reads 64x64 CWT scalograms
+  (the paper: 140x140x3 into ImageNet backbones).
+"""
+
+
+def _signals_section(ctx: _Context, report: Report) -> None:
+    from ..plant import Scenario, simulate
+
+    report.heading("Fig. 10 analogue: joint-2 vibration, healthy and faulty")
+    duration = 2.0 if ctx.scale == "tiny" else 10.0
+    panels = {}
+    for case, fault in FIG10_FAULTS.items():
+        signals = simulate(Scenario(motion=1, duration=duration, faults=fault, seed=ctx.seed))
+        acc = signals.acc[:, 1]
+        panels[case] = {"10 kHz": (signals.t, acc), "100 Hz points": (signals.t[::100], acc[::100])}
+    path = figures.signal_panels(ctx.out / "figures" / "fig10_signals.png", panels,
+                                 title="Accelerometer of joint 2, motion 1 (faults: inner race)",
+                                 ylabel="acc [m/s²]")
+    report.figure(path, "Joint-2 acceleration for a healthy robot and an inner-race defect at "
+                  "joint 2, 3 or 4 (left: 10 kHz, right: the paper's 100 Hz point samples)")
+
+
+def _stage_section(ctx: _Context, report: Report, stage: int) -> dict:
+    presets, models = ((STAGE1_PRESETS, zoo.STAGE1_MODELS) if stage == 1
+                       else (STAGE2_PRESETS, zoo.STAGE2_MODELS))
+    headline, paper_table = ("LSTM", TABLE5_LSTM) if stage == 1 else ("DCNN", TABLE9_DCNN)
+    results = {}
+    for preset in presets:
+        for motion in MOTIONS:
+            name, dataset = ctx.dataset(preset, motion)
+            ctx.log(f"stage {stage}: {name}")
+            results[preset, motion] = {m: ctx.fit(stage, m, name, dataset) for m in models}
+    table_no, fig_no = ("5", "11") if stage == 1 else ("9", "12")
+    report.heading(f"Table {table_no} analogue: {headline} precision, recall and F1 per label")
+    report.text(f"Ours beside the paper's, on the test split at the paper's sampling: "
+                f"precision, recall and F1 per label, then the paper's three.")
+    for preset in presets:
+        rows = []
+        for motion in MOTIONS:
+            result = results[preset, motion][headline]
+            for k, label in enumerate(result.labels):
+                paper = paper_table[preset][motion].get(label)
+                rows.append((f"motion {motion}", label, result.precision[k], result.recall[k],
+                             result.f1[k], *(paper if paper else ("-",) * 3)))
+        report.text(f"**{preset}**")
+        report.table(["motion", "label", "precision", "recall", "F1", "paper P", "paper R",
+                      "paper F1"], rows)
+    for motion in MOTIONS:
+        accuracies = {p.upper(): {m: results[p, motion][m].test_accuracy for m in models}
+                      for p in presets}
+        path = figures.accuracy_bars(
+            ctx.out / "figures" / f"fig{fig_no}_stage{stage}_motion{motion}.png", accuracies,
+            title=f"Stage {stage}, motion {motion}: test accuracy")
+        report.figure(path, f"Fig. {fig_no} analogue, motion {motion}: stage-{stage} test accuracy")
+    report.table(["dataset"] + [f"{m} test acc" for m in models] + [f"{headline} train acc"],
+                 [(f"{p} m{mo}", *(results[p, mo][m].test_accuracy for m in models),
+                   results[p, mo][headline].train_accuracy) for p in presets for mo in MOTIONS])
+    first = results[presets[0], 1][headline]
+    path = figures.confusion(ctx.out / "figures" / f"confusion_stage{stage}.png", first.confusion,
+                             first.labels, title=f"{headline}, {first.dataset}, test split")
+    report.figure(path, f"Confusion matrix of the {headline} on {first.dataset}")
+    if stage == 2:
+        _scalogram_figure(ctx, report, presets[0])
+    return results
+
+
+def _scalogram_figure(ctx: _Context, report: Report, preset: str) -> None:
+    from ..features import CWTScalogram
+
+    _, dataset = ctx.dataset(preset, 1)
+    train, _ = dataset.train_test()
+    picks = [int(np.flatnonzero(train.y_label == label)[0]) for label in dataset.labels]
+    cwt = CWTScalogram(fs=dataset.meta["fs"], n_scales=64, image_size=(64, 64))
+    images = cwt.fit_transform(np.asarray(train.X[picks]))
+    duration = dataset.X.shape[1] / dataset.meta["fs"]
+    path = figures.scalograms(ctx.out / "figures" / "scalograms.png", images, dataset.labels,
+                              duration_s=duration, frequencies=cwt.frequencies_,
+                              title=f"DCNN inputs: CWT scalograms of joint 2 ({preset}, motion 1)")
+    report.figure(path, "One training scalogram per fault label (what the DCNN sees)")
+
+
+def _backbone_section(ctx: _Context, report: Report) -> None:
+    report.heading("Table 8 analogue: DCNN backbones on the SF dataset (jf-sf, motion 1)")
+    name, dataset = ctx.dataset("jf-sf", 1)
+    variants = dict(DENSENET_VARIANTS)
+    try:
+        import torchvision  # noqa: F401
+    except ImportError:
+        report.text("torchvision is not installed: the paper's ImageNet backbones "
+                    f"({', '.join(TORCHVISION_BACKBONES)}) are skipped; `pip install "
+                    "torchvision` adds them (trained from scratch, no download).")
+    else:
+        variants.update({b: {"dcnn__backbone": b, "cwt__colormap": "viridis"}
+                         for b in TORCHVISION_BACKBONES})
+    rows = []
+    for variant, params in variants.items():
+        result = ctx.fit(2, "DCNN", name, dataset, **params)
+        rows.append((variant, result.train_accuracy, result.test_accuracy,
+                     f"{result.n_parameters:,}", f"{result.fit_seconds:.0f}"))
+    rows += [(f"paper: {k}", v[0], v[1], f"{v[2]:,}", "-") for k, v in TABLE8_BACKBONES.items()]
+    report.table(["model", "train accuracy", "test accuracy", "parameters", "fit [s]"], rows)
+
+
+def _cross_motion_section(ctx, report, stage1, stage2) -> None:
+    report.heading("Beyond the paper: train on motion 1, test on motion 2")
+    rows = []
+    for (preset, model), results in (((p, "LSTM"), stage1) for p in STAGE1_PRESETS):
+        rows.append(_cross_row(ctx, preset, model, results))
+    for (preset, model), results in (((p, "DCNN"), stage2) for p in STAGE2_PRESETS):
+        rows.append(_cross_row(ctx, preset, model, results))
+    report.table(["dataset", "model", "motion 1 → 1", "motion 1 → 2", "motion 2 → 2"], rows)
+
+
+def _cross_row(ctx, preset: str, model: str, results: dict) -> tuple:
+    _, dataset = ctx.dataset(preset, 2)
+    _, test = dataset.train_test()
+    trained_on_1 = results[preset, 1][model]
+    return (preset, model, trained_on_1.test_accuracy,
+            trained_on_1.score_on(np.asarray(test.X), test.y_label),
+            results[preset, 2][model].test_accuracy)
+
+
+def _noise_section(ctx, report, stage1, stage2) -> None:
+    report.heading("Beyond the paper: accuracy against added noise")
+    report.text("White Gaussian noise added to the test windows of motion 1 at a signal-to-noise "
+                "ratio relative to each window-channel's power (models trained without it).")
+    rng = np.random.default_rng(ctx.seed)
+    for stage, (preset, results, models) in enumerate(
+            ((STAGE1_PRESETS[0], stage1, ("LSTM", "SVM")),
+             (STAGE2_PRESETS[0], stage2, ("DCNN", "SVM"))), start=1):
+        _, dataset = ctx.dataset(preset, 1)
+        _, test = dataset.train_test()
+        noisy = {snr: add_noise(test.X, snr, rng) for snr in SNR_DB}
+        series = {m: [results[preset, 1][m].score_on(noisy[snr], test.y_label) for snr in SNR_DB]
+                  for m in models}
+        path = figures.curves(ctx.out / "figures" / f"snr_stage{stage}.png", SNR_DB, series,
+                              xlabel="SNR [dB]", ylabel="test accuracy",
+                              title=f"Stage {stage} ({preset}, motion 1) under added noise")
+        report.figure(path, f"Stage {stage}: test accuracy against SNR")
+        report.table(["model"] + [f"{snr:g} dB" for snr in SNR_DB] + ["clean"],
+                     [(m, *series[m], results[preset, 1][m].test_accuracy) for m in models])
+
+
+def _sampling_section(ctx, report, stage1, stage2) -> None:
+    report.heading("Beyond the paper: 100 Hz cycle windows against 10 kHz windows of 1 s")
+    report.text("`physical` sampling: 10 kHz, windows of 1 s, 0.25 s apart, so a window sees "
+                "the bearing resonance but only a tenth of the motion cycle; a window taken "
+                "while the faulty joint rests shows no impacts.")
+    rows = []
+    for stage, preset, results, models in ((1, "sf", stage1, ("LSTM", "SVM")),
+                                           (2, "jf-sf", stage2, ("DCNN", "Envelope"))):
+        name, dataset = ctx.dataset(preset, 1, sampling="physical")
+        for model in models:
+            physical = ctx.fit(stage, model, name, dataset)
+            rows.append((preset, model, results[preset, 1][model].test_accuracy,
+                         physical.test_accuracy))
+    report.table(["dataset (motion 1)", "model", "paper sampling", "physical sampling"], rows)
+
+
+def _two_stage_section(ctx, report) -> None:
+    report.heading("Both stages together: TwoStageDiagnoser on sf, motion 1")
+    name, dataset = ctx.dataset("sf", 1)
+    train, test = dataset.train_test()
+    diagnoser = zoo.make_two_stage(fs=dataset.meta["fs"], budget=ctx.scale, seed=ctx.seed)
+    start = time.perf_counter()
+    diagnoser.fit(np.asarray(train.X), train.y)
+    fit_s = time.perf_counter() - start
+    predicted = diagnoser.predict(np.asarray(test.X))
+    exact = float(np.mean(np.all(predicted == test.y, axis=1)))
+    per_joint = np.mean(predicted == test.y, axis=0)
+    located = float(np.mean(np.all((predicted != 0) == (test.y != 0), axis=1)))
+    ctx.log(f"two-stage on {name}: exact match {exact:.3f} ({fit_s:.0f} s)")
+    report.text(f"Stage 1 LSTM and stage 2 DCNN trained on {len(train)} windows "
+                f"({fit_s:.0f} s); on {len(test)} test windows: all six joints right "
+                f"(exact match) {exact:.3f}; faulty joints found {located:.3f}.")
+    report.table(["joint"] + [str(j) for j in range(1, labels.N_JOINTS + 1)],
+                 [("accuracy", *per_joint.tolist())])

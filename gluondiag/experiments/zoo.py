@@ -1,0 +1,109 @@
+"""The models the experiments compare, by name, at a training budget.
+
+Stage 1 (which joints are faulty; windows of all six channels): the paper's LSTM and simple
+RNN, and its shallow baselines BPNN, SVM and NBC on wavelet-packet energies. Stage 2 (the
+fault type of one joint; windows of its channel): the paper's DCNN on CWT scalograms, its
+two-layer 1-D CNN, the same shallow baselines, and the envelope-spectrum baseline it did not
+try. The recurrent nets and the 1-D CNN read the envelope front end of
+:func:`~gluondiag.pipeline.make_locator` (see there); the paper fed them normalised raw
+samples.
+
+Budgets: ``tiny`` (2 epochs, to exercise the code), ``small`` (the nets' small defaults:
+32 recurrent units, a compact DenseNet, 10 epochs) and ``paper`` (the paper's settings,
+Tables 4 and 7: 500 LSTM units, 20 epochs, batch 50; DCNN 15 epochs, batch 20, Adam).
+"""
+
+from __future__ import annotations
+
+from sklearn.pipeline import Pipeline
+
+from ..bearing import RESONANCE_BAND_HZ
+from ..nets import CNN1DClassifier, LSTMClassifier, RNNClassifier
+from ..pipeline import make_baseline, make_locator, make_typer
+
+BUDGETS = ("tiny", "small", "paper")
+STAGE1_MODELS = ("LSTM", "RNN", "BPNN", "SVM", "NBC")
+STAGE2_MODELS = ("DCNN", "CNN", "BPNN", "SVM", "NBC", "Envelope")
+_TINY_EPOCHS = 2
+
+
+def _net_settings(net_class, budget: str, seed: int) -> dict:
+    if budget == "paper":
+        return {**net_class._paper_settings, "random_state": seed}
+    settings = {"random_state": seed}
+    if budget == "tiny":
+        settings["max_epochs"] = _TINY_EPOCHS
+    return settings
+
+
+def _sequence_net(net_class, step: str, fs: float, budget: str, seed: int) -> Pipeline:
+    """Envelope front end and scaling of :func:`make_locator`, then ``net_class``."""
+    locator = make_locator(fs=fs)
+    steps = locator.steps[:-1] + [(step, net_class(**_net_settings(net_class, budget, seed)))]
+    return Pipeline(steps)
+
+
+def _prefixed(step: str, settings: dict) -> dict:
+    return {f"{step}__{name}": value for name, value in settings.items()}
+
+
+def _baseline(name: str, fs: float, seed: int) -> Pipeline:
+    if name == "Envelope":
+        if RESONANCE_BAND_HZ[1] >= fs / 2:
+            return make_baseline("envelope", features__band=None, features__fs=fs)
+        return make_baseline("envelope", features__band=RESONANCE_BAND_HZ, features__fs=fs)
+    params = {"classifier__random_state": seed} if name in ("BPNN", "SVM") else {}
+    return make_baseline(name.lower(), **params)
+
+
+def make_model(stage: int, name: str, *, fs: float, budget: str = "small", seed: int = 0):
+    """An unfitted classifier of windows for ``stage`` called ``name``.
+
+    Parameters
+    ----------
+    stage : {1, 2}
+        1: windows (n, n_steps, 6) → stage-1 labels (``Norm``, ``SF1``...); 2: windows
+        (n, n_steps, 1) of one joint → fault labels (``JF0``-``JF5``).
+    name : str
+        One of ``STAGE1_MODELS`` or ``STAGE2_MODELS``.
+    fs : float
+        Sampling rate of the windows [Hz].
+    budget : {"tiny", "small", "paper"}, default="small"
+        Training budget of the nets (ignored by the shallow baselines).
+    seed : int, default=0
+        Seed of the nets' initialisation and shuffling, and of SVM and BPNN.
+
+    Returns
+    -------
+    estimator : sklearn.pipeline.Pipeline
+        ``fit(X, y)`` with string labels, ``predict``, ``score``.
+    """
+    names = {1: STAGE1_MODELS, 2: STAGE2_MODELS}.get(stage)
+    if names is None:
+        raise ValueError(f"stage must be 1 or 2, got {stage!r}")
+    if name not in names:
+        raise ValueError(f"unknown stage-{stage} model {name!r}; use one of {names}")
+    if budget not in BUDGETS:
+        raise ValueError(f"unknown budget {budget!r}; use one of {BUDGETS}")
+    if name == "LSTM":
+        return _sequence_net(LSTMClassifier, "lstm", fs, budget, seed)
+    if name == "RNN":
+        return _sequence_net(RNNClassifier, "rnn", fs, budget, seed)
+    if name == "CNN":
+        return _sequence_net(CNN1DClassifier, "cnn", fs, budget, seed)
+    if name == "DCNN":
+        from ..nets import DCNNClassifier
+
+        return make_typer(fs=fs, **_prefixed("dcnn", _net_settings(DCNNClassifier, budget, seed)))
+    return _baseline(name, fs, seed)
+
+
+def make_two_stage(*, fs: float, budget: str = "small", seed: int = 0, mode: str = "paper"):
+    """The :class:`~gluondiag.pipeline.TwoStageDiagnoser` of the LSTM and the DCNN at ``budget``."""
+    from ..pipeline import TwoStageDiagnoser
+
+    return TwoStageDiagnoser(
+        locator=make_model(1, "LSTM", fs=fs, budget=budget, seed=seed),
+        typer=make_model(2, "DCNN", fs=fs, budget=budget, seed=seed),
+        mode=mode, fs=fs,
+    )

@@ -1,0 +1,132 @@
+"""The experiments: model catalogue, scoring, report, and the demo and reproduce commands."""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pytest
+
+from gluondiag import persist
+from gluondiag.cli import main
+from gluondiag.experiments import DEMO_SCALES, REPRODUCE_SCALES, zoo
+from gluondiag.experiments.demo import run_demo
+from gluondiag.experiments.evaluation import add_noise, count_parameters
+from gluondiag.experiments.report import Report, markdown_table
+from gluondiag.experiments.reproduce import reproduce
+
+REPORT_SECTIONS = (
+    "Fig. 10 analogue", "Table 5 analogue", "Table 9 analogue", "Table 8 analogue",
+    "train on motion 1, test on motion 2", "accuracy against added noise",
+    "100 Hz cycle windows against 10 kHz", "Both stages together", "Run time",
+)
+
+
+def test_scales_are_the_datasets_scales():
+    from gluondiag.data import SCALES
+
+    assert REPRODUCE_SCALES == SCALES and set(DEMO_SCALES) <= set(SCALES)
+
+
+@pytest.mark.parametrize("stage, names", [(1, zoo.STAGE1_MODELS), (2, zoo.STAGE2_MODELS)])
+@pytest.mark.parametrize("fs", [100.0, 10_000.0])
+def test_every_model_of_the_catalogue_is_built(stage, names, fs):
+    for name in names:
+        model = zoo.make_model(stage, name, fs=fs, budget="paper", seed=3)
+        assert hasattr(model, "fit") and hasattr(model, "predict")
+
+
+def test_budgets_set_the_nets_training():
+    assert zoo.make_model(1, "LSTM", fs=100.0, budget="tiny")[-1].max_epochs == 2
+    paper = zoo.make_model(1, "LSTM", fs=100.0, budget="paper")[-1]
+    assert paper.module__hidden_size == 500 and paper.max_epochs == 20
+    assert zoo.make_model(2, "DCNN", fs=100.0, budget="paper")[-1].batch_size == 20
+
+
+@pytest.mark.parametrize("args, match", [
+    ((3, "LSTM"), "stage must be 1 or 2"),
+    ((1, "DCNN"), "unknown stage-1 model 'DCNN'"),
+    ((2, "LSTM"), "unknown stage-2 model"),
+])
+def test_catalogue_refuses_unknown_names(args, match):
+    with pytest.raises(ValueError, match=match):
+        zoo.make_model(*args, fs=100.0)
+
+
+def test_catalogue_refuses_an_unknown_budget():
+    with pytest.raises(ValueError, match="unknown budget 'huge'"):
+        zoo.make_model(1, "SVM", fs=100.0, budget="huge")
+
+
+def test_add_noise_meets_the_requested_snr():
+    rng = np.random.default_rng(0)
+    X = np.sin(np.linspace(0, 60, 4000))[None, :, None] * np.array([1.0, 5.0])
+    noisy = add_noise(X, 10.0, rng)
+    noise = noisy - X
+    snr = 10 * np.log10(np.mean(X**2, axis=1) / np.mean(noise**2, axis=1))
+    assert noisy.dtype == np.float32 and np.allclose(snr, 10.0, atol=0.3)
+
+
+def test_count_parameters_of_a_net_and_a_shallow_model():
+    X = np.random.default_rng(1).normal(size=(12, 64, 6)).astype(np.float32)
+    y = np.repeat(["Norm", "SF1"], 6)
+    net = zoo.make_model(1, "LSTM", fs=100.0, budget="tiny").fit(X, y)
+    lstm = net[-1].module_
+    assert count_parameters(net) == sum(p.numel() for p in lstm.parameters())
+    assert count_parameters(zoo.make_model(1, "NBC", fs=100.0).fit(X, y)) is None
+
+
+def test_report_tables_and_figures(tmp_path):
+    assert markdown_table(["a", "b"], [(1, 0.12345)]) == "| a | b |\n|---|---|\n| 1 | 0.123 |"
+    report = Report(tmp_path, "T")
+    (tmp_path / "figures").mkdir()
+    report.figure(tmp_path / "figures" / "x.png", "cap")
+    text = report.write().read_text()
+    assert text.startswith("# T") and "](figures/x.png)" in text
+
+
+def test_demo_runs_end_to_end_at_tiny_scale(tmp_path, capsys):
+    out = tmp_path / "demo"
+    assert main(["demo", "--scale", "tiny", "-o", str(out), "-q", "-j", "1"]) == 0
+    printed = capsys.readouterr().out
+    assert re.search(r"^3\s+\S+\s+\d+%\s+IF", printed, flags=re.MULTILINE), printed
+    model = persist.load(out / "model.zip")
+    assert model.predict(np.zeros((1, model.n_features_in_, 6), np.float32)).shape == (1, 6)
+    pngs = sorted(p.name for p in (out / "figures").glob("*.png"))
+    assert pngs == ["confusion_joints.png", "confusion_stage1.png", "scalogram_joint3.png",
+                    "signals_faulty.png", "signals_healthy.png"]
+
+
+def test_reproduce_writes_every_section_at_tiny_scale(tmp_path):
+    lines = []
+    path = reproduce(tmp_path / "report", "tiny", progress=False, log=lines.append)
+    text = path.read_text()
+    for section in REPORT_SECTIONS:
+        assert section in text, section
+    for figure in re.findall(r"\]\((figures/[^)]+\.png)\)", text):
+        assert (path.parent / figure).stat().st_size > 10_000, figure
+    assert len(re.findall(r"\]\(figures/", text)) >= 10
+    assert any(line.startswith("wrote") for line in lines)
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda out: run_demo(out, scale="paper"), "unknown demo scale 'paper'"),
+    (lambda out: reproduce(out, "huge"), "unknown scale 'huge'"),
+])
+def test_experiments_refuse_unknown_scales(tmp_path, call, match):
+    with pytest.raises(ValueError, match=match):
+        call(tmp_path)
+
+
+def test_cli_reports_an_unusable_output_folder(tmp_path, capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    assert main(["reproduce", "--scale", "tiny", "-o", str(blocker), "-q"]) == 1
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("gluondiag reproduce: error:") and "\n" not in err
+
+
+def test_cli_refuses_an_unknown_demo_scale(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["demo", "--scale", "paper"])
+    assert exit_info.value.code == 2 and "invalid choice: 'paper'" in capsys.readouterr().err
