@@ -18,7 +18,7 @@ from gluondiag.experiments.reproduce import reproduce
 REPORT_SECTIONS = (
     "Fig. 10 analogue", "Table 5 analogue", "Table 9 analogue", "Table 8 analogue",
     "train on motion 1, test on motion 2", "accuracy against added noise",
-    "100 Hz cycle windows against 10 kHz", "Both stages together", "Run time",
+    "100 Hz cycle windows against 10 kHz windows", "Both stages together", "Run time",
 )
 
 

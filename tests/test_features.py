@@ -14,6 +14,7 @@ from sklearn.pipeline import make_pipeline
 from sklearn.utils.estimator_checks import parametrize_with_checks
 
 from gluondiag.features import (
+    BandEnergyProfile,
     CWTScalogram,
     EnvelopeDemodulator,
     SelectChannels,
@@ -77,7 +78,7 @@ WINDOWS_ONLY_FAILURES = {
         "check_transformer_preserve_dtypes",
     )
 }
-WINDOWS_ONLY = (EnvelopeDemodulator, SequenceScaler, SelectChannels)
+WINDOWS_ONLY = (BandEnergyProfile, EnvelopeDemodulator, SequenceScaler, SelectChannels)
 
 
 def expected_failures(estimator) -> dict[str, str]:
@@ -92,6 +93,7 @@ def expected_failures(estimator) -> dict[str, str]:
         CWTScalogram(n_scales=8, image_size=(12, 10)),
         CWTScalogram(n_scales=8, image_size=(12, 10), rgb=True, normalize="global"),
         EnvelopeDemodulator(band=(1_000.0, 2_000.0), fs=FS),
+        BandEnergyProfile(band=(1_000.0, 2_000.0), fs=FS, n_segments=1),
         SequenceScaler(),
         SelectChannels([1, 0]),
     ]
@@ -113,6 +115,7 @@ ALL = [
     WaveletPacketEnergy(level=2),
     CWTScalogram(n_scales=8, image_size=(12, 10), rgb=True),
     EnvelopeDemodulator(band=(1_000.0, 2_000.0), fs=FS, decimate=4),
+    BandEnergyProfile(band=(1_000.0, 2_000.0), fs=FS, n_segments=5),
     SequenceScaler(),
     SelectChannels([2, 0]),
 ]
@@ -475,3 +478,38 @@ def test_select_channels():
     single = SelectChannels(2).fit(X)
     assert single.transform(X).shape == (4, 256, 1)
     assert SelectChannels(-1).fit(X).channels_.tolist() == [3]
+
+
+def test_envelope_batches_and_staged_decimation_match_window_by_window():
+    """Batches of BATCH_WINDOWS and a 100-fold decimation (in stages of 10) change nothing."""
+    from gluondiag.features.envelope import BATCH_WINDOWS
+
+    rng = np.random.default_rng(11)
+    X = rng.normal(size=(BATCH_WINDOWS + 3, 4000, 2))
+    demodulator = EnvelopeDemodulator((1500.0, 4500.0), 10_000.0, decimate=100).fit(X)
+    together = demodulator.transform(X)
+    one_by_one = np.concatenate([demodulator.transform(X[k : k + 1]) for k in range(len(X))])
+    assert together.shape == (len(X), 40, 2)
+    np.testing.assert_array_equal(together, one_by_one)
+
+
+@pytest.mark.parametrize("params, match", [
+    ({"n_segments": 0}, "n_segments must be an integer >= 1"),
+    ({"n_segments": 600}, "cannot be cut into n_segments=600"),
+    ({"band": (1_000.0, 6_000.0)}, "band"),
+    ({"fs": -1.0}, "fs must be a positive sampling rate"),
+])
+def test_band_energy_profile_refuses_bad_parameters(params, match):
+    profile = BandEnergyProfile(**({"band": (1_000.0, 2_000.0), "fs": FS} | params))
+    with pytest.raises(ValueError, match=match):
+        profile.fit(np.zeros((2, 500, 1)))
+
+
+def test_band_energy_profile_ignores_where_the_loud_part_is_and_a_common_noise_level():
+    rng = np.random.default_rng(4)
+    X = rng.normal(size=(1, 4000, 2))
+    X[0, :800, 0] += 4 * np.sin(2 * np.pi * 0.15 * np.arange(800))
+    moved = np.roll(X, 2400, axis=1)
+    profile = BandEnergyProfile(band=(1_000.0, 2_000.0), fs=FS, n_segments=10).fit(X)
+    np.testing.assert_allclose(profile.transform(moved), profile.transform(X), atol=0.1)
+    np.testing.assert_allclose(profile.transform(3.0 * X), profile.transform(X), atol=1e-4)

@@ -33,6 +33,7 @@ DENSENET_VARIANTS = {
                                 "dcnn__module__growth_rate": 12},
 }
 TORCHVISION_BACKBONES = ("densenet121", "mobilenet_v2", "resnet50")
+SAMPLING_MODELS = {1: ("LSTM", "SVM", "Profile"), 2: ("DCNN", "Envelope")}
 FIG10_FAULTS = {"healthy": "Norm", "fault at joint 2": "2=IF", "fault at joint 3": "3=IF",
                 "fault at joint 4": "4=IF"}
 
@@ -61,8 +62,8 @@ class _Context:
 
     def fit(self, stage: int, model: str, name: str, dataset, **params) -> Result:
         train, test = dataset.train_test()
-        estimator = zoo.make_model(stage, model, fs=dataset.meta["fs"], budget=self.scale,
-                                   seed=self.seed).set_params(**params)
+        estimator = zoo.make_model(stage, model, fs=dataset.meta["fs"], n_steps=dataset.X.shape[1],
+                                   budget=self.scale, seed=self.seed).set_params(**params)
         result = fit_and_score(model, name, estimator, train, test, dataset.labels)
         self.log(f"  {model:>9} on {name}: test accuracy {result.test_accuracy:.3f} "
                  f"({result.fit_seconds:.1f} s)")
@@ -278,26 +279,30 @@ def _noise_section(ctx, report, stage1, stage2) -> None:
 
 
 def _sampling_section(ctx, report, stage1, stage2) -> None:
-    report.heading("Beyond the paper: 100 Hz cycle windows against 10 kHz windows of 1 s")
-    report.text("`physical` sampling: 10 kHz, windows of 1 s, 0.25 s apart, so a window sees "
-                "the bearing resonance but only a tenth of the motion cycle; a window taken "
-                "while the faulty joint rests shows no impacts.")
+    report.heading("Beyond the paper: 100 Hz cycle windows against 10 kHz windows")
+    report.text("`paper`: the paper's 100 Hz point samples, windows of one 10 s motion cycle. "
+                "`physical`: 10 kHz, windows of 1 s, 0.25 s apart: a window sees the bearing "
+                "resonance but a tenth of the cycle, and one taken while the faulty joint "
+                "rests shows no impacts. `cycle`: 10 kHz, windows of a whole cycle.")
     rows = []
-    for stage, preset, results, models in ((1, "sf", stage1, ("LSTM", "SVM")),
-                                           (2, "jf-sf", stage2, ("DCNN", "Envelope"))):
-        name, dataset = ctx.dataset(preset, 1, sampling="physical")
-        for model in models:
-            physical = ctx.fit(stage, model, name, dataset)
-            rows.append((preset, model, results[preset, 1][model].test_accuracy,
-                         physical.test_accuracy))
-    report.table(["dataset (motion 1)", "model", "paper sampling", "physical sampling"], rows)
+    for stage, preset, results, models in ((1, "sf", stage1, SAMPLING_MODELS[1]),
+                                           (2, "jf-sf", stage2, SAMPLING_MODELS[2])):
+        scores = {model: [results[preset, 1][model].test_accuracy] for model in models}
+        for sampling in ("physical", "cycle"):
+            name, dataset = ctx.dataset(preset, 1, sampling=sampling)
+            for model in models:
+                scores[model].append(ctx.fit(stage, model, name, dataset).test_accuracy)
+        rows += [(preset, model, *values) for model, values in scores.items()]
+    report.table(["dataset (motion 1)", "model", "paper (100 Hz, 10 s)", "physical (10 kHz, 1 s)",
+                  "cycle (10 kHz, 10 s)"], rows)
 
 
 def _two_stage_section(ctx, report) -> None:
     report.heading("Both stages together: TwoStageDiagnoser on sf, motion 1")
     name, dataset = ctx.dataset("sf", 1)
     train, test = dataset.train_test()
-    diagnoser = zoo.make_two_stage(fs=dataset.meta["fs"], budget=ctx.scale, seed=ctx.seed)
+    diagnoser = zoo.make_two_stage(fs=dataset.meta["fs"], n_steps=dataset.X.shape[1],
+                                   budget=ctx.scale, seed=ctx.seed)
     start = time.perf_counter()
     diagnoser.fit(np.asarray(train.X), train.y)
     fit_s = time.perf_counter() - start

@@ -1,7 +1,8 @@
 """The models the experiments compare, by name, at a training budget.
 
 Stage 1 (which joints are faulty; windows of all six channels): the paper's LSTM and simple
-RNN, and its shallow baselines BPNN, SVM and NBC on wavelet-packet energies. Stage 2 (the
+RNN, its shallow baselines BPNN, SVM and NBC on wavelet-packet energies, and our band-energy
+profile (``make_baseline("profile")``). Stage 2 (the
 fault type of one joint; windows of its channel): the paper's DCNN on CWT scalograms, its
 two-layer 1-D CNN, the same shallow baselines, and the envelope-spectrum baseline it did not
 try. The recurrent nets and the 1-D CNN read the envelope front end of
@@ -17,14 +18,14 @@ from __future__ import annotations
 
 from sklearn.pipeline import Pipeline
 
-from ..bearing import RESONANCE_BAND_HZ
 from ..nets import CNN1DClassifier, LSTMClassifier, RNNClassifier
-from ..pipeline import make_baseline, make_locator, make_typer
+from ..pipeline import impact_band, make_baseline, make_locator, make_typer
 
 BUDGETS = ("tiny", "small", "paper")
-STAGE1_MODELS = ("LSTM", "RNN", "BPNN", "SVM", "NBC")
+STAGE1_MODELS = ("LSTM", "RNN", "BPNN", "SVM", "NBC", "Profile")
 STAGE2_MODELS = ("DCNN", "CNN", "BPNN", "SVM", "NBC", "Envelope")
 _TINY_EPOCHS = 2
+SEQUENCE_STEPS = 1000  # the recurrent nets read the envelope decimated to about this many steps
 
 
 def _net_settings(net_class, budget: str, seed: int) -> dict:
@@ -36,9 +37,13 @@ def _net_settings(net_class, budget: str, seed: int) -> dict:
     return settings
 
 
-def _sequence_net(net_class, step: str, fs: float, budget: str, seed: int) -> Pipeline:
-    """Envelope front end and scaling of :func:`make_locator`, then ``net_class``."""
+def _sequence_net(net_class, step: str, fs: float, n_steps, budget: str, seed: int) -> Pipeline:
+    """Envelope front end and scaling of :func:`make_locator`, then ``net_class``; a long
+    window's envelope is decimated to about ``SEQUENCE_STEPS`` steps."""
     locator = make_locator(fs=fs)
+    envelope = locator.named_steps["envelope"]
+    if n_steps is not None and envelope.decimate > 1:
+        envelope.set_params(decimate=max(1, n_steps // SEQUENCE_STEPS))
     steps = locator.steps[:-1] + [(step, net_class(**_net_settings(net_class, budget, seed)))]
     return Pipeline(steps)
 
@@ -48,15 +53,14 @@ def _prefixed(step: str, settings: dict) -> dict:
 
 
 def _baseline(name: str, fs: float, seed: int) -> Pipeline:
-    if name == "Envelope":
-        if RESONANCE_BAND_HZ[1] >= fs / 2:
-            return make_baseline("envelope", features__band=None, features__fs=fs)
-        return make_baseline("envelope", features__band=RESONANCE_BAND_HZ, features__fs=fs)
+    if name in ("Envelope", "Profile"):
+        return make_baseline(name.lower(), features__band=impact_band(fs), features__fs=fs)
     params = {"classifier__random_state": seed} if name in ("BPNN", "SVM") else {}
     return make_baseline(name.lower(), **params)
 
 
-def make_model(stage: int, name: str, *, fs: float, budget: str = "small", seed: int = 0):
+def make_model(stage: int, name: str, *, fs: float, n_steps: int | None = None,
+               budget: str = "small", seed: int = 0):
     """An unfitted classifier of windows for ``stage`` called ``name``.
 
     Parameters
@@ -68,6 +72,8 @@ def make_model(stage: int, name: str, *, fs: float, budget: str = "small", seed:
         One of ``STAGE1_MODELS`` or ``STAGE2_MODELS``.
     fs : float
         Sampling rate of the windows [Hz].
+    n_steps : int or None, default=None
+        Window length [samples]; sets the envelope decimation of the sequence nets.
     budget : {"tiny", "small", "paper"}, default="small"
         Training budget of the nets (ignored by the shallow baselines).
     seed : int, default=0
@@ -86,11 +92,11 @@ def make_model(stage: int, name: str, *, fs: float, budget: str = "small", seed:
     if budget not in BUDGETS:
         raise ValueError(f"unknown budget {budget!r}; use one of {BUDGETS}")
     if name == "LSTM":
-        return _sequence_net(LSTMClassifier, "lstm", fs, budget, seed)
+        return _sequence_net(LSTMClassifier, "lstm", fs, n_steps, budget, seed)
     if name == "RNN":
-        return _sequence_net(RNNClassifier, "rnn", fs, budget, seed)
+        return _sequence_net(RNNClassifier, "rnn", fs, n_steps, budget, seed)
     if name == "CNN":
-        return _sequence_net(CNN1DClassifier, "cnn", fs, budget, seed)
+        return _sequence_net(CNN1DClassifier, "cnn", fs, n_steps, budget, seed)
     if name == "DCNN":
         from ..nets import DCNNClassifier
 
@@ -98,12 +104,13 @@ def make_model(stage: int, name: str, *, fs: float, budget: str = "small", seed:
     return _baseline(name, fs, seed)
 
 
-def make_two_stage(*, fs: float, budget: str = "small", seed: int = 0, mode: str = "paper"):
+def make_two_stage(*, fs: float, n_steps: int | None = None, budget: str = "small",
+                   seed: int = 0, mode: str = "paper"):
     """The :class:`~gluondiag.pipeline.TwoStageDiagnoser` of the LSTM and the DCNN at ``budget``."""
     from ..pipeline import TwoStageDiagnoser
 
     return TwoStageDiagnoser(
-        locator=make_model(1, "LSTM", fs=fs, budget=budget, seed=seed),
-        typer=make_model(2, "DCNN", fs=fs, budget=budget, seed=seed),
+        locator=make_model(1, "LSTM", fs=fs, n_steps=n_steps, budget=budget, seed=seed),
+        typer=make_model(2, "DCNN", fs=fs, n_steps=n_steps, budget=budget, seed=seed),
         mode=mode, fs=fs,
     )

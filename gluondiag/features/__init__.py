@@ -4,16 +4,19 @@
 - :class:`CWTScalogram`: |CWT| images of one channel, (n, 1 or 3, H, W) float32.
 - :class:`EnvelopeDemodulator`: band-pass, Hilbert envelope, decimation; and
   :func:`squared_envelope_spectrum` for spectra that show BPFO/BPFI peaks.
+- :class:`BandEnergyProfile`: sorted log band energies of time segments per channel.
 - :class:`SequenceScaler`: per-channel standardisation.
 - :class:`SelectChannels`: keeps some channels.
 """
 
+from .energy_profile import BandEnergyProfile
 from .envelope import EnvelopeDemodulator, squared_envelope_spectrum
 from .scalogram import CWTScalogram
 from .sequence import SelectChannels, SequenceScaler
 from .wavelet_packet import WaveletPacketEnergy
 
 __all__ = [
+    "BandEnergyProfile",
     "CWTScalogram",
     "EnvelopeDemodulator",
     "SelectChannels",

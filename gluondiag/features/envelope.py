@@ -10,6 +10,8 @@ from ._base import WindowTransformer
 from ._validation import check_band, check_positive_int, check_sampling_rate
 
 ANTIALIAS_ORDER = 8  # scipy.signal.decimate's Chebyshev type I default
+MAX_DECIMATION_STAGE = 13  # scipy.signal.decimate: "call decimate multiple times" above 13
+BATCH_WINDOWS = 32  # windows demodulated at a time, which bounds the float64 intermediates
 
 
 class EnvelopeDemodulator(WindowTransformer):
@@ -113,11 +115,29 @@ class EnvelopeDemodulator(WindowTransformer):
         """
         check_is_fitted(self)
         X = self._validate_windows(X, reset=False)
-        envelope = np.abs(signal.hilbert(signal.sosfiltfilt(self.sos_, X, axis=1), axis=1))
-        envelope -= envelope.mean(axis=1, keepdims=True)
-        if self.decimate > 1:
-            envelope = signal.decimate(envelope, self.decimate, ANTIALIAS_ORDER, axis=1)
-        return envelope[:, : X.shape[1] // self.decimate].astype(np.float32)
+        n_out = X.shape[1] // self.decimate
+        envelopes = np.empty((X.shape[0], n_out, X.shape[2]), dtype=np.float32)
+        for start in range(0, X.shape[0], BATCH_WINDOWS):
+            batch = X[start : start + BATCH_WINDOWS]
+            envelope = np.abs(signal.hilbert(signal.sosfiltfilt(self.sos_, batch, axis=1), axis=1))
+            envelope -= envelope.mean(axis=1, keepdims=True)
+            for factor in _decimation_stages(self.decimate):
+                envelope = signal.decimate(envelope, factor, ANTIALIAS_ORDER, axis=1)
+            envelopes[start : start + BATCH_WINDOWS] = envelope[:, :n_out]
+        return envelopes
+
+
+def _decimation_stages(factor: int) -> list[int]:
+    """Stages whose product is ``factor``: each the largest divisor up to
+    ``MAX_DECIMATION_STAGE`` of what remains (scipy advises stages above 13); a prime factor
+    above it stays one stage."""
+    stages, rest = [], factor
+    while rest > 1:
+        stage = next((f for f in range(min(rest, MAX_DECIMATION_STAGE), 1, -1) if rest % f == 0),
+                     rest)
+        stages.append(stage)
+        rest //= stage
+    return stages
 
 
 def squared_envelope_spectrum(x, fs, band=None, *, order=4, window="hann", axis=-1):

@@ -12,7 +12,7 @@
 """
 
 from .envelope_features import EnvelopeSpectrumFeatures
-from .factories import BASELINES, make_baseline, make_locator, make_typer
+from .factories import BASELINES, impact_band, make_baseline, make_locator, make_typer
 from .joint_mask import JointMaskClassifier
 from .two_stage import TwoStageDiagnoser
 
@@ -21,6 +21,7 @@ __all__ = [
     "EnvelopeSpectrumFeatures",
     "JointMaskClassifier",
     "TwoStageDiagnoser",
+    "impact_band",
     "make_baseline",
     "make_locator",
     "make_typer",

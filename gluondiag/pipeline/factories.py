@@ -16,6 +16,7 @@ from sklearn.svm import SVC
 
 from gluondiag.bearing import RESONANCE_BAND_HZ
 from gluondiag.features import (
+    BandEnergyProfile,
     CWTScalogram,
     EnvelopeDemodulator,
     SequenceScaler,
@@ -33,6 +34,7 @@ TYPER_DENSENET = {"module__growth_rate": 8, "module__block_layers": (2, 2, 2)}
 # Stage-1 envelope: decimation in the resonance band, and the band (fractions of fs) used when
 # the resonance lies above the Nyquist frequency.
 RESONANCE_DECIMATION = 10
+PLANT_RATE_HZ = 10_000.0  # gluondiag.plant.Scenario's default output rate (not imported: heavy)
 ALIASED_BAND = (0.1, 0.45)
 
 
@@ -52,7 +54,16 @@ def _envelope_steps() -> list:
     ]
 
 
+def _profile_steps() -> list:
+    return [
+        ("features", BandEnergyProfile(band=RESONANCE_BAND_HZ, fs=PLANT_RATE_HZ)),
+        ("scale", StandardScaler()),
+        ("classifier", LogisticRegression(C=0.1, max_iter=3000)),
+    ]
+
+
 _BASELINE_STEPS = {
+    "profile": _profile_steps,
     "svm": lambda: _wavelet_steps(SVC()),
     "nbc": lambda: _wavelet_steps(GaussianNB()),
     "bpnn": lambda: _wavelet_steps(MLPClassifier(hidden_layer_sizes=(64,), max_iter=1000)),
@@ -70,6 +81,11 @@ def make_baseline(name: str, **params) -> Pipeline:
       (:class:`~gluondiag.features.WaveletPacketEnergy`), standardised, fed to a support
       vector machine (``SVC``, RBF kernel), Gaussian naive Bayes or a back-propagation
       neural network (``MLPClassifier``, one hidden layer of 64).
+    - ``"profile"``: which channels ring how long: sorted log energies of 40 segments of
+      each channel in the resonance band (:class:`~gluondiag.features.BandEnergyProfile`,
+      10 kHz by default: give ``features__fs`` and ``features__band`` at other rates),
+      standardised, fed to an L2-regularised logistic regression (C = 0.1). It finds
+      faulty joints in windows of a whole motion cycle whatever their start.
     - ``"envelope"``: the physics baseline, what an engineer tries first. Band levels of
       each channel's squared envelope spectrum on a log-spaced grid
       (:class:`EnvelopeSpectrumFeatures`; give it the resonance band and rate with
@@ -80,7 +96,7 @@ def make_baseline(name: str, **params) -> Pipeline:
 
     Parameters
     ----------
-    name : {"bpnn", "envelope", "nbc", "svm"}
+    name : {"bpnn", "envelope", "nbc", "profile", "svm"}
         The baseline.
     **params
         Step parameters by scikit-learn's ``step__parameter`` names, e.g.
@@ -165,13 +181,24 @@ def make_locator(fs=None, band=RESONANCE_BAND_HZ, **params) -> Pipeline:
     """
     steps = [("scale", SequenceScaler()), ("lstm", LSTMClassifier())]
     if fs is not None:
-        if band[1] < fs / 2:
-            envelope = EnvelopeDemodulator(tuple(band), fs, decimate=RESONANCE_DECIMATION)
-        else:
-            aliased = (ALIASED_BAND[0] * fs, ALIASED_BAND[1] * fs)
-            envelope = EnvelopeDemodulator(aliased, fs, decimate=1)
-        steps.insert(0, ("envelope", envelope))
+        impacts = impact_band(fs, band)
+        decimate = RESONANCE_DECIMATION if impacts == tuple(band) else 1
+        steps.insert(0, ("envelope", EnvelopeDemodulator(impacts, fs, decimate=decimate)))
     return _configured(steps, params)
+
+
+def impact_band(fs: float, band=RESONANCE_BAND_HZ) -> tuple[float, float]:
+    """Where the impacts' energy lies at the sampling rate ``fs`` [Hz]: the resonance
+    ``band`` if it fits below the Nyquist frequency, else ``ALIASED_BAND`` × ``fs``.
+
+    Examples
+    --------
+    >>> impact_band(10_000.0), impact_band(100.0)
+    ((1500.0, 4500.0), (10.0, 45.0))
+    """
+    if band[1] < fs / 2:
+        return tuple(band)
+    return (ALIASED_BAND[0] * fs, ALIASED_BAND[1] * fs)
 
 
 def make_typer(fs=None, **params) -> Pipeline:
