@@ -32,6 +32,9 @@ Samplings:
   makes no impacts, so a window taken while the faulty joint rests looks healthy; every joint
   of motions 1 and 2 moves within the first 5 s of the cycle (``tiny`` runs, 1-1.25 s, see
   only the joints that move first).
+- ``cycle``: 10 kHz, windows of 100 000 samples (one 10 s cycle), stride 10 000 (1 s), runs
+  of up to three cycles (21 windows): the resonance band and every joint's moves in each
+  window, at 2.4 MB per six-channel window (ten times ``physical``).
 - ``paper``: the paper's 100 Hz point sampling (its simulator wrote every 0.01 s, with no
   anti-alias filter), windows of 1000 points (one 10 s cycle), stride 100 points (1 s), runs of
   up to three cycles (21 windows). The FMU is run at 2 kHz output with its sensor noise drawn
@@ -212,6 +215,9 @@ class Sampling:
 SAMPLINGS: dict[str, Sampling] = {
     "physical": Sampling("physical", fs=10_000.0, window=10_000, stride=2_500, max_run_s=10.75,
                          simulation_fs=10_000.0),
+    # A whole motion cycle at the full rate: every joint moves in every window.
+    "cycle": Sampling("cycle", fs=10_000.0, window=100_000, stride=10_000, max_run_s=29.99,
+                      simulation_fs=10_000.0),
     # The FMU recomputes a matrix exponential at every misaligned fast step; at output
     # intervals far above its 20 us step that happens every slow step after t of about 8 s,
     # which makes 100 Hz output of 10 s runs four times slower than 2 kHz output.
