@@ -45,7 +45,7 @@ typedef struct {
     int custom_table; /* motion 0 reads tables[0], set by gluondiag_set_table, not the inputs */
     /* not copied: */
     fmi2CallbackFunctions cb;
-    fmi2String name;
+    char name[256];  /* a copy: the importer's string may not outlive fmi2Instantiate */
     int logging;
     double w[MODEL_WORK];
     long long int iw[MODEL_IWORK];
@@ -65,7 +65,7 @@ static const char *STATE_NAMES[] = {"instantiated", "initialization mode", "step
 static void logf_(Instance *c, fmi2Status status, const char *category, const char *fmt, ...) {
     char buffer[1024];
     va_list args;
-    if (!c->logging && status == fmi2OK) return;
+    if (!c || (!c->logging && status == fmi2OK)) return;
     va_start(args, fmt);
     vsnprintf(buffer, sizeof buffer, fmt, args);
     va_end(args);
@@ -324,6 +324,7 @@ static const double *partial_step_matrix(Instance *c, double h, double eps) {
  * that long runs keep full steps (whose matrices are precomputed) without drift. */
 static fmi2Status advance(Instance *c, double t_end) {
     const double eps = 1e-6 * c->fast_step;
+    double last[N_OUTPUTS];
     int i;
     while (c->time < t_end - eps) {
         double limit = (c->motion == 0 && !c->custom_table) ? t_end : 1e300, step_end, h, k;
@@ -333,6 +334,8 @@ static fmi2Status advance(Instance *c, double t_end) {
         if (step_end > c->t1 - eps) step_end = c->t1;
         if (step_end > t_end - eps) step_end = t_end;
         h = step_end - c->time;
+        if (!(h > 0))  /* at |t| >> fast_step, t + fast_step rounds back to t */
+            return FAIL(c, "time %g s is too large for the fast step %g s to advance it", c->time, c->fast_step);
         if (fabs(h - c->fast_step) <= eps) {
             fast_step(c, c->time, c->fast_step, c->PhiGamma);
         } else {
@@ -341,10 +344,13 @@ static fmi2Status advance(Instance *c, double t_end) {
         c->time = step_end;
     }
     c->time = t_end;
+    memcpy(last, c->y, sizeof last);
     compute_outputs(c);
     for (i = 0; i < N_OUTPUTS; i++)
-        if (!isfinite(c->y[i]))
+        if (!isfinite(c->y[i])) {  /* an instance in error keeps showing its last finite outputs */
+            memcpy(c->y, last, sizeof last);
             return FAIL(c, "output %s is not finite at t = %g s: the simulation diverged", OUTPUT_NAMES[i], c->time);
+        }
     for (i = 0; i < N_FAST; i++)
         if (!isfinite(c->xf[i])) return FAIL(c, "state diverged at t = %g s", c->time);
     return fmi2OK;
@@ -387,6 +393,8 @@ static fmi2Status prepare(Instance *c) {
     arg[0] = c->p;
     res[0] = c->A;
     call(c, model_fast_matrix, arg, res);
+    for (i = 0; i < N_FAST * N_FAST; i++)  /* (the matrix exponential would never end) */
+        if (!isfinite(c->A[i])) return FAIL(c, "the structural parameters give a non-finite system matrix");
     step_matrix(c->A, c->fast_step, c->PhiGamma);
     c->part_h[0] = c->part_h[1] = -1;
     inputs_at(c, c->start_time, u);
@@ -400,6 +408,11 @@ static fmi2Status prepare(Instance *c) {
     c->time = c->t0 = c->t1 = c->start_time;
     slow_rhs_at(c, c->t1, c->xs1, c->d1);
     compute_outputs(c);
+    for (i = 0; i < N_OUTPUTS; i++)
+        if (!isfinite(c->y[i])) {
+            memset(c->y, 0, sizeof c->y);  /* as before initialization: never show a NaN */
+            return FAIL(c, "output %s is not finite at the start time: check the parameters", OUTPUT_NAMES[i]);
+        }
     return fmi2OK;
 }
 
@@ -446,7 +459,7 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
     c = (Instance *)cb->allocateMemory(1, sizeof(Instance));
     if (!c) return NULL;
     c->cb = *cb;
-    c->name = name;
+    snprintf(c->name, sizeof c->name, "%s", name ? name : "");
     c->logging = logging;
     if (strncmp(path, "file://", 7) == 0) path += 7;
     else if (strncmp(path, "file:", 5) == 0) path += 5;
@@ -616,10 +629,28 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
     return fmi2OK;
 }
 
+/* A state to be set (perhaps deserialized from damaged bytes) must not send the instance out of
+ * its arrays or into an endless loop; its other numbers at worst give non-finite outputs, which
+ * the steps report. */
+static int valid_state(const Instance *c, const Instance *s) {
+    int i;
+    if (s->state < ST_INSTANTIATED || s->state > ST_ERROR || s->motion < 0 || s->motion > N_MOTIONS) return 0;
+    if (s->custom_table && !c->tables[0].data) return 0;
+    if (s->state == ST_STEP && !(s->fast_step >= 1e-9 && s->slow_step >= s->fast_step && isfinite(s->slow_step))) return 0;
+    if (!isfinite(s->time) || !isfinite(s->start_time) || !isfinite(s->t0) || !isfinite(s->t1)) return 0;
+    for (i = 0; i < N_PARAMS; i++)
+        if (!isfinite(s->p[i]) || s->p[i] < PARAM_MIN[i] || s->p[i] > PARAM_MAX[i]) return 0;
+    for (i = 0; i < N_OUTPUTS; i++)
+        if (!isfinite(s->y[i])) return 0;
+    return 1;
+}
+
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
     Instance *inst = (Instance *)c;
     if (!allowed(inst, "fmi2SetFMUstate", M_INST | M_INIT | M_STEP | M_TERM | M_ERR)) return fmi2Error;
     if (!state) return FAIL(inst, "fmi2SetFMUstate: null state");
+    if (!valid_state(inst, (const Instance *)state))
+        return FAIL(inst, "fmi2SetFMUstate: the state is damaged or not of this instance (state, motion, table, steps or parameters out of range)");
     memcpy(inst, state, COPIED_BYTES);
     if (inst->motion > 0 && !load_table(inst, inst->motion)) return FAIL(inst, "cannot reload motion table");
     return fmi2OK;
@@ -725,7 +756,8 @@ FMI2_Export fmi2Status gluondiag_do_steps(fmi2Component c, fmi2Real dt, int n, f
     Instance *inst = (Instance *)c;
     int k;
     if (!allowed(inst, "gluondiag_do_steps", M_STEP)) return fmi2Error;
-    if (!(dt > 0) || n < 0 || (n && !out)) return FAIL(inst, "gluondiag_do_steps: bad arguments");
+    if (!(dt > 0) || !isfinite(dt) || n < 0 || (n && !out))
+        return FAIL(inst, "gluondiag_do_steps: need a finite dt > 0, n >= 0 and an output buffer, got dt = %g, n = %d", dt, n);
     for (k = 0; k < n; k++) {
         fmi2Status status = advance(inst, inst->start_time + (floor((inst->time - inst->start_time) / dt + 0.5) + 1) * dt);
         if (status != fmi2OK) {

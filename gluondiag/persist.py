@@ -93,6 +93,10 @@ def save(estimator, path, *, metadata=None) -> dict:
     ------
     ValueError
         If ``metadata`` is not a JSON-serialisable dict.
+    TypeError
+        If the estimator cannot be pickled (it holds a lambda, an open file, ...).
+    FileNotFoundError
+        If the directory of ``path`` does not exist.
 
     Examples
     --------
@@ -110,6 +114,8 @@ def save(estimator, path, *, metadata=None) -> dict:
     """
     path = Path(path)
     _check_metadata(metadata)
+    if not path.parent.is_dir():
+        raise FileNotFoundError(f"cannot save {path}: the directory {path.parent} does not exist")
     members = _serialise(estimator)
     manifest = _manifest(estimator, members, metadata)
     _write_atomically(path, manifest, members)
@@ -214,7 +220,11 @@ def _serialise(estimator) -> dict[str, bytes]:
     """The payload member and, if the estimator holds torch tensors, the weights member."""
     buffer = io.BytesIO()
     pickler = _TensorPickler(buffer)
-    pickler.dump(estimator)
+    try:
+        pickler.dump(estimator)
+    except (pickle.PicklingError, AttributeError, TypeError) as exc:  # lambdas, open files...
+        raise TypeError(f"cannot save a {type(estimator).__name__}: it cannot be pickled "
+                        f"({exc})") from exc
     members = {PAYLOAD_NAME: buffer.getvalue()}
     if pickler.tensors:
         from safetensors.torch import save as save_tensors
@@ -260,7 +270,9 @@ class _TensorPickler(pickle.Pickler):
     def __init__(self, file):
         super().__init__(file, protocol=pickle.HIGHEST_PROTOCOL)
         self.tensors, self.devices = {}, {}
-        self._keys = {}  # id -> key, while the tensors are alive (they are, in the estimator)
+        # id -> (key, tensor): the tensor is kept so that its id is not reused while pickling
+        # (``Parameter.data`` makes a new tensor at every access).
+        self._keys = {}
         torch, skorch = sys.modules.get("torch"), sys.modules.get("skorch")
         self._tensor_type = torch.Tensor if torch else None  # no torch imported: no tensors
         self._net_type = skorch.NeuralNet if skorch else None
@@ -269,12 +281,12 @@ class _TensorPickler(pickle.Pickler):
         # Parameters pickle as their .data, a plain tensor, which lands here.
         if self._tensor_type is None or type(obj) is not self._tensor_type:
             return None
-        key = self._keys.get(id(obj))
-        if key is None:
-            key = self._keys[id(obj)] = f"tensor_{len(self._keys)}"
+        if id(obj) not in self._keys:
+            key = f"tensor_{len(self._keys)}"
+            self._keys[id(obj)] = key, obj
             self.tensors[key] = obj.detach().to("cpu", copy=True).contiguous()
             self.devices[key] = str(obj.device)
-        return key
+        return self._keys[id(obj)][0]
 
     def reducer_override(self, obj):
         if self._net_type is not None and isinstance(obj, self._net_type):

@@ -1,5 +1,6 @@
 """gluondiag.data generation and storage: tiny datasets of every preset, determinism, resuming,
-atomic writes, bad input, and the `gluondiag dataset` commands."""
+atomic writes, bad input, and the `gluondiag dataset` commands. Kills at random points and
+write errors: test_fault_injection.py; Dask: test_distributed.py."""
 
 import json
 import os
@@ -18,21 +19,13 @@ from gluondiag import labels
 from gluondiag.cli import main
 from gluondiag.data import Augmentation, DatasetError, generate, load, make_dataset, run_scenario
 from gluondiag.plant import simulate
-
-TINY_SF = dict(preset="sf", scale="tiny", progress=False)
+from data_helpers import TINY_SF, assert_same_dataset
 
 
 @pytest.fixture(scope="module")
 def sf_tiny(tmp_path_factory):
     """The sf preset at tiny scale, one worker: 14 runs, 21 windows."""
     return make_dataset(out=tmp_path_factory.mktemp("sf") / "ds", n_jobs=1, **TINY_SF)
-
-
-def assert_same_dataset(path_a, path_b):
-    for name in ("X", "y", "y_label", "groups"):
-        assert Path(path_a, f"{name}.npy").read_bytes() == Path(path_b, f"{name}.npy").read_bytes()
-    meta_a, meta_b = (json.loads(Path(p, "meta.json").read_text()) for p in (path_a, path_b))
-    assert meta_a == meta_b
 
 
 def assert_split_by_run(dataset):
@@ -117,18 +110,6 @@ def test_same_seed_same_bytes_for_one_and_two_workers(tmp_path, sf_tiny):
     assert not np.array_equal(other.X, two.X)
 
 
-def test_generation_runs_on_the_joblib_backend_in_force(tmp_path, sf_tiny):
-    """make_dataset fixes no backend: `parallel_config(backend="dask")` puts it on Dask."""
-    distributed = pytest.importorskip("distributed")
-    import joblib
-
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as cluster, distributed.Client(cluster):
-        with joblib.parallel_config(backend="dask"):
-            make_dataset(out=tmp_path / "dask", **TINY_SF)
-    assert_same_dataset(tmp_path / "dask", sf_tiny.path)
-
-
 def test_an_interrupted_generation_resumes_to_the_same_dataset(tmp_path, monkeypatch, sf_tiny):
     out, calls = tmp_path / "ds", []
     real = generate.simulate_windows
@@ -150,23 +131,6 @@ def test_an_interrupted_generation_resumes_to_the_same_dataset(tmp_path, monkeyp
     make_dataset(out=out, n_jobs=1, **TINY_SF)
     assert len(calls) == 14 and len(set(calls)) == 14  # the 3 stored runs were not redone
     assert sorted(os.listdir(out)) == sorted(os.listdir(sf_tiny.path))
-    assert_same_dataset(out, sf_tiny.path)
-
-
-def test_a_killed_generation_leaves_nothing_complete_and_resumes(tmp_path, sf_tiny):
-    out = tmp_path / "ds"
-    code = (f"from gluondiag.data import make_dataset; make_dataset('sf', out={str(out)!r}, "
-            "scale='tiny', n_jobs=1, progress=False)")
-    child = subprocess.Popen([sys.executable, "-c", code])
-    deadline = time.monotonic() + 60
-    while len(list((out / "runs").glob("run_*.done"))) < 4 and time.monotonic() < deadline:
-        time.sleep(0.005)
-    os.kill(child.pid, signal.SIGKILL)
-    child.wait()
-    assert not (out / "meta.json").exists(), "the generation finished before it was killed"
-    with pytest.raises(DatasetError, match="unfinished"):
-        load(out)
-    make_dataset(out=out, n_jobs=1, **TINY_SF)
     assert_same_dataset(out, sf_tiny.path)
 
 

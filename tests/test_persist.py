@@ -1,9 +1,11 @@
-"""Tests of gluondiag.persist: round trips (also into a fresh process), verification before
-unpickling, hash pinning, version checks, damaged files and atomic writes."""
+"""Tests of gluondiag.persist: round trips (also into a fresh process), tensors kept out of
+the pickle, verification before unpickling, hash pinning, version checks, format-1 artifacts,
+damaged files and atomic writes."""
 
 from __future__ import annotations
 
 import hashlib
+import io
 import json
 import os
 import pickle
@@ -121,7 +123,7 @@ def test_manifest_describes_estimator_versions_and_payload(tmp_path, diagnoser):
     returned = persist.save(diagnoser, path, metadata={"split": "by run", "score": 0.99})
     manifest = persist.read_manifest(path)
     assert manifest == returned
-    assert manifest["format"] == "gluondiag-artifact" and manifest["format_version"] == 1
+    assert manifest["format"] == "gluondiag-artifact" and manifest["format_version"] == 2
     estimator = manifest["estimator"]
     assert estimator["class"] == "gluondiag.pipeline.two_stage.TwoStageDiagnoser"
     assert estimator["classes_"] == [0, 1, 2, 3, 4, 5]
@@ -133,10 +135,14 @@ def test_manifest_describes_estimator_versions_and_payload(tmp_path, diagnoser):
     )
     assert manifest["metadata"] == {"split": "by run", "score": 0.99}
     with zipfile.ZipFile(path) as archive:
-        assert sorted(archive.namelist()) == ["manifest.json", "model.joblib"]
-        payload = archive.read("model.joblib")
-    assert manifest["payload"]["sha256"] == hashlib.sha256(payload).hexdigest()
-    assert manifest["payload"]["size"] == len(payload)
+        assert sorted(archive.namelist()) == ["manifest.json", "model.pkl", "weights.safetensors"]
+        members = {name: archive.read(name) for name in ("model.pkl", "weights.safetensors")}
+    records = manifest["payload"]["members"]
+    for name, data in members.items():
+        assert records[name] == {"sha256": hashlib.sha256(data).hexdigest(), "size": len(data)}
+    lines = "".join(f"{name} {r['sha256']} {r['size']}\n" for name, r in sorted(records.items()))
+    assert manifest["payload"]["sha256"] == hashlib.sha256(lines.encode()).hexdigest()
+    assert manifest["payload"]["size"] == sum(map(len, members.values()))
 
 
 def test_manifest_of_pipelines_and_plain_objects(tmp_path):
@@ -166,8 +172,24 @@ def test_tampered_payload_is_refused_before_unpickling(artifact, tmp_path):
     malicious = pickle.dumps(CreatesMarker(tmp_path / "proof"))
     pickle.loads(malicious)  # the payload is live: unpickling it does create a file
     assert (tmp_path / "proof").exists()
-    rewrite(path, {"model.joblib": pickle.dumps(CreatesMarker(tmp_path / "marker"))})
-    with pytest.raises(persist.ArtifactError, match="does not match the manifest .* not unpickled"):
+    rewrite(path, {"model.pkl": pickle.dumps(CreatesMarker(tmp_path / "marker"))})
+    with pytest.raises(persist.ArtifactError,
+                       match="model.pkl does not match the manifest .* nothing was unpickled"):
+        persist.load(path)
+    assert not (tmp_path / "marker").exists()
+
+
+def record_member(path, name, data):
+    """Put ``data`` in member ``name`` and its hash and size in the manifest's member record."""
+    rewrite(path, {name: data})
+    edit_manifest(path, lambda m: m["payload"]["members"].__setitem__(
+        name, {"sha256": hashlib.sha256(data).hexdigest(), "size": len(data)}))
+
+
+def test_a_manifest_with_a_stale_content_hash_is_refused(artifact, tmp_path):
+    path, _ = artifact
+    record_member(path, "model.pkl", pickle.dumps(CreatesMarker(tmp_path / "marker")))
+    with pytest.raises(persist.ArtifactError, match="content hash .* does not match its members"):
         persist.load(path)
     assert not (tmp_path / "marker").exists()
 
@@ -175,13 +197,87 @@ def test_tampered_payload_is_refused_before_unpickling(artifact, tmp_path):
 def test_pinned_hash_catches_a_rewritten_manifest(artifact, tmp_path):
     path, manifest = artifact
     pinned = manifest["payload"]["sha256"]
-    malicious = pickle.dumps(CreatesMarker(tmp_path / "marker"))
-    rewrite(path, {"model.joblib": malicious})
+    record_member(path, "model.pkl", pickle.dumps(CreatesMarker(tmp_path / "marker")))
     edit_manifest(path, lambda m: m["payload"].update(
-        sha256=hashlib.sha256(malicious).hexdigest(), size=len(malicious)))
+        sha256=persist._content_sha256(m["payload"]["members"])))
     with pytest.raises(persist.ArtifactError, match="does not match the pinned expected_sha256"):
         persist.load(path, expected_sha256=pinned)
     assert not (tmp_path / "marker").exists()
+
+
+def test_members_the_manifest_does_not_list_are_refused(artifact):
+    path, _ = artifact
+    rewrite(path, {"extra.pkl": b"anything"})
+    with pytest.raises(persist.ArtifactError, match=r"members \['extra.pkl'\] are not in"):
+        persist.load(path)
+
+
+# --- torch tensors in safetensors ------------------------------------------------------------
+
+
+def test_skorch_weights_are_stored_as_safetensors_not_pickled(tmp_path, diagnoser):
+    from safetensors.torch import load as load_tensors
+
+    path = tmp_path / "diagnoser.zip"
+    persist.save(diagnoser, path)
+    with zipfile.ZipFile(path) as archive:
+        payload, weights = archive.read("model.pkl"), archive.read("weights.safetensors")
+    with pytest.raises(pickle.UnpicklingError, match="persistent id"):
+        pickle.loads(payload)  # the tensors are references into the weights, not in the pickle
+    stored = load_tensors(weights)  # plain data, read without unpickling
+    lstm = diagnoser.locator_.steps[-1][1]
+    for name, tensor in lstm.module_.state_dict().items():
+        assert sum(torch.equal(tensor, other) for other in stored.values()) >= 1, name
+    assert len(weights) > len(payload)
+
+
+def test_nets_keep_weights_and_optimizer_state_and_train_on(tmp_path, diagnoser, windows):
+    X, _ = windows
+    persist.save(diagnoser, tmp_path / "diagnoser.zip")
+    loaded = persist.load(tmp_path / "diagnoser.zip")
+    before, after = (d.locator_.steps[-1][1] for d in (diagnoser, loaded))
+    for (name, a), b in zip(before.module_.state_dict().items(),
+                            after.module_.state_dict().values()):
+        assert torch.equal(a, b), name
+    moments = [state["exp_avg"] for state in after.optimizer_.state.values()]
+    assert moments and all(m.abs().sum() > 0 for m in moments)  # Adam's state came back
+    assert {id(p) for group in after.optimizer_.param_groups for p in group["params"]} == {
+        id(p) for p in after.module_.parameters()}
+    inputs = loaded.locator_[:-1].transform(X)
+    after.partial_fit(inputs, after.classes_[np.arange(len(inputs)) % len(after.classes_)])
+    assert len(after.history_) == len(before.history_) + 1
+
+
+def test_tampered_weights_are_refused_before_unpickling(tmp_path, diagnoser):
+    path = tmp_path / "diagnoser.zip"
+    persist.save(diagnoser, path)
+    with zipfile.ZipFile(path) as archive:
+        weights = bytearray(archive.read("weights.safetensors"))
+    weights[-1] ^= 0x01  # one bit of one weight
+    rewrite(path, {"weights.safetensors": bytes(weights),
+                   "model.pkl": pickle.dumps(CreatesMarker(tmp_path / "marker"))})
+    with pytest.raises(persist.ArtifactError, match="does not match the manifest"):
+        persist.load(path)
+    assert not (tmp_path / "marker").exists()
+
+
+def test_format_1_artifacts_still_load(artifact, tmp_path):
+    """What gluondiag 0.1.0 wrote before safetensors: model.joblib with the manifest's payload
+    record naming it."""
+    path, manifest = artifact
+    payload = io.BytesIO()
+    joblib.dump({"weights": np.arange(3)}, payload)
+    data = payload.getvalue()
+    old = manifest | {"format_version": 1, "payload": {
+        "name": "model.joblib", "sha256": hashlib.sha256(data).hexdigest(), "size": len(data)}}
+    with zipfile.ZipFile(path, "w") as archive:
+        archive.writestr("manifest.json", json.dumps(old))
+        archive.writestr("model.joblib", data)
+    loaded = persist.load(path, expected_sha256=old["payload"]["sha256"])
+    assert loaded["weights"].tolist() == [0, 1, 2]
+    rewrite(path, {"model.joblib": data + b"x"})
+    with pytest.raises(persist.ArtifactError, match="model.joblib does not match the manifest"):
+        persist.load(path)
 
 
 def test_pinned_hash_accepts_the_right_payload_only(artifact):
@@ -195,11 +291,11 @@ def test_pinned_hash_accepts_the_right_payload_only(artifact):
 # --- versions --------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("found", [2, 0, None, "1", True])
+@pytest.mark.parametrize("found", [3, 0, None, "1", True])
 def test_other_format_versions_are_refused(artifact, found):
     path, _ = artifact
     edit_manifest(path, lambda m: m.update(format_version=found))
-    with pytest.raises(persist.ArtifactError, match=f"format version {found!r} is not the one"):
+    with pytest.raises(persist.ArtifactError, match=f"format version {found!r} is not one"):
         persist.load(path)
 
 
@@ -251,13 +347,13 @@ def test_plain_joblib_file_is_refused(tmp_path):
 def test_damaged_payload_bytes_are_refused(artifact):
     path, _ = artifact
     with zipfile.ZipFile(path) as archive:
-        info = archive.getinfo("model.joblib")
+        info = archive.getinfo("model.pkl")
     # A local file header is 30 bytes, then the name and the extra field, then the data.
     start = info.header_offset + 30 + len(info.filename) + len(info.extra)
     data = bytearray(path.read_bytes())
     data[start + 20] ^= 0xFF
     path.write_bytes(bytes(data))
-    with pytest.raises(persist.ArtifactError, match="payload is damaged"):
+    with pytest.raises(persist.ArtifactError, match="member 'model.pkl' is damaged"):
         persist.load(path)
 
 
@@ -268,7 +364,7 @@ def test_damaged_payload_bytes_are_refused(artifact):
         ({"manifest.json": b"{not json"}, "manifest.json is damaged"),
         ({"manifest.json": b"[1, 2]"}, "not a gluondiag-artifact manifest"),
         ({"manifest.json": b'{"format": "other"}'}, "not a gluondiag-artifact manifest"),
-        ({"model.joblib": None}, "payload 'model.joblib' is missing"),
+        ({"model.pkl": None}, "member 'model.pkl' is missing"),
     ],
     ids=["no manifest", "not JSON", "not a dict", "other format", "no payload"],
 )

@@ -20,7 +20,7 @@ def _dataset_make(args) -> int:
         args.preset, out=args.output, motion=args.motion, scale=args.scale, seed=args.seed,
         n_jobs=args.jobs, sampling=args.sampling, progress=not args.quiet,
         labels=args.labels.split(",") if args.labels else None, window=args.window,
-        stride=args.stride, overwrite=args.overwrite)
+        stride=args.stride, overwrite=args.overwrite, scheduler=args.scheduler)
     train, test = dataset.train_test()
     n, steps, channels = dataset.X.shape
     print(f"{args.output}: {n} windows ({len(train)} train, {len(test)} test) of {steps} samples "
@@ -45,13 +45,17 @@ def _add_dataset_options(parser: argparse.ArgumentParser, required: bool) -> Non
     parser.add_argument("--scale", default="small",
                         help="windows per label: tiny (tests), small (default), paper")
     parser.add_argument("--sampling", default="physical",
-                        help="physical: 10 kHz, 1 s windows (default); paper: 100 Hz, 10 s windows")
+                        help="physical: 10 kHz, 1 s windows (default); cycle: 10 kHz, 10 s "
+                        "windows; paper: 100 Hz, 10 s windows")
     parser.add_argument("--labels", help="only these labels of the preset, e.g. Norm,SF3")
     parser.add_argument("--window", type=int, help="window length [samples]")
     parser.add_argument("--stride", type=int, help="start-to-start distance of windows [samples]")
     parser.add_argument("--seed", type=int, default=0, help="dataset seed")
     parser.add_argument("-j", "--jobs", type=int, default=None,
                         help="parallel workers (default 1; -1: all cores)")
+    parser.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                        help="run the runs on this Dask scheduler's workers (needs "
+                        "gluondiag[distributed] here and gluondiag on the workers)")
     parser.add_argument("--overwrite", action="store_true",
                         help="replace a dataset of another configuration in the directory")
     parser.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
@@ -67,7 +71,8 @@ def register(commands) -> None:
         "meta.json; a run is wholly in the training or the test split. An interrupted "
         "generation resumes when run again. `gluondiag dataset make` takes the same options.",
         epilog="examples: gluondiag dataset --preset sf --motion 1 --scale small "
-        "-o data/sf_m1 -j 2; gluondiag dataset info data/sf_m1")
+        "-o data/sf_m1 -j 2; gluondiag dataset --preset sf -o data/sf_m1 --scheduler "
+        "tcp://10.0.0.5:8786; gluondiag dataset info data/sf_m1")
     _add_dataset_options(dataset, required=False)
     actions = dataset.add_subparsers(dest="dataset_command", metavar="{make,info}")
     make = actions.add_parser(

@@ -2,11 +2,11 @@
 
 The runs go through ``joblib.Parallel`` without a fixed backend: ``n_jobs`` local processes by
 default, or whatever ``joblib.parallel_config`` selects (``backend="dask"`` runs them on a Dask
-cluster; the backend must stream results, as loky, threading and dask do). Workers only
-simulate and return windows; this process writes each finished run into the work directory
-``runs/`` of the output directory (see ``store``), so a generation that stops (an error, Ctrl-C,
-a kill) resumes where it stopped when called again with the same arguments, and the result is
-the same as an uninterrupted one.
+cluster, as ``scheduler=`` does; the backend must stream results, as loky, threading and dask
+do). Workers only simulate and return windows; this process writes each finished run into the
+work directory ``runs/`` of the output directory (see ``store``), so a generation that stops (an
+error, Ctrl-C, a kill, a lost cluster worker) resumes where it stopped when called again with
+the same arguments, and the result is the same as an uninterrupted one.
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ from __future__ import annotations
 import hashlib
 import json
 import platform
+from contextlib import nullcontext
 from importlib.metadata import version
 from itertools import accumulate
 from pathlib import Path
@@ -27,6 +28,7 @@ from ..plant import simulate
 from ..plant.build import default_paths
 from ..robot.motions import MOTIONS
 from . import store
+from .cluster import dask_backend
 from .dataset import Dataset, load, window_arrays
 from .presets import SPLITS, Sampling, get_preset, get_sampling
 from .scenarios import DEFECT_WIDTH_RANGE_M, NOISE_STD_RANGE, RunPlan, plan_runs
@@ -40,7 +42,19 @@ def simulate_windows(plan: RunPlan, sampling: Sampling, channels) -> np.ndarray:
     return sliding_windows(acc, sampling.window, sampling.stride, plan.n_windows)
 
 
-def _run_job(plan: RunPlan, sampling: Sampling, channels) -> tuple[int, np.ndarray]:
+def fmu_digest() -> str:
+    """SHA-256 of this installation's FMU, the one ``simulate`` runs."""
+    return hashlib.sha256(Path(default_paths()[2]).read_bytes()).hexdigest()
+
+
+def _run_job(plan: RunPlan, sampling: Sampling, channels,
+             fmu_sha256: str) -> tuple[int, np.ndarray]:
+    # A cluster worker with another gluondiag would simulate another plant, silently.
+    digest = fmu_digest()
+    if digest != fmu_sha256:
+        raise store.DatasetError(
+            f"this worker's FMU (sha256 {digest[:12]}) is not the one the dataset was "
+            f"planned with ({fmu_sha256[:12]}): install the same gluondiag on every worker")
     return plan.run, simulate_windows(plan, sampling, channels)
 
 
@@ -48,7 +62,8 @@ def make_dataset(preset: str, *, out, motion: int = 1, scale: str = "small", see
                  n_jobs: int | None = None, sampling: str = "physical", progress: bool = True,
                  labels=None, window: int | None = None, stride: int | None = None,
                  max_run_s: float | None = None, defect_width_m=DEFECT_WIDTH_RANGE_M,
-                 noise_std=NOISE_STD_RANGE, overwrite: bool = False) -> Dataset:
+                 noise_std=NOISE_STD_RANGE, overwrite: bool = False,
+                 scheduler: str | None = None) -> Dataset:
     """Simulate a preset's scenario set and store it as a dataset in ``out``.
 
     Parameters
@@ -81,11 +96,24 @@ def make_dataset(preset: str, *, out, motion: int = 1, scale: str = "small", see
         drawn uniformly per run.
     overwrite : bool
         Replace a dataset of another configuration in ``out``.
+    scheduler : str, optional
+        Address of a Dask scheduler (``"tcp://host:8786"``): the runs go to its workers
+        (``pip install 'gluondiag[distributed]'``), with the same result as a local run.
+        The same as calling inside ``joblib.parallel_config(backend="dask")`` with a
+        ``distributed.Client``.
 
     Returns
     -------
     Dataset
         The stored dataset, loaded with ``load(out)``.
+
+    Raises
+    ------
+    DatasetError
+        If ``out`` cannot hold the dataset (foreign files, another configuration), or cannot
+        be written (permissions, disk full).
+    ClusterError
+        If ``scheduler`` is given but cannot be used.
 
     Examples
     --------
@@ -100,7 +128,7 @@ def make_dataset(preset: str, *, out, motion: int = 1, scale: str = "small", see
         raise ValueError(f"unknown motion {motion!r}: use one of {tuple(MOTIONS)}")
     plans = plan_runs(spec, label_names, motion, windows_per_label, cut, seed,
                       defect_width_m=defect_width_m, noise_std=noise_std)
-    fmu_sha256 = hashlib.sha256(Path(default_paths()[2]).read_bytes()).hexdigest()
+    fmu_sha256 = fmu_digest()
     config = json.loads(json.dumps({
         "preset": spec.name, "labels": label_names, "motion": motion, "scale": scale,
         "windows_per_label": dict(zip(SPLITS, windows_per_label)),
@@ -124,11 +152,12 @@ def make_dataset(preset: str, *, out, motion: int = 1, scale: str = "small", see
     with tqdm(total=len(plans), initial=len(plans) - len(todo), unit="run", disable=not progress,
               desc=f"{spec.name} motion {motion}") as bar:
         if todo:
-            parallel = Parallel(n_jobs=n_jobs, return_as="generator_unordered")
-            for run, windows in parallel(delayed(_run_job)(plan, cut, spec.channels)
-                                         for plan in todo):
-                store.write_run(work, out, run, starts[run], windows, fingerprints[run])
-                bar.update()
+            with dask_backend(scheduler) if scheduler else nullcontext():
+                parallel = Parallel(n_jobs=n_jobs, return_as="generator_unordered")
+                for run, windows in parallel(delayed(_run_job)(plan, cut, spec.channels,
+                                                               fmu_sha256) for plan in todo):
+                    store.write_run(work, out, run, starts[run], windows, fingerprints[run])
+                    bar.update()
 
     meta = {
         "format": store.FORMAT, "format_version": store.FORMAT_VERSION,

@@ -50,6 +50,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import labels
+from .windows import check_samples
 
 SCALES = ("tiny", "small", "paper")
 SPLITS = ("train", "test")
@@ -182,9 +183,7 @@ class Sampling:
             if not (np.isfinite(value) and value > 0):
                 raise ValueError(f"{what} must be positive, got {value}")
         for what in ("window", "stride"):
-            value = getattr(self, what)
-            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-                raise ValueError(f"{what} must be a positive number of samples, got {value!r}")
+            check_samples(what, getattr(self, what))
         ratio = self.simulation_fs / self.fs
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
             raise ValueError(

@@ -53,10 +53,14 @@ def run_scenario(run: dict) -> Scenario:
     ``simulate(run_scenario(dataset.meta["runs"][i]))`` simulates run ``i`` again, e.g. with
     ``dataclasses.replace(..., duration=60.0)`` for a longer stretch of it.
     """
-    return Scenario(motion=run["motion"], duration=run["duration_s"],
-                    faults=tuple(run["fault_types"]), defect_width=tuple(run["defect_width_m"]),
-                    noise_std=run["noise_std"], seed=run["seed"], fs=run["fs"],
-                    parameters=dict(run["parameters"]))
+    try:
+        return Scenario(motion=run["motion"], duration=run["duration_s"],
+                        faults=tuple(run["fault_types"]),
+                        defect_width=tuple(run["defect_width_m"]), noise_std=run["noise_std"],
+                        seed=run["seed"], fs=run["fs"], parameters=dict(run["parameters"]))
+    except (KeyError, TypeError) as exc:
+        raise ValueError(f"not a run of a dataset's meta (an entry of meta['runs']): "
+                         f"{exc!r}") from None
 
 
 def plan_runs(preset: Preset, label_names, motion: int, windows_per_label: tuple[int, int],

@@ -12,7 +12,9 @@ While a generation runs, ``generation.json`` (its config) and a work directory `
 there too: ``runs/X.npy``, the windows file at its final size, into which each finished run's
 windows go at their place, and ``runs/run_00042.done``, written once run 42's windows are
 flushed to it, holding the fingerprint of the run's plan. At the end the windows file is renamed
-to X.npy: nothing is copied. Every other file is written to a temporary name in the same
+to X.npy: nothing is copied. The windows file is allocated on disk when it is made, so a
+full disk shows at the start (as a DatasetError), not as a crash while a run is stored.
+Every other file is written to a temporary name in the same
 directory and renamed into place, so it is either whole or missing; ``meta.json`` is removed
 before the arrays are replaced and written after them, so a directory with ``meta.json`` is
 complete.
@@ -23,6 +25,7 @@ from __future__ import annotations
 import json
 import os
 import shutil
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -38,6 +41,19 @@ _TEMPORARY = ".tmp-"
 
 class DatasetError(ValueError):
     """A directory is not a complete, consistent gluondiag dataset, or cannot be written."""
+
+
+@contextmanager
+def writing(out: Path):
+    """Report an OSError of the block (permissions, disk full, ...) as a DatasetError on ``out``."""
+    try:
+        yield
+    except OSError as exc:
+        where = f" ({exc.filename})" if exc.filename else ""
+        raise DatasetError(
+            f"cannot write the dataset in {out}: {exc.strerror or exc}{where}; free space or "
+            "choose another directory (a rerun resumes the runs already stored)"
+        ) from exc
 
 
 def _temporary(path: Path) -> Path:
@@ -77,6 +93,11 @@ def prepare(out: Path, config: dict, overwrite: bool) -> bool:
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise DatasetError(f"{out} exists and is not a directory")
+    with writing(out):
+        return _prepare(out, config, overwrite)
+
+
+def _prepare(out: Path, config: dict, overwrite: bool) -> bool:
     out.mkdir(parents=True, exist_ok=True)
     ours = {META, GENERATION} & {entry.name for entry in out.iterdir()}
     if not ours and any(not entry.name.startswith(".") for entry in out.iterdir()):
@@ -102,19 +123,29 @@ def prepare(out: Path, config: dict, overwrite: bool) -> bool:
 def open_work(out: Path, shape: tuple) -> np.memmap:
     """The windows file of an unfinished generation, opened for writing.
 
-    It is reused when it has ``shape``; otherwise it is made anew (zeros, a sparse file) and
-    the run markers go with the old one.
+    It is reused when it has ``shape``; otherwise it is made anew (zeros) and the run markers
+    go with the old one. Its blocks are allocated on disk either way.
     """
     path = Path(out) / RUNS / "X.npy"
+    with writing(out):
+        windows = _reusable(path, shape)
+        if windows is None:
+            for marker in (Path(out) / RUNS).glob("run_*.done"):
+                marker.unlink()
+            windows = np.lib.format.open_memmap(path, mode="w+", dtype=np.float32,
+                                                shape=tuple(shape))
+        if hasattr(os, "posix_fallocate"):  # Linux; elsewhere the file stays sparse
+            with open(path, "rb+") as handle:
+                os.posix_fallocate(handle.fileno(), 0, path.stat().st_size)
+    return windows
+
+
+def _reusable(path: Path, shape: tuple) -> np.memmap | None:
     try:
         windows = np.load(path, mmap_mode="r+")
-        if windows.shape == tuple(shape) and windows.dtype == np.float32:
-            return windows
     except (OSError, ValueError, EOFError):
-        pass
-    for marker in (Path(out) / RUNS).glob("run_*.done"):
-        marker.unlink()
-    return np.lib.format.open_memmap(path, mode="w+", dtype=np.float32, shape=tuple(shape))
+        return None
+    return windows if windows.shape == tuple(shape) and windows.dtype == np.float32 else None
 
 
 def _marker(out: Path, run: int) -> Path:
@@ -132,12 +163,13 @@ def has_run(out: Path, run: int, fingerprint: str) -> bool:
 def write_run(work: np.memmap, out: Path, run: int, start: int, windows: np.ndarray,
               fingerprint: str) -> None:
     """Put a finished run's windows at ``start`` in the windows file, then mark the run done."""
-    work[start:start + len(windows)] = windows
-    work.flush()
-    marker = _marker(out, run)
-    temporary = _temporary(marker)
-    temporary.write_text(fingerprint, encoding="ascii")
-    _commit(temporary, marker)
+    with writing(out):
+        work[start:start + len(windows)] = windows
+        work.flush()
+        marker = _marker(out, run)
+        temporary = _temporary(marker)
+        temporary.write_text(fingerprint, encoding="ascii")
+        _commit(temporary, marker)
 
 
 def finish(out: Path, work: np.memmap, arrays: dict, meta: dict) -> None:
@@ -154,16 +186,17 @@ def finish(out: Path, work: np.memmap, arrays: dict, meta: dict) -> None:
         Content of meta.json; its ``files`` entry is filled in here.
     """
     out = Path(out)
-    (out / META).unlink(missing_ok=True)
-    work.flush()
-    _commit(Path(work.filename), out / "X.npy")
-    for name, array in arrays.items():
-        temporary = _temporary(out / f"{name}.npy")
-        with open(temporary, "wb") as handle:
-            np.save(handle, array, allow_pickle=False)
-        _commit(temporary, out / f"{name}.npy")
-    meta["files"] = {name: describe_array(out / f"{name}.npy") for name in ARRAYS}
-    write_json(out / META, meta)
+    with writing(out):
+        (out / META).unlink(missing_ok=True)
+        for name, array in arrays.items():
+            temporary = _temporary(out / f"{name}.npy")
+            with open(temporary, "wb") as handle:
+                np.save(handle, array, allow_pickle=False)
+            _commit(temporary, out / f"{name}.npy")
+        work.flush()  # last: a failure before this point leaves the stored runs resumable
+        _commit(Path(work.filename), out / "X.npy")
+        meta["files"] = {name: describe_array(out / f"{name}.npy") for name in ARRAYS}
+        write_json(out / META, meta)
     remove_work(out)
 
 

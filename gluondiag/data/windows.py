@@ -10,6 +10,13 @@ import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 
 
+def check_samples(what: str, value) -> int:
+    """``value`` if it is a positive number of samples (an int >= 1), else a ValueError."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise ValueError(f"{what} must be a positive number of samples, got {value!r}")
+    return int(value)
+
+
 def count_windows(n_samples: int, window: int, stride: int) -> int:
     """Windows of ``window`` samples every ``stride`` samples that fit in ``n_samples``."""
     return max((n_samples - window) // stride + 1, 0)
@@ -51,13 +58,15 @@ def sliding_windows(signal, window: int, stride: int, n_windows: int | None = No
     Raises
     ------
     ValueError
-        If the signal is shorter than one window, or than ``n_windows`` windows.
+        If ``window`` or ``stride`` is not a positive int, or the signal is shorter than one
+        window, or than ``n_windows`` windows.
 
     Examples
     --------
     >>> sliding_windows(np.arange(10.0)[:, None], window=4, stride=3)[:, :, 0].tolist()
     [[0.0, 1.0, 2.0, 3.0], [3.0, 4.0, 5.0, 6.0], [6.0, 7.0, 8.0, 9.0]]
     """
+    window, stride = check_samples("window", window), check_samples("stride", stride)
     signal = np.asarray(signal)
     if signal.ndim != 2:
         raise ValueError(f"signal must have shape (n, C), got {signal.shape}")
