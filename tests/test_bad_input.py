@@ -292,6 +292,23 @@ CLI_CASES = [
     usage("dataset required", ["dataset", "--scale", "tiny"],
           r"required: --preset, -o/--output"),
     cli("dataset info", ["dataset", "info", "{file}"], r"is not a directory"),
+    cli("train data", ["train", "{file}", "-o", "{tmp}/m.zip"], r"is not a directory"),
+    usage("train output", ["train", "{tmp}"], r"required: -o/--output"),
+    cli("evaluate model", ["evaluate", "--model", "{file}", "{tmp}"],
+        r"is not a gluondiag artifact"),
+    cli("evaluate missing", ["evaluate", "--model", "{tmp}/none.zip", "{tmp}"],
+        r"No such file or directory"),
+    cli("diagnose model", ["diagnose", "--model", "{artifact}", "--fault", "3=IF"],
+        r"records no window shape"),
+    usage("diagnose run", ["diagnose", "--model", "{artifact}"],
+          r"one of the arguments --signals --fault is required"),
+    cli("monitor missing", ["monitor", "--model", "{tmp}/none.zip"], r"No such file or directory"),
+    cli("monitor model", ["monitor", "--model", "{artifact}"], r"records no window shape"),
+    cli("demo output", ["demo", "--scale", "tiny", "-q", "-o", "{file}"], r"Not a directory"),
+    usage("demo scale", ["demo", "--scale", "paper"], r"argument --scale: invalid choice"),
+    cli("reproduce output", ["reproduce", "--scale", "tiny", "-q", "-o", "{file}"],
+        r"Not a directory"),
+    usage("reproduce scale", ["reproduce", "--scale", "huge"], r"argument --scale: invalid"),
 ]
 
 
@@ -307,7 +324,7 @@ def run_cli(argv: list[str]) -> tuple[int, str]:
 
 @pytest.mark.parametrize("argv, code, pattern", CLI_CASES)
 def test_bad_command_lines_give_one_error_line(ctx, argv, code, pattern):
-    argv = [arg.format(tmp=ctx.tmp, file=ctx.file) for arg in argv]
+    argv = [arg.format(tmp=ctx.tmp, file=ctx.file, artifact=ctx.artifact) for arg in argv]
     returned, err = run_cli(argv)
     assert returned == code, err
     lines = err.splitlines()
@@ -319,7 +336,7 @@ def test_bad_command_lines_give_one_error_line(ctx, argv, code, pattern):
 
 
 # Commands whose bad-input cases are still to be added to CLI_CASES.
-KNOWN_WITHOUT_CASES = {"train", "evaluate", "diagnose", "monitor", "demo", "reproduce"}
+KNOWN_WITHOUT_CASES: set[str] = set()
 
 
 def test_every_command_has_a_bad_input_case():

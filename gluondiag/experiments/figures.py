@@ -30,7 +30,7 @@ def signal_panels(path, panels, *, title: str, ylabel: str) -> Path:
     cases = list(panels)
     columns = list(panels[cases[0]])
     fig, axes = plt.subplots(len(cases), len(columns), figsize=(6 * len(columns), 1.9 * len(cases)),
-                             sharex=True, squeeze=False)
+                             sharex=True, sharey="col", squeeze=False)
     for row, case in enumerate(cases):
         for col, column in enumerate(columns):
             t, x = panels[case][column]
@@ -46,8 +46,9 @@ def signal_panels(path, panels, *, title: str, ylabel: str) -> Path:
     return _save(fig, path)
 
 
-def accuracy_bars(path, accuracies, *, title: str) -> Path:
-    """Grouped bars: ``accuracies[group][model]`` = test accuracy (groups on the x axis)."""
+def accuracy_bars(path, accuracies, *, title: str, chance: float | None = None) -> Path:
+    """Grouped bars: ``accuracies[group][model]`` = test accuracy (groups on the x axis), with
+    the accuracy of guessing (``chance``) as a dashed line."""
     plt = _pyplot()
     groups = list(accuracies)
     models = list(accuracies[groups[0]])
@@ -58,12 +59,14 @@ def accuracy_bars(path, accuracies, *, title: str) -> Path:
         values = [accuracies[group][model] for group in groups]
         bars = ax.bar(x + (k - (len(models) - 1) / 2) * width, values, width, label=model)
         ax.bar_label(bars, fmt="%.2f", fontsize=6, padding=1)
+    if chance is not None:
+        ax.axhline(chance, color="0.4", ls="--", lw=1, label="chance")
     ax.set_xticks(x, groups)
     ax.set_ylim(0, 1.08)
     ax.set_ylabel("test accuracy")
     ax.set_xlabel("dataset")
     ax.set_title(title)
-    ax.legend(fontsize=7, ncol=len(models), loc="upper center", bbox_to_anchor=(0.5, -0.18))
+    ax.legend(fontsize=7, ncol=len(models) + 1, loc="upper center", bbox_to_anchor=(0.5, -0.18))
     fig.tight_layout()
     return _save(fig, path)
 

@@ -187,7 +187,8 @@ def _stage_section(ctx: _Context, report: Report, stage: int) -> dict:
                       for p in presets}
         path = figures.accuracy_bars(
             ctx.out / "figures" / f"fig{fig_no}_stage{stage}_motion{motion}.png", accuracies,
-            title=f"Stage {stage}, motion {motion}: test accuracy")
+            title=f"Stage {stage}, motion {motion}: test accuracy",
+            chance=1.0 / len(results[presets[0], motion][headline].labels))
         report.figure(path, f"Fig. {fig_no} analogue, motion {motion}: stage-{stage} test accuracy")
     report.table(["dataset"] + [f"{m} test acc" for m in models] + [f"{headline} train acc"],
                  [(f"{p} m{mo}", *(results[p, mo][m].test_accuracy for m in models),
