@@ -41,11 +41,12 @@ def register(commands) -> None:
     demo = commands.add_parser(
         "demo", help="simulate a faulty robot, train both stages, diagnose a new run",
         description="The whole story in minutes: check the FMU, simulate and plot a healthy "
-        "and a faulty run, generate a stage-1 dataset (sf, motion 1, 100 Hz cycle windows), "
-        "train the two-stage diagnoser (LSTM, then CWT + DCNN), score it on held-out runs, "
+        "and a faulty run, generate a stage-1 dataset (sf, motion 1, windows of a whole 10 s "
+        "cycle at 10 kHz; about 2 GB), train the two-stage diagnoser (band-energy profile, "
+        "then envelope spectrum), score it on held-out runs, "
         "and diagnose a new run with an inner-race defect at joint 3, joint by joint. "
         "Writes model.zip and figures/*.png to the output folder.",
-        epilog="example: gluondiag demo -o demo -j 2   (about 5 min on 2 cores)")
+        epilog="example: gluondiag demo -o demo -j 2   (about 3 min on 2 cores)")
     _add_common(demo, DEMO_SCALES, "gluondiag-demo")
     demo.set_defaults(run=_demo)
 

@@ -2,9 +2,11 @@
 
 The whole story in one call, on embedded defaults: the FMU is checked (rebuilt when its
 sources changed), two runs are simulated and plotted, a stage-1 dataset (``sf``, motion 1,
-the paper's 100 Hz cycle windows) is generated, a :class:`~gluondiag.pipeline.TwoStageDiagnoser`
-is trained on its training runs and scored on its test runs, and a run it has never seen
-(an inner-race defect at joint 3, a fresh seed) is diagnosed window by window.
+``cycle`` sampling: windows of a whole 10 s motion cycle at 10 kHz) is generated, a
+:class:`~gluondiag.pipeline.TwoStageDiagnoser` of the pair that works best on our plant (band-
+energy profile, then envelope spectrum; ``zoo.PHYSICS_PAIR``) is trained on its training runs
+and scored on its test runs, and a run it has never seen (an inner-race defect at joint 3, a
+fresh seed) is diagnosed window by window.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from . import DEMO_SCALES, figures, zoo
 
 HELD_OUT_FAULTS = "3=IF"
 HELD_OUT_CYCLES = {"tiny": 1, "small": 3}
+SAMPLING = "cycle"
 
 
 @dataclass
@@ -61,8 +64,8 @@ def run_demo(out="gluondiag-demo", *, scale: str = "small", seed: int = 0,
         Output folder: ``model.zip``, ``figures/*.png``, the dataset under ``data/``
         (reused by a second run).
     scale : {"tiny", "small"}, default="small"
-        ``small``: 700 training windows, the nets' small defaults (about 5 min on 2
-        cores); ``tiny`` only exercises the code.
+        ``small``: 700 training windows of 10 s (about 3 min on 2 cores, 2 GB of disk);
+        ``tiny`` only exercises the code.
     seed : int, default=0
     n_jobs : int or None, default=None
         Simulation workers.
@@ -91,16 +94,17 @@ def run_demo(out="gluondiag-demo", *, scale: str = "small", seed: int = 0,
                                     faults=faults, seed=seed))
         made.append(plot_signals(out / "figures" / f"signals_{name}.png", signals))
 
-    log("2/4 generating the training data (preset sf, motion 1, paper sampling)")
+    log(f"2/4 generating the training data (preset sf, motion 1, {SAMPLING} sampling)")
     data_path = out / "data" / "sf_m1"
     dataset = (load(data_path) if (data_path / "meta.json").exists() else
                make_dataset("sf", out=data_path, motion=1, scale=scale, seed=seed,
-                            sampling="paper", n_jobs=n_jobs, progress=progress))
+                            sampling=SAMPLING, n_jobs=n_jobs, progress=progress))
     train, test = dataset.train_test()
     fs = dataset.meta["fs"]
 
     log(f"3/4 training both stages on {len(train)} windows")
-    diagnoser = zoo.make_two_stage(fs=fs, budget=scale, seed=seed)
+    diagnoser = zoo.make_two_stage(fs=fs, n_steps=dataset.X.shape[1], budget=scale, seed=seed,
+                                   **zoo.PHYSICS_PAIR)
     diagnoser.fit(np.asarray(train.X), train.y)
     X_test = np.asarray(test.X)
     scores = diagnoser.stage_scores(X_test, test.y)
@@ -126,7 +130,7 @@ def _held_out_scenario(meta: dict, seed: int, cycles: int):
     """The fresh run: same sampling as the dataset, a seed none of its runs used."""
     from ..plant import Scenario
 
-    sampling = get_sampling("paper")
+    sampling = get_sampling(meta["sampling"])
     used = {run["seed"] for run in meta["runs"]}
     fresh = next(s for s in range(seed + 1, 2**17) if s not in used)
     return Scenario(motion=1, duration=cycles * 10.0 - 1.0 / sampling.simulation_fs,
@@ -159,4 +163,4 @@ def _scalogram(out: Path, diagnoser, signals, fs: float) -> Path:
     return figures.scalograms(out / "figures" / "scalogram_joint3.png", image,
                               [f"joint 3, {HELD_OUT_FAULTS.split('=')[1]}"],
                               duration_s=window.shape[1] / fs, frequencies=cwt.frequencies_,
-                              title="Stage-2 input of the new run")
+                              title="CWT scalogram of the new run (normalised |coefficients|)")

@@ -93,7 +93,8 @@ def confusion(path, matrix, labels, *, title: str) -> Path:
 def scalograms(path, images, titles, *, duration_s: float, frequencies, title: str) -> Path:
     """Gray scalograms (n, 1, H, W) side by side, time on x and frequency on y."""
     plt = _pyplot()
-    fig, axes = plt.subplots(1, len(images), figsize=(2.3 * len(images), 2.8), squeeze=False)
+    fig, axes = plt.subplots(1, len(images), figsize=(max(4.5, 2.3 * len(images)), 2.8),
+                             squeeze=False)
     extent = (0.0, duration_s, float(frequencies[-1]), float(frequencies[0]))
     for ax, image, name in zip(axes[0], images, titles):
         ax.imshow(image[0], aspect="auto", extent=extent, cmap="viridis")

@@ -300,20 +300,29 @@ def _sampling_section(ctx, report, stage1, stage2) -> None:
 
 def _two_stage_section(ctx, report) -> None:
     report.heading("Both stages together: TwoStageDiagnoser on sf, motion 1")
-    name, dataset = ctx.dataset("sf", 1)
-    train, test = dataset.train_test()
-    diagnoser = zoo.make_two_stage(fs=dataset.meta["fs"], n_steps=dataset.X.shape[1],
-                                   budget=ctx.scale, seed=ctx.seed)
-    start = time.perf_counter()
-    diagnoser.fit(np.asarray(train.X), train.y)
-    fit_s = time.perf_counter() - start
-    predicted = diagnoser.predict(np.asarray(test.X))
-    exact = float(np.mean(np.all(predicted == test.y, axis=1)))
-    per_joint = np.mean(predicted == test.y, axis=0)
-    located = float(np.mean(np.all((predicted != 0) == (test.y != 0), axis=1)))
-    ctx.log(f"two-stage on {name}: exact match {exact:.3f} ({fit_s:.0f} s)")
-    report.text(f"Stage 1 LSTM and stage 2 DCNN trained on {len(train)} windows "
-                f"({fit_s:.0f} s); on {len(test)} test windows: all six joints right "
-                f"(exact match) {exact:.3f}; faulty joints found {located:.3f}.")
-    report.table(["joint"] + [str(j) for j in range(1, labels.N_JOINTS + 1)],
-                 [("accuracy", *per_joint.tolist())])
+    report.text("Stage 1 and stage 2 trained on the same training runs (stage 2 on every faulty "
+                "joint's channel) and scored on the test runs: the paper's pair at the paper's "
+                "sampling, and the physics pair (band-energy profile, then envelope spectrum) "
+                "on whole-cycle 10 kHz windows.")
+    rows = []
+    for sampling, pair in (("paper", zoo.PAPER_PAIR), ("cycle", zoo.PHYSICS_PAIR)):
+        name, dataset = ctx.dataset("sf", 1, sampling=sampling)
+        train, test = dataset.train_test()
+        diagnoser = zoo.make_two_stage(fs=dataset.meta["fs"], n_steps=dataset.X.shape[1],
+                                       budget=ctx.scale, seed=ctx.seed, **pair)
+        start = time.perf_counter()
+        diagnoser.fit(np.asarray(train.X), train.y)
+        fit_s = time.perf_counter() - start
+        X_test = np.asarray(test.X)
+        scores = diagnoser.stage_scores(X_test, test.y)
+        per_joint = np.mean(diagnoser.predict(X_test) == test.y, axis=0)
+        ctx.log(f"two-stage {pair['locator']} + {pair['typer']} on {name}: exact match "
+                f"{scores['exact_match']:.3f} ({fit_s:.0f} s)")
+        rows.append((f"{pair['locator']} + {pair['typer']}", sampling, scores["stage1"],
+                     scores["stage2"], scores["exact_match"], *per_joint.tolist(),
+                     f"{fit_s:.0f}"))
+    report.table(["stages", "sampling", "stage 1", "stage 2 (given stage 1)", "exact match"]
+                 + [f"joint {j}" for j in range(1, labels.N_JOINTS + 1)] + ["fit [s]"], rows)
+    report.text("stage 1: share of test windows whose faulty joints are found exactly; stage 2: "
+                "accuracy of the fault type on the truly faulty joints; exact match: all six "
+                "joints right; joint j: share of windows with joint j right.")

@@ -25,6 +25,8 @@ BUDGETS = ("tiny", "small", "paper")
 STAGE1_MODELS = ("LSTM", "RNN", "BPNN", "SVM", "NBC", "Profile")
 STAGE2_MODELS = ("DCNN", "CNN", "BPNN", "SVM", "NBC", "Envelope")
 _TINY_EPOCHS = 2
+PAPER_PAIR = {"locator": "LSTM", "typer": "DCNN"}
+PHYSICS_PAIR = {"locator": "Profile", "typer": "Envelope"}
 SEQUENCE_STEPS = 1000  # the recurrent nets read the envelope decimated to about this many steps
 
 
@@ -105,12 +107,18 @@ def make_model(stage: int, name: str, *, fs: float, n_steps: int | None = None,
 
 
 def make_two_stage(*, fs: float, n_steps: int | None = None, budget: str = "small",
-                   seed: int = 0, mode: str = "paper"):
-    """The :class:`~gluondiag.pipeline.TwoStageDiagnoser` of the LSTM and the DCNN at ``budget``."""
+                   seed: int = 0, mode: str = "paper", locator: str = PAPER_PAIR["locator"],
+                   typer: str = PAPER_PAIR["typer"]):
+    """A :class:`~gluondiag.pipeline.TwoStageDiagnoser` of two catalogue models at ``budget``.
+
+    The default is the paper's pair (LSTM, then DCNN on scalograms); ``PHYSICS_PAIR``
+    (band-energy profile, then envelope spectrum) is what works on our plant's whole-cycle
+    10 kHz windows (see ``gluondiag reproduce``).
+    """
     from ..pipeline import TwoStageDiagnoser
 
     return TwoStageDiagnoser(
-        locator=make_model(1, "LSTM", fs=fs, n_steps=n_steps, budget=budget, seed=seed),
-        typer=make_model(2, "DCNN", fs=fs, n_steps=n_steps, budget=budget, seed=seed),
+        locator=make_model(1, locator, fs=fs, n_steps=n_steps, budget=budget, seed=seed),
+        typer=make_model(2, typer, fs=fs, n_steps=n_steps, budget=budget, seed=seed),
         mode=mode, fs=fs,
     )
