@@ -194,7 +194,7 @@ def misfits(models):
     (["train", "{jf}", "-o", "{out}", "--model", "two-stage"], "stage-2 dataset .* DCNN, CNN"),
     (["train", "{sf}", "-o", "{out}", "--model", "SVM", "--mode", "multilabel"],
      "--mode applies to the two-stage model only, not SVM"),
-    (["train", "{sf}", "-o", "{tmp}/no/such/dir/m.zip", "--model", "NBC"], "No such file"),
+    (["train", "{sf}", "-o", "{tmp}/no/such/dir/m.zip", "--model", "NBC"], "cannot save .* does not exist"),
     (["evaluate", "--model", "{missing}", "{sf}"], "No such file"),
     (["evaluate", "--model", "{text}", "{sf}"], "not a gluondiag artifact"),
     (["evaluate", "--model", "{damaged}", "{sf}"], "no manifest.json"),
