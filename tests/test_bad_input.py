@@ -64,8 +64,7 @@ ROBOT = [
         np.arange(3.0), np.zeros((2, 6)), np.zeros((3, 6)), np.zeros((3, 6))), ValueError,
         r"q must have shape \(3, n_joints\)"),
     bad("feed-forward table of no trajectory", lambda ctx: robot.feedforward_table("x"),
-        TypeError, r"Trajectory", marks=pytest.mark.xfail(
-            strict=True, reason="AttributeError: robot/torque_table.py does not check its input")),
+        TypeError, r"trajectory must be a Trajectory, got str"),
 ]
 
 PLANT = [

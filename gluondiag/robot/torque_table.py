@@ -28,6 +28,8 @@ def input_names(n_joints: int = GLUON_6L3.n_joints) -> list[str]:
 
 def feedforward_table(trajectory: Trajectory, robot: Robot = GLUON_6L3) -> np.ndarray:
     """Structured array with fields ``time`` and ``input_names()``, one row per sample."""
+    if not isinstance(trajectory, Trajectory):
+        raise TypeError(f"trajectory must be a Trajectory, got {type(trajectory).__name__}")
     tau = actuator_torque(trajectory.q, trajectory.qd, trajectory.qdd, robot=robot)
     columns = np.hstack([trajectory.t[:, None], trajectory.q, trajectory.qd, tau])
     dtype = [(name, float) for name in ["time", *input_names(robot.n_joints)]]
