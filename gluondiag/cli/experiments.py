@@ -46,7 +46,7 @@ def register(commands) -> None:
         "then envelope spectrum), score it on held-out runs, "
         "and diagnose a new run with an inner-race defect at joint 3, joint by joint. "
         "Writes model.zip and figures/*.png to the output folder.",
-        epilog="example: gluondiag demo -o demo -j 2   (about 3 min on 2 cores)")
+        epilog="example: gluondiag demo -o demo -j 2   (about 2 min on 2 cores)")
     _add_common(demo, DEMO_SCALES, "gluondiag-demo")
     demo.set_defaults(run=_demo)
 
@@ -57,7 +57,7 @@ def register(commands) -> None:
         "(stage 2) on run-grouped splits, and write report.md with the analogues of Fig. 10-12 "
         "and Tables 5, 8 and 9 beside the paper's numbers, plus motion transfer, noise and "
         "sampling-rate studies.",
-        epilog="example: gluondiag reproduce --scale small -o report -j 2   (about 20 min on "
+        epilog="example: gluondiag reproduce --scale small -o report -j 2   (about 15 min on "
         "2 cores; --scale paper is the paper's sizes, a GPU is advised)")
     _add_common(reproduce, REPRODUCE_SCALES, "gluondiag-report")
     reproduce.set_defaults(run=_reproduce)

@@ -64,7 +64,7 @@ def run_demo(out="gluondiag-demo", *, scale: str = "small", seed: int = 0,
         Output folder: ``model.zip``, ``figures/*.png``, the dataset under ``data/``
         (reused by a second run).
     scale : {"tiny", "small"}, default="small"
-        ``small``: 700 training windows of 10 s (about 3 min on 2 cores, 2 GB of disk);
+        ``small``: 700 training windows of 10 s (about 2 min on 2 cores, 2 GB of disk);
         ``tiny`` only exercises the code.
     seed : int, default=0
     n_jobs : int or None, default=None

@@ -81,7 +81,7 @@ def reproduce(out, scale: str = "small", *, seed: int = 0, n_jobs: int | None = 
         (kept, so a second call reuses them).
     scale : {"tiny", "small", "paper"}, default="small"
         Dataset sizes (see :mod:`gluondiag.data.presets`) and the nets' training budget
-        (:mod:`gluondiag.experiments.zoo`). ``small`` takes about 20 min on 2 CPU cores;
+        (:mod:`gluondiag.experiments.zoo`). ``small`` takes about 15 min on 2 CPU cores;
         ``paper`` is the paper's sizes and settings (a GPU is advised).
     seed : int, default=0
         Seed of the datasets and the models.
