@@ -1,9 +1,10 @@
 """Inference speed of the two-stage diagnoser at its default (small) stages, against DESIGN §6.
 
-Fits :class:`~gluondiag.pipeline.TwoStageDiagnoser` with its default stages (a
-SequenceScaler + 32-unit LSTM, and 64x64 CWT scalograms + a small DenseNet) on synthetic
-SF and MF windows, where each faulty joint's channel carries ringing impacts at a rate set
-by its fault type (weaker at the neighbouring joints), then times:
+Fits :class:`~gluondiag.pipeline.TwoStageDiagnoser` with its default stages (the
+resonance-band envelope, a SequenceScaler and a 32-unit LSTM; 64x64 CWT scalograms and a
+small DenseNet) on synthetic SF and MF windows, where each faulty joint's channel carries
+ringing impacts at a rate set by its fault type (weaker at the neighbouring joints), then
+times:
 
 - ``predict`` on one window (median over ``--calls`` calls), for windows of one faulty
   joint (SF) and of five (MF6): stage 2 runs once per joint stage 1 flags;
@@ -82,7 +83,7 @@ def main() -> None:
     X, Y = synthetic_windows(rng.choice(labels.ALL_LABELS, args.windows), args.steps, rng)
     X_test, Y_test = synthetic_windows(rng.choice(labels.ALL_LABELS, args.batch), args.steps, rng)
     diagnoser = TwoStageDiagnoser(
-        make_locator(lstm__max_epochs=args.epochs, lstm__random_state=0),
+        make_locator(fs=FS, lstm__max_epochs=args.epochs, lstm__random_state=0),
         make_typer(fs=FS, dcnn__max_epochs=args.epochs, dcnn__random_state=0),
         mode=args.mode,
         fs=FS,

@@ -20,7 +20,7 @@ class EnvelopeDemodulator(WindowTransformer):
     Each channel is band-pass filtered around the resonance the bearing impacts excite
     (Butterworth, forward–backward so without phase shift), its Hilbert envelope is taken,
     the window's mean envelope removed, and the result decimated by an integer factor after
-    an anti-alias filter (``scipy.signal.decimate``, zero phase). What remains follows the
+    an anti-alias filter (that of ``scipy.signal.decimate``, zero phase). What remains follows the
     impact rate (BPFO, BPFI) rather than the kHz ringing.
 
     Parameters
@@ -43,6 +43,8 @@ class EnvelopeDemodulator(WindowTransformer):
         Channels seen in ``fit``.
     sos_ : ndarray of shape (order, 6)
         Second-order sections of the band-pass filter.
+    antialias_ : list of (int, ndarray)
+        The decimation stages: factor and anti-alias second-order sections of each.
     fs_out_ : float
         Sampling rate of the output [Hz].
 
@@ -98,6 +100,7 @@ class EnvelopeDemodulator(WindowTransformer):
                 f"{shortest} steps"
             )
         self.sos_ = sos
+        self.antialias_ = [(stage, antialias_sos(stage)) for stage in _decimation_stages(factor)]
         self.fs_out_ = fs / factor
         return self
 
@@ -121,10 +124,17 @@ class EnvelopeDemodulator(WindowTransformer):
             batch = X[start : start + BATCH_WINDOWS]
             envelope = np.abs(signal.hilbert(signal.sosfiltfilt(self.sos_, batch, axis=1), axis=1))
             envelope -= envelope.mean(axis=1, keepdims=True)
-            for factor in _decimation_stages(self.decimate):
-                envelope = signal.decimate(envelope, factor, ANTIALIAS_ORDER, axis=1)
+            for stage, antialias in self.antialias_:
+                envelope = signal.sosfiltfilt(antialias, envelope, axis=1)[:, ::stage]
             envelopes[start : start + BATCH_WINDOWS] = envelope[:, :n_out]
         return envelopes
+
+
+def antialias_sos(factor: int) -> np.ndarray:
+    """The zero-phase anti-alias filter of ``scipy.signal.decimate`` (Chebyshev type I of
+    order ``ANTIALIAS_ORDER``, 0.05 dB ripple, edge at 0.8 of the new Nyquist frequency), as
+    second-order sections designed once instead of at every call."""
+    return signal.cheby1(ANTIALIAS_ORDER, 0.05, 0.8 / factor, output="sos")
 
 
 def _decimation_stages(factor: int) -> list[int]:
