@@ -185,6 +185,8 @@ PIPELINE = [
         r"unknown baseline 'nope'"),
     bad("locator parameter", lambda ctx: pipeline.make_locator(nope__x=1), ValueError,
         r"Invalid parameter 'nope'"),
+    bad("joint mask of no classifier", lambda ctx: pipeline.JointMaskClassifier(None).fit(
+        ctx.X, np.zeros((8, 6), int)), TypeError, r"estimator must be a scikit-learn classifier"),
 ]
 
 LABELS_AND_BEARING = [
@@ -273,6 +275,8 @@ CLI_CASES = [
     usage("simulate number", ["simulate", "--duration", "abc"],
           r"argument --duration: invalid float value: 'abc'"),
     usage("build-fmu option", ["build-fmu", "--bogus"], r"unrecognized arguments: --bogus"),
+    cli("build-fmu output", ["build-fmu", "-o", "{tmp}/no/such/dir/x.fmu"],
+        r"cannot write .*x.fmu: the directory .* does not exist"),
     cli("dataset preset", ["dataset", "--preset", "nope", "-o", "{tmp}/ds"],
         r"unknown preset 'nope'"),
     cli("dataset scale", ["dataset", "--preset", "sf", "--scale", "huge", "-o", "{tmp}/ds"],

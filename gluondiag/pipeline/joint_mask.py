@@ -70,6 +70,8 @@ class JointMaskClassifier(MultiOutputMixin, ClassifierMixin, BaseEstimator):
         -------
         self : JointMaskClassifier
         """
+        if not (hasattr(self.estimator, "fit") and hasattr(self.estimator, "get_params")):
+            raise TypeError(f"estimator must be a scikit-learn classifier, got {self.estimator!r}")
         Y = _check_masks(Y)
         self.estimators_ = [_column_classifier(self.estimator, X, column) for column in Y.T]
         self.n_outputs_ = Y.shape[1]
