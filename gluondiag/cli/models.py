@@ -266,8 +266,7 @@ def _simulated(args, spec):
         defect_width=0.5e-3 if args.width is None else args.width,
         noise_std=0.02 if args.noise is None else args.noise,
         seed=0 if args.seed is None else args.seed,
-        fs=spec.fs if sampling is None else sampling.simulation_fs,
-        parameters={} if sampling is None else {"sensors.noise_rate": sampling.fs})
+        **({"fs": spec.fs} if sampling is None else sampling.simulation_settings()))
     truth = scenario.fault_vector()
     return simulate(scenario), truth
 

@@ -206,6 +206,11 @@ class Sampling:
         """Samples of the longest run (both ends included)."""
         return math.floor(self.max_run_s * self.fs + 1e-9) + 1
 
+    def simulation_settings(self) -> dict:
+        """``Scenario`` fields that simulate for this sampling: the FMU's output rate, and the
+        sensor noise drawn at the kept rate; ``Scenario(..., **sampling.simulation_settings())``."""
+        return {"fs": self.simulation_fs, "parameters": {"sensors.noise_rate": self.fs}}
+
     def as_dict(self) -> dict:
         return {"name": self.name, "fs": self.fs, "window": self.window, "stride": self.stride,
                 "max_run_s": self.max_run_s, "simulation_fs": self.simulation_fs}

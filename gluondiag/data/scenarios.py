@@ -114,8 +114,7 @@ def plan_runs(preset: Preset, label_names, motion: int, windows_per_label: tuple
             faults=tuple(int(code) for code in faults),
             defect_width=tuple(float(width) for width in widths),
             noise_std=float(rng.uniform(low_noise, high_noise)),
-            seed=(offset + run) % FMU_SEED_PERIOD, fs=sampling.simulation_fs,
-            parameters={"sensors.noise_rate": sampling.fs},
+            seed=(offset + run) % FMU_SEED_PERIOD, **sampling.simulation_settings(),
         )
         plans.append(RunPlan(run, label, split, count, scenario))
     return plans

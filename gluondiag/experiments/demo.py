@@ -19,8 +19,9 @@ import numpy as np
 from sklearn.metrics import confusion_matrix
 
 from .. import labels, persist
-from ..data import load, make_dataset
+from ..data import make_dataset
 from ..data.presets import get_sampling
+from ..data.scenarios import FMU_SEED_PERIOD
 from . import DEMO_SCALES, figures, zoo
 
 HELD_OUT_FAULTS = "3=IF"
@@ -96,9 +97,8 @@ def run_demo(out="gluondiag-demo", *, scale: str = "small", seed: int = 0,
 
     log(f"2/4 generating the training data (preset sf, motion 1, {SAMPLING} sampling)")
     data_path = out / "data" / "sf_m1"
-    dataset = (load(data_path) if (data_path / "meta.json").exists() else
-               make_dataset("sf", out=data_path, motion=1, scale=scale, seed=seed,
-                            sampling=SAMPLING, n_jobs=n_jobs, progress=progress))
+    dataset = make_dataset("sf", out=data_path, motion=1, scale=scale, seed=seed,
+                           sampling=SAMPLING, n_jobs=n_jobs, progress=progress)
     train, test = dataset.train_test()
     fs = dataset.meta["fs"]
 
@@ -132,10 +132,10 @@ def _held_out_scenario(meta: dict, seed: int, cycles: int):
 
     sampling = get_sampling(meta["sampling"])
     used = {run["seed"] for run in meta["runs"]}
-    fresh = next(s for s in range(seed + 1, 2**17) if s not in used)
+    fresh = next(s for s in range(seed + 1, FMU_SEED_PERIOD) if s not in used)
     return Scenario(motion=1, duration=cycles * 10.0 - 1.0 / sampling.simulation_fs,
                     faults=HELD_OUT_FAULTS, noise_std=0.03, seed=fresh,
-                    fs=sampling.simulation_fs, parameters={"sensors.noise_rate": sampling.fs})
+                    **sampling.simulation_settings())
 
 
 def _confusions(out: Path, diagnoser, X_test, test) -> list:

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import labels
-from ..data import load, make_dataset
+from ..data import make_dataset
 from . import REPRODUCE_SCALES, figures, zoo
 from .evaluation import Result, add_noise, fit_and_score
 from .paper_results import TABLE5_LSTM, TABLE8_BACKBONES, TABLE9_DCNN
@@ -47,18 +47,20 @@ class _Context:
     progress: bool
     log: object
     timings: dict = field(default_factory=dict)
+    datasets: dict = field(default_factory=dict)
 
     def dataset(self, preset: str, motion: int, sampling: str = "paper"):
+        """The dataset, made (or, stored by an earlier call with the same settings, reused by
+        ``make_dataset``) on its first use in this run."""
         name = f"{preset}_m{motion}" + ("" if sampling == "paper" else f"_{sampling}")
-        path = self.out / "data" / name
-        if (path / "meta.json").exists():
-            return name, load(path)
-        self.log(f"simulating dataset {name} ({self.scale})")
-        start = time.perf_counter()
-        dataset = make_dataset(preset, out=path, motion=motion, scale=self.scale, seed=self.seed,
-                               sampling=sampling, n_jobs=self.n_jobs, progress=self.progress)
-        self.timings[f"dataset {name}"] = time.perf_counter() - start
-        return name, dataset
+        if name not in self.datasets:
+            self.log(f"dataset {name} ({self.scale})")
+            start = time.perf_counter()
+            self.datasets[name] = make_dataset(
+                preset, out=self.out / "data" / name, motion=motion, scale=self.scale,
+                seed=self.seed, sampling=sampling, n_jobs=self.n_jobs, progress=self.progress)
+            self.timings[f"dataset {name}"] = time.perf_counter() - start
+        return name, self.datasets[name]
 
     def fit(self, stage: int, model: str, name: str, dataset, **params) -> Result:
         train, test = dataset.train_test()
@@ -241,11 +243,8 @@ def _backbone_section(ctx: _Context, report: Report) -> None:
 
 def _cross_motion_section(ctx, report, stage1, stage2) -> None:
     report.heading("Beyond the paper: train on motion 1, test on motion 2")
-    rows = []
-    for (preset, model), results in (((p, "LSTM"), stage1) for p in STAGE1_PRESETS):
-        rows.append(_cross_row(ctx, preset, model, results))
-    for (preset, model), results in (((p, "DCNN"), stage2) for p in STAGE2_PRESETS):
-        rows.append(_cross_row(ctx, preset, model, results))
+    rows = ([_cross_row(ctx, preset, "LSTM", stage1) for preset in STAGE1_PRESETS]
+            + [_cross_row(ctx, preset, "DCNN", stage2) for preset in STAGE2_PRESETS])
     report.table(["dataset", "model", "motion 1 → 1", "motion 1 → 2", "motion 2 → 2"], rows)
 
 

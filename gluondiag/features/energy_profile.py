@@ -7,7 +7,7 @@ from scipy import signal
 from sklearn.utils.validation import check_is_fitted
 
 from ._base import WindowTransformer
-from ._validation import check_band, check_positive_int, check_sampling_rate
+from ._validation import check_positive_int, check_sampling_rate
 from .envelope import BATCH_WINDOWS, bandpass_sos
 
 # Energies below this (squared window units) count as this in the logarithm.
@@ -79,10 +79,8 @@ class BandEnergyProfile(WindowTransformer):
         -------
         self : BandEnergyProfile
         """
-        fs = check_sampling_rate(self.fs)
-        band = check_band(self.band, fs)
+        sos = bandpass_sos(self.band, check_sampling_rate(self.fs), self.order)
         n_segments = check_positive_int("n_segments", self.n_segments)
-        sos = bandpass_sos(band, fs, check_positive_int("order", self.order))
         X = self._validate_windows(X, reset=True)
         if X.shape[1] < n_segments:
             raise ValueError(f"windows of {X.shape[1]} steps cannot be cut into "

@@ -87,9 +87,8 @@ class EnvelopeDemodulator(WindowTransformer):
         self : EnvelopeDemodulator
         """
         fs = check_sampling_rate(self.fs)
-        band = check_band(self.band, fs)
+        sos = bandpass_sos(self.band, fs, self.order)
         factor = check_positive_int("decimate", self.decimate)
-        sos = bandpass_sos(band, fs, check_positive_int("order", self.order))
         X = self._validate_windows(X, reset=True)
         # sosfiltfilt pads by up to 3 * (2 * n_sections + 1) steps and needs more than that.
         n_sections = max(len(sos), ANTIALIAS_ORDER // 2 if factor > 1 else 0)
@@ -199,7 +198,7 @@ def squared_envelope_spectrum(x, fs, band=None, *, order=4, window="hann", axis=
             f"x must be a finite signal of at least 2 steps along axis {axis}, got shape {x.shape}"
         )
     if band is not None:
-        sos = bandpass_sos(check_band(band, fs), fs, check_positive_int("order", order))
+        sos = bandpass_sos(band, fs, order)
         x = signal.sosfiltfilt(sos, x, axis=-1)
     squared = np.abs(signal.hilbert(x, axis=-1)) ** 2
     squared -= squared.mean(axis=-1, keepdims=True)
@@ -208,6 +207,9 @@ def squared_envelope_spectrum(x, fs, band=None, *, order=4, window="hann", axis=
     return fft.rfftfreq(x.shape[-1], 1 / fs), np.moveaxis(ses, -1, axis)
 
 
-def bandpass_sos(band: tuple[float, float], fs: float, order: int) -> np.ndarray:
-    """Butterworth band-pass of prototype ``order`` for ``band`` [Hz], as second-order sections."""
+def bandpass_sos(band, fs: float, order) -> np.ndarray:
+    """Butterworth band-pass of prototype ``order`` for ``band`` [Hz], as second-order sections;
+    ``ValueError`` for a band outside (0, fs / 2) or an order that is not a positive integer."""
+    band = check_band(band, fs)
+    order = check_positive_int("order", order)
     return signal.butter(order, band, btype="bandpass", fs=fs, output="sos")
