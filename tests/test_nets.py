@@ -223,7 +223,9 @@ def test_contract_on_windows_and_images(cls, fitted):
     np.testing.assert_array_equal(fresh.predict_proba(X), clf.predict_proba(X))  # idempotent
     assert clf.n_channels_in_ == X.shape[1 if cls is DCNNClassifier else 2]
     assert clf.n_features_in_ == X.shape[1]
-    np.testing.assert_array_equal(clf.predict_proba(X[3:7]), clf.predict_proba(X)[3:7])
+    # torch picks other float32 kernels for other batch sizes on some CPUs: last-bit differences
+    np.testing.assert_allclose(clf.predict_proba(X[3:7]), clf.predict_proba(X)[3:7], rtol=1e-5,
+                               atol=1e-6)
     read_only = X.astype(np.float64)
     read_only.setflags(write=False)
     np.testing.assert_allclose(clf.predict_proba(read_only), clf.predict_proba(X), atol=1e-6)
