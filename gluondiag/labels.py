@@ -88,6 +88,13 @@ FAULT_TYPES: tuple[FaultType, ...] = (
 FAULT_LABELS = tuple(fault.label for fault in FAULT_TYPES)
 N_FAULT_TYPES = len(FAULT_TYPES)
 
+UNKNOWN_FAULT = -1
+"""Verdict code of a joint found faulty by a model that does not tell the fault type."""
+NOT_OBSERVABLE = -2
+"""Verdict code of a joint that did not turn enough to be judged (no impacts to see)."""
+VERDICT_NAMES = {UNKNOWN_FAULT: "Fault?", NOT_OBSERVABLE: "n/o"}
+"""Short names of the verdict codes that are not fault types."""
+
 _FAULT_ALIASES: dict[str, int] = {
     alias.upper(): fault.code
     for fault in FAULT_TYPES
@@ -263,6 +270,20 @@ def format_fault_spec(fault_types) -> str:
         raise ValueError(f"fault_types must have shape ({N_JOINTS},), got {codes.shape}")
     items = [f"{joint + 1}={FAULT_TYPES[code].short}" for joint, code in enumerate(codes) if code]
     return ",".join(items) or "Norm"
+
+
+def code_name(code) -> str:
+    """Short name of a verdict code: ``Norm``, ``IF`` ... (Table 6), ``Fault?`` or ``n/o``.
+
+    Examples
+    --------
+    >>> [code_name(code) for code in (0, 3, UNKNOWN_FAULT, NOT_OBSERVABLE)]
+    ['Norm', 'OFY', 'Fault?', 'n/o']
+    """
+    code = int(code)
+    if code in VERDICT_NAMES:
+        return VERDICT_NAMES[code]
+    return FAULT_TYPES[int(_check_fault_codes(code))].short
 
 
 def _canonical_label(name) -> str:

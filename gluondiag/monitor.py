@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import channels as layouts
 from . import labels, persist
 from .inference import InputSpec, input_spec
 from .plant.driver import N_JOINTS, Cosimulation, Scenario
@@ -34,7 +35,8 @@ class MonitorUpdate:
     time : float
         Simulated time at the end of the diagnosed window [s].
     states : ndarray of int, shape (6,)
-        Predicted fault code per joint (0 Norm, 1 IF, 2 OFZ, 3 OFY, 4 IF+OF, 5 OF+OF).
+        Diagnosed code per joint (0 Norm, 1 IF, 2 OFZ, 3 OFY, 4 IF+OF, 5 OF+OF, or
+        :data:`gluondiag.labels.NOT_OBSERVABLE`).
     truth : ndarray of int, shape (6,)
         Fault code in effect per joint at ``time`` (0 before the joint's onset).
     latency_ms : float
@@ -43,6 +45,9 @@ class MonitorUpdate:
         Wall time of co-simulating since the previous update [ms].
     wall_s : float
         Wall time since the run started [s].
+    verdict : JointVerdict or None
+        For a model that combines evidence: the verdict's details (probability of a defect,
+        width, windows combined).
     """
 
     time: float
@@ -51,11 +56,12 @@ class MonitorUpdate:
     latency_ms: float
     step_ms: float
     wall_s: float
+    verdict: object = None
 
     @property
     def names(self) -> list[str]:
-        """Short fault names of ``states`` (``Norm``, ``IF``, ``OFZ`` ...)."""
-        return [labels.FAULT_TYPES[code].short for code in self.states]
+        """Short names of ``states`` (``Norm``, ``IF``, ``OFZ`` ... ``n/o``)."""
+        return [labels.code_name(code) for code in self.states]
 
 
 def model_input(model) -> InputSpec:
@@ -76,16 +82,20 @@ def model_input(model) -> InputSpec:
     Raises
     ------
     ValueError
-        If the model records no window shape, or reads other than one channel per joint;
-        ``persist.ArtifactError`` (a ValueError) for a file that is not a valid artifact.
+        If the model records no window shape, or reads other than the six accelerometers (and
+        joint angles); ``persist.ArtifactError`` (a ValueError) for a file that is not a valid
+        artifact.
     FileNotFoundError
         If there is no artifact at the path.
     """
     spec = input_spec(model)
-    if spec.n_channels != N_JOINTS:
-        raise ValueError(f"the model reads {spec.n_channels} channels, but the FMU gives "
-                         f"{N_JOINTS} (one accelerometer per joint)")
-    return spec
+    layout = spec.channels if spec.channels is not None else (
+        layouts.ACCELEROMETERS if spec.n_channels == N_JOINTS else None)
+    if layout is None or not set(layouts.ACCELEROMETERS) <= set(layout):
+        raise ValueError(f"the model reads {spec.describe()}, but the FMU gives the "
+                         f"{N_JOINTS} joints' accelerometers acc[1..6] and angles q[1..6]: "
+                         f"use a model of all six joints")
+    return InputSpec(spec.fs, spec.n_steps, spec.n_channels, tuple(layout))
 
 
 def monitor(model, scenario: Scenario, *, hop: float = DEFAULT_HOP_S, realtime: bool = False,
@@ -143,15 +153,18 @@ def monitor(model, scenario: Scenario, *, hop: float = DEFAULT_HOP_S, realtime: 
         raise ValueError(f"the run ({duration:g} s) is shorter than the model's window "
                          f"({expected.n_steps} samples, {expected.n_steps / fs:g} s)")
     estimator = persist.load(model) if isinstance(model, (str, os.PathLike)) else model
-    return _updates(estimator, scenario, (faults, onsets), expected.n_steps, hop_samples,
+    return _updates(estimator, scenario, (faults, onsets), expected, hop_samples,
                     int(round(duration * fs)), realtime, fmu_path)
 
 
-def _updates(estimator, scenario, truth, n_steps, hop_samples, n_total, realtime, fmu_path):
+def _updates(estimator, scenario, truth, expected: InputSpec, hop_samples, n_total, realtime,
+             fmu_path):
     faults, onsets = truth
+    n_steps = expected.n_steps
+    judge = _EvidenceChain(estimator, n_steps) if hasattr(estimator, "verdict") else None
     start = wallclock.perf_counter()
     with Cosimulation(scenario, fmu_path) as plant:
-        channels = plant.columns("acc")
+        channels = [plant.outputs.index(name) for name in expected.channels]
         history = plant.initial[channels][np.newaxis]
         step_ms = 0.0
         while plant.n_samples < n_total:
@@ -165,12 +178,43 @@ def _updates(estimator, scenario, truth, n_steps, hop_samples, n_total, realtime
             if realtime:
                 wallclock.sleep(max(0.0, now - (wallclock.perf_counter() - start)))
             tick = wallclock.perf_counter()
-            states = estimator.predict(history[np.newaxis].astype(np.float32))
+            window = history[np.newaxis].astype(np.float32)
+            verdict = None if judge is None else judge.add(plant.n_samples, window)
+            states = estimator.predict(window) if verdict is None else verdict.codes[None]
             latency_ms = 1e3 * (wallclock.perf_counter() - tick)
             yield MonitorUpdate(time=now, states=_per_joint_codes(states),
                                 truth=np.where(now >= onsets, faults, 0), latency_ms=latency_ms,
-                                step_ms=step_ms, wall_s=wallclock.perf_counter() - start)
+                                step_ms=step_ms, wall_s=wallclock.perf_counter() - start,
+                                verdict=verdict)
             step_ms = 0.0
+
+
+class _EvidenceChain:
+    """The evidence of every window diagnosed so far, by its last sample; a window's verdict
+    combines it with the windows that end whole windows before it (consecutive cycles)."""
+
+    def __init__(self, estimator, n_steps: int):
+        self.estimator, self.n_steps = estimator, n_steps
+        self.by_end: dict[int, object] = {}
+
+    def add(self, end: int, window: np.ndarray):
+        self.by_end[end] = self.estimator.evidence(window)
+        span = self.estimator.max_windows * self.n_steps
+        for old in [key for key in self.by_end if key <= end - span]:
+            del self.by_end[old]  # no later chain reaches back that far
+        chain, key = [], end
+        while key in self.by_end:
+            chain.append(self.by_end[key])
+            key -= self.n_steps
+        return self.estimator.verdict(chain[0] if len(chain) == 1 else _concatenate(chain[::-1]))
+
+
+def _concatenate(evidences):
+    from .pipeline import JointEvidence
+
+    return JointEvidence(*(np.concatenate([getattr(e, name) for e in evidences])
+                           for name in ("score", "z", "observable", "type_log_proba",
+                                        "width_m")))
 
 
 def _per_joint_codes(prediction) -> np.ndarray:
@@ -179,5 +223,5 @@ def _per_joint_codes(prediction) -> np.ndarray:
         raise ValueError(f"the model's predict gave shape {codes.shape} for one window, not one "
                          f"fault code per joint (1, {N_JOINTS}): use a per-joint diagnoser "
                          "such as TwoStageDiagnoser")
-    labels.faults_to_mask(codes)  # checks the codes are fault types 0-5
+    labels.faults_to_mask(np.where(codes == labels.NOT_OBSERVABLE, 0, codes))  # codes 0-5 or n/o
     return codes[0].astype(int)

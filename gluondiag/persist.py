@@ -317,6 +317,9 @@ def _describe(estimator) -> dict:
         if value is not None:
             description[name] = _jsonable(value)
     description["fs"] = sampling_rate(estimator)
+    layout = channel_layout(estimator)
+    if layout is not None:
+        description["channels"] = layout
     return description
 
 
@@ -338,6 +341,18 @@ def sampling_rate(estimator):
         return None
     candidates = [params.get("fs")] + [v for k, v in params.items() if k.endswith("__fs")]
     return next((float(fs) for fs in candidates if isinstance(fs, Real)), None)
+
+
+def channel_layout(estimator):
+    """The estimator's ``channels`` parameter (the window layout it reads, a list of signal
+    names such as ``acc[1]``, ``q[1]``), or None where it has none."""
+    try:
+        layout = estimator.get_params(deep=False).get("channels")
+    except (AttributeError, TypeError):
+        return None
+    if isinstance(layout, (list, tuple)) and layout and all(isinstance(c, str) for c in layout):
+        return list(layout)
+    return None
 
 
 def _jsonable(value):

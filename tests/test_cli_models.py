@@ -32,7 +32,8 @@ def one_torch_thread():
 
 @pytest.fixture(scope="module")
 def sf_data(tmp_path_factory):
-    """sf at tiny scale: 14 runs, 21 windows of 200 samples x 6 channels at 100 Hz."""
+    """sf at tiny scale: 21 runs, 21 windows of 200 samples x 12 channels (accelerometers and
+    joint angles) at 100 Hz."""
     return make_dataset("sf", out=tmp_path_factory.mktemp("sf") / "ds", **SMALL_PAPER).path
 
 
@@ -174,7 +175,7 @@ def misfits(models):
     rng = np.random.default_rng(0)
     one_channel = make_baseline("nbc").fit(rng.normal(size=(12, 200, 1)), labels.FAULT_LABELS * 2)
     short = make_baseline("nbc").fit(rng.normal(size=(4, 100, 6)), ["Norm", "SF1"] * 2)
-    mf = make_baseline("nbc").fit(rng.normal(size=(4, 200, 6)), ["Norm", "MF1"] * 2)
+    mf = make_baseline("nbc").fit(rng.normal(size=(4, 200, 12)), ["Norm", "MF1"] * 2)
     paths = {}
     for name, model in (("one_channel", one_channel), ("short", short), ("mf", mf)):
         paths[name] = models / f"{name}.zip"
@@ -200,11 +201,12 @@ def misfits(models):
     (["evaluate", "--model", "{damaged}", "{sf}"], "no manifest.json"),
     (["evaluate", "--model", "{one_channel}", "{sf}"],
      r"one_channel.zip does not fit .*ds: the model reads windows of 200 samples x 1 channels at "
-     r"100 Hz \(2 s\), the dataset holds windows of 200 samples x 6 channels"),
+     r"100 Hz \(2 s\), the dataset holds windows of 200 samples x 12 channels \(acc\[1\]"),
     (["evaluate", "--model", "{short}", "{sf}"], "model reads windows of 100 samples x 6"),
     (["evaluate", "--model", "{mf}", "{sf}"],
      "the dataset holds labels SF1, SF2, .* the model learned only MF1, Norm"),
-    (["evaluate", "--model", "{two_stage}", "{jf}"], "x 6 channels .* x 1 channels"),
+    (["evaluate", "--model", "{two_stage}", "{jf}"],
+     r"x 12 channels \(acc\[1\].* x 2 channels \(acc\[2\], q\[2\]\)"),
     (["evaluate", "--model", "{two_stage}", "{missing}"], "is not a directory"),
     (["diagnose", "--model", "{one_channel}", "--fault", "3=IF"], "not a fault-type classifier"),
     (["diagnose", "--model", "{two_stage}", "--signals", "{missing}"], "no signals file"),

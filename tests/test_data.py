@@ -19,12 +19,13 @@ from gluondiag import labels
 from gluondiag.cli import main
 from gluondiag.data import Augmentation, DatasetError, generate, load, make_dataset, run_scenario
 from gluondiag.plant import simulate
+from gluondiag.channels import ACCELEROMETERS, WITH_ANGLES
 from data_helpers import TINY_SF, assert_same_dataset
 
 
 @pytest.fixture(scope="module")
 def sf_tiny(tmp_path_factory):
-    """The sf preset at tiny scale, one worker: 14 runs, 21 windows."""
+    """The sf preset at tiny scale, one worker: 21 runs of one window."""
     return make_dataset(out=tmp_path_factory.mktemp("sf") / "ds", n_jobs=1, **TINY_SF)
 
 
@@ -39,28 +40,40 @@ def assert_split_by_run(dataset):
 
 def test_sf_dataset_is_stored_as_documented(sf_tiny):
     ds, meta = sf_tiny, sf_tiny.meta
-    assert ds.X.shape == (21, 10_000, 6) and ds.X.dtype == np.float32
+    assert ds.X.shape == (21, 10_000, 12) and ds.X.dtype == np.float32
+    assert ds.channels == tuple(meta["channels"]) == WITH_ANGLES
     assert isinstance(ds.X, np.memmap) and ds.X.mode == "r"
     assert ds.y.shape == (21, 6) and ds.groups.shape == ds.y_label.shape == (21,)
     assert np.all(np.isfinite(ds.X)) and ds.X.std() > 0
     assert meta["labels"] == list(labels.SF_LABELS) and meta["fs"] == 10_000.0
     assert (meta["window"], meta["stride"], meta["seed"]) == (10_000, 2_500, 0)
     assert len(meta["fmu_sha256"]) == 64 and {"numpy", "fmpy", "joblib"} <= set(meta["versions"])
-    assert len(meta["runs"]) == 14 and meta["n_windows"] == {"train": 14, "test": 7}
+    assert len(meta["runs"]) == 21 and meta["n_windows"] == {"train": 14, "test": 7}
     assert ds.counts() == {label: {"train": 2, "test": 1} for label in labels.SF_LABELS}
+    assert ds.run_counts() == ds.counts()  # tiny: one window per run
+    widths = ds.defect_width
+    assert widths.shape == (21, 6) and np.all((widths > 0) == (ds.y != 0))
+    assert np.all((widths[ds.y != 0] >= 0.3e-3) & (widths[ds.y != 0] <= 0.7e-3))
     assert labels.mask_to_label(ds.y != 0, labels.SF_LABELS).tolist() == ds.y_label.tolist()
     assert sorted(os.listdir(ds.path)) == ["X.npy", "groups.npy", "meta.json", "y.npy",
                                            "y_label.npy"]
     assert_split_by_run(ds)
 
 
-def test_windows_overlap_inside_a_run_and_are_the_simulated_signal(sf_tiny):
-    run = sf_tiny.meta["runs"][3]
-    first = sf_tiny.X[run["start"]]
-    np.testing.assert_array_equal(sf_tiny.X[run["start"] + 1, :7_500], first[2_500:])
+def test_windows_overlap_inside_a_run_and_are_the_simulated_signal(tmp_path):
+    # small: each label's 100 training windows over 20 runs of 5, its 20 test windows over 20 runs
+    ds = make_dataset("sf", out=tmp_path / "ds", scale="small", labels=["SF2"], window=1_000,
+                      stride=250, progress=False, n_jobs=2)
+    assert ds.run_counts() == {"SF2": {"train": 20, "test": 20}}
+    run = ds.meta["runs"][3]
+    assert run["n_windows"] == 5 and run["split"] == "train"
+    first = ds.X[run["start"]]
+    np.testing.assert_array_equal(ds.X[run["start"] + 1, :750], first[250:])
     scenario = replace(run_scenario(run), duration=0.05)
-    np.testing.assert_array_equal(first[:501], simulate(scenario).acc.astype(np.float32))
-    assert scenario.fs == 10_000.0 and scenario.faults == tuple(sf_tiny.y[run["start"]])
+    signals = simulate(scenario)
+    np.testing.assert_array_equal(first[:501, :6], signals.acc.astype(np.float32))
+    np.testing.assert_array_equal(first[:501, 6:], signals.q.astype(np.float32))
+    assert scenario.fs == 10_000.0 and scenario.faults == tuple(ds.y[run["start"]])
 
 
 def test_train_test_views_the_stored_arrays_and_augments_training_only(sf_tiny):
@@ -74,14 +87,14 @@ def test_train_test_views_the_stored_arrays_and_augments_training_only(sf_tiny):
     np.testing.assert_array_equal(train_a.X, sf_tiny.train_test(augment, 1)[0].X)
 
 
-@pytest.mark.parametrize("preset, channel_count", [("mf", 6), ("jf-sf", 1), ("jf-mf", 1)])
-def test_every_preset_builds_at_tiny_scale(tmp_path, preset, channel_count):
+@pytest.mark.parametrize("preset, layout", [("mf", WITH_ANGLES), ("jf-sf", ("acc[2]", "q[2]")),
+                                            ("jf-mf", ("acc[2]", "q[2]"))])
+def test_every_preset_builds_at_tiny_scale(tmp_path, preset, layout):
     ds = make_dataset(preset, out=tmp_path / preset, scale="tiny", motion=2, seed=3,
                       progress=False)
     n_labels = len(ds.labels)
-    assert ds.X.shape == (3 * n_labels, 10_000, channel_count) and ds.meta["motion"] == 2
-    assert ds.meta["channels"] == (["acc[2]"] if channel_count == 1 else
-                                   [f"acc[{j}]" for j in range(1, 7)])
+    assert ds.X.shape == (3 * n_labels, 10_000, len(layout)) and ds.meta["motion"] == 2
+    assert ds.channels == layout
     if preset == "mf":
         assert ds.labels == labels.MF_LABELS
         assert labels.mask_to_label(ds.y != 0, labels.MF_LABELS).tolist() == ds.y_label.tolist()
@@ -95,8 +108,9 @@ def test_every_preset_builds_at_tiny_scale(tmp_path, preset, channel_count):
 
 def test_paper_sampling_is_100_hz_point_sampling_of_the_simulation(tmp_path):
     ds = make_dataset("sf", out=tmp_path / "paper", scale="tiny", sampling="paper",
-                      labels=["Norm", "SF2"], progress=False)
+                      labels=["Norm", "SF2"], progress=False, angles=False)
     assert ds.X.shape == (6, 1_000, 6) and ds.meta["fs"] == 100.0
+    assert ds.channels == ACCELEROMETERS  # the paper's windows: accelerometers only
     assert ds.meta["stride"] == 100 and ds.labels == ("Norm", "SF2")
     run = ds.meta["runs"][1]
     direct = simulate(replace(run_scenario(run), duration=2.0, fs=100.0, parameters={}))
@@ -129,7 +143,7 @@ def test_an_interrupted_generation_resumes_to_the_same_dataset(tmp_path, monkeyp
     monkeypatch.setattr(generate, "simulate_windows",
                         lambda plan, *args: calls.append(plan.run) or real(plan, *args))
     make_dataset(out=out, n_jobs=1, **TINY_SF)
-    assert len(calls) == 14 and len(set(calls)) == 14  # the 3 stored runs were not redone
+    assert len(calls) == 21 and len(set(calls)) == 21  # the 3 stored runs were not redone
     assert sorted(os.listdir(out)) == sorted(os.listdir(sf_tiny.path))
     assert_same_dataset(out, sf_tiny.path)
 
@@ -146,7 +160,7 @@ def test_an_existing_dataset_is_reused_or_refused(sf_tiny, monkeypatch):
 def test_overwrite_replaces_a_dataset_of_another_configuration(tmp_path, sf_tiny):
     path = shutil.copytree(sf_tiny.path, tmp_path / "ds")
     replaced = make_dataset(out=path, labels=["SF4"], overwrite=True, **TINY_SF)
-    assert replaced.labels == ("SF4",) and load(path).X.shape == (3, 10_000, 6)
+    assert replaced.labels == ("SF4",) and load(path).X.shape == (3, 10_000, 12)
 
 
 @pytest.mark.parametrize("kwargs, message", [
@@ -222,8 +236,8 @@ def test_dataset_commands(tmp_path, capsys, sf_tiny):
     assert load(tmp_path / "jf").labels == ("JF0", "JF4")
     assert main(["dataset", "info", str(sf_tiny.path)]) == 0
     out = capsys.readouterr().out
-    assert "X 21 x 10000 x 6 float32" in out and "window 10000 samples (1 s)" in out
-    assert "runs 14: 7 train, 7 test" in out and "SF6            2       1" in out
+    assert "X 21 x 10000 x 12 float32" in out and "window 10000 samples (1 s)" in out
+    assert "runs 21: 14 train, 7 test" in out and "SF6" in out and "2 (2)" in out
     assert main(["dataset", "info", str(tmp_path)]) == 1
     err = capsys.readouterr().err.strip()
     assert err.startswith("gluondiag dataset: error:") and "\n" not in err

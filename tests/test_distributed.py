@@ -22,7 +22,9 @@ from distributed.diagnostics.plugin import SchedulerPlugin  # noqa: E402
 
 # Eight runs of 5-9 s of signal (about a second of work each): long enough to kill a worker
 # while it simulates one.
-TWO_LABELS_SMALL = dict(preset="sf", scale="small", labels=["Norm", "SF2"], progress=False)
+# 12 runs of 4 s: long enough that a worker is still busy when it is killed.
+FOUR_LABELS = dict(preset="sf", scale="tiny", labels=["Norm", "SF1", "SF2", "SF3"],
+                   window=40_000, stride=10_000, progress=False)
 
 
 def local_cluster():
@@ -45,7 +47,7 @@ def sf_tiny(tmp_path_factory):
 def test_scheduler_address_gives_the_local_bytes(tmp_path, cluster, sf_tiny):
     dataset = make_dataset(out=tmp_path / "dask", scheduler=cluster.scheduler_address, **TINY_SF)
     assert_same_dataset(tmp_path / "dask", sf_tiny.path)
-    assert len(set(dataset.groups.tolist())) == len(dataset.meta["runs"]) == 14
+    assert len(set(dataset.groups.tolist())) == len(dataset.meta["runs"]) == 21
 
 
 def test_joblib_dask_backend_in_force_gives_the_local_bytes(tmp_path, cluster, sf_tiny):
@@ -76,14 +78,14 @@ class ProcessingCount(SchedulerPlugin):
 
 
 def test_a_worker_killed_mid_run_has_its_runs_redone(tmp_path):
-    local = make_dataset(out=tmp_path / "local", n_jobs=2, **TWO_LABELS_SMALL)
+    local = make_dataset(out=tmp_path / "local", n_jobs=2, **FOUR_LABELS)
     out, results = tmp_path / "dask", []
     with local_cluster() as cluster, distributed.Client(cluster) as client:
         count = ProcessingCount()
         cluster.scheduler.add_plugin(count)
         pids = client.run(os.getpid)
         generation = threading.Thread(target=lambda: results.append(make_dataset(
-            out=out, scheduler=cluster.scheduler_address, **TWO_LABELS_SMALL)))
+            out=out, scheduler=cluster.scheduler_address, **FOUR_LABELS)))
         generation.start()
         deadline = time.monotonic() + 120
         while time.monotonic() < deadline:  # a worker busy, and a run already stored
@@ -100,7 +102,7 @@ def test_a_worker_killed_mid_run_has_its_runs_redone(tmp_path):
     assert all(count.starts[key] >= 2 for key in lost), (lost, count.starts)
     assert_same_dataset(out, local.path)
     runs = results[0].meta["runs"]
-    assert sorted(set(results[0].groups.tolist())) == [run["run"] for run in runs] == list(range(8))
+    assert sorted(set(results[0].groups.tolist())) == [run["run"] for run in runs] == list(range(12))
 
 
 def free_port() -> int:

@@ -22,4 +22,5 @@ def test_quickstart_example_fits_saves_loads_and_predicts(tmp_path):
     result = subprocess.run([sys.executable, str(EXAMPLES / "quickstart.py"), "--scale", "tiny",
                              "--out", str(tmp_path)], check=True, capture_output=True, text=True)
     assert "predicted fault codes per joint" in result.stdout and "exact_match" in result.stdout
+    assert "defect widths [mm]" in result.stdout and "false_alarm_rate" in result.stdout
     assert (tmp_path / "model.zip").is_file()

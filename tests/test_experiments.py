@@ -18,7 +18,9 @@ from gluondiag.experiments.reproduce import reproduce
 REPORT_SECTIONS = (
     "Fig. 10 analogue", "Table 5 analogue", "Table 9 analogue", "Table 8 analogue",
     "train on motion 1, test on motion 2", "accuracy against added noise",
-    "100 Hz cycle windows against 10 kHz windows", "Both stages together", "Run time",
+    "100 Hz cycle windows against 10 kHz windows", "Both stages together",
+    "the per-joint diagnoser (computed order tracking)", "**Detection curves**",
+    "windows and runs per label and split", "Run time",
 )
 
 
@@ -89,17 +91,20 @@ def test_demo_runs_end_to_end_at_tiny_scale(tmp_path, capsys):
     out = tmp_path / "demo"
     assert main(["demo", "--scale", "tiny", "-o", str(out), "-q", "-j", "1"]) == 0
     printed = capsys.readouterr().out
-    assert re.search(r"^3\s+\S+\s+\d+%\s+IF", printed, flags=re.MULTILINE), printed
+    assert re.search(r"windows of 14 runs for training, 7 windows of 7 runs held out", printed)
+    assert "false_alarm_rate" in printed and "test faults by type: IF" in printed
+    truths = re.findall(r"^\d\s+\S+\s+\d+%.*?(\S+)(?:  <- differs)?$", printed, flags=re.MULTILINE)
+    assert truths == ["Norm", "Norm", "IF", "Norm", "Norm", "Norm"] + ["Norm"] * 6, printed
     model = persist.load(out / "model.zip")
-    assert model.predict(np.zeros((1, model.n_features_in_, 6), np.float32)).shape == (1, 6)
+    assert model.predict(np.zeros((1, model.n_features_in_, 12), np.float32)).shape == (1, 6)
     pngs = sorted(p.name for p in (out / "figures").glob("*.png"))
-    assert pngs == ["confusion_joints.png", "confusion_stage1.png", "scalogram_joint3.png",
-                    "signals_faulty.png", "signals_healthy.png"]
+    assert pngs == ["confusion_joints.png", "detection_curves.png", "signals_faulty.png",
+                    "signals_healthy.png"]
 
 
 def test_reproduce_writes_every_section_at_tiny_scale(tmp_path):
     lines = []
-    path = reproduce(tmp_path / "report", "tiny", progress=False, log=lines.append)
+    path = reproduce(tmp_path / "report", "tiny", n_jobs=2, progress=False, log=lines.append)
     text = path.read_text()
     for section in REPORT_SECTIONS:
         assert section in text, section

@@ -18,7 +18,7 @@ from gluondiag.data import DatasetError, load, make_dataset
 from data_helpers import TINY_SF, assert_same_dataset
 
 N_KILLS = 12
-N_RUNS = 14  # of the tiny sf dataset
+N_RUNS = 21  # of the tiny sf dataset
 SEED = 20261213
 COMMAND = [sys.executable, "-m", "gluondiag.cli", "dataset", "--preset", "sf", "--scale", "tiny",
            "-j", "1", "-q", "-o"]

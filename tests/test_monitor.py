@@ -1,6 +1,8 @@
 """gluondiag.monitor, `gluondiag monitor`, and the FMU's fault onset that switches faults on."""
 
 import numpy as np
+
+from gluondiag.channels import ACCELEROMETERS
 import pytest
 
 from gluondiag import cli, labels, persist
@@ -67,7 +69,7 @@ def gluondiag_main(monkeypatch):
 
 
 def test_model_input_comes_from_the_manifest_or_the_estimator(model, artifact):
-    expected = InputSpec(fs=FS, n_steps=WINDOW, n_channels=6)
+    expected = InputSpec(fs=FS, n_steps=WINDOW, n_channels=6, channels=ACCELEROMETERS)
     assert model_input(artifact) == expected and model_input(model) == expected
 
 
@@ -116,11 +118,11 @@ def test_cli_prints_a_readable_line_per_hop(artifact, gluondiag_main, capsys):
     lines = capsys.readouterr().out.splitlines()
     assert lines[0].startswith("monitoring motion 1 for 2 s, faults 3=IF from 1.5 s")
     assert lines[1].split() == ["time", "[s]", "J1", "J2", "J3", "J4", "J5", "J6", "truth",
-                                "predict", "[ms]"]
+                                "windows", "predict", "[ms]"]
     rows = [line.split() for line in lines[2:-1]]
     assert [float(row[0]) for row in rows] == [0.25 * k for k in range(1, 9)]
     for row in rows:
-        assert len(row) == 9 and float(row[-1]) > 0
+        assert len(row) == 10 and float(row[-1]) > 0 and row[8] == "1"
         assert row[7] == ("3=IF" if float(row[0]) >= 1.5 else "Norm")
     assert "x real time" in lines[-1] and "predict latency median" in lines[-1]
 
@@ -148,7 +150,7 @@ def bad_artifacts(training_windows, tmp_path_factory):
     (["--model", "{bad}/missing.zip"], "No such file"),
     (["--model", "{bad}/text.zip"], "is not a gluondiag artifact"),
     (["--model", "{bad}/rate.zip", "--fs", "10000"], "trained on windows sampled at 20000 Hz"),
-    (["--model", "{bad}/channels.zip"], "reads 3 channels, but the FMU gives 6"),
+    (["--model", "{bad}/channels.zip"], "x 3 channels at 10000 Hz (0.1 s), but the FMU gives the 6 joints"),
     (["--model", "{bad}/stage1.zip", "--duration", "0.5"], "not one fault code per joint"),
     (["--fault", "9=IF"], "outside 1-6"),
     (["--fault", "3=XX"], "unknown fault type"),

@@ -20,7 +20,8 @@ def _dataset_make(args) -> int:
         args.preset, out=args.output, motion=args.motion, scale=args.scale, seed=args.seed,
         n_jobs=args.jobs, sampling=args.sampling, progress=not args.quiet,
         labels=args.labels.split(",") if args.labels else None, window=args.window,
-        stride=args.stride, overwrite=args.overwrite, scheduler=args.scheduler)
+        stride=args.stride, overwrite=args.overwrite, scheduler=args.scheduler,
+        angles=not args.no_angles)
     train, test = dataset.train_test()
     n, steps, channels = dataset.X.shape
     print(f"{args.output}: {n} windows ({len(train)} train, {len(test)} test) of {steps} samples "
@@ -39,7 +40,8 @@ def _dataset_info(args) -> int:
 def _add_dataset_options(parser: argparse.ArgumentParser, required: bool) -> None:
     # Names are checked by gluondiag.data, which is too heavy to import for --help.
     parser.add_argument("--preset", required=required,
-                        help="label set: sf, mf (stage 1), jf-sf, jf-mf (stage 2, joint 2)")
+                        help="label set: sf, mf, all (stage 1: Norm with single, multiple or "
+                        "both kinds of faulty joints), jf-sf, jf-mf (stage 2, joint 2)")
     parser.add_argument("-o", "--output", required=required, help="dataset directory")
     parser.add_argument("--motion", type=int, choices=(1, 2), default=1, help="planned motion")
     parser.add_argument("--scale", default="small",
@@ -56,6 +58,9 @@ def _add_dataset_options(parser: argparse.ArgumentParser, required: bool) -> Non
     parser.add_argument("--scheduler", metavar="tcp://HOST:PORT",
                         help="run the runs on this Dask scheduler's workers (needs "
                         "gluondiag[distributed] here and gluondiag on the workers)")
+    parser.add_argument("--no-angles", action="store_true",
+                        help="store the accelerometers only, not the joint angles q[j] (the "
+                        "encoders) beside them")
     parser.add_argument("--overwrite", action="store_true",
                         help="replace a dataset of another configuration in the directory")
     parser.add_argument("-q", "--quiet", action="store_true", help="no progress bar")

@@ -39,12 +39,13 @@ def _add_common(parser: argparse.ArgumentParser, scales, default_out: str) -> No
 def register(commands) -> None:
     """Add the commands to the ``gluondiag`` subparsers."""
     demo = commands.add_parser(
-        "demo", help="simulate a faulty robot, train both stages, diagnose a new run",
+        "demo", help="simulate a faulty robot, train the per-joint diagnoser, diagnose new runs",
         description="The whole story in minutes: check the FMU, simulate and plot a healthy "
         "and a faulty run, generate a stage-1 dataset (sf, motion 1, windows of a whole 10 s "
-        "cycle at 10 kHz; about 2 GB), train the two-stage diagnoser (band-energy profile, "
-        "then envelope spectrum), score it on held-out runs, "
-        "and diagnose a new run with an inner-race defect at joint 3, joint by joint. "
+        "cycle at 10 kHz with the joint angles; 20 training and 20 test runs per label), "
+        "train the per-joint order-tracking diagnoser (1 %% false alarms), score it on the "
+        "held-out runs (accuracy beside the false-alarm rate), and diagnose two new runs of "
+        "six cycles, an inner-race defect at joint 3 and a healthy robot, joint by joint. "
         "Writes model.zip and figures/*.png to the output folder.",
         epilog="example: gluondiag demo -o demo -j 2   (about 2 min on 2 cores)")
     _add_common(demo, DEMO_SCALES, "gluondiag-demo")

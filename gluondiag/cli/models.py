@@ -9,9 +9,12 @@ from pathlib import Path
 from .common import EXIT_OK
 
 TWO_STAGE = "two-stage"
-DEFAULT_MODELS = {1: TWO_STAGE, 2: "DCNN"}
+JOINT = "joint"  # the per-joint order-tracking diagnoser (gluondiag.experiments.zoo.JOINT)
+DEFAULT_MODELS = {1: TWO_STAGE, 2: "DCNN"}  # where the windows carry no angles
 SPLITS = ("test", "train", "all")
 OTHER_LABEL = "other"  # a predicted set of faulty joints that no Table 3 label names
+DIAGNOSE_WINDOWS = 6  # consecutive windows of a simulated run (one minute of 10 s windows)
+MOTION_CYCLE_S = 10.0  # the planned motions' period (gluondiag.robot.motions; not imported)
 
 
 # --- train ------------------------------------------------------------------------------------
@@ -27,24 +30,32 @@ def _train(args) -> int:
     train, test = dataset.train_test()
     fit_y, test_y = (train.y, test.y) if target == "fault_codes" else (train.y_label, test.y_label)
     print(f"training {name} (budget {args.budget}, seed {args.seed}) on {len(train)} windows of "
-          f"{args.data}: preset {meta['preset']}, motion {meta['motion']}, "
-          f"{meta['fs']:g} Hz, {meta['window']} samples x {len(meta['channels'])} channels",
-          flush=True)
+          f"{len(set(train.groups.tolist()))} runs of {args.data}: preset {meta['preset']}, "
+          f"motion {meta['motion']}, {meta['fs']:g} Hz, {meta['window']} samples x "
+          f"{len(meta['channels'])} channels", flush=True)
     if not args.quiet:
-        _show_epochs(estimator)
+        _show_progress(estimator, name)
     start = time.perf_counter()
-    estimator.fit(train.X, fit_y)
+    if name == JOINT:
+        estimator.fit(train.X, fit_y, defect_width=train.defect_width, groups=train.groups)
+    else:
+        estimator.fit(train.X, fit_y)
     fit_s = time.perf_counter() - start
     score = float(estimator.score(test.X, test_y)) if len(test) else None
     scored = "no test windows" if score is None else (
         f"test {_score_name(target)} {score:.3f} on {len(test)} windows of "
         f"{len(set(test.groups.tolist()))} held-out runs")
+    if score is not None and name == JOINT:
+        rates = estimator.stage_scores(test.X, test.y)
+        scored += (f", false alarms on {100 * rates['false_alarm_rate']:.1f} % of healthy "
+                   f"joints (set: {100 * estimator.false_alarm_rate:g} %)")
     metadata = {
         "dataset": str(Path(args.data).resolve()), "preset": meta["preset"],
         "stage": meta["stage"], "motion": meta["motion"], "sampling": meta["sampling"],
         "fs": meta["fs"], "window": meta["window"], "stride": meta["stride"],
         "channels": meta["channels"], "labels": meta["labels"], "target": target,
         "model": name, "budget": args.budget, "seed": args.seed, "mode": args.mode,
+        "runs": {"train": len(set(train.groups.tolist())), "test": len(set(test.groups.tolist()))},
         "n_train": len(train), "n_test": len(test), "fit_s": round(fit_s, 3),
         "test_score": score,
     }
@@ -57,26 +68,39 @@ def _new_model(args, meta: dict):
     """(name, unfitted estimator, target) for the dataset described by ``meta``."""
     from ..experiments import zoo
 
-    stage = meta["stage"]
+    stage, channels = meta["stage"], meta["channels"]
     names = {1: zoo.STAGE1_MODELS, 2: zoo.STAGE2_MODELS}[stage]
-    allowed = {n.lower(): n for n in names + ((TWO_STAGE,) if stage == 1 else ())}
-    name = allowed.get((args.model or DEFAULT_MODELS[stage]).lower())
+    joint = stage == 1 and zoo.reads_angles(meta["fs"], channels)
+    extra = ((JOINT,) if joint else ()) + ((TWO_STAGE,) if stage == 1 else ())
+    allowed = {n.lower(): n for n in names + extra}
+    default = JOINT if joint else DEFAULT_MODELS[stage]
+    name = allowed.get((args.model or default).lower())
     if name is None:
         raise ValueError(f"unknown model {args.model!r} for the stage-{stage} dataset "
                          f"{args.data} (preset {meta['preset']}); use one of "
                          f"{', '.join(allowed.values())}")
     if args.mode is not None and name != TWO_STAGE:
         raise ValueError(f"--mode applies to the {TWO_STAGE} model only, not {name}")
-    settings = dict(fs=meta["fs"], budget=args.budget, seed=args.seed)
+    if args.false_alarm is not None and name != JOINT:
+        raise ValueError(f"--false-alarm applies to the {JOINT} model only, not {name}")
+    if name == JOINT:
+        return name, zoo.make_diagnoser(fs=meta["fs"], channels=channels,
+                                        false_alarm_rate=args.false_alarm or 0.01), \
+            "fault_codes"
+    settings = dict(fs=meta["fs"], budget=args.budget, seed=args.seed, channels=channels)
     if name == TWO_STAGE:
         return name, zoo.make_two_stage(mode=args.mode or "paper", **settings), "fault_codes"
     return name, zoo.make_model(stage, name, **settings), "labels"
 
 
-def _show_epochs(estimator) -> None:
-    """Let the skorch nets inside ``estimator`` print a line per epoch."""
+def _show_progress(estimator, name: str) -> None:
+    """Let the per-joint diagnoser show its feature extraction, and the skorch nets inside
+    ``estimator`` print a line per epoch."""
     from skorch import NeuralNet
 
+    if name == JOINT:
+        estimator.set_params(verbose=1)
+        return
     nets = [key for key, value in estimator.get_params().items() if isinstance(value, NeuralNet)]
     estimator.set_params(**{f"{key}__verbose": 1 for key in nets})
 
@@ -119,9 +143,10 @@ def _check_fits(args, spec, manifest: dict, dataset) -> str:
     from ..inference import InputSpec
 
     _, n_steps, n_channels = dataset.X.shape
-    data_spec = InputSpec(float(dataset.meta["fs"]), n_steps, n_channels)
+    data_spec = InputSpec(float(dataset.meta["fs"]), n_steps, n_channels, dataset.channels)
     if (spec.n_steps, spec.n_channels) != (n_steps, n_channels) or (
-            spec.fs is not None and abs(spec.fs - data_spec.fs) > 1e-9 * data_spec.fs):
+            spec.fs is not None and abs(spec.fs - data_spec.fs) > 1e-9 * data_spec.fs) or (
+            spec.channels is not None and spec.channels != data_spec.channels):
         raise ValueError(f"{args.model} does not fit {args.data}: the model reads "
                          f"{spec.describe()}, the dataset holds {data_spec.describe()}")
     described = manifest["estimator"]
@@ -144,31 +169,67 @@ def _label_results(estimator, part) -> dict:
 
 
 def _two_stage_results(estimator, part) -> dict:
-    """Both stages' scores, per-joint accuracy, and the stage-1 label and fault-type tables."""
+    """Both stages' scores, per-joint accuracy, and the stage-1 label and fault-type tables;
+    for a per-joint diagnoser also false alarms, widths and detection curves."""
     import numpy as np
 
     from .. import labels
+    from ..pipeline.joint_diagnoser import joint_scores
 
-    scores = estimator.stage_scores(part.X, part.y)
     predicted = estimator.predict(part.X)
+    scores = joint_scores(predicted, part.y)
     per_joint = (predicted == part.y).mean(axis=0)
-    stage1 = _label_scores(part.y_label, _stage1_labels(predicted != 0), part.labels,
+    stage1 = _label_scores(part.y_label, _stage1_labels(predicted > 0), part.labels,
                            "stage-1 label accuracy")
     stage1_text = stage1.pop("text")
     names = [fault.short for fault in labels.FAULT_TYPES]
     codes = np.arange(labels.N_FAULT_TYPES)
     fault_matrix = _confusion(part.y.ravel(), predicted.ravel(), codes)
-    text = "\n".join([
+    lines = [
         f"exact-match accuracy (all six joints right) {scores['exact_match']:.3f}",
         "per-joint accuracy  " + "  ".join(f"J{j + 1} {a:.3f}" for j, a in enumerate(per_joint)),
-        f"stage 2 accuracy on the faulty joints (given stage 1 right) {scores['stage2']:.3f}",
-        stage1_text,
-        "fault types over all (window, joint) pairs (rows: true, columns: predicted)",
-        _matrix_text(names, fault_matrix),
-    ])
-    return {"accuracy": scores["exact_match"], "stage_scores": scores,
-            "per_joint_accuracy": per_joint.tolist(), "stage1": stage1,
-            "fault_confusion": {"labels": names, "matrix": fault_matrix.tolist()}, "text": text}
+        f"false alarms on {100 * scores['false_alarm_rate']:.2f} % of healthy joints, "
+        f"{100 * scores['detection_rate']:.1f} % of faulty joints detected, "
+        f"{100 * scores['not_observable']:.1f} % not observable",
+        f"fault type right on {scores['stage2']:.3f} of the detected faulty joints",
+    ]
+    results = {"accuracy": scores["exact_match"], "stage_scores": scores,
+               "per_joint_accuracy": per_joint.tolist()}
+    if hasattr(estimator, "predict_width") and getattr(estimator, "sizer_", None) is not None:
+        width, _ = estimator.predict_width(part.X)
+        found = (predicted > 0) & (part.y > 0)
+        error = 1e3 * np.abs(width[found] - part.defect_width[found])
+        results["width_mae_mm"] = float(error.mean()) if error.size else None
+        lines.append(f"defect width: mean absolute error {error.mean():.3f} mm on the detected "
+                     f"faults" if error.size else "defect width: no detected fault")
+    curves = _curves(predicted, part)
+    if curves is not None:
+        results["detection"], text = curves
+        lines.append(text)
+    lines += [stage1_text,
+              "fault types over all (window, joint) pairs (rows: true, columns: predicted)",
+              _matrix_text(names, fault_matrix)]
+    return results | {"stage1": stage1,
+                      "fault_confusion": {"labels": names, "matrix": fault_matrix.tolist()},
+                      "text": "\n".join(lines)}
+
+
+def _curves(predicted, part):
+    """Detection-curve summary (JSON, text) of the part's faulty joints, None if none."""
+    from ..experiments.detection import detection_curves
+
+    if not (part.y > 0).any():
+        return None
+    curves = detection_curves(predicted, part.y, part.defect_width, part.groups)
+    rows = [f"{name:<8}{c.n_faults:>8}{100 * c.pod:>9.1f}%  {c.a90_text()}"
+            for name, c in curves.items() if c.n_faults]
+    text = "\n".join(["detection against defect width, one window each (a90: width found 90 % "
+                      "of the time [mm], 5-95 % over resampled runs)",
+                      f"{'':<8}{'faults':>8}{'found':>10}  a90"] + rows)
+    summary = {name: {"n_faults": c.n_faults, "pod": c.pod, "a90_mm": c.a90_mm,
+                      "a90_interval_mm": list(c.a90_interval_mm), "bins": c.bins}
+               for name, c in curves.items() if c.n_faults}
+    return summary, text
 
 
 def _stage1_labels(masks):
@@ -242,10 +303,16 @@ def _diagnose(args) -> int:
     else:
         signals, truth = _simulated(args, spec)
         source = f"simulated motion {args.motion}, faults {args.fault}"
-    diagnosis = diagnose_run(args.model, signals.acc, signals.fs, stride=args.stride)
+    angles = None if "q" in signals.meta.get("missing", ()) else signals.q
+    diagnosis = diagnose_run(args.model, signals.acc, signals.fs, stride=args.stride, q=angles)
     print(f"{args.model} ({spec.describe()}) on {source}: "
           f"{len(signals.t)} samples at {signals.fs:g} Hz ({signals.t[-1] - signals.t[0]:g} s)")
     print(diagnosis.describe(truth))
+    if args.json:
+        content = {"model": str(args.model), "source": str(source), "fs": signals.fs,
+                   "truth": None if truth is None else truth.tolist(), **diagnosis.as_dict()}
+        Path(args.json).write_text(json.dumps(_finite(content), indent=2) + "\n")
+        print(f"wrote {args.json}")
     return EXIT_OK
 
 
@@ -260,9 +327,11 @@ def _simulated(args, spec):
     # The data presets' rates are simulated as gluondiag.data does (the paper's 100 Hz at
     # 2 kHz, point sampled by cut_windows, the sensor noise drawn at 100 Hz).
     sampling = next((s for s in SAMPLINGS.values() if s.fs == spec.fs), None)
+    # Six consecutive windows (the evidence a per-joint diagnoser combines), a cycle at least.
+    default_s = max(DIAGNOSE_WINDOWS * spec.n_steps / spec.fs, MOTION_CYCLE_S)
     scenario = Scenario(
         motion=args.motion, faults=args.fault,
-        duration=1.5 * spec.n_steps / spec.fs if args.duration is None else args.duration,
+        duration=default_s - 1.0 / spec.fs if args.duration is None else args.duration,
         defect_width=0.5e-3 if args.width is None else args.width,
         noise_std=0.02 if args.noise is None else args.noise,
         seed=0 if args.seed is None else args.seed,
@@ -280,15 +349,20 @@ def register(commands) -> None:
         "train", help="fit a model on a stored dataset and save it as an artifact",
         description="Fit a model on the training runs of a dataset (gluondiag dataset), score "
         "it on the held-out test runs and save it with gluondiag.persist. Stage-1 datasets "
-        "(presets sf, mf) train the two-stage diagnoser on the per-joint fault codes by "
-        "default; stage-2 datasets (jf-sf, jf-mf) the DCNN on the JF labels. The models of "
-        "gluondiag.experiments.zoo learn the dataset's labels.",
-        epilog="examples: gluondiag train data/sf_m1 -o sf.zip --budget small; "
+        "(presets sf, mf) train a per-joint diagnoser on the per-joint fault codes by "
+        "default: with the joint angles at 10 kHz (cycle or physical sampling) the order-"
+        "tracking diagnoser (detection at a set false-alarm rate, fault type, defect width), "
+        "otherwise the paper's two stages; stage-2 datasets (jf-sf, jf-mf) the DCNN on the JF "
+        "labels. The models of gluondiag.experiments.zoo learn the dataset's labels.",
+        epilog="examples: gluondiag train data/sf_m1 -o sf.zip; "
+        "gluondiag train data/sf_m1 -o sf_paper.zip --model two-stage --budget small; "
         "gluondiag train data/sf_m1 -o sf_svm.zip --model SVM; "
         "gluondiag train data/jfsf_m1 -o jf.zip --model Envelope")
     train.add_argument("data", help="dataset directory")
     train.add_argument("-o", "--output", required=True, help="artifact file to write (.zip)")
-    train.add_argument("--model", help=f"{TWO_STAGE} (default for stage-1 data), DCNN (default "
+    train.add_argument("--model", help=f"{JOINT} (default for stage-1 data with the joint "
+                       f"angles at 10 kHz: per-joint order tracking), {TWO_STAGE} (the paper's "
+                       "LSTM then DCNN; default for stage-1 data without angles), DCNN (default "
                        "for stage-2 data), or another model of gluondiag.experiments.zoo for "
                        "the dataset's stage, e.g. LSTM, SVM, NBC (an unknown name lists them)")
     train.add_argument("--budget", choices=("tiny", "small", "paper"), default="small",
@@ -298,7 +372,11 @@ def register(commands) -> None:
     train.add_argument("--mode", choices=("paper", "multilabel"),
                        help=f"{TWO_STAGE} stage 1: paper (Table 3 labels, default) or "
                        "multilabel (one decision per joint, any combination)")
-    train.add_argument("-q", "--quiet", action="store_true", help="no epoch lines of the nets")
+    train.add_argument("--false-alarm", type=float, metavar="RATE",
+                       help=f"{JOINT}: share of healthy joints allowed to be called faulty "
+                       "(default 0.01)")
+    train.add_argument("-q", "--quiet", action="store_true",
+                       help="no epoch lines of the nets, no progress bar")
     train.set_defaults(run=_train)
 
     evaluate = commands.add_parser(
@@ -318,9 +396,12 @@ def register(commands) -> None:
 
     diagnose = commands.add_parser(
         "diagnose", help="diagnose a run, recorded or simulated, joint by joint",
-        description="Cut a run's six accelerometer signals into the model's windows "
-        "(point sampling them down to its rate), predict each window and print each joint's "
-        "most frequent fault type with the share of windows agreeing. The run is a CSV "
+        description="Cut a run's signals (the six accelerometers, and the joint angles where "
+        "the model reads them) into the model's windows, point sampling them down to its "
+        "rate, diagnose each window and combine them per joint: the per-joint diagnoser "
+        "combines the evidence of consecutive windows into one verdict at its false-alarm "
+        "rate (with the probability of a defect and its width), other models' windows vote "
+        "(the most frequent fault type, with the share of windows agreeing). The run is a CSV "
         "(gluondiag simulate -o) or is simulated at the model's rate, then printed beside "
         "the truth.",
         epilog="examples: gluondiag diagnose --model sf.zip --motion 1 --fault 3=IF; "
@@ -333,12 +414,16 @@ def register(commands) -> None:
     diagnose.add_argument("--motion", type=int, choices=(1, 2), default=1,
                           help="planned motion of the simulated run")
     diagnose.add_argument("--duration", type=float,
-                          help="simulated time [s] (default 1.5 windows)")
+                          help="simulated time [s] (default: six windows, at least one motion "
+                          "cycle)")
     diagnose.add_argument("--seed", type=int, help="seed of the simulated run (default 0)")
     diagnose.add_argument("--noise", type=float,
                           help="accelerometer noise rms [m/s²] (default 0.02)")
     diagnose.add_argument("--width", type=float, help="defect width [m] (default 0.5e-3)")
     diagnose.add_argument("--stride", type=int,
                           help="window start-to-start distance [samples at the model's rate] "
-                          "(default a tenth of a window)")
+                          "(default: one window for a model that combines evidence, else a "
+                          "tenth of one)")
+    diagnose.add_argument("--json", metavar="FILE",
+                          help="also write the diagnosis (per window and per joint) as JSON")
     diagnose.set_defaults(run=_diagnose, usage_error=diagnose.error)

@@ -14,7 +14,7 @@ COLUMN = 7  # width of one joint's state: the longest name, "IF+OF", plus a marg
 
 def _header(n_joints: int) -> str:
     joints = "".join(f"{f'J{j}':<{COLUMN}}" for j in range(1, n_joints + 1))
-    return f"{'time [s]':>9}  {joints}{'truth':<16}{'predict [ms]':>12}"
+    return f"{'time [s]':>9}  {joints}{'truth':<16}{'windows':>8}{'predict [ms]':>13}"
 
 
 def _line(update) -> str:
@@ -23,8 +23,9 @@ def _line(update) -> str:
     states = "".join(
         f"{name + ('*' if code != true else ''):<{COLUMN}}"
         for name, code, true in zip(update.names, update.states, update.truth))
+    windows = "1" if update.verdict is None else str(int(update.verdict.n_windows.max()))
     return (f"{update.time:>9.2f}  {states}{labels.format_fault_spec(update.truth):<16}"
-            f"{update.latency_ms:>12.1f}")
+            f"{windows:>8}{update.latency_ms:>13.1f}")
 
 
 def _monitor(args) -> int:
@@ -62,10 +63,12 @@ def register(commands) -> None:
     """Add ``monitor`` to the ``gluondiag`` subparsers."""
     parser = commands.add_parser(
         "monitor", help="co-simulate the robot and diagnose each joint live with a model",
-        description="Co-simulate the FMU step by step (fmpy), buffer the accelerometers into\n"
-        "windows of the length and rate the model was trained on, and every --hop of\n"
-        "simulated time print each joint's predicted state (Norm, IF, OFZ, OFY, IF+OF,\n"
-        "OF+OF), the faults actually present and the latency of the diagnosis.\n"
+        description="Co-simulate the FMU step by step (fmpy), buffer the accelerometers (and\n"
+        "the joint angles, for a model that reads them) into windows of the length and rate\n"
+        "the model was trained on, and every --hop of simulated time print each joint's\n"
+        "diagnosed state (Norm, IF, OFZ, OFY, IF+OF, OF+OF, n/o: not observable), the faults\n"
+        "actually present, the windows whose evidence the verdict combines (the per-joint\n"
+        "diagnoser joins consecutive cycles) and the latency of the diagnosis.\n"
         "--fault-at switches the faults on mid-run.",
         epilog="examples:\n"
         "  gluondiag monitor --model model.zip --fault 3=IF --fault-at 2 --duration 6\n"

@@ -58,6 +58,19 @@ class Dataset:
         return tuple(self.meta["labels"])
 
     @property
+    def channels(self) -> tuple[str, ...]:
+        """The channel layout of ``X`` (e.g. ``acc[1]`` … ``acc[6]``, ``q[1]`` … ``q[6]``)."""
+        return tuple(self.meta["channels"])
+
+    @property
+    def defect_width(self) -> np.ndarray:
+        """Defect width [m] of each joint in each window's run, (n, 6); 0 where healthy."""
+        runs = self.meta["runs"]
+        by_run = np.zeros((max(run["run"] for run in runs) + 1, len(runs[0]["defect_width_m"])))
+        by_run[[run["run"] for run in runs]] = [run["defect_width_m"] for run in runs]
+        return by_run[self.groups]
+
+    @property
     def split(self) -> np.ndarray:
         """``"train"`` or ``"test"`` for each window, from its run."""
         runs = self.meta["runs"]
@@ -103,6 +116,14 @@ class Dataset:
                         for part in SPLITS}
                 for label in self.labels}
 
+    def run_counts(self) -> dict[str, dict[str, int]]:
+        """Runs (the unit of independence) per label and split: ``{label: {"train": n, ...}}``."""
+        split = self.split
+        return {label: {part: int(np.unique(self.groups[(self.y_label == label)
+                                                        & (split == part)]).size)
+                        for part in SPLITS}
+                for label in self.labels}
+
     def describe(self) -> str:
         """A few lines on sizes, sampling, labels and windows per label and split."""
         meta, (n, steps, channels) = self.meta, self.X.shape
@@ -118,12 +139,20 @@ class Dataset:
             f"({meta['stride'] / meta['fs']:g} s)",
             f"runs {len(runs)}: " + ", ".join(
                 f"{sum(part == split for part in runs.values())} {split}" for split in SPLITS),
-            f"{'label':<8}{'train':>8}{'test':>8}",
+            f"{'label':<8}{'windows (runs)':>16}{'':>16}",
+            f"{'':<8}{'train':>16}{'test':>16}",
         ]
-        counts = self.counts()
-        lines += [f"{label:<8}{c['train']:>8}{c['test']:>8}" for label, c in counts.items()]
-        totals = [sum(c[part] for c in counts.values()) for part in SPLITS]
-        lines.append(f"{'total':<8}{totals[0]:>8}{totals[1]:>8}")
+        counts, runs = self.counts(), self.run_counts()
+
+        def cell(windows: int, n_runs: int) -> str:
+            return f"{windows} ({n_runs})"
+
+        lines += [f"{label:<8}" + "".join(f"{cell(c[part], runs[label][part]):>16}"
+                                          for part in SPLITS)
+                  for label, c in counts.items()]
+        totals = [cell(sum(c[part] for c in counts.values()),
+                       sum(r[part] for r in runs.values())) for part in SPLITS]
+        lines.append(f"{'total':<8}{totals[0]:>16}{totals[1]:>16}")
         return "\n".join(lines)
 
 

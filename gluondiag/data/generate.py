@@ -26,6 +26,7 @@ from tqdm.auto import tqdm
 from .. import __version__
 from ..plant import simulate
 from ..plant.build import default_paths
+from ..channels import signal_columns
 from ..robot.motions import MOTIONS
 from . import store
 from .cluster import dask_backend
@@ -36,10 +37,10 @@ from .windows import sliding_windows
 
 
 def simulate_windows(plan: RunPlan, sampling: Sampling, channels) -> np.ndarray:
-    """Simulate one run and cut its windows (n_windows, window, len(channels)) float32."""
-    signals = simulate(plan.scenario)
-    acc = signals.acc[::sampling.decimation, np.asarray(channels) - 1]
-    return sliding_windows(acc, sampling.window, sampling.stride, plan.n_windows)
+    """Simulate one run and cut its windows (n_windows, window, len(channels)) float32 of the
+    layout ``channels`` (names such as ``acc[2]``, ``q[2]``)."""
+    columns = signal_columns(simulate(plan.scenario), channels)[::sampling.decimation]
+    return sliding_windows(columns, sampling.window, sampling.stride, plan.n_windows)
 
 
 def fmu_digest() -> str:
@@ -63,7 +64,7 @@ def make_dataset(preset: str, *, out, motion: int = 1, scale: str = "small", see
                  labels=None, window: int | None = None, stride: int | None = None,
                  max_run_s: float | None = None, defect_width_m=DEFECT_WIDTH_RANGE_M,
                  noise_std=NOISE_STD_RANGE, overwrite: bool = False,
-                 scheduler: str | None = None) -> Dataset:
+                 scheduler: str | None = None, angles: bool = True) -> Dataset:
     """Simulate a preset's scenario set and store it as a dataset in ``out``.
 
     Parameters
@@ -76,13 +77,14 @@ def make_dataset(preset: str, *, out, motion: int = 1, scale: str = "small", see
     motion : int
         Planned motion, 1 or 2.
     scale : str
-        ``"tiny"``, ``"small"`` or ``"paper"``: windows per label (see ``Preset.windows``).
+        ``"tiny"``, ``"small"`` or ``"paper"``: windows and runs per label (see ``presets``).
     seed : int
         Dataset seed; everything random follows from it, whatever ``n_jobs``.
     n_jobs : int, optional
         Parallel workers; None: joblib's default (1, or what ``joblib.parallel_config`` sets).
     sampling : str
-        ``"physical"`` (10 kHz, 1 s windows) or ``"paper"`` (100 Hz, 10 s windows).
+        ``"physical"`` (10 kHz, 1 s windows), ``"cycle"`` (10 kHz, 10 s windows: one motion
+        cycle) or ``"paper"`` (100 Hz, 10 s windows).
     progress : bool
         Show a progress bar of the runs.
     labels : sequence of str, optional
@@ -101,6 +103,9 @@ def make_dataset(preset: str, *, out, motion: int = 1, scale: str = "small", see
         (``pip install 'gluondiag[distributed]'``), with the same result as a local run.
         The same as calling inside ``joblib.parallel_config(backend="dask")`` with a
         ``distributed.Client``.
+    angles : bool
+        Also store the joint angles ``q[j]`` of the preset's joints (what the encoders give),
+        after the accelerometers; the layout is ``meta["channels"]``.
 
     Returns
     -------
@@ -123,16 +128,18 @@ def make_dataset(preset: str, *, out, motion: int = 1, scale: str = "small", see
     spec = get_preset(preset)
     label_names = spec.select_labels(labels)
     windows_per_label = spec.windows_per_label(scale)
+    layout = spec.layout(angles)
     cut = get_sampling(sampling, window=window, stride=stride, max_run_s=max_run_s)
     if isinstance(motion, bool) or motion not in tuple(MOTIONS):
         raise ValueError(f"unknown motion {motion!r}: use one of {tuple(MOTIONS)}")
     plans = plan_runs(spec, label_names, motion, windows_per_label, cut, seed,
-                      defect_width_m=defect_width_m, noise_std=noise_std)
+                      defect_width_m=defect_width_m, noise_std=noise_std,
+                      runs_per_label=spec.runs_per_label(scale))
     fmu_sha256 = fmu_digest()
     config = json.loads(json.dumps({
         "preset": spec.name, "labels": label_names, "motion": motion, "scale": scale,
         "windows_per_label": dict(zip(SPLITS, windows_per_label)),
-        "sampling": cut.as_dict(), "channels": spec.channels, "seed": seed,
+        "sampling": cut.as_dict(), "channels": layout, "seed": seed,
         "defect_width_m": tuple(defect_width_m), "noise_std": tuple(noise_std),
         "fmu_sha256": fmu_sha256,
     }))
@@ -144,7 +151,7 @@ def make_dataset(preset: str, *, out, motion: int = 1, scale: str = "small", see
     runs = [plan.describe() | {"start": start} for plan, start in zip(plans, starts)]
     n_windows = {split: sum(p.n_windows for p in plans if p.split == split)
                  for split in SPLITS}
-    shape = (starts[-1], cut.window, len(spec.channels))
+    shape = (starts[-1], cut.window, len(layout))
     work = store.open_work(out, shape)
     fingerprints = {plan.run: _fingerprint(config, plan) for plan in plans}
     todo = [plan for plan in plans if not store.has_run(out, plan.run, fingerprints[plan.run])]
@@ -154,8 +161,8 @@ def make_dataset(preset: str, *, out, motion: int = 1, scale: str = "small", see
         if todo:
             with dask_backend(scheduler) if scheduler else nullcontext():
                 parallel = Parallel(n_jobs=n_jobs, return_as="generator_unordered")
-                for run, windows in parallel(delayed(_run_job)(plan, cut, spec.channels,
-                                                               fmu_sha256) for plan in todo):
+                for run, windows in parallel(delayed(_run_job)(plan, cut, layout, fmu_sha256)
+                                             for plan in todo):
                     store.write_run(work, out, run, starts[run], windows, fingerprints[run])
                     bar.update()
 
@@ -164,7 +171,7 @@ def make_dataset(preset: str, *, out, motion: int = 1, scale: str = "small", see
         "preset": spec.name, "description": spec.description, "stage": spec.stage,
         "labels": list(label_names), "motion": motion, "scale": scale, "seed": seed,
         "sampling": cut.name, "fs": cut.fs, "window": cut.window, "stride": cut.stride,
-        "channels": [f"acc[{joint}]" for joint in spec.channels], "shape": list(shape),
+        "channels": list(layout), "shape": list(shape),
         "n_windows": n_windows, "config": config, "fmu_sha256": fmu_sha256,
         "versions": _versions(), "runs": json.loads(json.dumps(runs)),
     }

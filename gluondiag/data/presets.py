@@ -13,14 +13,22 @@ preset       labels                                 fault types               ch
 ===========  =====================================  ========================  ==========
 ``sf``       Norm, SF1-SF6                          JF1-JF5 drawn per joint   acc[1..6]
 ``mf``       Norm, MF1-MF6                          JF1-JF5 drawn per joint   acc[1..6]
+``all``      Norm, SF1-SF6, MF1-MF6 (all of Table 3) JF1-JF5 drawn per joint  acc[1..6]
 ``jf-sf``    JF0-JF5 at joint 2                     the label                 acc[2]
 ``jf-mf``    JF0-JF5 at joint 2, joint 3 faulty     the label; JF1-JF5 at 3   acc[2]
 ===========  =====================================  ========================  ==========
 
 Scales, (train, test) windows per label: ``tiny`` (2, 1); ``small`` (100, 20) for stage 1 and
-(50, 10) for stage 2; ``paper`` (1000, 200) and (500, 100), the paper's sizes per motion. Each
-label's windows of a split are spread over as few runs as hold them (a run holds at most
-``max_run_s`` of signal), and each run is simulated just long enough for its windows.
+(50, 20) for stage 2; ``paper`` (1000, 200) and (500, 100), the paper's sizes per motion. A run
+is the unit of independence (its windows overlap and share its defect width, noise level and
+seed), so each label's windows of a split are spread evenly over at least ``RUNS_PER_LABEL``
+runs (train, test): ``tiny`` (2, 1), ``small`` (20, 20), ``paper`` (100, 20), more where a run
+cannot hold them (a run holds at most ``max_run_s`` of signal, one window at least); each run is
+simulated just long enough for its windows. ``small`` thus tests on 20 runs of one window per
+label and trains on 20 runs of five.
+
+Channels: each preset's accelerometers, then (``angles=True`` in ``make_dataset``, the
+default) the same joints' angles ``q[j]``, what the encoders give (:mod:`gluondiag.channels`).
 
 Samplings:
 
@@ -56,9 +64,11 @@ SCALES = ("tiny", "small", "paper")
 SPLITS = ("train", "test")
 
 # (train, test) windows per label. Paper scale is the paper's: 1000 + 200 windows per label and
-# motion for stage 1, 500 + 100 for stage 2; small is a tenth; tiny only exercises the code.
+# motion for stage 1, 500 + 100 for stage 2; small trains on a tenth; tiny only exercises the code.
 STAGE1_WINDOWS = {"tiny": (2, 1), "small": (100, 20), "paper": (1000, 200)}
-STAGE2_WINDOWS = {"tiny": (2, 1), "small": (50, 10), "paper": (500, 100)}
+STAGE2_WINDOWS = {"tiny": (2, 1), "small": (50, 20), "paper": (500, 100)}
+# (train, test) runs per label at least: scores rest on runs, not on overlapping windows.
+RUNS_PER_LABEL = {"tiny": (2, 1), "small": (20, 20), "paper": (100, 20)}
 
 
 @dataclass(frozen=True)
@@ -72,7 +82,8 @@ class Preset:
     labels : tuple of str
         Stage-1 names of Table 3 (``fault_joint`` None) or fault types ``JF0``-``JF5``.
     channels : tuple of int
-        Joints (1-based) whose accelerometers make the window's channels.
+        Joints (1-based) whose accelerometers (and angles, see ``layout``) make the window's
+        channels.
     windows : dict
         Scale name -> (train, test) windows per label.
     fault_joint : int or None
@@ -119,6 +130,16 @@ class Preset:
             raise ValueError(f"unknown scale {scale!r}; use one of {SCALES}")
         return self.windows[scale]
 
+    def runs_per_label(self, scale: str) -> tuple[int, int]:
+        """(train, test) runs per label at ``scale``, at least (``RUNS_PER_LABEL``)."""
+        self.windows_per_label(scale)
+        return RUNS_PER_LABEL[scale]
+
+    def layout(self, angles: bool = True) -> tuple[str, ...]:
+        """Channel names of the windows: the accelerometers, then (``angles``) the angles."""
+        kinds = ("acc", "q") if angles else ("acc",)
+        return tuple(f"{kind}[{joint}]" for kind in kinds for joint in self.channels)
+
     def fault_vector(self, label: str, rng: np.random.Generator) -> np.ndarray:
         """Fault codes (6,) of one run of ``label``; the random types come from ``rng``."""
         drawn = rng.integers(1, labels.N_FAULT_TYPES, size=labels.N_JOINTS)
@@ -140,6 +161,8 @@ PRESETS: dict[str, Preset] = {
                labels.SF_LABELS, _ALL_JOINTS, STAGE1_WINDOWS),
         Preset("mf", "stage 1, multiple faults: Norm and MF1-MF6 (Table 3), all six channels",
                labels.MF_LABELS, _ALL_JOINTS, STAGE1_WINDOWS),
+        Preset("all", "stage 1, single and multiple faults: every label of Table 3, all six "
+               "channels", labels.ALL_LABELS, _ALL_JOINTS, STAGE1_WINDOWS),
         Preset("jf-sf", "stage 2, joint 2 alone faulty: JF0-JF5 (Table 6), channel of joint 2",
                labels.FAULT_LABELS, (2,), STAGE2_WINDOWS, fault_joint=2),
         Preset("jf-mf", "stage 2, JF0-JF5 at joint 2 with joint 3 faulty too (JF1-JF5), "

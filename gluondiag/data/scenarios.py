@@ -65,7 +65,8 @@ def run_scenario(run: dict) -> Scenario:
 
 def plan_runs(preset: Preset, label_names, motion: int, windows_per_label: tuple[int, int],
               sampling: Sampling, seed: int, defect_width_m=DEFECT_WIDTH_RANGE_M,
-              noise_std=NOISE_STD_RANGE) -> list[RunPlan]:
+              noise_std=NOISE_STD_RANGE, runs_per_label: tuple[int, int] = (1, 1)
+              ) -> list[RunPlan]:
     """The runs of a dataset, train runs first.
 
     Parameters
@@ -83,6 +84,9 @@ def plan_runs(preset: Preset, label_names, motion: int, windows_per_label: tuple
     defect_width_m, noise_std : (float, float)
         Ranges [m] and [m/s²] of the uniformly drawn defect width of each faulty joint and of
         each run's accelerometer noise.
+    runs_per_label : (int, int)
+        Least training and test runs per label (fewer only if there are fewer windows); the
+        windows are spread evenly over them.
 
     Returns
     -------
@@ -95,9 +99,9 @@ def plan_runs(preset: Preset, label_names, motion: int, windows_per_label: tuple
     per_run = (sampling.max_run_samples - sampling.window) // sampling.stride + 1
     layout = [
         (split, label, count)
-        for split, total in zip(SPLITS, windows_per_label)
+        for split, total, least in zip(SPLITS, windows_per_label, runs_per_label)
         for label in label_names
-        for count in split_counts(total, per_run)
+        for count in split_counts(total, per_run, least)
     ]
     if len(layout) > FMU_SEED_PERIOD:
         raise ValueError(f"{len(layout)} runs exceed the FMU's {FMU_SEED_PERIOD} distinct seeds")

@@ -29,17 +29,19 @@ def samples_for(n_windows: int, window: int, stride: int) -> int:
     return (n_windows - 1) * stride + window
 
 
-def split_counts(n_windows: int, per_run: int) -> list[int]:
-    """Windows of each run when ``n_windows`` are spread over as few runs of at most ``per_run``.
+def split_counts(n_windows: int, per_run: int, min_runs: int = 1) -> list[int]:
+    """Windows of each run when ``n_windows`` are spread evenly over at least ``min_runs`` runs
+    (at most one run per window) of at most ``per_run`` windows each.
 
     Examples
     --------
-    >>> split_counts(100, 40)
-    [34, 33, 33]
+    >>> split_counts(100, 40), split_counts(100, 40, min_runs=20)[:3], split_counts(3, 40, 20)
+    ([34, 33, 33], [5, 5, 5], [1, 1, 1])
     """
-    if n_windows < 1 or per_run < 1:
-        raise ValueError(f"need n_windows >= 1 and per_run >= 1, got {n_windows}, {per_run}")
-    runs = -(-n_windows // per_run)
+    if n_windows < 1 or per_run < 1 or min_runs < 1:
+        raise ValueError(f"need n_windows, per_run and min_runs >= 1, got {n_windows}, "
+                         f"{per_run}, {min_runs}")
+    runs = max(-(-n_windows // per_run), min(min_runs, n_windows))
     base, extra = divmod(n_windows, runs)
     return [base + (run < extra) for run in range(runs)]
 

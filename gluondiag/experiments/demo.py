@@ -1,12 +1,13 @@
-"""``gluondiag demo``: simulate a faulty robot, learn to diagnose it, diagnose a new run.
+"""``gluondiag demo``: simulate a faulty robot, learn to diagnose it, diagnose new runs.
 
 The whole story in one call, on embedded defaults: the FMU is checked (rebuilt when its
 sources changed), two runs are simulated and plotted, a stage-1 dataset (``sf``, motion 1,
-``cycle`` sampling: windows of a whole 10 s motion cycle at 10 kHz) is generated, a
-:class:`~gluondiag.pipeline.TwoStageDiagnoser` of the pair that works best on our plant (band-
-energy profile, then envelope spectrum; ``zoo.PHYSICS_PAIR``) is trained on its training runs
-and scored on its test runs, and a run it has never seen (an inner-race defect at joint 3, a
-fresh seed) is diagnosed window by window.
+``cycle`` sampling: windows of a whole 10 s motion cycle at 10 kHz, with the joint angles) is
+generated, the per-joint order-tracking diagnoser (:class:`~gluondiag.pipeline.JointDiagnoser`,
+1 % false alarms) is trained on its training runs and scored on its held-out test runs (many
+runs per label, every fault type, healthy runs; the false-alarm rate beside the accuracy), and
+two runs it has never seen, an inner-race defect at joint 3 and a healthy robot (fresh seeds),
+are diagnosed from their consecutive cycles.
 """
 
 from __future__ import annotations
@@ -23,21 +24,22 @@ from ..data import make_dataset
 from ..data.presets import get_sampling
 from ..data.scenarios import FMU_SEED_PERIOD
 from . import DEMO_SCALES, figures, zoo
+from .detection import detection_curves
 
-HELD_OUT_FAULTS = "3=IF"
-HELD_OUT_CYCLES = {"tiny": 1, "small": 3}
+HELD_OUT_RUNS = {"faulty": "3=IF", "healthy": "Norm"}
+HELD_OUT_CYCLES = {"tiny": 1, "small": 6}
 SAMPLING = "cycle"
 
 
 @dataclass
 class DemoResult:
-    """What the demo made: the output folder, the model artifact, scores and the diagnosis."""
+    """What the demo made: the output folder, the model artifact, scores and the diagnoses."""
 
     out: Path
     model_path: Path
     scores: dict
-    diagnosis: object
-    truth: np.ndarray
+    diagnoses: dict
+    truths: dict
     figures: list
 
 
@@ -65,11 +67,11 @@ def run_demo(out="gluondiag-demo", *, scale: str = "small", seed: int = 0,
         Output folder: ``model.zip``, ``figures/*.png``, the dataset under ``data/``
         (reused by a second run).
     scale : {"tiny", "small"}, default="small"
-        ``small``: 700 training windows of 10 s (about 2 min on 2 cores, 2 GB of disk);
-        ``tiny`` only exercises the code.
+        ``small``: 20 training runs (100 windows of 10 s) and 20 test runs per label, new runs
+        of six cycles; ``tiny`` only exercises the code.
     seed : int, default=0
     n_jobs : int or None, default=None
-        Simulation workers.
+        Simulation and feature workers.
     progress : bool, default=True
     log : callable, default=print
 
@@ -90,77 +92,99 @@ def run_demo(out="gluondiag-demo", *, scale: str = "small", seed: int = 0,
 
     log("1/4 simulating a healthy and a faulty run (motion 1, 10 kHz)")
     made = []
-    for name, faults in (("healthy", "Norm"), ("faulty", HELD_OUT_FAULTS)):
+    for name, faults in (("healthy", "Norm"), ("faulty", HELD_OUT_RUNS["faulty"])):
         signals = simulate(Scenario(motion=1, duration=2.0 if scale == "tiny" else 10.0,
                                     faults=faults, seed=seed))
         made.append(plot_signals(out / "figures" / f"signals_{name}.png", signals))
 
-    log(f"2/4 generating the training data (preset sf, motion 1, {SAMPLING} sampling)")
+    log(f"2/4 generating the training data (preset sf, motion 1, {SAMPLING} sampling: "
+        f"accelerometers and joint angles)")
     data_path = out / "data" / "sf_m1"
     dataset = make_dataset("sf", out=data_path, motion=1, scale=scale, seed=seed,
                            sampling=SAMPLING, n_jobs=n_jobs, progress=progress)
     train, test = dataset.train_test()
     fs = dataset.meta["fs"]
+    log(f"   {_runs_text(train)} for training, {_runs_text(test)} held out; test faults by "
+        f"type: " + ", ".join(f"{labels.FAULT_TYPES[c].short} {n}" for c, n in
+                              _type_counts(test).items()))
 
-    log(f"3/4 training both stages on {len(train)} windows")
-    diagnoser = zoo.make_two_stage(fs=fs, n_steps=dataset.X.shape[1], budget=scale, seed=seed,
-                                   **zoo.PHYSICS_PAIR)
-    diagnoser.fit(np.asarray(train.X), train.y)
-    X_test = np.asarray(test.X)
-    scores = diagnoser.stage_scores(X_test, test.y)
-    log("   held-out runs: " + ", ".join(f"{k} {v:.3f}" for k, v in scores.items()))
+    log(f"3/4 training the per-joint diagnoser on {len(train)} windows")
+    diagnoser = zoo.make_diagnoser(fs=fs, channels=dataset.channels).set_params(
+        n_jobs=n_jobs, verbose=int(progress))
+    diagnoser.fit(np.asarray(train.X), train.y, defect_width=train.defect_width,
+                  groups=train.groups)
+    predicted = diagnoser.predict(test.X)
+    scores = _scores(diagnoser, predicted, test)
+    log("   held-out runs, each window alone: " + ", ".join(
+        f"{name} {value:.3f}" for name, value in scores.items() if name != "width_mae_mm"))
+    if scores.get("width_mae_mm") is not None:
+        log(f"   defect width: mean absolute error {scores['width_mae_mm']:.3f} mm")
     model_path = out / "model.zip"
-    persist.save(diagnoser, model_path, metadata={"dataset": str(data_path), "scores": scores})
-    made += _confusions(out, diagnoser, X_test, test)
+    persist.save(diagnoser, model_path, metadata={"dataset": str(data_path), "scores": scores,
+                                                  "channels": list(dataset.channels)})
+    made += _figures(out, predicted, test)
 
     cycles = HELD_OUT_CYCLES[scale]
-    log(f"4/4 diagnosing a new run: {HELD_OUT_FAULTS}, motion 1, {cycles} cycle(s)")
-    scenario = _held_out_scenario(dataset.meta, seed, cycles)
-    signals = simulate(scenario)
-    diagnosis = diagnose_run(diagnoser, signals.acc, signals.fs)
-    truth = np.asarray(scenario.fault_vector())
-    log(diagnosis.describe(truth=truth))
-    made.append(_scalogram(out, diagnoser, signals, fs))
+    diagnoses, truths, seeds = {}, {}, []
+    for name, faults in HELD_OUT_RUNS.items():
+        log(f"4/4 diagnosing a new {name} run: {faults}, motion 1, {cycles} cycle(s)")
+        scenario = _held_out_scenario(dataset.meta, seed, cycles, faults, taken=seeds)
+        seeds.append(scenario.seed)
+        signals = simulate(scenario)
+        diagnoses[name] = diagnose_run(diagnoser, signals.acc, signals.fs, q=signals.q)
+        truths[name] = np.asarray(scenario.fault_vector())
+        log(diagnoses[name].describe(truth=truths[name]))
     log(f"wrote {model_path} and {len(made)} figures to {out / 'figures'} "
         f"({time.perf_counter() - start:.0f} s)")
-    return DemoResult(out, model_path, scores, diagnosis, truth, made)
+    return DemoResult(out, model_path, scores, diagnoses, truths, made)
 
 
-def _held_out_scenario(meta: dict, seed: int, cycles: int):
-    """The fresh run: same sampling as the dataset, a seed none of its runs used."""
+def _runs_text(part) -> str:
+    return f"{len(part)} windows of {len(set(part.groups.tolist()))} runs"
+
+
+def _type_counts(part) -> dict:
+    """Faulty runs of each fault type 1-5 among the part's runs."""
+    first = np.unique(part.groups, return_index=True)[1]
+    codes = part.y[first]
+    return {code: int(np.sum(codes == code)) for code in range(1, labels.N_FAULT_TYPES)}
+
+
+def _scores(diagnoser, predicted, test) -> dict:
+    from ..pipeline.joint_diagnoser import joint_scores
+
+    scores = joint_scores(predicted, test.y)
+    width, _ = diagnoser.predict_width(test.X)
+    found = (predicted > 0) & (test.y > 0)
+    error = 1e3 * np.abs(width[found] - test.defect_width[found])
+    return {"per_joint_accuracy": scores["joint"], "exact_match": scores["exact_match"],
+            "false_alarm_rate": scores["false_alarm_rate"],
+            "detection_rate": scores["detection_rate"], "type_right": scores["stage2"],
+            "width_mae_mm": float(error.mean()) if error.size else None}
+
+
+def _held_out_scenario(meta: dict, seed: int, cycles: int, faults: str, taken=()):
+    """A fresh run: same sampling as the dataset, a seed none of its runs (nor ``taken``) used."""
     from ..plant import Scenario
 
     sampling = get_sampling(meta["sampling"])
-    used = {run["seed"] for run in meta["runs"]}
+    used = {run["seed"] for run in meta["runs"]} | set(taken)
     fresh = next(s for s in range(seed + 1, FMU_SEED_PERIOD) if s not in used)
     return Scenario(motion=1, duration=cycles * 10.0 - 1.0 / sampling.simulation_fs,
-                    faults=HELD_OUT_FAULTS, noise_std=0.03, seed=fresh,
-                    **sampling.simulation_settings())
+                    faults=faults, noise_std=0.03, seed=fresh, **sampling.simulation_settings())
 
 
-def _confusions(out: Path, diagnoser, X_test, test) -> list:
-    stage1 = diagnoser.locator_.predict(X_test)
-    names = list(diagnoser.stage1_classes_)
+def _figures(out: Path, predicted, test) -> list:
     codes = list(range(labels.N_FAULT_TYPES))
-    per_joint = confusion_matrix(test.y.ravel(), diagnoser.predict(X_test).ravel(), labels=codes)
+    per_joint = confusion_matrix(test.y.ravel(), np.where(predicted < 0, 0, predicted).ravel(),
+                                 labels=codes)
+    curves = detection_curves(predicted, test.y, test.defect_width, test.groups)
     return [
-        figures.confusion(out / "figures" / "confusion_stage1.png",
-                          confusion_matrix(test.y_label, stage1, labels=names), names,
-                          title="Stage 1: faulty joints (test runs)"),
         figures.confusion(out / "figures" / "confusion_joints.png", per_joint,
                           [labels.FAULT_TYPES[c].short for c in codes],
-                          title="Both stages: fault type per joint (test runs)"),
+                          title="Fault type per joint (held-out runs, one window each)"),
+        figures.pod_curves(out / "figures" / "detection_curves.png",
+                           {name: curves[name] for name in
+                            ("all", *(f"joint {j}" for j in range(1, 7)))},
+                           title="Detection against defect width (held-out runs, one cycle)"),
     ]
-
-
-def _scalogram(out: Path, diagnoser, signals, fs: float) -> Path:
-    from ..features import CWTScalogram
-
-    step = int(round(signals.fs / fs))
-    window = signals.acc[::step][: diagnoser.n_features_in_, 2][None, :, None]
-    cwt = CWTScalogram(fs=fs, n_scales=64, image_size=(64, 64))
-    image = cwt.fit_transform(window)
-    return figures.scalograms(out / "figures" / "scalogram_joint3.png", image,
-                              [f"joint 3, {HELD_OUT_FAULTS.split('=')[1]}"],
-                              duration_s=window.shape[1] / fs, frequencies=cwt.frequencies_,
-                              title="CWT scalogram of the new run (normalised |coefficients|)")

@@ -83,3 +83,55 @@ def add_noise(X, snr_db: float, rng: np.random.Generator) -> np.ndarray:
     power = np.mean((X - X.mean(axis=1, keepdims=True)) ** 2, axis=1, keepdims=True)
     noise = rng.standard_normal(X.shape) * np.sqrt(power / 10.0 ** (snr_db / 10.0))
     return (X + noise).astype(np.float32)
+
+
+INTERVAL = (0.05, 0.95)
+JOINT_SCORES = ("joint", "exact_match", "false_alarm_rate", "detection_rate", "stage2")
+"""The per-joint scores that :func:`interval_scores` resamples
+(:func:`~gluondiag.pipeline.joint_diagnoser.joint_scores`)."""
+
+
+def interval_scores(predicted, truth, groups, *, resamples: int = 500, seed: int = 0) -> dict:
+    """Per-joint scores of verdicts (n, 6) against the truth (n, 6), each with its 5-95 % range
+    over the runs (``groups``, the unit of independence) resampled with replacement.
+
+    Returns
+    -------
+    dict
+        ``{name: {"value": float, "interval": [low, high]}}`` for ``JOINT_SCORES``.
+    """
+    from ..pipeline.joint_diagnoser import joint_scores
+
+    predicted, truth, groups = np.asarray(predicted), np.asarray(truth), np.asarray(groups)
+    scores = joint_scores(predicted, truth)
+    runs = [np.flatnonzero(groups == run) for run in np.unique(groups)]
+    rng = np.random.default_rng(seed)
+    draws = {name: [] for name in JOINT_SCORES}
+    for _ in range(resamples):
+        chosen = np.concatenate([runs[k] for k in rng.integers(len(runs), size=len(runs))])
+        drawn = joint_scores(predicted[chosen], truth[chosen])
+        for name in JOINT_SCORES:
+            draws[name].append(drawn[name])
+    return {name: {"value": scores[name], "interval": np.nanquantile(draws[name],
+                                                                     INTERVAL).tolist()}
+            for name in JOINT_SCORES}
+
+
+def format_interval_scores(scores: dict) -> str:
+    """``"per-joint 0.97 [0.96, 0.98], exact 0.85 [...], ..."``."""
+    names = {"joint": "per-joint", "exact_match": "exact", "false_alarm_rate": "false alarms",
+             "detection_rate": "detected", "stage2": "type right"}
+    return ", ".join(f"{label} {scores[key]['value']:.3f} [{scores[key]['interval'][0]:.3f}, "
+                     f"{scores[key]['interval'][1]:.3f}]" for key, label in names.items())
+
+
+def score_diagnoser(model, part) -> dict:
+    """:func:`interval_scores` of a per-joint diagnoser on a dataset part (each window alone),
+    and ``"width_mae_mm"``, the mean absolute width error on the detected faults."""
+    predicted = model.predict(part.X)
+    scores = interval_scores(predicted, part.y, part.groups)
+    width, _ = model.predict_width(part.X)
+    found = (predicted > 0) & (part.y > 0)
+    error = 1e3 * np.abs(width[found] - part.defect_width[found])
+    scores["width_mae_mm"] = float(error.mean()) if error.size else float("nan")
+    return scores

@@ -121,3 +121,42 @@ def curves(path, x, series, *, xlabel: str, ylabel: str, title: str) -> Path:
     ax.legend(fontsize=8)
     fig.tight_layout()
     return _save(fig, path)
+
+
+def pod_curves(path, curves: dict, *, title: str) -> Path:
+    """Probability of detection against defect width: each ``curves[name]``
+    (:class:`~gluondiag.experiments.detection.DetectionCurve`) as its fitted curve and its
+    binned hit rates, a90 marked; the 0.9 level dashed."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 3.8))
+    for k, (name, curve) in enumerate(curves.items()):
+        if not curve.n_faults:
+            continue
+        color = f"C{k % 10}"
+        low, high = curve.width_range_mm
+        grid = np.linspace(low, high, 100)
+        if curve.coefficients is not None:
+            ax.plot(grid, curve.predict(grid), color=color, label=f"{name}: a90 {curve.a90_text()}")
+        else:
+            ax.plot([], [], color=color, label=f"{name}: a90 {curve.a90_text()}")
+        centres = [_bin_centre(label, low, high) for label, _, _ in curve.bins]
+        rates = [hits / n for _, n, hits in curve.bins]
+        ax.plot(centres, rates, "o", color=color, ms=4)
+    ax.axhline(0.9, ls="--", color="gray", lw=0.8)
+    ax.set_xlabel("defect width [mm]")
+    ax.set_ylabel("probability of detection")
+    ax.set_ylim(-0.02, 1.02)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="lower right")
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def _bin_centre(label: str, low: float, high: float) -> float:
+    """Where to plot a width bin labelled ``"0.3-0.35"`` or ``">= 0.6"`` (clipped to the data)."""
+    if label.startswith(">="):
+        edge = float(label[2:])
+        return (max(edge, low) + high) / 2
+    a, b = (float(v) for v in label.split("-"))
+    return (max(a, low) + min(b, high)) / 2

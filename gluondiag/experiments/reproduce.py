@@ -19,6 +19,7 @@ from .. import labels
 from ..data import make_dataset
 from . import REPRODUCE_SCALES, figures, zoo
 from .evaluation import Result, add_noise, fit_and_score
+from .joint_report import joint_diagnosis_section
 from .paper_results import TABLE5_LSTM, TABLE8_BACKBONES, TABLE9_DCNN
 from .report import Report
 
@@ -65,7 +66,8 @@ class _Context:
     def fit(self, stage: int, model: str, name: str, dataset, **params) -> Result:
         train, test = dataset.train_test()
         estimator = zoo.make_model(stage, model, fs=dataset.meta["fs"], n_steps=dataset.X.shape[1],
-                                   budget=self.scale, seed=self.seed).set_params(**params)
+                                   budget=self.scale, seed=self.seed,
+                                   channels=dataset.channels).set_params(**params)
         result = fit_and_score(model, name, estimator, train, test, dataset.labels)
         self.log(f"  {model:>9} on {name}: test accuracy {result.test_accuracy:.3f} "
                  f"({result.fit_seconds:.1f} s)")
@@ -115,6 +117,8 @@ def reproduce(out, scale: str = "small", *, seed: int = 0, n_jobs: int | None = 
     _noise_section(ctx, report, stage1, stage2)
     _sampling_section(ctx, report, stage1, stage2)
     _two_stage_section(ctx, report)
+    joint_diagnosis_section(ctx, report)
+    _datasets_section(ctx, report)
     ctx.timings["total"] = time.perf_counter() - start
     report.heading("Run time")
     report.table(["step", "seconds"], [(k, f"{v:.1f}") for k, v in ctx.timings.items()])
@@ -297,6 +301,28 @@ def _sampling_section(ctx, report, stage1, stage2) -> None:
                   "cycle (10 kHz, 10 s)"], rows)
 
 
+def _datasets_section(ctx, report) -> None:
+    report.heading("Datasets: windows and runs per label and split")
+    report.text("A run is the unit of independence: its windows overlap and share its defect "
+                "widths, noise level and seed. Every split above is by run.")
+    rows = []
+    for name, dataset in ctx.datasets.items():
+        windows, runs = dataset.counts(), dataset.run_counts()
+        rows.append((name, dataset.meta["sampling"], len(dataset.labels),
+                     *(f"{sum(c[part] for c in windows.values())} "
+                       f"({sum(r[part] for r in runs.values())} runs, "
+                       f"{_span(r[part] for r in runs.values())} per label)"
+                       for part in ("train", "test"))))
+    report.table(["dataset", "sampling", "labels", "train windows (runs)", "test windows (runs)"],
+                 rows)
+
+
+def _span(values) -> str:
+    """``"20"`` or ``"18-20"``: the least and most of some counts."""
+    values = sorted(values)
+    return str(values[0]) if values[0] == values[-1] else f"{values[0]}-{values[-1]}"
+
+
 def _two_stage_section(ctx, report) -> None:
     report.heading("Both stages together: TwoStageDiagnoser on sf, motion 1")
     report.text("Stage 1 and stage 2 trained on the same training runs (stage 2 on every faulty "
@@ -308,7 +334,8 @@ def _two_stage_section(ctx, report) -> None:
         name, dataset = ctx.dataset("sf", 1, sampling=sampling)
         train, test = dataset.train_test()
         diagnoser = zoo.make_two_stage(fs=dataset.meta["fs"], n_steps=dataset.X.shape[1],
-                                       budget=ctx.scale, seed=ctx.seed, **pair)
+                                       budget=ctx.scale, seed=ctx.seed,
+                                       channels=dataset.channels, **pair)
         start = time.perf_counter()
         diagnoser.fit(np.asarray(train.X), train.y)
         fit_s = time.perf_counter() - start

@@ -12,12 +12,19 @@ samples.
 Budgets: ``tiny`` (2 epochs, to exercise the code), ``small`` (the nets' small defaults:
 32 recurrent units, a compact DenseNet, 10 epochs) and ``paper`` (the paper's settings,
 Tables 4 and 7: 500 LSTM units, 20 epochs, batch 50; DCNN 15 epochs, batch 20, Adam).
+
+Windows that carry the joint angles (a ``channels`` layout with ``q[j]``): the catalogue's
+models read only their accelerometers, as the paper's did; :func:`make_diagnoser` picks the
+per-joint order-tracking diagnoser for them.
 """
 
 from __future__ import annotations
 
 from sklearn.pipeline import Pipeline
 
+from .. import channels as layouts
+from ..bearing import RESONANCE_BAND_HZ
+from ..features import SelectChannels
 from ..nets import CNN1DClassifier, LSTMClassifier, RNNClassifier
 from ..pipeline import impact_band, make_baseline, make_locator, make_typer
 
@@ -25,6 +32,8 @@ BUDGETS = ("tiny", "small", "paper")
 STAGE1_MODELS = ("LSTM", "RNN", "BPNN", "SVM", "NBC", "Profile")
 STAGE2_MODELS = ("DCNN", "CNN", "BPNN", "SVM", "NBC", "Envelope")
 _TINY_EPOCHS = 2
+JOINT = "Joint"
+"""Name of the per-joint order-tracking diagnoser (:class:`~gluondiag.pipeline.JointDiagnoser`)."""
 PAPER_PAIR = {"locator": "LSTM", "typer": "DCNN"}
 PHYSICS_PAIR = {"locator": "Profile", "typer": "Envelope"}
 SEQUENCE_STEPS = 1000  # the recurrent nets read the envelope decimated to about this many steps
@@ -62,7 +71,7 @@ def _baseline(name: str, fs: float, seed: int) -> Pipeline:
 
 
 def make_model(stage: int, name: str, *, fs: float, n_steps: int | None = None,
-               budget: str = "small", seed: int = 0):
+               budget: str = "small", seed: int = 0, channels=None):
     """An unfitted classifier of windows for ``stage`` called ``name``.
 
     Parameters
@@ -80,6 +89,9 @@ def make_model(stage: int, name: str, *, fs: float, n_steps: int | None = None,
         Training budget of the nets (ignored by the shallow baselines).
     seed : int, default=0
         Seed of the nets' initialisation and shuffling, and of SVM and BPNN.
+    channels : sequence of str or None, default=None
+        The windows' layout; where it holds more than accelerometers, a first step
+        ``accelerometers`` (:class:`~gluondiag.features.SelectChannels`) keeps only those.
 
     Returns
     -------
@@ -93,6 +105,16 @@ def make_model(stage: int, name: str, *, fs: float, n_steps: int | None = None,
         raise ValueError(f"unknown stage-{stage} model {name!r}; use one of {names}")
     if budget not in BUDGETS:
         raise ValueError(f"unknown budget {budget!r}; use one of {BUDGETS}")
+    model = _model(name, fs, n_steps, budget, seed)
+    layout = None if channels is None else layouts.check_layout(channels)
+    accelerometers = [c for c in (layout or ()) if c.startswith("acc[")]
+    if layout is None or len(accelerometers) == len(layout):
+        return model
+    keep = SelectChannels([layout.index(c) for c in accelerometers])
+    return Pipeline([("accelerometers", keep), *model.steps])
+
+
+def _model(name: str, fs: float, n_steps, budget: str, seed: int) -> Pipeline:
     if name == "LSTM":
         return _sequence_net(LSTMClassifier, "lstm", fs, n_steps, budget, seed)
     if name == "RNN":
@@ -108,17 +130,39 @@ def make_model(stage: int, name: str, *, fs: float, n_steps: int | None = None,
 
 def make_two_stage(*, fs: float, n_steps: int | None = None, budget: str = "small",
                    seed: int = 0, mode: str = "paper", locator: str = PAPER_PAIR["locator"],
-                   typer: str = PAPER_PAIR["typer"]):
+                   typer: str = PAPER_PAIR["typer"], channels=None):
     """A :class:`~gluondiag.pipeline.TwoStageDiagnoser` of two catalogue models at ``budget``.
 
     The default is the paper's pair (LSTM, then DCNN on scalograms); ``PHYSICS_PAIR``
-    (band-energy profile, then envelope spectrum) is what works on our plant's whole-cycle
-    10 kHz windows (see ``gluondiag reproduce``).
+    (band-energy profile, then envelope spectrum) reads whole-cycle 10 kHz windows without the
+    angles (see ``gluondiag reproduce``). With a ``channels`` layout both stages read its
+    accelerometers.
     """
     from ..pipeline import TwoStageDiagnoser
 
     return TwoStageDiagnoser(
         locator=make_model(1, locator, fs=fs, n_steps=n_steps, budget=budget, seed=seed),
         typer=make_model(2, typer, fs=fs, n_steps=n_steps, budget=budget, seed=seed),
-        mode=mode, fs=fs,
+        mode=mode, fs=fs, channels=channels,
     )
+
+
+def reads_angles(fs: float, channels) -> bool:
+    """Whether windows of this rate and layout suit the per-joint order-tracking diagnoser:
+    they carry every joint angle and resolve the resonance band (10 kHz, not 100 Hz)."""
+    return channels is not None and layouts.has_angles(channels) and \
+        RESONANCE_BAND_HZ[1] < fs / 2
+
+
+def make_diagnoser(*, fs: float, channels=None, false_alarm_rate: float = 0.01, **two_stage):
+    """The default per-joint diagnoser of windows of rate ``fs`` in layout ``channels``.
+
+    Windows that carry the joint angles at a rate that resolves the resonance band: the
+    order-tracking :class:`~gluondiag.pipeline.JointDiagnoser` at ``false_alarm_rate``.
+    Others: the paper's pair, :func:`make_two_stage` (``two_stage`` are its arguments).
+    """
+    if reads_angles(fs, channels):
+        from ..pipeline import JointDiagnoser
+
+        return JointDiagnoser(fs=fs, channels=tuple(channels), false_alarm_rate=false_alarm_rate)
+    return make_two_stage(fs=fs, channels=channels, **two_stage)

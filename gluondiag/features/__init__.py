@@ -4,6 +4,8 @@
 - :class:`CWTScalogram`: |CWT| images of one channel, (n, 1 or 3, H, W) float32.
 - :class:`EnvelopeDemodulator`: band-pass, Hilbert envelope, decimation; and
   :func:`squared_envelope_spectrum` for spectra that show BPFO/BPFI peaks.
+- :class:`OrderTrackingFeatures`: computed order tracking, per-joint bearing-order line levels
+  of windows that carry the joint angles.
 - :class:`BandEnergyProfile`: sorted log band energies of time segments per channel.
 - :class:`SequenceScaler`: per-channel standardisation.
 - :class:`SelectChannels`: keeps some channels.
@@ -11,6 +13,7 @@
 
 from .energy_profile import BandEnergyProfile
 from .envelope import EnvelopeDemodulator, squared_envelope_spectrum
+from .order_tracking import OrderTrackingFeatures
 from .scalogram import CWTScalogram
 from .sequence import SelectChannels, SequenceScaler
 from .wavelet_packet import WaveletPacketEnergy
@@ -19,6 +22,7 @@ __all__ = [
     "BandEnergyProfile",
     "CWTScalogram",
     "EnvelopeDemodulator",
+    "OrderTrackingFeatures",
     "SelectChannels",
     "SequenceScaler",
     "WaveletPacketEnergy",

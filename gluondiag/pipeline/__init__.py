@@ -3,6 +3,9 @@
 - :class:`TwoStageDiagnoser`: stage 1 finds the faulty joints (the paper's label sets, or
   any combination), stage 2 types each faulty joint's fault from its own channel;
   ``predict`` gives (n_windows, 6) fault codes.
+- :class:`JointDiagnoser`: per joint, from its accelerometer and encoder angle (order
+  tracking): detection at a set false-alarm rate, fault type, defect width, "not observable";
+  evidence combined over consecutive windows (:class:`JointEvidence`, :class:`JointVerdict`).
 - :func:`make_locator`, :func:`make_typer`: its default stages, ready to tune.
 - :func:`make_baseline`: the classical comparisons ("svm", "nbc", "bpnn" on wavelet-packet
   energies, as in the paper) and the physics baseline ("envelope", on squared envelope
@@ -13,12 +16,17 @@
 
 from .envelope_features import EnvelopeSpectrumFeatures
 from .factories import BASELINES, impact_band, make_baseline, make_locator, make_typer
+from .evidence import JointEvidence, JointVerdict
+from .joint_diagnoser import JointDiagnoser
 from .joint_mask import JointMaskClassifier
 from .two_stage import TwoStageDiagnoser
 
 __all__ = [
     "BASELINES",
     "EnvelopeSpectrumFeatures",
+    "JointDiagnoser",
+    "JointEvidence",
+    "JointVerdict",
     "JointMaskClassifier",
     "TwoStageDiagnoser",
     "impact_band",

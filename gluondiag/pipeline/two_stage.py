@@ -3,19 +3,21 @@
 from __future__ import annotations
 
 import numpy as np
-from sklearn.base import BaseEstimator, ClassifierMixin, MultiOutputMixin, clone
+from sklearn.base import BaseEstimator, clone
 from sklearn.utils.validation import check_consistent_length, check_is_fitted
 
+from gluondiag import channels as layouts
 from gluondiag import labels
 from gluondiag.features._validation import check_sampling_rate, validate_windows
 
 from .factories import make_locator, make_typer
 from .joint_mask import JointMaskClassifier
+from .per_joint import PerJointClassifierMixin, check_fault_codes
 
 MODES = ("multilabel", "paper")
 
 
-class TwoStageDiagnoser(MultiOutputMixin, ClassifierMixin, BaseEstimator):
+class TwoStageDiagnoser(PerJointClassifierMixin, BaseEstimator):
     """Bearing-fault diagnosis of the six joints: which joints are faulty, then how.
 
     Stage 1 (``locator``) sees all channels of a window and learns which joints are faulty.
@@ -53,6 +55,11 @@ class TwoStageDiagnoser(MultiOutputMixin, ClassifierMixin, BaseEstimator):
         ``X`` (n, n_steps, n_channels), one input per window. None: the joint's own channel,
         ``X[:, :, joint:joint + 1]``, which needs one channel per joint (6). A module-level
         function keeps the estimator picklable.
+    channels : sequence of str or None, default=None
+        The windows' channel layout (:mod:`gluondiag.channels`), e.g. ``WITH_ANGLES``: both
+        stages then read only the accelerometers (the paper's models), stage 1 all six and
+        stage 2 joint j's ``acc[j]`` (unless ``typer_channel_transform``). None: every channel
+        goes to stage 1 and channel j to stage 2.
 
     Attributes
     ----------
@@ -71,6 +78,8 @@ class TwoStageDiagnoser(MultiOutputMixin, ClassifierMixin, BaseEstimator):
         Time steps per window seen in ``fit`` (scikit-learn's ``X.shape[1]``).
     n_channels_in_ : int
         Channels seen in ``fit``.
+    accelerometers_ : ndarray of int or None
+        With ``channels``: the channels of ``acc[1]`` … ``acc[6]`` in the layout.
 
     Notes
     -----
@@ -109,6 +118,7 @@ class TwoStageDiagnoser(MultiOutputMixin, ClassifierMixin, BaseEstimator):
         joint_labels=None,
         fs=None,
         typer_channel_transform=None,
+        channels=None,
     ):
         self.locator = locator
         self.typer = typer
@@ -116,6 +126,7 @@ class TwoStageDiagnoser(MultiOutputMixin, ClassifierMixin, BaseEstimator):
         self.joint_labels = joint_labels
         self.fs = fs
         self.typer_channel_transform = typer_channel_transform
+        self.channels = channels
 
     # --- training -------------------------------------------------------------------------
 
@@ -145,8 +156,10 @@ class TwoStageDiagnoser(MultiOutputMixin, ClassifierMixin, BaseEstimator):
             raise ValueError(f"mode must be one of {MODES}, got {self.mode!r}")
         if self.fs is not None:
             check_sampling_rate(self.fs)
+        self.accelerometers_ = None if self.channels is None else np.asarray(layouts.require(
+            self.channels, layouts.ACCELEROMETERS, "the two-stage diagnoser"))
         X = self._validate_X(X, reset=True)
-        Y = _check_fault_types(Y)
+        Y = check_fault_codes(Y)
         check_consistent_length(X, Y)
         faulty = Y != 0
         if not faulty.any():
@@ -158,10 +171,10 @@ class TwoStageDiagnoser(MultiOutputMixin, ClassifierMixin, BaseEstimator):
         typer = self.typer if self.typer is not None else make_typer(fs=self.fs)
         if self.mode == "paper":
             stage1_targets = self._paper_labels(faulty)
-            self.locator_ = clone(locator).fit(X, stage1_targets)
+            self.locator_ = clone(locator).fit(self._stage1_X(X), stage1_targets)
             self.stage1_classes_ = self.locator_.classes_
         else:
-            self.locator_ = JointMaskClassifier(clone(locator)).fit(X, faulty)
+            self.locator_ = JointMaskClassifier(clone(locator)).fit(self._stage1_X(X), faulty)
             self.stage1_classes_ = np.arange(1, labels.N_JOINTS + 1)
         inputs, rows, joints = self._stage2_inputs(X, faulty)
         self.typer_ = clone(typer).fit(inputs, Y[rows, joints])
@@ -252,7 +265,7 @@ class TwoStageDiagnoser(MultiOutputMixin, ClassifierMixin, BaseEstimator):
         -------
         score : float
         """
-        Y = _check_fault_types(Y)
+        Y = check_fault_codes(Y)
         check_consistent_length(X, Y, sample_weight)
         return float(np.average(np.all(self.predict(X) == Y, axis=1), weights=sample_weight))
 
@@ -276,7 +289,7 @@ class TwoStageDiagnoser(MultiOutputMixin, ClassifierMixin, BaseEstimator):
         """
         check_is_fitted(self)
         X = self._validate_X(X, reset=False)
-        Y = _check_fault_types(Y)
+        Y = check_fault_codes(Y)
         check_consistent_length(X, Y)
         faulty = Y != 0
         predicted = self._typed(X, self._stage1_masks(X))
@@ -290,16 +303,20 @@ class TwoStageDiagnoser(MultiOutputMixin, ClassifierMixin, BaseEstimator):
 
     # --- the stages -----------------------------------------------------------------------
 
+    def _stage1_X(self, X: np.ndarray) -> np.ndarray:
+        """What stage 1 reads: every channel, or the accelerometers of the layout."""
+        return X if self.accelerometers_ is None else X[:, :, self.accelerometers_]
+
     def _stage1_masks(self, X: np.ndarray) -> np.ndarray:
         """(n, 6) bool: the joints stage 1 finds faulty."""
-        decision = self.locator_.predict(X)
+        decision = self.locator_.predict(self._stage1_X(X))
         if self.mode == "paper":
             return labels.label_to_mask(decision).reshape(len(X), labels.N_JOINTS)
         return decision
 
     def _stage1_fault_proba(self, X: np.ndarray) -> np.ndarray:
         """(n, 6): stage 1's probability that each joint is faulty."""
-        proba = self.locator_.predict_proba(X)
+        proba = self.locator_.predict_proba(self._stage1_X(X))
         if self.mode == "paper":
             return proba @ labels.label_to_mask(self.stage1_classes_)
         return proba
@@ -325,35 +342,21 @@ class TwoStageDiagnoser(MultiOutputMixin, ClassifierMixin, BaseEstimator):
         return np.concatenate(per_joint), rows, joints
 
     def _joint_inputs(self, X: np.ndarray, joint: int):
-        if self.typer_channel_transform is None:
-            return X[:, :, joint : joint + 1]
-        return np.asarray(self.typer_channel_transform(X, int(joint)))
+        if self.typer_channel_transform is not None:
+            return np.asarray(self.typer_channel_transform(X, int(joint)))
+        channel = joint if self.accelerometers_ is None else self.accelerometers_[joint]
+        return X[:, :, channel : channel + 1]
 
     def _validate_X(self, X, *, reset: bool) -> np.ndarray:
         X = validate_windows(self, X, reset=reset)
-        if reset and self.typer_channel_transform is None and X.shape[2] != labels.N_JOINTS:
+        if reset and self.channels is not None and X.shape[2] != len(self.channels):
+            raise ValueError(f"X has {X.shape[2]} channels, but the layout names "
+                             f"{len(self.channels)}: {', '.join(self.channels)}")
+        if reset and self.channels is None and self.typer_channel_transform is None \
+                and X.shape[2] != labels.N_JOINTS:
             raise ValueError(
                 f"X has {X.shape[2]} channels, but stage 2 reads joint j from channel j and "
                 f"needs one channel per joint ({labels.N_JOINTS}); give a "
                 f"typer_channel_transform for other layouts"
             )
         return X
-
-    def __sklearn_tags__(self):
-        tags = super().__sklearn_tags__()
-        tags.target_tags.single_output = False
-        tags.input_tags.two_d_array = False
-        tags.input_tags.three_d_array = True
-        return tags
-
-
-def _check_fault_types(Y) -> np.ndarray:
-    """``Y`` as an (n, 6) int array of fault codes 0-5, or a ValueError."""
-    Y = np.asarray(Y)
-    if Y.ndim != 2 or Y.shape[1] != labels.N_JOINTS:
-        raise ValueError(
-            f"Y must hold one fault code per joint, shape (n_windows, {labels.N_JOINTS}), "
-            f"got {Y.shape}"
-        )
-    labels.faults_to_mask(Y)  # raises for non-integer codes or codes outside 0-5
-    return Y.astype(int)

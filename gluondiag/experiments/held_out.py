@@ -1,0 +1,104 @@
+"""Held-out runs of several motion cycles, judged cycle by cycle: the data of detection curves.
+
+:func:`held_out_scenarios` draws runs of every label of Table 3 (or a chosen set) with defect
+widths spread over a range (wider than the training range, so that the curve shows where
+detection fails) and noise levels, on FMU seeds that no training run used;
+:func:`judge_runs` simulates them in parallel and keeps, for each run, only the per-joint
+evidence of its consecutive windows (a few numbers per window: memory stays small however
+long the runs); :func:`verdicts` then diagnoses each run from its first ``k`` windows, so that
+one and six cycles are compared on the same runs.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from joblib import Parallel, delayed
+
+from .. import labels
+from ..data.scenarios import FMU_SEED_PERIOD, NOISE_STD_RANGE
+
+DETECTION_WIDTHS_M = (0.15e-3, 0.7e-3)
+"""Widths of the detection-curve runs: from well below the training range (0.3-0.7 mm)."""
+
+
+def held_out_scenarios(n_runs_per_label: int, *, motion: int, cycles: int, seed: int,
+                       label_names=labels.ALL_LABELS, width_m=DETECTION_WIDTHS_M,
+                       noise_std=NOISE_STD_RANGE, exclude_seeds=(), fs: float = 10_000.0):
+    """Scenarios of ``n_runs_per_label`` runs of each label, ``cycles`` motion cycles long.
+
+    Each faulty joint draws its type from JF1-JF5 and its width uniformly from ``width_m``;
+    each run its noise level from ``noise_std``. FMU seeds skip ``exclude_seeds`` (e.g. the
+    training dataset's, ``{run["seed"] for run in meta["runs"]}``).
+
+    Returns
+    -------
+    list of Scenario
+    """
+    from ..plant import Scenario
+    from ..robot.motions import MOTIONS
+
+    rng = np.random.default_rng(seed)
+    excluded = set(exclude_seeds)
+    free = (s for s in range(int(rng.integers(FMU_SEED_PERIOD)), 10 * FMU_SEED_PERIOD)
+            if s % FMU_SEED_PERIOD not in excluded)
+    period = MOTIONS[motion].period
+    scenarios = []
+    for label in label_names:
+        for _ in range(n_runs_per_label):
+            faults = np.where(labels.label_to_mask(label),
+                              rng.integers(1, labels.N_FAULT_TYPES, labels.N_JOINTS), 0)
+            widths = np.where(faults > 0, rng.uniform(*width_m, labels.N_JOINTS), 0.0)
+            scenarios.append(Scenario(
+                motion=motion, duration=cycles * period - 1.0 / fs,
+                faults=tuple(int(f) for f in faults), defect_width=tuple(float(w) for w in widths),
+                noise_std=float(rng.uniform(*noise_std)), seed=next(free) % FMU_SEED_PERIOD,
+                fs=fs))
+    return scenarios
+
+
+def judge_runs(model, scenarios, *, n_jobs=None, progress: bool = False) -> list:
+    """Simulate each scenario and return the model's evidence of its consecutive windows.
+
+    Parameters
+    ----------
+    model : JointDiagnoser
+        Fitted; its windows' length sets the windows (one after the other, no overlap).
+    scenarios : sequence of Scenario
+    n_jobs : int or None
+        Parallel simulations (joblib).
+    progress : bool
+
+    Returns
+    -------
+    list of JointEvidence
+        One per scenario, one row per window.
+    """
+    from tqdm.auto import tqdm
+
+    parallel = Parallel(n_jobs=n_jobs, return_as="generator")
+    jobs = (delayed(_judge)(model, scenario) for scenario in scenarios)
+    return list(tqdm(parallel(jobs), total=len(scenarios), unit="run", disable=not progress,
+                     desc="held-out runs"))
+
+
+def _judge(model, scenario):
+    from ..inference import cut_windows, input_spec
+    from ..plant import simulate
+
+    signals = simulate(scenario)
+    spec = input_spec(model)
+    windows = cut_windows(signals.acc, signals.fs, spec, stride=spec.n_steps, q=signals.q)
+    return model.evidence(windows)
+
+
+def verdicts(model, evidences, n_windows: int):
+    """Codes (n_runs, 6) and widths [m] (n_runs, 6) of each run judged from its first
+    ``n_windows`` windows (fewer where a run has fewer)."""
+    judged = [model.verdict(evidence[:n_windows]) for evidence in evidences]
+    return (np.stack([v.codes for v in judged]), np.stack([v.width_m for v in judged]))
+
+
+def truths(scenarios):
+    """True fault codes (n_runs, 6) and widths [m] (n_runs, 6) of the scenarios."""
+    codes = np.stack([s.fault_vector() for s in scenarios])
+    return codes, np.where(codes > 0, np.stack([s.widths() for s in scenarios]), 0.0)

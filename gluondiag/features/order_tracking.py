@@ -1,0 +1,540 @@
+"""Computed order tracking: each joint's impact envelope resampled in its motor shaft's angle.
+
+A bearing defect strikes once per ball pass, a fixed number of times per motor revolution
+(BPFO = 3.58, BPFI = 5.42 for the 6205-2RS), however the joint's speed varies; a robot joint
+never turns at constant speed, so in time the impact rate sweeps and its envelope-spectrum
+lines smear. Resampled in the shaft angle (gear ratio × joint angle, from the encoders) the
+impacts are periodic again, and their lines stand at fixed *orders* (events per revolution).
+
+The functional core, usable without ``fit``:
+
+- :func:`band_power`: short-time power of each channel in each frequency bin of the resonance
+  band, the squared envelope of each sub-band (frames of ``frame`` samples every ``hop``).
+- :func:`motor_revolutions`: the angle each motor shaft has turned through [rev], counting both
+  directions (a ball passes whichever way the shaft turns).
+- :func:`angle_domain`: frames averaged into bins of 1/``samples_per_rev`` revolution, using only
+  the frames where the shaft turns.
+- :func:`order_spectrum` and :func:`line_levels`: the power spectrum over orders, and the level
+  of each bearing order (its largest bin within a tolerance) against the local floor (the median
+  of the bins around it).
+
+:class:`OrderTrackingFeatures` turns windows of accelerometers and joint angles into per-joint
+features: line levels of the bearing orders (:func:`bearing_orders`) in the joint's own channel,
+sub-band by sub-band and for the whole band, in its neighbours' channels, how the line power
+spreads over the sub-bands (which carries the direction of the defect force: the housing's
+modes answer a force along the sensor axis and one across it differently), the revolutions the
+shaft turned, and the absolute line levels (which grow with the defect width).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from joblib import Parallel, delayed
+from numpy.lib.stride_tricks import sliding_window_view
+from sklearn.utils.validation import check_is_fitted
+from tqdm.auto import tqdm
+
+from .. import channels as layouts
+from ..bearing import BEARING_6205_2RS, RESONANCE_BAND_HZ, BallBearing
+from ..labels import N_JOINTS
+from ._base import WindowTransformer
+from ._validation import check_band, check_positive_int, check_sampling_rate
+
+BATCH_WINDOWS = 8  # windows whose short-time power is held at a time (~4.5 MB each at 10 kHz)
+SPECTRUM_MIN_REVOLUTIONS = 2.0  # shorter stretches give no order spectrum: features stay neutral
+LEVEL_FLOOR = 1e-30  # power floor of log levels, so that a silent channel stays finite
+LINE_FAMILIES = {"bpfo": ("bpfo", "2bpfo", "3bpfo"), "bpfi": ("bpfi", "2bpfi", "bpfi-1x",
+                                                             "bpfi+1x")}
+"""Orders whose line power makes each family's sub-band shares and absolute level."""
+
+
+def bearing_orders(bearing: BallBearing = BEARING_6205_2RS) -> dict[str, float]:
+    """The orders [events per shaft revolution] where a defect of ``bearing`` shows.
+
+    Outer race: BPFO and two harmonics. Inner race: BPFI, its second harmonic and its sidebands
+    at ±1 shaft order (the defect turns through the load zone once per revolution). Shaft
+    orders 1 and 2 (the inner-race modulation itself).
+
+    Examples
+    --------
+    >>> {name: round(order, 3) for name, order in bearing_orders().items()}  # doctest: +NORMALIZE_WHITESPACE
+    {'bpfo': 3.585, '2bpfo': 7.17, '3bpfo': 10.754, 'bpfi': 5.415, '2bpfi': 10.83,
+     'bpfi-1x': 4.415, 'bpfi+1x': 6.415, '1x': 1.0, '2x': 2.0}
+    """
+    outer, inner = bearing.bpfo_ratio, bearing.bpfi_ratio
+    return {"bpfo": outer, "2bpfo": 2 * outer, "3bpfo": 3 * outer, "bpfi": inner,
+            "2bpfi": 2 * inner, "bpfi-1x": inner - 1.0, "bpfi+1x": inner + 1.0, "1x": 1.0,
+            "2x": 2.0}
+
+
+def band_power(x, fs: float, band, frame: int = 64, hop: int = 10):
+    """Short-time power of each channel in the frequency bins of ``band``.
+
+    Hann-windowed frames of ``frame`` samples every ``hop`` samples, transformed by the real DFT
+    rows of the bins inside ``band`` only (one float32 matrix product).
+
+    Parameters
+    ----------
+    x : array-like of shape (n_windows, n_steps, n_channels)
+    fs : float
+        Sampling rate [Hz].
+    band : (float, float)
+        ``(f_lo, f_hi)`` [Hz], below the Nyquist frequency.
+    frame, hop : int
+        Frame length and frame-to-frame step [samples].
+
+    Returns
+    -------
+    power : ndarray of float32, shape (n_windows, n_frames, n_channels, n_bins)
+        Power of each bin [unit of x squared, summed over the frame's Hann taper].
+    frame_centres : ndarray of int, shape (n_frames,)
+        Sample index at the centre of each frame.
+    frequencies : ndarray of shape (n_bins,)
+        The bins' frequencies [Hz].
+
+    Examples
+    --------
+    >>> t = np.arange(2_000) / 10_000.0
+    >>> x = np.sin(2 * np.pi * 2_500.0 * t)[None, :, None]
+    >>> power, centres, freqs = band_power(x, 10_000.0, (2_000.0, 3_000.0))
+    >>> float(freqs[np.argmax(power[0].mean(axis=(0, 1)))])
+    2500.0
+    """
+    x = np.asarray(x, dtype=np.float32)
+    if x.ndim != 3 or x.shape[1] < frame:
+        raise ValueError(f"x must be (n_windows, n_steps >= {frame}, n_channels), got {x.shape}")
+    frequencies, basis = _band_basis(fs, band, frame)
+    frames = sliding_window_view(x.transpose(0, 2, 1), frame, axis=2)[:, :, ::hop]
+    products = frames.reshape(-1, frame) @ basis
+    n_bins = frequencies.size
+    power = products[:, :n_bins] ** 2 + products[:, n_bins:] ** 2
+    n, n_channels, n_frames = frames.shape[:3]
+    power = power.reshape(n, n_channels, n_frames, n_bins).transpose(0, 2, 1, 3)
+    return power, np.arange(n_frames) * hop + frame // 2, frequencies
+
+
+def _band_basis(fs: float, band, frame: int):
+    """Frequencies of the DFT bins of a ``frame``-sample frame inside ``band``, and the
+    Hann-tapered cosine and sine rows of those bins, (frame, 2 * n_bins) float32."""
+    f_lo, f_hi = check_band(band, fs)
+    frequencies = np.fft.rfftfreq(frame, 1.0 / fs)
+    bins = np.flatnonzero((frequencies >= f_lo) & (frequencies <= f_hi))
+    if bins.size == 0:
+        raise ValueError(f"band ({f_lo:g}, {f_hi:g}) Hz holds no frequency bin of "
+                         f"{frame}-sample frames at {fs:g} Hz ({fs / frame:g} Hz apart)")
+    taper = np.hanning(frame + 1)[:-1]
+    phase = 2.0 * np.pi * np.outer(np.arange(frame), bins) / frame
+    basis = np.hstack([np.cos(phase), np.sin(phase)]) * taper[:, None]
+    return frequencies[bins], basis.astype(np.float32)
+
+
+def motor_revolutions(q, gear_ratio) -> np.ndarray:
+    """Angle each motor shaft has turned through since the first sample [rev].
+
+    ``gear_ratio`` × the cumulative absolute change of the joint angle, over 2π: it grows
+    whichever way the shaft turns, as the ball passes do.
+
+    Parameters
+    ----------
+    q : array-like of shape (..., n_steps, n_joints)
+        Joint angles [rad].
+    gear_ratio : array-like of shape (n_joints,)
+        Motor turns per joint turn.
+
+    Returns
+    -------
+    ndarray of float64, shape of ``q``
+
+    Examples
+    --------
+    >>> q = np.array([[0.0], [np.pi], [0.0]])   # half a turn out and back, gear ratio 2
+    >>> motor_revolutions(q, [2.0])[:, 0].tolist()
+    [0.0, 1.0, 2.0]
+    """
+    q = np.asarray(q, dtype=np.float64)
+    steps = np.abs(np.diff(q, axis=-2))
+    turned = np.concatenate([np.zeros_like(q[..., :1, :]), np.cumsum(steps, axis=-2)], axis=-2)
+    return turned * np.asarray(gear_ratio, dtype=np.float64) / (2.0 * np.pi)
+
+
+def angle_domain(power, revolutions, moving, samples_per_rev: int) -> np.ndarray:
+    """Frames averaged into equal steps of shaft angle, over the frames where the shaft turns.
+
+    Parameters
+    ----------
+    power : array-like of shape (n_frames, n_columns)
+        Frame values (e.g. sub-band powers) in time order.
+    revolutions : array-like of shape (n_frames,)
+        The shaft angle [rev] at each frame (non-decreasing, see :func:`motor_revolutions`).
+    moving : array-like of bool, shape (n_frames,)
+        Frames to use: those where the shaft turns.
+    samples_per_rev : int
+        Angle bins per revolution.
+
+    Returns
+    -------
+    ndarray of shape (n_bins, n_columns)
+        Bin k averages the moving frames whose angle, counted from the first moving frame, lies
+        in [k, k + 1) / ``samples_per_rev``; empty bins (a shaft turning faster than the frames
+        follow) are interpolated from their neighbours. Empty (0 bins) if no frame moves.
+
+    Examples
+    --------
+    >>> revs = np.array([0.0, 0.1, 0.5, 0.6, 0.6, 1.0])
+    >>> values = np.array([[1.0], [3.0], [5.0], [7.0], [9.0], [11.0]])
+    >>> angle_domain(values, revs, revs < 0.9, 2)[:, 0].tolist()
+    [2.0, 7.0]
+    """
+    power = np.asarray(power, dtype=np.float64)
+    angle = np.asarray(revolutions, dtype=np.float64)[moving]
+    if angle.size == 0:
+        return np.empty((0, power.shape[1]))
+    index = np.floor((angle - angle[0]) * samples_per_rev).astype(np.intp)
+    n_bins, n_columns = int(index[-1]) + 1, power.shape[1]
+    counts = np.bincount(index, minlength=n_bins)
+    flat = (index[:, None] * n_columns + np.arange(n_columns)).ravel()
+    sums = np.bincount(flat, weights=power[moving].ravel(), minlength=n_bins * n_columns)
+    binned = sums.reshape(n_bins, n_columns)
+    filled = counts > 0
+    binned[filled] /= counts[filled, None]
+    if not filled.all():
+        known, empty = np.flatnonzero(filled), np.flatnonzero(~filled)
+        for column in range(n_columns):
+            binned[empty, column] = np.interp(empty, known, binned[filled, column])
+    return binned
+
+
+def order_spectrum(envelope, samples_per_rev: int):
+    """Power spectrum over orders of angle-domain envelopes (mean removed, Hann taper).
+
+    Parameters
+    ----------
+    envelope : array-like of shape (n_bins, n_columns)
+        Angle-domain values, ``samples_per_rev`` per revolution.
+    samples_per_rev : int
+
+    Returns
+    -------
+    orders : ndarray of shape (n_bins // 2 + 1,)
+        Events per revolution of each spectral bin (``samples_per_rev`` / n_bins apart).
+    spectrum : ndarray of shape (n_bins // 2 + 1, n_columns)
+    """
+    envelope = np.asarray(envelope, dtype=np.float64)
+    centred = envelope - envelope.mean(axis=0)
+    taper = np.hanning(len(envelope))[:, None]
+    spectrum = np.abs(np.fft.rfft(centred * taper, axis=0)) ** 2
+    return np.fft.rfftfreq(len(envelope), 1.0 / samples_per_rev), spectrum
+
+
+def line_levels(orders, spectrum, targets, tolerance: float = 0.02,
+                floor_halfwidth: float = 0.6):
+    """Peak and local floor of the spectrum at each target order.
+
+    The peak is the largest bin within ``tolerance`` × the order (at least one bin: slip
+    spreads a line by about 1-2 % of its order); the floor the median of the other bins
+    within ``floor_halfwidth`` orders.
+
+    Parameters
+    ----------
+    orders : ndarray of shape (n_orders,)
+    spectrum : ndarray of shape (n_orders, n_columns)
+    targets : sequence of float
+        Orders of the lines.
+    tolerance : float
+        Relative search half-width.
+    floor_halfwidth : float
+        Half-width [orders] of the floor's neighbourhood.
+
+    Returns
+    -------
+    peak, floor : ndarray of shape (n_targets, n_columns)
+
+    Examples
+    --------
+    >>> orders = np.arange(101) * 0.1
+    >>> spectrum = np.ones((101, 1)); spectrum[36] = 50.0   # a line at order 3.6
+    >>> peak, floor = line_levels(orders, spectrum, [3.585, 5.415])
+    >>> (peak / floor)[:, 0].tolist()
+    [50.0, 1.0]
+    """
+    resolution = orders[1] - orders[0]
+    distance = np.abs(orders[:, None] - np.asarray(targets, dtype=np.float64))
+    near = distance <= np.maximum(tolerance * np.asarray(targets), 1.01 * resolution)
+    around = (distance <= floor_halfwidth) & ~near
+    peaks = np.stack([spectrum[near[:, k]].max(axis=0) for k in range(len(targets))])
+    floors = np.stack([np.median(spectrum[around[:, k]], axis=0) for k in range(len(targets))])
+    return peaks, floors
+
+
+class OrderTrackingFeatures(WindowTransformer):
+    """Per-joint bearing-order features of windows of accelerometers and joint angles.
+
+    For each joint j, the short-time power of the resonance band (:func:`band_power`, one
+    column per frequency bin) of its own accelerometer and of its neighbours' (j - 1, j + 1) is
+    resampled in joint j's motor-shaft angle (:func:`motor_revolutions` of ``q[j]`` and the
+    gear ratio), over the frames where the shaft turns faster than ``min_speed``, and its order
+    spectrum (:func:`order_spectrum`) is read at the bearing orders (:func:`bearing_orders`)
+    against the local floor (:func:`line_levels`). The features of each joint, in this order:
+
+    - ``{order}_db`` (9): the line's level over the floor [dB], averaged over the sub-bands as
+      power ratios (each sub-band weighs by its own floor, so the bins where the impacts ring
+      count most);
+    - ``{order}_full_db`` (9): the same on the whole band's power;
+    - ``prev_bpfo_db``, ``prev_bpfi_db``, ``next_bpfo_db``, ``next_bpfi_db``: the BPFO and BPFI
+      lines (sub-band average) of joint j's orders in the neighbours' channels, 0 dB where there
+      is no neighbour: a defect rings strongest at its own sensor;
+    - ``bpfo_share_{k}``, ``bpfi_share_{k}`` (one per frequency bin): how the line power above
+      the floor of the outer- and inner-race family (``LINE_FAMILIES``) spreads over the
+      frequency bins, summing to 1 (uniform where there is none);
+    - ``revolutions``: the shaft's turns over the frames used;
+    - ``bpfo_level``, ``bpfi_level``: log10 of each family's line power above the floor, and
+      ``floor_level``: log10 of the floor at BPFO, summed over the bins (absolute levels, which
+      grow with the defect width).
+
+    A joint that turned less than ``SPECTRUM_MIN_REVOLUTIONS`` in the window gets neutral
+    features (0 dB lines, uniform shares, levels at the log floor) with its true ``revolutions``:
+    the diagnoser calls it not observable.
+
+    Parameters
+    ----------
+    fs : float
+        Sampling rate of the windows [Hz]; ``band`` must lie below its Nyquist frequency.
+    channels : sequence of str, default=gluondiag.channels.WITH_ANGLES
+        The windows' channel layout; it must hold ``acc[j]`` and ``q[j]`` of every joint.
+    band : (float, float), default=gluondiag.bearing.RESONANCE_BAND_HZ
+        Resonance band [Hz] of the impacts.
+    frame, hop : int, default=64, 10
+        Frame length and step of the short-time power [samples] (6.4 ms and 1 ms at 10 kHz:
+        the frames resolve the housing modes 156 Hz apart and follow impacts up to 500 Hz).
+    samples_per_rev : int, default=32
+        Angle-domain bins per shaft revolution (orders up to 16).
+    min_speed : float, default=1.0
+        Slowest shaft speed [rev/s] whose frames are used.
+    tolerance : float, default=0.02
+        Relative half-width of the search for a line (slip jitters the ball passes by 1-2 %).
+    floor_halfwidth : float, default=0.6
+        Half-width [orders] of the neighbourhood whose median is a line's floor.
+    gear_ratio : array-like of shape (6,) or None, default=None
+        Motor turns per joint turn; None: ``gluondiag.robot.GLUON_6L3.gear_ratio``.
+    bearing : BallBearing or None, default=None
+        The motor bearing; None: the 6205-2RS of ``gluondiag.bearing``.
+    n_jobs : int or None, default=None
+        Processes that compute batches of windows in parallel (joblib; None: one).
+
+    Attributes
+    ----------
+    n_features_in_ : int
+        Time steps per window seen in ``fit``.
+    n_channels_in_ : int
+        Channels seen in ``fit``.
+    frequencies_ : ndarray of shape (n_bins,)
+        Frequencies [Hz] of the resonance-band bins.
+    orders_ : dict
+        Name -> order of the lines read (:func:`bearing_orders`).
+    feature_names_ : tuple of str
+        Names of one joint's features.
+    n_joint_features_ : int
+        Features per joint.
+
+    Notes
+    -----
+    ``transform`` returns (n_windows, 6 * n_joint_features_) float64, joint by joint;
+    :meth:`joint_features` the same as (n_windows, 6, n_joint_features_).
+
+    Examples
+    --------
+    >>> from gluondiag.channels import WITH_ANGLES
+    >>> rng = np.random.default_rng(0)
+    >>> X = np.zeros((1, 20_000, 12))
+    >>> X[0, :, :6] = rng.normal(size=(20_000, 6))                 # healthy: noise only
+    >>> X[0, :, 6:] = np.linspace(0, 1.0, 20_000)[:, None]         # every joint turns 1 rad
+    >>> features = OrderTrackingFeatures(fs=10_000.0).fit(X)
+    >>> features.joint_features(X).shape, features.n_joint_features_
+    ((1, 6, 70), 70)
+    """
+
+    _output_dtype = "float64"
+
+    def __init__(self, fs, *, channels=layouts.WITH_ANGLES, band=RESONANCE_BAND_HZ, frame=64,
+                 hop=10, samples_per_rev=32, min_speed=1.0, tolerance=0.02,
+                 floor_halfwidth=0.6, gear_ratio=None, bearing=None, n_jobs=None):
+        self.fs = fs
+        self.channels = channels
+        self.band = band
+        self.frame = frame
+        self.hop = hop
+        self.samples_per_rev = samples_per_rev
+        self.min_speed = min_speed
+        self.tolerance = tolerance
+        self.floor_halfwidth = floor_halfwidth
+        self.gear_ratio = gear_ratio
+        self.bearing = bearing
+        self.n_jobs = n_jobs
+
+    def fit(self, X, y=None):
+        """Check the parameters and the layout against the windows.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_windows, n_steps, n_channels)
+            Training windows (only their shape is used).
+        y : None
+            Ignored.
+
+        Returns
+        -------
+        self : OrderTrackingFeatures
+        """
+        fs = check_sampling_rate(self.fs)
+        frame = check_positive_int("frame", self.frame, minimum=2)
+        check_positive_int("hop", self.hop)
+        check_positive_int("samples_per_rev", self.samples_per_rev, minimum=4)
+        for name in ("min_speed", "tolerance", "floor_halfwidth"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be positive, got {value!r}")
+        self.frequencies_, _ = _band_basis(fs, self.band, frame)
+        layout = layouts.check_layout(self.channels)
+        self.accelerometers_ = np.asarray(layouts.require(
+            layout, layouts.ACCELEROMETERS, "order tracking"))
+        self.angles_ = np.asarray(layouts.require(layout, layouts.ANGLES, "order tracking"))
+        self.gear_ratio_ = _gear_ratio(self.gear_ratio)
+        self.orders_ = bearing_orders(BEARING_6205_2RS if self.bearing is None else self.bearing)
+        highest = max(self.orders_.values()) * (1 + self.tolerance) + self.floor_halfwidth
+        if self.samples_per_rev / 2 <= highest:
+            raise ValueError(f"samples_per_rev={self.samples_per_rev} resolves orders up to "
+                             f"{self.samples_per_rev / 2:g}; the bearing lines and their floor "
+                             f"reach {highest:.2f}: use at least {int(2 * highest) + 1}")
+        self.feature_names_ = self._names()
+        self.n_joint_features_ = len(self.feature_names_)
+        X = self._validate_windows(X, reset=True)
+        if X.shape[2] != len(layout):
+            raise ValueError(f"X has {X.shape[2]} channels, but the layout names {len(layout)}: "
+                             f"{', '.join(layout)}")
+        if X.shape[1] < frame:
+            raise ValueError(f"windows of {X.shape[1]} steps are shorter than one frame "
+                             f"({frame} steps)")
+        return self
+
+    def transform(self, X):
+        """Per-joint order features, joint by joint.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_windows, n_steps, n_channels)
+
+        Returns
+        -------
+        features : ndarray of shape (n_windows, 6 * n_joint_features_), float64
+        """
+        return self.joint_features(X).reshape(len(X), -1)
+
+    def joint_features(self, X, progress: bool = False) -> np.ndarray:
+        """The features as (n_windows, 6, n_joint_features_) float64.
+
+        ``progress`` shows a bar of the windows done (worth it from a few hundred windows: a
+        10 s window at 10 kHz takes about 0.1 s).
+        """
+        check_is_fitted(self)
+        X = self._validate_windows(X, reset=False)
+        starts = range(0, len(X), BATCH_WINDOWS)
+        batches = (X[start:start + BATCH_WINDOWS] for start in starts)
+        with tqdm(total=len(X), unit="window", desc="order tracking", disable=not progress,
+                  leave=False) as bar:
+            if self.n_jobs in (None, 1) or len(X) <= BATCH_WINDOWS:
+                computed = map(self._batch, batches)
+            else:
+                parallel = Parallel(n_jobs=self.n_jobs, return_as="generator")
+                computed = parallel(delayed(self._batch)(b) for b in batches)
+            parts = []
+            for part in computed:
+                parts.append(part)
+                bar.update(len(part))
+        return np.concatenate(parts) if parts else np.empty((0, N_JOINTS,
+                                                             self.n_joint_features_))
+
+    def _batch(self, batch: np.ndarray) -> np.ndarray:
+        """Features (len(batch), 6, n_joint_features_) of a few windows."""
+        power, centres, _ = band_power(batch[:, :, self.accelerometers_], self.fs, self.band,
+                                       self.frame, self.hop)
+        revolutions = motor_revolutions(batch[:, centres][:, :, self.angles_], self.gear_ratio_)
+        return np.stack([[self._joint(power[k], revolutions[k, :, joint], joint)
+                          for joint in range(N_JOINTS)] for k in range(len(batch))])
+
+    def get_feature_names_out(self, input_features=None):
+        """``j1_bpfo_db`` … ``j6_floor_level``: joint by joint, ``feature_names_`` each."""
+        check_is_fitted(self)
+        return np.asarray([f"j{joint}_{name}" for joint in range(1, N_JOINTS + 1)
+                           for name in self.feature_names_], dtype=object)
+
+    def _names(self) -> tuple[str, ...]:
+        orders = tuple(bearing_orders())
+        shares = tuple(f"{family}_share_{k}" for family in LINE_FAMILIES
+                       for k in range(len(self.frequencies_)))
+        return (tuple(f"{order}_db" for order in orders)
+                + tuple(f"{order}_full_db" for order in orders)
+                + ("prev_bpfo_db", "prev_bpfi_db", "next_bpfo_db", "next_bpfi_db")
+                + shares + ("revolutions", "bpfo_level", "bpfi_level", "floor_level"))
+
+    def _joint(self, power: np.ndarray, revolutions: np.ndarray, joint: int) -> np.ndarray:
+        """One joint's features from the window's band power (n_frames, 6, n_bins) and the
+        joint's shaft angle at the frames [rev]."""
+        n_bins = power.shape[2]
+        speed = np.gradient(revolutions) * self.fs / self.hop
+        moving = speed > self.min_speed
+        turned = float(np.ptp(revolutions[moving])) if moving.any() else 0.0
+        if turned < SPECTRUM_MIN_REVOLUTIONS:
+            return self._neutral(turned, n_bins)
+        neighbours = [c for c in (joint - 1, joint + 1) if 0 <= c < N_JOINTS]
+        sensors = [joint] + neighbours
+        envelopes = angle_domain(power[:, sensors].reshape(len(power), -1), revolutions, moving,
+                                 self.samples_per_rev)
+        own = envelopes[:, :n_bins]
+        columns = np.hstack([envelopes, own.sum(axis=1, keepdims=True)])
+        orders, spectrum = order_spectrum(columns, self.samples_per_rev)
+        targets = list(self.orders_.values())
+        peak, floor = line_levels(orders, spectrum, targets, self.tolerance,
+                                  self.floor_halfwidth)
+        floor = np.maximum(floor, LEVEL_FLOOR)
+        ratio = peak / floor
+        per_sensor = ratio[:, :-1].reshape(len(targets), len(sensors), n_bins).mean(axis=2)
+        names = list(self.orders_)
+        neighbour_db = []
+        for side in (joint - 1, joint + 1):
+            if side in neighbours:
+                column = per_sensor[:, sensors.index(side)]
+                neighbour_db += [column[names.index("bpfo")], column[names.index("bpfi")]]
+            else:
+                neighbour_db += [1.0, 1.0]
+        excess = np.maximum(peak[:, :n_bins] - floor[:, :n_bins], 0.0)
+        shares, levels = [], []
+        for family in LINE_FAMILIES.values():
+            power_by_bin = excess[[names.index(name) for name in family]].sum(axis=0)
+            total = power_by_bin.sum()
+            shares.append(power_by_bin / total if total > 0 else np.full(n_bins, 1.0 / n_bins))
+            levels.append(np.log10(max(total, LEVEL_FLOOR)))
+        floor_level = np.log10(floor[names.index("bpfo"), :n_bins].sum())
+        return np.concatenate([
+            _db(per_sensor[:, 0]), _db(ratio[:, -1]), _db(np.asarray(neighbour_db)),
+            *shares, [turned], levels, [floor_level]])
+
+    def _neutral(self, turned: float, n_bins: int) -> np.ndarray:
+        n_lines = 2 * len(self.orders_) + 4
+        level = np.log10(LEVEL_FLOOR)
+        return np.concatenate([np.zeros(n_lines), np.full(2 * n_bins, 1.0 / n_bins),
+                               [turned, level, level, level]])
+
+
+def _db(ratio) -> np.ndarray:
+    return 10.0 * np.log10(np.maximum(ratio, LEVEL_FLOOR))
+
+
+def _gear_ratio(gear_ratio) -> np.ndarray:
+    if gear_ratio is None:
+        from ..robot import GLUON_6L3
+
+        return np.asarray(GLUON_6L3.gear_ratio, dtype=np.float64)
+    ratio = np.asarray(gear_ratio, dtype=np.float64)
+    if ratio.shape != (N_JOINTS,) or not np.all(np.isfinite(ratio)) or np.any(ratio <= 0):
+        raise ValueError(f"gear_ratio must be {N_JOINTS} positive numbers, got {gear_ratio!r}")
+    return ratio

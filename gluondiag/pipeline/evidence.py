@@ -1,0 +1,171 @@
+"""Per-joint evidence of windows, its combination over consecutive windows, and thresholds.
+
+A detector scores each (window, joint), standardised by the joint's healthy scores (each joint's
+healthy background differs); over ``k`` consecutive windows of a run (one motion cycle each)
+the mean standardised score is the test statistic, and the threshold of each ``k`` is the level
+that healthy joints exceed at the set false-alarm rate (:func:`false_alarm_thresholds`). The
+mean of ``k`` healthy scores spreads less than one score, so its threshold is lower, and a
+defect too small to cross the one-window threshold crosses it after enough cycles: a
+fixed-sample test on the last ``k`` windows, the monitor's evidence growing as the cycles come.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import labels
+
+MONTE_CARLO_DRAWS = 20_000
+
+
+def false_alarm_thresholds(healthy_scores, rate: float, max_windows: int,
+                           correlation: float = 0.0, random_state=0) -> np.ndarray:
+    """Thresholds of the mean score of 1 … ``max_windows`` windows at a false-alarm rate.
+
+    Parameters
+    ----------
+    healthy_scores : array-like of shape (n,)
+        Standardised detection scores of healthy (window, joint) slots that the detector did
+        not train on (out-of-fold scores), mean 0 and variance 1.
+    rate : float
+        Share of healthy slots allowed above the threshold, in (0, 1).
+    max_windows : int
+        Longest evidence, in windows.
+    correlation : float, default=0.0
+        Correlation of two windows' scores of one healthy joint in one run (what the run
+        shares: its noise level, its background), in [0, 1): the mean of ``k`` windows keeps
+        the share ``correlation`` of one score's variance however large ``k``.
+    random_state : int or numpy.random.Generator
+        Seed of the Monte Carlo draws.
+
+    Returns
+    -------
+    thresholds : ndarray of shape (max_windows,)
+        Entry ``k - 1``: the threshold of the mean of ``k`` windows. ``k = 1`` takes the
+        conformal order statistic (the ``ceil((n + 1)(1 - rate))``-th smallest score, the
+        largest where that exceeds ``n``), which a new healthy score exceeds with probability at
+        most ``rate``; ``k > 1`` the ``1 - rate`` quantile of ``sqrt(c) u + sqrt(1 - c) m_k``,
+        ``u`` one healthy score and ``m_k`` the mean of ``k`` (all drawn from the healthy
+        scores, ``c`` the correlation): variance ``c + (1 - c) / k``, the healthy tail's shape.
+
+    Examples
+    --------
+    >>> scores = np.random.default_rng(0).normal(size=10_000)
+    >>> np.round(false_alarm_thresholds(scores, 0.01, 4), 1).tolist()
+    [2.3, 1.6, 1.3, 1.2]
+    >>> np.round(false_alarm_thresholds(scores, 0.01, 4, correlation=0.5), 1).tolist()
+    [2.3, 2.0, 1.9, 1.8]
+    """
+    scores = np.sort(np.asarray(healthy_scores, dtype=float))
+    if scores.ndim != 1 or scores.size == 0 or not np.all(np.isfinite(scores)):
+        raise ValueError("healthy_scores must be a non-empty 1-D array of finite scores")
+    if not 0.0 < rate < 1.0:
+        raise ValueError(f"rate must be in (0, 1), got {rate!r}")
+    if not 0.0 <= correlation < 1.0:
+        raise ValueError(f"correlation must be in [0, 1), got {correlation!r}")
+    rank = min(int(np.ceil((scores.size + 1) * (1.0 - rate))), scores.size)
+    thresholds = [scores[rank - 1]]
+    rng = np.random.default_rng(random_state)
+    for k in range(2, max_windows + 1):
+        shared = rng.choice(scores, size=MONTE_CARLO_DRAWS)
+        means = rng.choice(scores, size=(MONTE_CARLO_DRAWS, k)).mean(axis=1)
+        statistic = np.sqrt(correlation) * shared + np.sqrt(1.0 - correlation) * means
+        thresholds.append(np.quantile(statistic, 1.0 - rate))
+    return np.asarray(thresholds)
+
+
+@dataclass(frozen=True)
+class JointEvidence:
+    """What each window says about each joint, before any decision.
+
+    Attributes
+    ----------
+    score : ndarray of shape (n_windows, 6)
+        Detection score: the detector's log-odds of a defect.
+    z : ndarray of shape (n_windows, 6)
+        The score standardised by the joint's healthy training scores (the test statistic).
+    observable : ndarray of bool, shape (n_windows, 6)
+        Whether the joint turned enough in the window to be judged.
+    type_log_proba : ndarray of shape (n_windows, 6, n_types)
+        Log-probability of each fault type the typer knows, were the joint faulty.
+    width_m : ndarray of shape (n_windows, 6, n_types)
+        Defect width estimate [m] were the joint faulty with each fault type 1-5 (NaN without
+        a width model).
+    """
+
+    score: np.ndarray
+    z: np.ndarray
+    observable: np.ndarray
+    type_log_proba: np.ndarray
+    width_m: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.score)
+
+    def last(self, n_windows: int) -> "JointEvidence":
+        """The evidence of the last ``n_windows`` windows."""
+        return self[max(len(self) - n_windows, 0):]
+
+    def __getitem__(self, index) -> "JointEvidence":
+        """The evidence of some windows (a slice or indices)."""
+        if isinstance(index, (int, np.integer)):
+            index = slice(index, index + 1 if index != -1 else None)
+        return JointEvidence(self.score[index], self.z[index], self.observable[index],
+                             self.type_log_proba[index], self.width_m[index])
+
+
+@dataclass(frozen=True)
+class JointVerdict:
+    """The diagnosis of each joint from one window or several consecutive ones.
+
+    Attributes
+    ----------
+    codes : ndarray of int, shape (6,)
+        Fault code 0-5 (:data:`gluondiag.labels.FAULT_TYPES`), or
+        :data:`gluondiag.labels.NOT_OBSERVABLE` for a joint no window could judge.
+    p_faulty : ndarray of shape (6,)
+        Probability that the joint is faulty (the prior where not observable).
+    proba : ndarray of shape (6, 6)
+        Probability of each fault code 0-5 per joint.
+    width_m : ndarray of shape (6,)
+        Defect width estimate [m] of the faulty joints, NaN elsewhere.
+    width_interval_m : ndarray of shape (6, 2)
+        Its interval [m] (the model's ``width_coverage``), NaN where there is no estimate.
+    statistic : ndarray of shape (6,)
+        Mean standardised score over the windows that observed the joint (NaN where none did).
+    threshold : ndarray of shape (6,)
+        The false-alarm threshold of that many windows.
+    n_windows : ndarray of int, shape (6,)
+        Windows that observed each joint.
+    """
+
+    codes: np.ndarray
+    p_faulty: np.ndarray
+    proba: np.ndarray
+    width_m: np.ndarray
+    width_interval_m: np.ndarray
+    statistic: np.ndarray
+    threshold: np.ndarray
+    n_windows: np.ndarray
+
+    @property
+    def names(self) -> list[str]:
+        """Short names of ``codes`` (``Norm``, ``IF``, ``OFZ`` … or ``n/o``)."""
+        return [labels.code_name(code) for code in self.codes]
+
+    def as_dict(self) -> dict:
+        """JSON-ready per-joint lists (NaN as None)."""
+        def clean(values):
+            return [None if isinstance(v, float) and not np.isfinite(v) else v
+                    for v in np.asarray(values, dtype=object).tolist()]
+
+        return {"codes": self.codes.tolist(), "names": self.names,
+                "p_faulty": clean(self.p_faulty.astype(float)),
+                "proba": [clean(row) for row in self.proba.astype(float)],
+                "width_mm": clean((1e3 * self.width_m).astype(float)),
+                "width_interval_mm": [clean(row) for row in (1e3 * self.width_interval_m)],
+                "statistic": clean(self.statistic.astype(float)),
+                "threshold": clean(self.threshold.astype(float)),
+                "n_windows": self.n_windows.tolist()}

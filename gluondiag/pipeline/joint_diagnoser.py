@@ -1,0 +1,519 @@
+"""The per-joint diagnoser: order-tracking features, then detect, type and size each joint."""
+
+from __future__ import annotations
+
+import numpy as np
+from sklearn.base import BaseEstimator, clone
+from sklearn.dummy import DummyClassifier
+from sklearn.linear_model import LogisticRegression, Ridge
+from sklearn.model_selection import GroupKFold, cross_val_predict
+from sklearn.pipeline import make_pipeline
+from sklearn.preprocessing import StandardScaler
+from sklearn.utils.validation import check_consistent_length, check_is_fitted
+
+from .. import channels as layouts
+from .. import labels
+from ..features import OrderTrackingFeatures
+from ..features._validation import check_sampling_rate, validate_windows
+from .evidence import JointEvidence, JointVerdict, false_alarm_thresholds
+from .per_joint import PerJointClassifierMixin, check_fault_codes
+
+N_TYPES = labels.N_FAULT_TYPES - 1  # fault codes 1-5
+
+
+class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
+    """Bearing diagnosis of each joint from its accelerometer and its encoder angle.
+
+    Features are computed order tracking (:class:`~gluondiag.features.OrderTrackingFeatures`):
+    each joint's resonance-band envelope resampled in its motor-shaft angle and read at the
+    bearing orders. Then, per joint:
+
+    1. **detection** (stage 1): a logistic regression of the order lines scores the joint; the
+       score is standardised by that joint's healthy training scores (each joint's healthy
+       background differs), and the joint is faulty when it exceeds a threshold that only
+       ``false_alarm_rate`` of healthy joints exceed. Both are read from out-of-fold scores
+       (``cv`` folds by run, ``groups``), which the final detector did not train on, so they
+       hold on new runs;
+    2. **fault type** (stage 2) of a detected joint, 1-5, from the order lines (outer or inner
+       race) and from how the line power spreads over the resonance band (the direction of
+       the defect force);
+    3. **defect width** [m] with an interval (split-conformal, ``width_coverage``), from the
+       absolute line levels (the Hertz impact force grows with the width) of the joint and
+       the fault type found, when ``fit`` is given the training widths;
+    4. **not observable** (:data:`gluondiag.labels.NOT_OBSERVABLE`) for a joint whose shaft
+       turned less than ``min_revolutions`` in the window: no impacts, so no verdict, never a
+       silent "healthy".
+
+    One model serves all six joints (a joint indicator is among its inputs), so a joint with
+    few faulty training examples learns from the others.
+
+    Consecutive windows of a run (one motion cycle each) combine into one verdict
+    (:meth:`verdict`): the mean standardised score of the ``k`` windows is tested against the
+    threshold of ``k`` windows, the same false-alarm rate with less spread, so smaller defects
+    are found from a minute of running than from one cycle. The scores of one healthy joint in
+    one run are not independent from cycle to cycle (``cycle_correlation``): their mean keeps
+    that share of one score's spread, which sets how far the threshold comes down.
+
+    Parameters
+    ----------
+    fs : float
+        Sampling rate of the windows [Hz] (the resonance band must lie below its Nyquist
+        frequency: 10 kHz windows, not the paper's 100 Hz).
+    channels : sequence of str, default=gluondiag.channels.WITH_ANGLES
+        The windows' channel layout; it must hold every ``acc[j]`` and ``q[j]``.
+    false_alarm_rate : float, default=0.01
+        Share of healthy joints called faulty, in (0, 1).
+    min_revolutions : float, default=5.0
+        Motor revolutions a joint must turn in a window to be judged (about 18 outer-race ball
+        passes).
+    max_windows : int, default=12
+        Longest evidence :meth:`verdict` combines, in windows (the latest ones).
+    cycle_correlation : float, default=0.25
+        Correlation of a healthy joint's scores in two cycles of one run, in [0, 1) (0.10-0.22
+        per joint on the plant's six-cycle runs, ``benchmarks/bench_diagnosis.py``; training
+        windows that overlap cannot tell it).
+    width_coverage : float, default=0.9
+        Coverage of the defect-width interval, in (0, 1).
+    C : float, default=1.0
+        Inverse L2 regularisation of the detector's and the typer's logistic regressions.
+    cv : int, default=5
+        Folds (by run) of the out-of-fold scores that set the thresholds and calibrate.
+    features : transformer or None, default=None
+        The order-tracking front end; None: ``OrderTrackingFeatures(fs, channels=channels,
+        n_jobs=n_jobs)``. Cloned in ``fit``.
+    random_state : int, default=0
+        Seed of the threshold's Monte Carlo draws.
+    n_jobs : int or None, default=None
+        Processes of the default front end's feature extraction (joblib; None: one).
+    verbose : int, default=0
+        1: a progress bar of the feature extraction in ``fit``.
+
+    Attributes
+    ----------
+    features_ : OrderTrackingFeatures
+        The fitted front end.
+    detector_, typer_ : Pipeline or DummyClassifier
+        Stage 1 (faulty or not) and stage 2 (code 1-5) on per-joint feature rows.
+    sizer_ : Pipeline or None
+        The width regression [mm] (None when ``fit`` had no widths).
+    healthy_location_, healthy_scale_ : ndarray of shape (6,)
+        Mean and standard deviation of each joint's out-of-fold healthy scores, which
+        standardise its scores.
+    thresholds_ : ndarray of shape (max_windows,)
+        Threshold of the mean standardised score of 1 … ``max_windows`` windows.
+    calibration_ : (float, float)
+        Slope and intercept turning a standardised score into the log-odds of a defect (Platt
+        scaling of the out-of-fold scores).
+    prior_log_odds_ : float
+        Log-odds of a defect among the observable training joints.
+    type_prior_ : ndarray of shape (5,)
+        Share of each fault type 1-5 among the faulty training joints.
+    width_halfwidth_m_ : float
+        Half-width [m] of the width interval (NaN without a width model).
+    stage1_classes_ : ndarray
+        The joint numbers 1-6 (one detection each).
+    stage2_classes_ : ndarray of int
+        The fault codes the typer learned.
+    classes_ : ndarray of int, shape (6,)
+        Fault codes 0-5, the last axis of ``predict_proba``.
+    n_features_in_, n_channels_in_ : int
+        Time steps and channels per window seen in ``fit``.
+    oof_scores_ : dict
+        Out-of-fold ``"score"``, ``"faulty"`` and ``"joint"`` (0-5) of the observable training
+        slots (for the calibration report).
+
+    Examples
+    --------
+    >>> from gluondiag.data import load                                 # doctest: +SKIP
+    >>> train, test = load("data/sf_m1").train_test()                   # doctest: +SKIP
+    >>> model = JointDiagnoser(fs=10_000.0).fit(                        # doctest: +SKIP
+    ...     train.X, train.y, defect_width=train.defect_width, groups=train.groups)
+    >>> model.predict(test.X[:1]), model.predict_width(test.X[:1])      # doctest: +SKIP
+    """
+
+    def __init__(self, fs, *, channels=layouts.WITH_ANGLES, false_alarm_rate=0.01,
+                 min_revolutions=5.0, max_windows=12, cycle_correlation=0.25,
+                 width_coverage=0.9, C=1.0, cv=5, features=None, random_state=0,
+                 n_jobs=None, verbose=0):
+        self.fs = fs
+        self.channels = channels
+        self.false_alarm_rate = false_alarm_rate
+        self.min_revolutions = min_revolutions
+        self.max_windows = max_windows
+        self.cycle_correlation = cycle_correlation
+        self.width_coverage = width_coverage
+        self.C = C
+        self.cv = cv
+        self.features = features
+        self.random_state = random_state
+        self.n_jobs = n_jobs
+        self.verbose = verbose
+
+    # --- training -------------------------------------------------------------------------
+
+    def fit(self, X, Y, defect_width=None, groups=None):
+        """Learn detection, fault type and (with ``defect_width``) defect width.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_windows, n_steps, n_channels)
+            Training windows in the layout ``channels``.
+        Y : array-like of int, shape (n_windows, 6)
+            Fault code of each joint, 0-5; healthy and faulty joints are both needed.
+        defect_width : array-like of shape (n_windows, 6) or None
+            Defect width of each joint [m] (any value where healthy); None: no width model.
+        groups : array-like of shape (n_windows,) or None
+            Run of each window. The out-of-fold scores are split by run, so that overlapping
+            windows of a run never straddle a fold; None: each window is its own run.
+
+        Returns
+        -------
+        self : JointDiagnoser
+        """
+        self._check_params()
+        X = validate_windows(self, X, reset=True)
+        Y = check_fault_codes(Y)
+        check_consistent_length(X, Y)
+        groups = np.arange(len(X)) if groups is None else np.asarray(groups)
+        check_consistent_length(X, groups)
+        front = OrderTrackingFeatures(self.fs, channels=self.channels, n_jobs=self.n_jobs) \
+            if self.features is None else self.features
+        self.features_ = clone(front).fit(X)
+        rows, joint, observable = self._rows(X, progress=bool(self.verbose))
+        faulty = Y.ravel() != 0
+        slot_groups = np.repeat(groups, labels.N_JOINTS)
+        used = observable
+        if not (faulty[used].any() and (~faulty[used]).any()):
+            raise ValueError("fit needs healthy and faulty joints that turned at least "
+                             f"min_revolutions={self.min_revolutions} in their windows")
+        self._fit_detector(self._detection_design(rows, joint)[used], faulty[used],
+                           slot_groups[used], joint[used])
+        typed = used & faulty
+        codes = Y.ravel()[typed]
+        type_design = self._type_design(rows, joint)[typed]
+        self.typer_ = (_logistic(self.C).fit(type_design, codes) if np.unique(codes).size > 1
+                       else DummyClassifier(strategy="most_frequent").fit(type_design, codes))
+        self.stage2_classes_ = np.asarray(self.typer_.classes_)
+        self.type_prior_ = np.bincount(codes - 1, minlength=N_TYPES) / codes.size
+        self._fit_sizer(rows, joint, typed, codes, defect_width, slot_groups, len(X))
+        self.stage1_classes_ = np.arange(1, labels.N_JOINTS + 1)
+        self.classes_ = np.arange(labels.N_FAULT_TYPES)
+        return self
+
+    def _check_params(self) -> None:
+        check_sampling_rate(self.fs)
+        layouts.require(self.channels, layouts.WITH_ANGLES, "the per-joint diagnoser")
+        for name in ("false_alarm_rate", "width_coverage"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and 0.0 < value < 1.0):
+                raise ValueError(f"{name} must be in (0, 1), got {value!r}")
+        if not (isinstance(self.cycle_correlation, (int, float))
+                and 0.0 <= self.cycle_correlation < 1.0):
+            raise ValueError(f"cycle_correlation must be in [0, 1), got "
+                             f"{self.cycle_correlation!r}")
+        if not (np.isfinite(self.min_revolutions) and self.min_revolutions >= 0):
+            raise ValueError(f"min_revolutions must be >= 0, got {self.min_revolutions!r}")
+        for name, minimum in (("max_windows", 1), ("cv", 2)):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) \
+                    or value < minimum:
+                raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+        if not (np.isfinite(self.C) and self.C > 0):
+            raise ValueError(f"C must be positive, got {self.C!r}")
+
+    def _fit_detector(self, design, faulty, groups, joint) -> None:
+        n_folds = min(self.cv, np.unique(groups).size)
+        if n_folds < 2:
+            raise ValueError("fit needs windows of at least 2 runs (groups) to set the "
+                             "false-alarm threshold on runs the detector did not train on")
+        scores = cross_val_predict(_logistic(self.C), design, faulty, groups=groups,
+                                   cv=GroupKFold(n_folds), method="decision_function")
+        self.detector_ = _logistic(self.C).fit(design, faulty)
+        healthy = ~faulty
+        self.healthy_location_, self.healthy_scale_ = _joint_location_scale(
+            scores[healthy], joint[healthy])
+        self.thresholds_ = false_alarm_thresholds(
+            self._standardised(scores[healthy], joint[healthy]), self.false_alarm_rate,
+            self.max_windows, self.cycle_correlation, self.random_state)
+        platt = LogisticRegression(C=1e6).fit(self._standardised(scores, joint)[:, None], faulty)
+        self.calibration_ = (float(platt.coef_[0, 0]), float(platt.intercept_[0]))
+        self.prior_log_odds_ = float(np.log(faulty.mean() / (1.0 - faulty.mean())))
+        self.oof_scores_ = {"score": scores, "faulty": faulty, "joint": joint}
+
+    def _fit_sizer(self, rows, joint, typed, codes, defect_width, slot_groups,
+                   n_windows) -> None:
+        self.sizer_, self.width_halfwidth_m_ = None, float("nan")
+        if defect_width is None:
+            return
+        widths = np.asarray(defect_width, dtype=float)
+        if widths.shape != (n_windows, labels.N_JOINTS):
+            raise ValueError(f"defect_width must have shape ({n_windows}, {labels.N_JOINTS}), "
+                             f"got {widths.shape}")
+        target = 1e3 * widths.ravel()[typed]
+        if not (np.all(np.isfinite(target)) and np.all(target > 0)):
+            raise ValueError("defect_width must be positive and finite at the faulty joints")
+        design = self._size_design(rows[typed], joint[typed], codes)
+        sizer = make_pipeline(StandardScaler(), Ridge(alpha=1.0))
+        n_folds = min(self.cv, np.unique(slot_groups[typed]).size)
+        if n_folds >= 2:
+            estimate = cross_val_predict(sizer, design, target, groups=slot_groups[typed],
+                                         cv=GroupKFold(n_folds))
+            self.width_halfwidth_m_ = 1e-3 * float(np.quantile(np.abs(estimate - target),
+                                                               self.width_coverage))
+        self.sizer_ = sizer.fit(design, target)
+
+    # --- evidence and verdicts ------------------------------------------------------------
+
+    def evidence(self, X) -> JointEvidence:
+        """Each window's detection score, observability, type log-probabilities and width.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_windows, n_steps, n_channels)
+
+        Returns
+        -------
+        JointEvidence
+        """
+        check_is_fitted(self)
+        X = validate_windows(self, X, reset=False)
+        rows, joint, observable = self._rows(X)
+        shape = (len(X), labels.N_JOINTS)
+        score = self.detector_.decision_function(self._detection_design(rows, joint))
+        type_log_proba = np.full((len(rows), N_TYPES), -np.inf)
+        known = self.stage2_classes_ - 1
+        with np.errstate(divide="ignore"):
+            type_log_proba[:, known] = np.log(
+                self.typer_.predict_proba(self._type_design(rows, joint)))
+        width = np.full((len(rows), N_TYPES), np.nan)
+        if self.sizer_ is not None:
+            for code in range(1, N_TYPES + 1):
+                design = self._size_design(rows, joint, np.full(len(rows), code))
+                width[:, code - 1] = 1e-3 * np.maximum(self.sizer_.predict(design), 0.0)
+        z = self._standardised(score, joint)
+        return JointEvidence(score=score.reshape(shape), z=z.reshape(shape),
+                             observable=observable.reshape(shape),
+                             type_log_proba=type_log_proba.reshape(shape + (N_TYPES,)),
+                             width_m=width.reshape(shape + (N_TYPES,)))
+
+    def verdict(self, evidence: JointEvidence) -> JointVerdict:
+        """One diagnosis per joint from consecutive windows of a run (the last ``max_windows``).
+
+        The mean standardised score of the windows that observed a joint is tested against the
+        threshold of that many windows (and turned into a probability as one window's
+        statistic at the same distance from its threshold); the type is the one most probable
+        over those windows, the width the mean of their estimates for that type.
+
+        Parameters
+        ----------
+        evidence : JointEvidence
+            Of consecutive windows, e.g. ``evidence(windows_of_a_run)``.
+
+        Returns
+        -------
+        JointVerdict
+        """
+        check_is_fitted(self)
+        if len(evidence) == 0:
+            raise ValueError("a verdict needs the evidence of at least one window")
+        recent = evidence.last(self.max_windows)
+        observed = recent.observable
+        counts = observed.sum(axis=0)
+        seen = counts > 0
+        mean_score = _mean_over(observed, recent.z)
+        threshold = np.where(seen, self.thresholds_[np.maximum(counts, 1) - 1], np.nan)
+        detected = seen & (mean_score > threshold)
+        type_log = np.sum(np.where(observed[..., None], recent.type_log_proba, 0.0), axis=0)
+        likeliest = np.argmax(type_log, axis=1) + 1
+        codes = np.where(detected, likeliest, 0)
+        codes[~seen] = labels.NOT_OBSERVABLE
+        # k windows: the statistic rescaled so that the threshold of k maps onto that of one
+        single_window = mean_score * self.thresholds_[0] / threshold
+        log_odds = np.where(seen, self._calibrated(single_window), self.prior_log_odds_)
+        p_faulty = 1.0 / (1.0 + np.exp(-log_odds))
+        type_proba = np.where(seen[:, None], _softmax(type_log), self.type_prior_)
+        proba = np.column_stack([1.0 - p_faulty, p_faulty[:, None] * type_proba])
+        width_of_type = np.take_along_axis(recent.width_m, (likeliest - 1)[None, :, None],
+                                           axis=2)[..., 0]
+        width = np.where(detected, _mean_over(observed, width_of_type), np.nan)
+        interval = np.column_stack([np.maximum(width - self.width_halfwidth_m_, 0.0),
+                                    width + self.width_halfwidth_m_])
+        return JointVerdict(codes=codes, p_faulty=p_faulty, proba=proba, width_m=width,
+                            width_interval_m=interval, statistic=mean_score,
+                            threshold=threshold, n_windows=counts)
+
+    def _calibrated(self, score):
+        slope, intercept = self.calibration_
+        return slope * score + intercept
+
+    def _standardised(self, score, joint):
+        return (score - self.healthy_location_[joint]) / self.healthy_scale_[joint]
+
+    # --- per-window predictions -----------------------------------------------------------
+
+    def decision_function(self, X):
+        """Detection score (n_windows, 6): the detector's log-odds of a defect per joint."""
+        return self.evidence(X).score
+
+    def predict(self, X):
+        """Fault code of every joint of every window, each window judged alone.
+
+        Returns
+        -------
+        Y : ndarray of int, shape (n_windows, 6)
+            Codes 0-5, or :data:`gluondiag.labels.NOT_OBSERVABLE` (-2) where the joint did not
+            turn ``min_revolutions`` in the window.
+        """
+        return np.stack([verdict.codes for verdict in self._window_verdicts(X)])
+
+    def predict_proba(self, X):
+        """Probability of each fault code 0-5 per window and joint, (n_windows, 6, 6).
+
+        ``proba[..., 0]`` is one minus the calibrated probability of a defect (Platt scaling of
+        out-of-fold scores); the fault types share the rest by the typer's probabilities. A
+        joint that is not observable gets the training prior. (:meth:`verdict` gives the same
+        for several windows, their statistic mapped onto one window's by the ratio of the
+        thresholds, so that every evidence length puts its threshold at the same probability.)
+        """
+        return np.stack([verdict.proba for verdict in self._window_verdicts(X)])
+
+    def predict_width(self, X):
+        """Defect width [m] of each detected joint, (n_windows, 6), and its interval
+        (n_windows, 6, 2); NaN where no defect is detected."""
+        if self.sizer_ is None:
+            raise ValueError("this JointDiagnoser was fitted without defect_width: it has no "
+                             "width model")
+        verdicts = self._window_verdicts(X)
+        return (np.stack([v.width_m for v in verdicts]),
+                np.stack([v.width_interval_m for v in verdicts]))
+
+    def _window_verdicts(self, X) -> list[JointVerdict]:
+        evidence = self.evidence(X)
+        return [self.verdict(evidence[i]) for i in range(len(evidence))]
+
+    def score(self, X, Y, sample_weight=None):
+        """Exact-match accuracy: the share of windows whose six joints are all right."""
+        Y = check_fault_codes(Y)
+        check_consistent_length(X, Y, sample_weight)
+        return float(np.average(np.all(self.predict(X) == Y, axis=1), weights=sample_weight))
+
+    def stage_scores(self, X, Y) -> dict[str, float]:
+        """Detection, typing and overall scores on windows judged one by one.
+
+        Returns
+        -------
+        scores : dict
+            ``"stage1"``: share of windows whose set of faulty joints is found exactly;
+            ``"stage2"``: share of the detected faulty joints typed right; ``"joint"``: share
+            of (window, joint) slots right; ``"exact_match"``; ``"false_alarm_rate"``: share of
+            healthy slots called faulty; ``"detection_rate"``: share of faulty slots detected;
+            ``"not_observable"``: share of slots not observable (counted wrong above).
+        """
+        Y = check_fault_codes(Y)
+        predicted = self.predict(X)
+        check_consistent_length(predicted, Y)
+        return joint_scores(predicted, Y)
+
+    # --- design matrices ------------------------------------------------------------------
+
+    def _rows(self, X, progress: bool = False):
+        """Per-slot feature rows (n * 6, F), joint index and observability of windows X."""
+        rows = self.features_.joint_features(X, progress).reshape(len(X) * labels.N_JOINTS, -1)
+        joint = np.tile(np.arange(labels.N_JOINTS), len(X))
+        observable = rows[:, self._columns("revolutions")[0]] >= self.min_revolutions
+        return rows, joint, observable
+
+    def _columns(self, kind: str) -> list[int]:
+        """Indices of one kind of feature (``_FEATURE_KINDS``) in a feature row."""
+        select = _FEATURE_KINDS[kind]
+        return [i for i, name in enumerate(self.features_.feature_names_) if select(name)]
+
+    def _detection_design(self, rows, joint):
+        turned = np.log1p(rows[:, self._columns("revolutions")])
+        return np.hstack([rows[:, self._columns("lines")], turned, _one_hot(joint)])
+
+    def _type_design(self, rows, joint):
+        shares = rows[:, self._columns("shares")]
+        return np.hstack([rows[:, self._columns("own lines")], _per_joint(shares, joint),
+                          _one_hot(joint)])
+
+    def _size_design(self, rows, joint, codes):
+        """Absolute line levels with per-joint and per-type weights: the impact force of a
+        width reaches each sensor through its own housing, and each type excites it its way."""
+        levels = rows[:, self._columns("levels")]
+        types = np.eye(N_TYPES)[np.asarray(codes) - 1]
+        by_type = (levels[:, None, :] * types[:, :, None]).reshape(len(levels), -1)
+        return np.hstack([_per_joint(levels, joint), by_type, _one_hot(joint), types])
+
+
+_FEATURE_KINDS = {
+    "lines": lambda name: name.endswith("_db"),
+    "own lines": lambda name: name.endswith("_db") and not name.startswith(("prev_", "next_")),
+    "shares": lambda name: "_share_" in name,
+    "levels": lambda name: name.endswith("_level"),
+    "revolutions": lambda name: name == "revolutions",
+}
+"""Which :class:`~gluondiag.features.OrderTrackingFeatures` columns feed which head."""
+
+
+def joint_scores(predicted, Y) -> dict[str, float]:
+    """Scores of per-joint verdicts (n, 6) against the true codes (n, 6); see
+    :meth:`JointDiagnoser.stage_scores`."""
+    predicted, Y = np.asarray(predicted), np.asarray(Y)
+    faulty, called = Y != 0, predicted > 0
+    observable = predicted != labels.NOT_OBSERVABLE
+    detected_faulty = faulty & called
+    return {
+        "stage1": float(np.mean(np.all(called == faulty, axis=1))),
+        "stage2": float(np.mean(predicted[detected_faulty] == Y[detected_faulty]))
+        if detected_faulty.any() else float("nan"),
+        "joint": float(np.mean(predicted == Y)),
+        "exact_match": float(np.mean(np.all(predicted == Y, axis=1))),
+        "false_alarm_rate": float(np.mean(called[~faulty])) if (~faulty).any() else float("nan"),
+        "detection_rate": float(np.mean(called[faulty])) if faulty.any() else float("nan"),
+        "not_observable": float(np.mean(~observable)),
+    }
+
+
+def _logistic(C: float):
+    return make_pipeline(StandardScaler(), LogisticRegression(C=C, max_iter=5000))
+
+
+def _one_hot(joint) -> np.ndarray:
+    return np.eye(labels.N_JOINTS)[joint]
+
+
+def _per_joint(values, joint) -> np.ndarray:
+    """``values`` (n, F) spread into one block of columns per joint (n, 6 * F): each joint
+    learns its own weights (its own housing modes)."""
+    return (values[:, None, :] * _one_hot(joint)[:, :, None]).reshape(len(values), -1)
+
+
+MIN_HEALTHY_PER_JOINT = 20  # with fewer healthy scores a joint takes the pooled location, scale
+
+
+def _joint_location_scale(scores, joint):
+    """Mean and standard deviation of the scores of each joint (6,), the pooled ones where a
+    joint has fewer than ``MIN_HEALTHY_PER_JOINT``."""
+    location = np.full(labels.N_JOINTS, scores.mean())
+    scale = np.full(labels.N_JOINTS, scores.std())
+    for j in range(labels.N_JOINTS):
+        own = scores[joint == j]
+        if own.size >= MIN_HEALTHY_PER_JOINT:
+            location[j], scale[j] = own.mean(), own.std()
+    return location, np.maximum(scale, 1e-9)
+
+
+def _mean_over(mask, values) -> np.ndarray:
+    """Mean of ``values`` (n, 6) over the rows where ``mask`` is True, per column; NaN where
+    it never is."""
+    counts = mask.sum(axis=0)
+    total = np.sum(np.where(mask, values, 0.0), axis=0)
+    return np.where(counts > 0, total / np.maximum(counts, 1), np.nan)
+
+
+def _softmax(log_values) -> np.ndarray:
+    finite = np.where(np.isfinite(log_values), log_values, -np.inf)
+    shifted = finite - finite.max(axis=-1, keepdims=True)
+    weights = np.exp(shifted)
+    return weights / weights.sum(axis=-1, keepdims=True)

@@ -1,0 +1,31 @@
+"""What the per-joint diagnosers share: windows (n, T, C) in, one fault code per joint out."""
+
+from __future__ import annotations
+
+import numpy as np
+from sklearn.base import ClassifierMixin, MultiOutputMixin
+
+from gluondiag import labels
+
+
+class PerJointClassifierMixin(MultiOutputMixin, ClassifierMixin):
+    """A classifier of 3-D windows whose target is a fault code per joint, (n_windows, 6)."""
+
+    def __sklearn_tags__(self):
+        tags = super().__sklearn_tags__()
+        tags.target_tags.single_output = False
+        tags.input_tags.two_d_array = False
+        tags.input_tags.three_d_array = True
+        return tags
+
+
+def check_fault_codes(Y) -> np.ndarray:
+    """``Y`` as an (n, 6) int array of fault codes 0-5, or a ValueError."""
+    Y = np.asarray(Y)
+    if Y.ndim != 2 or Y.shape[1] != labels.N_JOINTS:
+        raise ValueError(
+            f"Y must hold one fault code per joint, shape (n_windows, {labels.N_JOINTS}), "
+            f"got {Y.shape}"
+        )
+    labels.faults_to_mask(Y)  # raises for non-integer codes or codes outside 0-5
+    return Y.astype(int)

@@ -1,0 +1,80 @@
+"""Windows of accelerometers and joint angles with bearing impacts locked to each shaft angle.
+
+A small stand-in for the plant, for the order-tracking unit tests that need many windows fast
+(the diagnoser's tests on the FMU's own runs are in test_joint_diagnoser.py): every joint
+sweeps its angle back and forth, a faulty joint's sensor rings at each ball pass (outer race:
+BPFO per motor revolution; inner race: BPFI, weighted by the load zone once per revolution),
+with amplitude growing with the defect width, plus white noise. The ring tells the direction of
+the force as the housing's two modes do: a force along the sensor rings at the joint's
+``RING_HZ``, one across it at 1.2 times that, both for OF+OF.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from gluondiag.bearing import BEARING_6205_2RS
+from gluondiag.robot import GLUON_6L3
+
+FS = 10_000.0
+N_STEPS = 20_000  # 2 s
+RING_HZ = np.array([1800.0, 2000.0, 2300.0, 2600.0, 2900.0, 3200.0])
+RING_STEPS = 60
+NOISE_STD = 1.0
+
+
+def joint_angles(n_steps: int = N_STEPS, revolutions: float = 15.0, still=()) -> np.ndarray:
+    """(n_steps, 6) angles [rad]: each motor turns ``revolutions`` out and back once; the
+    joints in ``still`` (0-based) hold."""
+    phase = np.linspace(0.0, 2.0 * np.pi, n_steps)
+    sweep = 0.25 * (1.0 - np.cos(phase))  # 0 -> 0.5 -> 0, smooth at the ends
+    amplitude = 2.0 * np.pi * revolutions / GLUON_6L3.gear_ratio  # out and back: 2 x 0.5 turns
+    q = sweep[:, None] * amplitude[None, :]
+    q[:, list(still)] = 0.0
+    return q
+
+
+def impact_windows(faults, *, seed: int, widths_mm=None, n_steps: int = N_STEPS,
+                   revolutions: float = 15.0, still=(), gain: float = 3.0) -> np.ndarray:
+    """Windows (n, n_steps, 12) float32 in the WITH_ANGLES layout for fault codes (n, 6).
+
+    Codes 2, 3 and 5 strike at BPFO, 1 at BPFI, 4 at both; the amplitude is ``gain`` ×
+    (width / 0.5 mm)^1.5 of a ring at the joint's ``RING_HZ`` (across the sensor, code 2: at
+    1.2 times it; code 5: both).
+    """
+    faults = np.atleast_2d(faults)
+    widths = np.full(faults.shape, 0.5) if widths_mm is None else np.atleast_2d(widths_mm)
+    rng = np.random.default_rng(seed)
+    q = joint_angles(n_steps, revolutions, still)
+    revs = np.concatenate([np.zeros((1, 6)), np.cumsum(np.abs(np.diff(q, axis=0)), axis=0)])
+    revs *= GLUON_6L3.gear_ratio / (2.0 * np.pi)
+    ring_t = np.arange(RING_STEPS) / FS
+    X = np.empty((len(faults), n_steps, 12), dtype=np.float32)
+    for i, (codes, width) in enumerate(zip(faults, widths)):
+        acc = rng.normal(scale=NOISE_STD, size=(n_steps, 6))
+        for joint, code in enumerate(codes):
+            if code == 0:
+                continue
+            amplitude = gain * (width[joint] / 0.5) ** 1.5
+            along, across = (_ring(RING_HZ[joint] * ratio, ring_t) for ratio in (1.0, 1.2))
+            outer = {2: across, 3: along, 4: along, 5: along + across}.get(code)
+            if outer is not None:
+                pulses = _passes(revs[:, joint], BEARING_6205_2RS.bpfo_ratio, rng)
+                acc[:, joint] += amplitude * np.convolve(pulses, outer)[:n_steps]
+            if code in (1, 4):
+                load_zone = 0.5 * (1 + np.cos(2 * np.pi * revs[:, joint]))
+                pulses = load_zone * _passes(revs[:, joint], BEARING_6205_2RS.bpfi_ratio, rng)
+                acc[:, joint] += 2.0 * amplitude * np.convolve(pulses, along)[:n_steps]
+        X[i, :, :6] = acc
+        X[i, :, 6:] = q
+    return X
+
+
+def _ring(frequency_hz: float, t: np.ndarray) -> np.ndarray:
+    return np.exp(-t / 0.003) * np.sin(2 * np.pi * frequency_hz * t)
+
+
+def _passes(revs: np.ndarray, ratio: float, rng) -> np.ndarray:
+    """1 at the samples where ``ratio`` × revolutions (from a random phase) crosses an integer."""
+    count = np.floor(ratio * revs + rng.uniform())
+    return np.diff(count, prepend=count[0]).clip(0, 1)

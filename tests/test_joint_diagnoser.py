@@ -1,0 +1,171 @@
+"""The per-joint diagnoser: detection at a set false-alarm rate, type, width, "not observable",
+evidence over windows, the estimator contract and bad input; first on windows with
+angle-locked impacts (joint_helpers), then on the FMU's own runs."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from sklearn.base import clone
+
+from gluondiag import labels, persist
+from gluondiag.channels import ACCELEROMETERS
+from gluondiag.pipeline import JointDiagnoser, JointVerdict
+from gluondiag.pipeline.joint_diagnoser import joint_scores
+from gluondiag.plant import Scenario, simulate
+from joint_helpers import FS, impact_windows
+
+
+def random_faults(n, seed, p=0.3):
+    rng = np.random.default_rng(seed)
+    faults = np.where(rng.uniform(size=(n, 6)) < p, rng.integers(1, 6, size=(n, 6)), 0)
+    widths = np.where(faults > 0, rng.uniform(0.35, 0.7, size=(n, 6)), 0.0)
+    return faults, widths
+
+
+@pytest.fixture(scope="module")
+def data():
+    """60 training and 30 test windows, each joint faulty with probability 0.3."""
+    Y, W = random_faults(90, seed=0)
+    X = impact_windows(Y, widths_mm=W, seed=0)
+    return X[:60], Y[:60], 1e-3 * W[:60], X[60:], Y[60:], 1e-3 * W[60:]
+
+
+@pytest.fixture(scope="module")
+def model(data):
+    X, Y, W, *_ = data
+    return JointDiagnoser(fs=FS).fit(X, Y, defect_width=W, groups=np.arange(len(X)))
+
+
+def test_detects_types_and_sizes_each_joint_of_new_windows(model, data):
+    *_, X, Y, W = data
+    predicted = model.predict(X)
+    scores = joint_scores(predicted, Y)
+    assert scores["joint"] >= 0.95 and scores["false_alarm_rate"] <= 0.02
+    assert scores["detection_rate"] >= 0.9 and scores["stage2"] >= 0.85
+    assert scores["not_observable"] == 0.0
+    width, interval = model.predict_width(X)
+    found = (predicted > 0) & (Y > 0)
+    assert np.nanmean(np.abs(width[found] - W[found])) < 0.05e-3
+    assert np.all(np.isnan(width[predicted == 0]))
+    assert np.all(interval[found][:, 0] <= width[found]) and \
+        np.all(width[found] <= interval[found][:, 1])
+    assert model.score(X, Y) == pytest.approx(np.mean(np.all(predicted == Y, axis=1)))
+
+
+def test_thresholds_hold_the_false_alarm_rate_on_out_of_fold_healthy_scores(model):
+    oof = model.oof_scores_
+    healthy = ~oof["faulty"]
+    z = model._standardised(oof["score"][healthy], oof["joint"][healthy])
+    assert np.mean(z > model.thresholds_[0]) <= model.false_alarm_rate + 1.0 / healthy.sum()
+    assert model.thresholds_.shape == (model.max_windows,)
+    assert np.all(np.diff(model.thresholds_) < 0)  # more windows: lower threshold
+
+
+def test_predict_proba_is_calibrated_shaped_and_sums_to_one(model, data):
+    *_, X, Y, _ = data
+    proba = model.predict_proba(X)
+    assert proba.shape == (len(X), 6, 6) and np.all(proba >= 0)
+    np.testing.assert_allclose(proba.sum(axis=-1), 1.0)
+    p_faulty = 1.0 - proba[..., 0]
+    assert p_faulty[Y > 0].mean() > 0.8 and p_faulty[Y == 0].mean() < 0.2
+    typed = model.predict(X) > 0
+    np.testing.assert_array_equal(proba[typed][:, 1:].argmax(axis=1) + 1,
+                                  model.predict(X)[typed])
+
+
+def test_a_joint_that_never_turns_is_not_observable_never_healthy(model):
+    X = impact_windows([[0, 3, 0, 0, 0, 0]], seed=5, still=(1, 3))
+    codes = model.predict(X)[0]
+    assert codes[1] == codes[3] == labels.NOT_OBSERVABLE
+    assert labels.code_name(codes[1]) == "n/o"
+    proba = model.predict_proba(X)[0, 1]
+    np.testing.assert_allclose(proba.sum(), 1.0)
+    verdict = model.verdict(model.evidence(X))
+    assert verdict.n_windows[1] == 0 and np.isnan(verdict.statistic[1])
+    assert model.stage_scores(X, [[0, 3, 0, 0, 0, 0]])["not_observable"] == pytest.approx(2 / 6)
+
+
+def test_evidence_of_consecutive_windows_finds_what_one_window_misses(model):
+    faults = np.zeros((8, 6), dtype=int)
+    faults[:, 2] = 3
+    X = impact_windows(faults, widths_mm=np.full((8, 6), 0.2), seed=9)
+    evidence = model.evidence(X)
+    single = model.predict(X)[:, 2]
+    verdict = model.verdict(evidence)
+    assert isinstance(verdict, JointVerdict) and verdict.n_windows.tolist() == [8] * 6
+    assert np.mean(single > 0) < 0.5 and verdict.codes[2] > 0
+    assert verdict.statistic[2] > verdict.threshold[2]
+    assert verdict.p_faulty[2] > np.median(1.0 - model.predict_proba(X)[:, 2, 0])
+    assert verdict.threshold[2] == pytest.approx(model.thresholds_[7])
+    assert verdict.as_dict()["names"][2] == labels.code_name(verdict.codes[2])
+    last = model.verdict(evidence.last(1))
+    assert last.n_windows.tolist() == [1] * 6
+
+
+def test_clone_and_artifact_round_trip(model, data, tmp_path):
+    *_, X, _, _ = data
+    assert clone(model).get_params() == model.get_params()
+    persist.save(model, tmp_path / "joint.zip")
+    loaded = persist.load(tmp_path / "joint.zip")
+    np.testing.assert_array_equal(loaded.predict(X), model.predict(X))
+    np.testing.assert_allclose(loaded.predict_proba(X), model.predict_proba(X))
+
+
+def test_bad_input_gets_one_clear_error(model, data):
+    X, Y, W, X_test, *_ = data
+    with pytest.raises(ValueError, match=r"the per-joint diagnoser needs channel\(s\) q\[1\]"):
+        JointDiagnoser(fs=FS, channels=ACCELEROMETERS).fit(X[:, :, :6], Y)
+    with pytest.raises(ValueError, match="X has 6 channels, but JointDiagnoser was fitted "
+                                         "with 12 channels"):
+        model.predict(X_test[:, :, :6])
+    with pytest.raises(ValueError, match=r"shape \(n_windows, 6\)"):
+        JointDiagnoser(fs=FS).fit(X, Y[:, :5])
+    with pytest.raises(ValueError, match="healthy and faulty joints"):
+        JointDiagnoser(fs=FS).fit(X, np.zeros_like(Y))
+    with pytest.raises(ValueError, match="at least 2 runs"):
+        JointDiagnoser(fs=FS).fit(X, Y, groups=np.zeros(len(X)))
+    with pytest.raises(ValueError, match=r"defect_width must have shape \(60, 6\)"):
+        JointDiagnoser(fs=FS).fit(X, Y, defect_width=W[:10])
+    with pytest.raises(ValueError, match="false_alarm_rate must be in"):
+        JointDiagnoser(fs=FS, false_alarm_rate=0.0).fit(X, Y)
+    with pytest.raises(ValueError, match="no width model"):
+        JointDiagnoser(fs=FS).fit(X, Y).predict_width(X_test)
+    with pytest.raises(ValueError, match="at least one window"):
+        model.verdict(model.evidence(X_test)[0:0])
+    bad = X_test.copy()
+    bad[0, 5, 7] = np.nan
+    with pytest.raises(ValueError, match="NaN"):
+        model.predict(bad)
+
+
+# --- the FMU's own runs --------------------------------------------------------------------
+
+def plant_windows(n_runs, seed):
+    """Windows of 4 s of motion 1 at 10 kHz (every joint turns 8-18 motor revolutions), one per
+    run: healthy or one joint faulty with a random type, 0.5-0.7 mm, noise 0.02 m/s²."""
+    rng = np.random.default_rng(seed)
+    X, Y = [], []
+    for run in range(n_runs):
+        faults = np.zeros(6, dtype=int)
+        if run % 3:
+            faults[rng.integers(6)] = rng.integers(1, 6)
+        signals = simulate(Scenario(motion=1, duration=4.0 - 1e-4, faults=tuple(faults),
+                                    defect_width=float(rng.uniform(0.5e-3, 0.7e-3)),
+                                    seed=seed * 100 + run))
+        X.append(np.hstack([signals.acc, signals.q]).astype(np.float32))
+        Y.append(faults)
+    return np.stack(X), np.stack(Y)
+
+
+@pytest.fixture(scope="module")
+def plant_runs():
+    return plant_windows(30, seed=1), plant_windows(12, seed=2)
+
+
+def test_on_the_plant_finds_the_faulty_joint_and_no_false_alarm(plant_runs):
+    (X, Y), (X_test, Y_test) = plant_runs
+    model = JointDiagnoser(fs=10_000.0).fit(X, Y, groups=np.arange(len(X)))
+    scores = joint_scores(model.predict(X_test), Y_test)
+    assert scores["false_alarm_rate"] <= 0.05 and scores["detection_rate"] >= 0.85, scores
+    assert scores["stage1"] >= 0.8, scores

@@ -1,0 +1,190 @@
+"""Computed order tracking: the functional core on exact signals, and OrderTrackingFeatures on
+windows whose impacts are locked to each motor's shaft angle (joint_helpers)."""
+
+from __future__ import annotations
+
+import pickle
+
+import numpy as np
+import pytest
+from sklearn.base import clone
+
+from gluondiag.bearing import BEARING_6205_2RS
+from gluondiag.channels import ACCELEROMETERS, WITH_ANGLES
+from gluondiag.features import OrderTrackingFeatures
+from gluondiag.features.order_tracking import (
+    angle_domain,
+    band_power,
+    bearing_orders,
+    line_levels,
+    motor_revolutions,
+    order_spectrum,
+)
+from joint_helpers import FS, impact_windows
+
+
+def test_bearing_orders_are_the_6205_ball_pass_orders():
+    orders = bearing_orders()
+    assert orders["bpfo"] == pytest.approx(3.5848, abs=1e-4)
+    assert orders["bpfi"] == pytest.approx(5.4152, abs=1e-4)
+    assert orders["2bpfi"] == pytest.approx(2 * BEARING_6205_2RS.bpfi_ratio)
+    assert orders["bpfi+1x"] - orders["bpfi-1x"] == pytest.approx(2.0)
+
+
+def test_band_power_is_the_hann_windowed_dft_of_each_frame():
+    rng = np.random.default_rng(0)
+    x = rng.normal(size=(2, 400, 3))
+    power, centres, freqs = band_power(x, FS, (1_500.0, 4_500.0), frame=64, hop=10)
+    assert power.shape == (2, 34, 3, freqs.size) and power.dtype == np.float32
+    assert freqs[0] >= 1_500.0 and freqs[-1] <= 4_500.0 and centres[0] == 32
+    taper = np.hanning(65)[:-1]
+    frame = x[1, 50:114, 2] * taper  # frame 5 of window 1, channel 2
+    spectrum = np.abs(np.fft.rfft(frame)) ** 2
+    bins = np.flatnonzero(np.isin(np.fft.rfftfreq(64, 1 / FS), freqs))
+    np.testing.assert_allclose(power[1, 5, 2], spectrum[bins], rtol=1e-4)
+
+
+def test_band_power_refuses_a_band_above_nyquist_and_short_windows():
+    with pytest.raises(ValueError, match="Nyquist"):
+        band_power(np.zeros((1, 1_000, 1)), 100.0, (1_500.0, 4_500.0))
+    with pytest.raises(ValueError, match="n_steps >= 64"):
+        band_power(np.zeros((1, 10, 1)), FS, (1_500.0, 4_500.0))
+
+
+def test_motor_revolutions_count_both_directions_through_the_gear():
+    q = np.array([0.0, 0.5, 1.0, 0.5, 0.0])[:, None] * np.array([[1.0, -1.0]])
+    turned = motor_revolutions(q, [100.0, 50.0])
+    np.testing.assert_allclose(turned[-1], [200.0 / (2 * np.pi), 100.0 / (2 * np.pi)])
+    assert np.all(np.diff(turned, axis=0) >= 0)
+
+
+def test_angle_domain_makes_an_angle_locked_impact_train_periodic_at_any_speed():
+    # A shaft speeding up and slowing down; a pulse every 1/3.5848 rev.
+    t = np.arange(40_000) / 4_000.0
+    revs = 20.0 * (t / t[-1] - np.sin(2 * np.pi * t / t[-1]) / (2 * np.pi))
+    count = np.floor(3.5848 * revs)
+    pulses = np.diff(count, prepend=0.0).clip(0, 1)
+    envelope = np.convolve(pulses, np.ones(3), mode="same")[:, None]
+    moving = np.gradient(revs) * 4_000.0 > 0.5
+    resampled = angle_domain(envelope, revs, moving, samples_per_rev=32)
+    orders, spectrum = order_spectrum(resampled, 32)
+    assert orders[np.argmax(spectrum[2:, 0]) + 2] == pytest.approx(3.5848, abs=0.05)
+    # in time the line smears over the sweeping rate: no single bin stands out as much
+    time_spectrum = np.abs(np.fft.rfft(envelope[:, 0] - envelope.mean())) ** 2
+    assert spectrum[2:, 0].max() / np.median(spectrum[2:, 0]) > \
+        5 * time_spectrum[2:].max() / np.median(time_spectrum[2:])
+
+
+def test_angle_domain_with_no_moving_frame_is_empty():
+    assert angle_domain(np.ones((5, 2)), np.zeros(5), np.zeros(5, bool), 32).shape == (0, 2)
+
+
+def test_line_levels_search_at_least_one_bin_and_read_the_local_floor():
+    orders = np.arange(201) * 0.05
+    spectrum = np.ones((201, 2))
+    spectrum[72, 0] = 30.0  # order 3.6, within 2 % of BPFO
+    spectrum[90, 1] = 30.0  # order 4.5, far from both targets
+    peak, floor = line_levels(orders, spectrum, [3.5848, 5.4152])
+    np.testing.assert_allclose(peak / floor, [[30.0, 1.0], [1.0, 1.0]])
+
+
+@pytest.fixture(scope="module")
+def windows():
+    """OFY at joint 2, IF at joint 5, and a healthy window."""
+    faults = np.array([[0, 3, 0, 0, 0, 0], [0, 0, 0, 0, 1, 0], [0] * 6])
+    return impact_windows(faults, seed=1), faults
+
+
+def test_the_defect_lines_stand_at_the_faulty_joint_only(windows):
+    X, faults = windows
+    features = OrderTrackingFeatures(fs=FS).fit(X)
+    F = features.joint_features(X)
+    names = features.feature_names_
+    bpfo, bpfi = F[..., names.index("bpfo_db")], F[..., names.index("bpfi_db")]
+    assert bpfo[0, 1] > 12.0 and bpfi[1, 4] > 10.0
+    others = np.ones((3, 6), bool)
+    others[0, 1] = others[1, 4] = False
+    assert bpfo[others].max() < 9.0 and bpfi[others].max() < 9.0
+    shares = F[..., [i for i, n in enumerate(names) if n.startswith("bpfo_share")]]
+    np.testing.assert_allclose(shares.sum(axis=-1), 1.0)
+    ring_bin = np.argmin(np.abs(features.frequencies_ - 2_000.0))  # joint 2 rings at 2 kHz
+    assert abs(np.argmax(shares[0, 1]) - ring_bin) <= 1
+    np.testing.assert_allclose(F[..., names.index("revolutions")], 15.0, atol=0.2)
+
+
+def test_a_joint_that_does_not_turn_gets_neutral_features(windows):
+    X = impact_windows([[0, 3, 0, 0, 0, 0]], seed=2, still=(1,))
+    features = OrderTrackingFeatures(fs=FS).fit(X)
+    F = features.joint_features(X)[0, 1]
+    names = features.feature_names_
+    assert F[names.index("revolutions")] == 0.0 and F[names.index("bpfo_db")] == 0.0
+
+
+def test_transform_flattens_joint_by_joint_and_names_every_feature(windows):
+    X, _ = windows
+    features = OrderTrackingFeatures(fs=FS).fit(X)
+    flat, per_joint = features.transform(X), features.joint_features(X)
+    assert flat.shape == (3, 6 * features.n_joint_features_) and flat.dtype == np.float64
+    np.testing.assert_array_equal(flat, per_joint.reshape(3, -1))
+    names = features.get_feature_names_out()
+    assert len(names) == flat.shape[1] and names[0] == "j1_bpfo_db" and names[-1] == \
+        "j6_floor_level"
+
+
+def test_estimator_contract(windows):
+    X, _ = windows
+    estimator = OrderTrackingFeatures(fs=FS, samples_per_rev=24)
+    params = estimator.get_params()
+    fitted = clone(estimator).fit(X)
+    assert fitted.get_params() == params and clone(fitted).get_params() == params
+    np.testing.assert_array_equal(pickle.loads(pickle.dumps(fitted)).transform(X),
+                                  fitted.transform(X))
+    read_only = X.copy()
+    read_only.setflags(write=False)
+    np.testing.assert_allclose(fitted.transform(read_only), fitted.transform(X))
+    np.testing.assert_allclose(fitted.transform(X[1:2]), fitted.transform(X)[1:2])
+
+
+def test_windows_without_the_angles_are_refused_naming_the_channels(windows):
+    X, _ = windows
+    with pytest.raises(ValueError, match=r"order tracking needs channel\(s\) q\[1\], q\[2\]"):
+        OrderTrackingFeatures(fs=FS, channels=ACCELEROMETERS).fit(X[:, :, :6])
+    with pytest.raises(ValueError, match="X has 6 channels, but the layout names 12"):
+        OrderTrackingFeatures(fs=FS).fit(X[:, :, :6])
+    fitted = OrderTrackingFeatures(fs=FS).fit(X)
+    with pytest.raises(ValueError, match="12 channels"):
+        fitted.transform(X[:, :, :10])
+    with pytest.raises(ValueError, match="unknown channel"):
+        OrderTrackingFeatures(fs=FS, channels=WITH_ANGLES[:11] + ("gyro[1]",)).fit(X)
+
+
+@pytest.mark.parametrize("params, match", [
+    ({"fs": 100.0}, "Nyquist"),
+    ({"fs": -1.0}, "fs must be a positive"),
+    ({"fs": FS, "frame": 1}, "frame must be an integer >= 2"),
+    ({"fs": FS, "samples_per_rev": 2}, "samples_per_rev"),
+    ({"fs": FS, "samples_per_rev": 16}, "resolves orders up to 8; the bearing lines"),
+    ({"fs": FS, "min_speed": 0.0}, "min_speed must be positive"),
+    ({"fs": FS, "gear_ratio": [1.0, 2.0]}, "gear_ratio must be 6 positive"),
+])
+def test_invalid_parameters_are_refused_at_fit(windows, params, match):
+    X, _ = windows
+    with pytest.raises(ValueError, match=match):
+        OrderTrackingFeatures(**params).fit(X)
+
+
+def test_nan_and_short_windows_are_refused(windows):
+    X, _ = windows
+    bad = X.copy()
+    bad[0, 10, 3] = np.nan
+    with pytest.raises(ValueError, match="NaN"):
+        OrderTrackingFeatures(fs=FS).fit(bad)
+    with pytest.raises(ValueError, match="shorter than one frame"):
+        OrderTrackingFeatures(fs=FS).fit(X[:, :20])
+
+
+def test_parallel_batches_give_the_same_features(windows):
+    X = np.concatenate([windows[0]] * 4)  # 12 windows: two batches
+    one = OrderTrackingFeatures(fs=FS).fit(X).joint_features(X)
+    two = OrderTrackingFeatures(fs=FS, n_jobs=2).fit(X).joint_features(X, progress=True)
+    np.testing.assert_array_equal(one, two)
