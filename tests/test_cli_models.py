@@ -245,3 +245,64 @@ def test_simulation_options_are_refused_with_a_signals_csv(two_stage, run_csv, c
                   "--seed", "3"])
     assert exit_info.value.code == 2
     assert "--seed describe a simulated run, not --signals" in capsys.readouterr().err
+
+
+# --- the per-joint diagnoser --------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def joint_data(tmp_path_factory):
+    """sf at tiny scale, 4 s windows at 10 kHz with the joint angles: 21 runs of one window."""
+    return make_dataset("sf", out=tmp_path_factory.mktemp("joint") / "ds", scale="tiny",
+                        sampling="cycle", window=40_000, stride=10_000, progress=False,
+                        n_jobs=2).path
+
+
+@pytest.fixture(scope="module")
+def joint_model(joint_data, models):
+    path = models / "joint.zip"
+    assert cli.main(["train", str(joint_data), "-o", str(path), "-q", "--false-alarm",
+                     "0.02"]) == 0
+    return path
+
+
+def test_train_defaults_to_the_per_joint_diagnoser_where_windows_carry_angles(
+        joint_model, joint_data, capsys):
+    manifest = persist.read_manifest(joint_model)
+    assert manifest["estimator"]["class"].endswith("JointDiagnoser")
+    assert manifest["estimator"]["channels"] == [f"acc[{j}]" for j in range(1, 7)] + \
+        [f"q[{j}]" for j in range(1, 7)]
+    metadata = manifest["metadata"]
+    assert metadata["model"] == "joint" and metadata["runs"] == {"train": 14, "test": 7}
+    code, out, err = run_cli(capsys, "evaluate", "--model", joint_model, joint_data)
+    assert code == 0 and err == ""
+    for text in ("false alarms on", "% of healthy joints", "faulty joints detected",
+                 "defect width: mean absolute error", "detection against defect width",
+                 "a90"):
+        assert text in out
+
+
+def test_diagnose_combines_consecutive_windows_and_writes_json(joint_model, tmp_path, capsys):
+    out_json = tmp_path / "diagnosis.json"
+    code, out, err = run_cli(capsys, "diagnose", "--model", joint_model, "--fault", "3=IF",
+                             "--width", "0.6e-3", "--json", out_json)
+    assert code == 0 and err == ""
+    assert "6 windows starting every 4 s from 0 to 20 s; verdicts combine the last 6" in out
+    assert "p(fault)" in out and "width [mm]" in out
+    rows = joint_rows(out)[:6]
+    assert [row[0] for row in rows] == ["1", "2", "3", "4", "5", "6"]
+    assert "IF" in rows[2][5:]  # the truth column of joint 3
+    content = json.loads(out_json.read_text())
+    assert content["truth"] == [0, 0, 1, 0, 0, 0] and len(content["window_codes"]) == 6
+    assert max(content["evidence"]["n_windows"]) == 6 and len(content["evidence"]["p_faulty"]) == 6
+    assert content["verdict_names"][2] != "Norm"  # a 0.6 mm inner-race defect is found
+
+
+def test_a_model_of_angles_refuses_signals_without_them(joint_model, tmp_path, capsys):
+    signals = simulate(Scenario(motion=1, duration=4.5))
+    csv = write_signals(tmp_path / "acc_only.csv", signals)
+    lines = csv.read_text().splitlines()
+    header = lines[0].split(",")
+    keep = [i for i, name in enumerate(header) if not name.startswith("q[")]
+    csv.write_text("\n".join(",".join(row.split(",")[i] for i in keep) for row in lines) + "\n")
+    code, _, err = run_cli(capsys, "diagnose", "--model", joint_model, "--signals", csv)
+    assert code == 1 and "reads the joint angles q[1], q[2]" in err and "give q" in err

@@ -188,3 +188,16 @@ def test_parallel_batches_give_the_same_features(windows):
     one = OrderTrackingFeatures(fs=FS).fit(X).joint_features(X)
     two = OrderTrackingFeatures(fs=FS, n_jobs=2).fit(X).joint_features(X, progress=True)
     np.testing.assert_array_equal(one, two)
+
+
+@pytest.mark.parametrize("revolutions", [3.0, 3.7, 4.5, 6.0])
+def test_short_turns_give_finite_features_neutral_below_a_floor(revolutions):
+    X = impact_windows([[0, 3, 0, 0, 0, 0]], seed=3, revolutions=revolutions)
+    features = OrderTrackingFeatures(fs=FS).fit(X)
+    F = features.joint_features(X)[0]
+    names = features.feature_names_
+    assert np.all(np.isfinite(F))
+    turned = F[:, names.index("revolutions")]  # the frames above min_speed: a bit less
+    assert np.all(turned < revolutions) and np.all(turned > revolutions - 0.3)
+    neutral = F[:, names.index("bpfo_db")] == 0.0
+    np.testing.assert_array_equal(neutral, turned < 2.1 / features.floor_halfwidth)

@@ -41,7 +41,7 @@ from ._base import WindowTransformer
 from ._validation import check_band, check_positive_int, check_sampling_rate
 
 BATCH_WINDOWS = 8  # windows whose short-time power is held at a time (~4.5 MB each at 10 kHz)
-SPECTRUM_MIN_REVOLUTIONS = 2.0  # shorter stretches give no order spectrum: features stay neutral
+FLOOR_BINS = 2.1  # a line's floor needs bins up to ~2 resolutions away: revolutions >= 2.1/half
 LEVEL_FLOOR = 1e-30  # power floor of log levels, so that a silent channel stays finite
 LINE_FAMILIES = {"bpfo": ("bpfo", "2bpfo", "3bpfo"), "bpfi": ("bpfi", "2bpfi", "bpfi-1x",
                                                              "bpfi+1x")}
@@ -291,9 +291,10 @@ class OrderTrackingFeatures(WindowTransformer):
       ``floor_level``: log10 of the floor at BPFO, summed over the bins (absolute levels, which
       grow with the defect width).
 
-    A joint that turned less than ``SPECTRUM_MIN_REVOLUTIONS`` in the window gets neutral
-    features (0 dB lines, uniform shares, levels at the log floor) with its true ``revolutions``:
-    the diagnoser calls it not observable.
+    A joint that turned too little in the window for an order spectrum with a floor around each
+    line (``2.1 / floor_halfwidth`` revolutions, 3.5 by default) gets neutral features (0 dB
+    lines, uniform shares, levels at the log floor) with its true ``revolutions``: the diagnoser
+    calls it not observable.
 
     Parameters
     ----------
@@ -483,7 +484,7 @@ class OrderTrackingFeatures(WindowTransformer):
         speed = np.gradient(revolutions) * self.fs / self.hop
         moving = speed > self.min_speed
         turned = float(np.ptp(revolutions[moving])) if moving.any() else 0.0
-        if turned < SPECTRUM_MIN_REVOLUTIONS:
+        if turned < FLOOR_BINS / self.floor_halfwidth:
             return self._neutral(turned, n_bins)
         neighbours = [c for c in (joint - 1, joint + 1) if 0 <= c < N_JOINTS]
         sensors = [joint] + neighbours
