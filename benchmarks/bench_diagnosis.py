@@ -53,6 +53,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
     results = {"machine": f"{os.cpu_count()} cores", "scale": args.scale}
+    memory = PeakAnonymousMemory()
 
     data = {motion: make_dataset("all", out=args.out / f"all_m{motion}_cycle", motion=motion,
                                  scale=args.scale, sampling="cycle", seed=args.seed + motion,
@@ -96,7 +97,8 @@ def main() -> None:
             width_m=widths, exclude_seeds=used)
         used |= {s.seed for s in scenarios}
         start = time.perf_counter()
-        evidences = held_out.judge_runs(models[1], scenarios, n_jobs=args.jobs, progress=True)
+        evidences = held_out.judge_runs(models[1], scenarios, n_jobs=args.jobs, progress=True,
+                                        cache=args.out / "held_out_runs")
         truth, true_width = held_out.truths(scenarios)
         results[name] = {"runs": len(scenarios), "widths_mm": [1e3 * w for w in widths],
                          "judge_s": time.perf_counter() - start}
@@ -114,13 +116,39 @@ def main() -> None:
                   flush=True)
             print("   a90 [mm]: " + ", ".join(f"{k} {v}" for k, v in entry["a90_mm"].items()),
                   flush=True)
-    results["peak_rss_mb"] = {"self": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
-                              "workers": resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-                              / 1024}
-    print(f"peak RSS: {results['peak_rss_mb']['self']:.0f} MB (this process), "
-          f"{results['peak_rss_mb']['workers']:.0f} MB (largest worker)")
+    results["peak_memory_mb"] = {
+        "rss": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+        "anonymous": memory.stop(),
+        "largest_worker_rss": resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024}
+    print(f"peak memory of this process: {results['peak_memory_mb']['anonymous']:.0f} MB "
+          f"anonymous, {results['peak_memory_mb']['rss']:.0f} MB RSS with the memory-mapped "
+          f"dataset pages; largest worker {results['peak_memory_mb']['largest_worker_rss']:.0f} "
+          f"MB RSS")
     (args.out / "results.json").write_text(json.dumps(results, indent=1, default=float) + "\n")
     print(f"wrote {args.out / 'results.json'}")
+
+
+class PeakAnonymousMemory:
+    """Samples this process's anonymous resident memory (RssAnon: what is not the memory-mapped
+    dataset files, whose pages the kernel can drop) in a thread; ``peak_mb`` is its maximum."""
+
+    def __init__(self, interval_s: float = 0.2):
+        import threading
+
+        self.peak_mb, self._stop = 0.0, threading.Event()
+        self._thread = threading.Thread(target=self._sample, args=(interval_s,), daemon=True)
+        self._thread.start()
+
+    def _sample(self, interval_s: float) -> None:
+        while not self._stop.wait(interval_s):
+            for line in Path("/proc/self/status").read_text().splitlines():
+                if line.startswith("RssAnon:"):
+                    self.peak_mb = max(self.peak_mb, int(line.split()[1]) / 1024)
+
+    def stop(self) -> float:
+        self._stop.set()
+        self._thread.join()
+        return self.peak_mb
 
 
 def latency_ms(model, dataset) -> float:

@@ -104,7 +104,8 @@ def test_evaluate_a_two_stage_model_prints_both_stages_and_writes_json(
     out_json = tmp_path / "scores.json"
     code, out, err = run_cli(capsys, "evaluate", "--model", two_stage, sf_data, "--json", out_json)
     assert code == 0 and err == ""
-    for text in ("exact-match accuracy", "per-joint accuracy  J1", "stage-1 label accuracy",
+    for text in ("exact-match accuracy", "per-joint accuracy", ":  J1 ", "stage-1 label accuracy",
+                 "over the 7 runs resampled",
                  "precision    recall  f1-score", "confusion matrix", "fault types over all"):
         assert text in out
     scores = json.loads(out_json.read_text())

@@ -202,6 +202,11 @@ def change_y(path):
     np.save(path / "y.npy", y)
 
 
+def edit_meta(path, **changes):
+    meta = json.loads((path / "meta.json").read_text())
+    (path / "meta.json").write_text(json.dumps(meta | changes))
+
+
 def other_format(path):
     meta = json.loads((path / "meta.json").read_text())
     (path / "meta.json").write_text(json.dumps(meta | {"format_version": 99}))
@@ -215,6 +220,9 @@ def other_format(path):
     (lambda path: (path / "meta.json").write_text('{"format": "other"}'), "not the meta"),
     (lambda path: (path / "groups.npy").unlink(), "groups.npy"),
     (lambda path: (path / "meta.json").unlink(), "not a gluondiag dataset"),
+    (lambda path: edit_meta(path, channels=[f"acc[{j}]" for j in range(1, 7)]),
+     r"X.npy holds 12 channels, but meta.json names 6: acc\[1\]"),
+    (lambda path: edit_meta(path, channels=["acc[1]"] * 12), "bad channel layout.*more than once"),
 ])
 def test_corrupt_or_foreign_directories_are_refused(tmp_path, sf_tiny, damage, message):
     path = corrupt_copy(sf_tiny.path, tmp_path / "copy", damage)

@@ -410,3 +410,20 @@ def test_save_replaces_and_leaves_no_temporary_files(artifact):
     assert persist.load(path) == {"new": True}
     assert os.listdir(path.parent) == [path.name]
     assert path.stat().st_mode & 0o777 == 0o644
+
+
+def test_a_two_stage_artifact_from_before_the_channel_layout_still_predicts(tmp_path):
+    import pickle
+
+    from gluondiag.pipeline import TwoStageDiagnoser, make_baseline
+
+    rng = np.random.default_rng(0)
+    X, Y = rng.normal(size=(40, 64, 6)), np.zeros((40, 6), dtype=int)
+    Y[:20, 2] = 3
+    X[:20, ::8, 2] += 3.0
+    model = TwoStageDiagnoser(make_baseline("nbc"), make_baseline("nbc")).fit(X, Y)
+    old = pickle.loads(pickle.dumps(model))
+    del old.channels, old.accelerometers_  # what gluondiag 0.1 pickled
+    restored = pickle.loads(pickle.dumps(old))
+    np.testing.assert_array_equal(restored.predict(X), model.predict(X))
+    assert restored.get_params()["channels"] is None

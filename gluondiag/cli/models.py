@@ -176,8 +176,12 @@ def _two_stage_results(estimator, part) -> dict:
     from .. import labels
     from ..pipeline.joint_diagnoser import joint_scores
 
+    from ..experiments.evaluation import interval_scores
+
     predicted = estimator.predict(part.X)
     scores = joint_scores(predicted, part.y)
+    ranges = {name: score["interval"]
+              for name, score in interval_scores(predicted, part.y, part.groups).items()}
     per_joint = (predicted == part.y).mean(axis=0)
     stage1 = _label_scores(part.y_label, _stage1_labels(predicted > 0), part.labels,
                            "stage-1 label accuracy")
@@ -185,15 +189,23 @@ def _two_stage_results(estimator, part) -> dict:
     names = [fault.short for fault in labels.FAULT_TYPES]
     codes = np.arange(labels.N_FAULT_TYPES)
     fault_matrix = _confusion(part.y.ravel(), predicted.ravel(), codes)
+    def within(name: str) -> str:
+        low, high = ranges[name]
+        return f"[{low:.3f}, {high:.3f}]"
+
     lines = [
-        f"exact-match accuracy (all six joints right) {scores['exact_match']:.3f}",
-        "per-joint accuracy  " + "  ".join(f"J{j + 1} {a:.3f}" for j, a in enumerate(per_joint)),
-        f"false alarms on {100 * scores['false_alarm_rate']:.2f} % of healthy joints, "
-        f"{100 * scores['detection_rate']:.1f} % of faulty joints detected, "
-        f"{100 * scores['not_observable']:.1f} % not observable",
-        f"fault type right on {scores['stage2']:.3f} of the detected faulty joints",
+        f"5-95 % ranges in brackets: over the {len(set(part.groups.tolist()))} runs resampled",
+        f"exact-match accuracy (all six joints right) {scores['exact_match']:.3f} "
+        f"{within('exact_match')}",
+        f"per-joint accuracy {scores['joint']:.3f} {within('joint')}:  "
+        + "  ".join(f"J{j + 1} {a:.3f}" for j, a in enumerate(per_joint)),
+        f"false alarms on {100 * scores['false_alarm_rate']:.2f} % of healthy joints "
+        f"{within('false_alarm_rate')}, {100 * scores['detection_rate']:.1f} % of faulty joints "
+        f"detected, {100 * scores['not_observable']:.1f} % not observable",
+        f"fault type right on {scores['stage2']:.3f} {within('stage2')} of the detected faulty "
+        f"joints",
     ]
-    results = {"accuracy": scores["exact_match"], "stage_scores": scores,
+    results = {"accuracy": scores["exact_match"], "stage_scores": scores, "ranges": ranges,
                "per_joint_accuracy": per_joint.tolist()}
     if hasattr(estimator, "predict_width") and getattr(estimator, "sizer_", None) is not None:
         width, _ = estimator.predict_width(part.X)

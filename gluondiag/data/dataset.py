@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import channels as layouts
 from . import store
 from .augment import Augmentation
 from .presets import SPLITS
@@ -184,5 +185,12 @@ def load(path, mmap_mode: str | None = "r") -> Dataset:
                                      f"{store.META}: corrupt dataset")
     if {run["split"] for run in meta["runs"]} - set(SPLITS):
         raise store.DatasetError(f"{path / store.META} names splits other than {SPLITS}")
+    try:
+        layout = layouts.check_layout(meta.get("channels", ()))
+    except ValueError as exc:
+        raise store.DatasetError(f"{path / store.META} has a bad channel layout: {exc}") from None
+    if len(layout) != arrays["X"].shape[2]:
+        raise store.DatasetError(f"{path / 'X.npy'} holds {arrays['X'].shape[2]} channels, but "
+                                 f"{store.META} names {len(layout)}: {', '.join(layout)}")
     return Dataset(X=arrays["X"], y=arrays["y"], y_label=arrays["y_label"],
                    groups=arrays["groups"], meta=meta, path=path)

@@ -11,10 +11,17 @@ one and six cycles are compared on the same runs.
 
 from __future__ import annotations
 
+import hashlib
+import json
+import os
+from dataclasses import asdict
+from pathlib import Path
+
 import numpy as np
 from joblib import Parallel, delayed
 
 from .. import labels
+from ..data.generate import fmu_digest
 from ..data.scenarios import FMU_SEED_PERIOD, NOISE_STD_RANGE
 
 DETECTION_WIDTHS_M = (0.15e-3, 0.7e-3)
@@ -56,7 +63,7 @@ def held_out_scenarios(n_runs_per_label: int, *, motion: int, cycles: int, seed:
     return scenarios
 
 
-def judge_runs(model, scenarios, *, n_jobs=None, progress: bool = False) -> list:
+def judge_runs(model, scenarios, *, n_jobs=None, progress: bool = False, cache=None) -> list:
     """Simulate each scenario and return the model's evidence of its consecutive windows.
 
     Parameters
@@ -67,6 +74,9 @@ def judge_runs(model, scenarios, *, n_jobs=None, progress: bool = False) -> list
     n_jobs : int or None
         Parallel simulations (joblib).
     progress : bool
+    cache : path-like or None
+        Folder keeping each run's windows (``.npy``, named by the scenario, the FMU and the
+        windows), so that judging the same runs again (another model) simulates nothing.
 
     Returns
     -------
@@ -76,19 +86,35 @@ def judge_runs(model, scenarios, *, n_jobs=None, progress: bool = False) -> list
     from tqdm.auto import tqdm
 
     parallel = Parallel(n_jobs=n_jobs, return_as="generator")
-    jobs = (delayed(_judge)(model, scenario) for scenario in scenarios)
+    jobs = (delayed(_judge)(model, scenario, cache) for scenario in scenarios)
     return list(tqdm(parallel(jobs), total=len(scenarios), unit="run", disable=not progress,
                      desc="held-out runs"))
 
 
-def _judge(model, scenario):
-    from ..inference import cut_windows, input_spec
+def _judge(model, scenario, cache):
+    from ..inference import input_spec
+
+    spec = input_spec(model)
+    if cache is None:
+        return model.evidence(_windows(scenario, spec))
+    key = json.dumps({"scenario": asdict(scenario), "fmu": fmu_digest(),
+                      "spec": asdict(spec)}, sort_keys=True, default=str)
+    path = Path(cache) / f"run_{hashlib.sha256(key.encode()).hexdigest()[:24]}.npy"
+    if not path.is_file():
+        path.parent.mkdir(parents=True, exist_ok=True)
+        partial = path.with_suffix(f".{os.getpid()}.tmp")
+        with open(partial, "wb") as handle:
+            np.save(handle, _windows(scenario, spec))
+        os.replace(partial, path)
+    return model.evidence(np.load(path))
+
+
+def _windows(scenario, spec):
+    from ..inference import cut_windows
     from ..plant import simulate
 
     signals = simulate(scenario)
-    spec = input_spec(model)
-    windows = cut_windows(signals.acc, signals.fs, spec, stride=spec.n_steps, q=signals.q)
-    return model.evidence(windows)
+    return cut_windows(signals.acc, signals.fs, spec, stride=spec.n_steps, q=signals.q)
 
 
 def verdicts(model, evidences, n_windows: int):

@@ -190,17 +190,20 @@ def angle_domain(power, revolutions, moving, samples_per_rev: int) -> np.ndarray
     if angle.size == 0:
         return np.empty((0, power.shape[1]))
     index = np.floor((angle - angle[0]) * samples_per_rev).astype(np.intp)
-    n_bins, n_columns = int(index[-1]) + 1, power.shape[1]
-    counts = np.bincount(index, minlength=n_bins)
-    flat = (index[:, None] * n_columns + np.arange(n_columns)).ravel()
-    sums = np.bincount(flat, weights=power[moving].ravel(), minlength=n_bins * n_columns)
-    binned = sums.reshape(n_bins, n_columns)
-    filled = counts > 0
-    binned[filled] /= counts[filled, None]
-    if not filled.all():
-        known, empty = np.flatnonzero(filled), np.flatnonzero(~filled)
-        for column in range(n_columns):
-            binned[empty, column] = np.interp(empty, known, binned[filled, column])
+    if np.any(np.diff(index) < 0):
+        raise ValueError("revolutions must not decrease (the angle turned through, see "
+                         "motor_revolutions)")
+    starts = np.flatnonzero(np.diff(index, prepend=-1))  # first frame of each filled bin
+    filled = index[starts]
+    counts = np.diff(np.append(starts, index.size))
+    binned = np.empty((int(index[-1]) + 1, power.shape[1]))
+    binned[filled] = np.add.reduceat(power[moving], starts, axis=0) / counts[:, None]
+    if filled.size < len(binned):
+        empty = np.setdiff1d(np.arange(len(binned)), filled)
+        right = np.searchsorted(filled, empty)
+        low, high = filled[right - 1], filled[right]
+        weight = ((empty - low) / (high - low))[:, None]
+        binned[empty] = (1.0 - weight) * binned[low] + weight * binned[high]
     return binned
 
 
@@ -272,13 +275,15 @@ class OrderTrackingFeatures(WindowTransformer):
     For each joint j, the short-time power of the resonance band (:func:`band_power`, one
     column per frequency bin) of its own accelerometer and of its neighbours' (j - 1, j + 1) is
     resampled in joint j's motor-shaft angle (:func:`motor_revolutions` of ``q[j]`` and the
-    gear ratio), over the frames where the shaft turns faster than ``min_speed``, and its order
-    spectrum (:func:`order_spectrum`) is read at the bearing orders (:func:`bearing_orders`)
-    against the local floor (:func:`line_levels`). The features of each joint, in this order:
+    gear ratio), over the frames where the shaft turns faster than ``min_speed``, and the order
+    spectra (:func:`order_spectrum`) of its logarithm (over its median: the lines, robust to a
+    louder neighbour's impacts) and of itself (the absolute levels) are read at the bearing
+    orders (:func:`bearing_orders`) against the local floor (:func:`line_levels`). The features
+    of each joint, in this order:
 
-    - ``{order}_db`` (9): the line's level over the floor [dB], averaged over the sub-bands as
-      power ratios (each sub-band weighs by its own floor, so the bins where the impacts ring
-      count most);
+    - ``{order}_db`` (9): the line's level over the floor [dB] in the log envelope, averaged
+      over the sub-bands as power ratios (each sub-band weighs by its own floor, so the bins
+      where the impacts ring count most);
     - ``{order}_full_db`` (9): the same on the whole band's power;
     - ``prev_bpfo_db``, ``prev_bpfi_db``, ``next_bpfo_db``, ``next_bpfi_db``: the BPFO and BPFI
       lines (sub-band average) of joint j's orders in the neighbours' channels, 0 dB where there
@@ -491,13 +496,20 @@ class OrderTrackingFeatures(WindowTransformer):
         envelopes = angle_domain(power[:, sensors].reshape(len(power), -1), revolutions, moving,
                                  self.samples_per_rev)
         own = envelopes[:, :n_bins]
-        columns = np.hstack([envelopes, own.sum(axis=1, keepdims=True)])
-        orders, spectrum = order_spectrum(columns, self.samples_per_rev)
+        # Lines are read in the log envelope: a louder neighbour's impacts, not periodic in this
+        # shaft's angle, would otherwise raise the floor and mask a smaller defect here. The
+        # absolute levels (and the band shares) come from the power envelope of the own channel.
+        logs = np.hstack([envelopes, own.sum(axis=1, keepdims=True)])
+        logs = np.log(np.maximum(logs, LEVEL_FLOOR)
+                      / np.maximum(np.median(logs, axis=0), LEVEL_FLOOR))
+        orders, spectrum = order_spectrum(np.hstack([logs, own]), self.samples_per_rev)
         targets = list(self.orders_.values())
         peak, floor = line_levels(orders, spectrum, targets, self.tolerance,
                                   self.floor_halfwidth)
         floor = np.maximum(floor, LEVEL_FLOOR)
-        ratio = peak / floor
+        n_logs = logs.shape[1]
+        ratio = peak[:, :n_logs] / floor[:, :n_logs]
+        power_peak, power_floor = peak[:, n_logs:], floor[:, n_logs:]
         per_sensor = ratio[:, :-1].reshape(len(targets), len(sensors), n_bins).mean(axis=2)
         names = list(self.orders_)
         neighbour_db = []
@@ -507,14 +519,14 @@ class OrderTrackingFeatures(WindowTransformer):
                 neighbour_db += [column[names.index("bpfo")], column[names.index("bpfi")]]
             else:
                 neighbour_db += [1.0, 1.0]
-        excess = np.maximum(peak[:, :n_bins] - floor[:, :n_bins], 0.0)
+        excess = np.maximum(power_peak - power_floor, 0.0)
         shares, levels = [], []
         for family in LINE_FAMILIES.values():
             power_by_bin = excess[[names.index(name) for name in family]].sum(axis=0)
             total = power_by_bin.sum()
             shares.append(power_by_bin / total if total > 0 else np.full(n_bins, 1.0 / n_bins))
             levels.append(np.log10(max(total, LEVEL_FLOOR)))
-        floor_level = np.log10(floor[names.index("bpfo"), :n_bins].sum())
+        floor_level = np.log10(power_floor[names.index("bpfo")].sum())
         return np.concatenate([
             _db(per_sensor[:, 0]), _db(ratio[:, -1]), _db(np.asarray(neighbour_db)),
             *shares, [turned], levels, [floor_level]])

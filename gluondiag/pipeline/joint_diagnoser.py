@@ -108,6 +108,9 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         Log-odds of a defect among the observable training joints.
     type_prior_ : ndarray of shape (5,)
         Share of each fault type 1-5 among the faulty training joints.
+    band_templates_ : ndarray of shape (6, 5, n_shares)
+        Mean band profile (``*_share_*`` features) of each fault type 1-5 at each joint over
+        the faulty training joints (zeros where the type never occurred there).
     width_halfwidth_m_ : float
         Half-width [m] of the width interval (NaN without a width model).
     stage1_classes_ : ndarray
@@ -176,26 +179,28 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         check_consistent_length(X, Y)
         groups = np.arange(len(X)) if groups is None else np.asarray(groups)
         check_consistent_length(X, groups)
+        widths = None if defect_width is None else _check_widths(defect_width, Y)
         front = OrderTrackingFeatures(self.fs, channels=self.channels, n_jobs=self.n_jobs) \
             if self.features is None else self.features
         self.features_ = clone(front).fit(X)
         rows, joint, observable = self._rows(X, progress=bool(self.verbose))
         faulty = Y.ravel() != 0
         slot_groups = np.repeat(groups, labels.N_JOINTS)
-        used = observable
-        if not (faulty[used].any() and (~faulty[used]).any()):
+        if not (faulty[observable].any() and (~faulty[observable]).any()):
             raise ValueError("fit needs healthy and faulty joints that turned at least "
                              f"min_revolutions={self.min_revolutions} in their windows")
-        self._fit_detector(self._detection_design(rows, joint)[used], faulty[used],
-                           slot_groups[used], joint[used])
-        typed = used & faulty
+        self._fit_detector(self._detection_design(rows, joint)[observable], faulty[observable],
+                           slot_groups[observable], joint[observable])
+        typed = observable & faulty
         codes = Y.ravel()[typed]
-        type_design = self._type_design(rows, joint)[typed]
+        self.band_templates_ = _band_templates(rows[typed][:, self._columns("shares")],
+                                               joint[typed], codes)
+        type_design = self._type_design(rows[typed], joint[typed])
         self.typer_ = (_logistic(self.C).fit(type_design, codes) if np.unique(codes).size > 1
                        else DummyClassifier(strategy="most_frequent").fit(type_design, codes))
         self.stage2_classes_ = np.asarray(self.typer_.classes_)
         self.type_prior_ = np.bincount(codes - 1, minlength=N_TYPES) / codes.size
-        self._fit_sizer(rows, joint, typed, codes, defect_width, slot_groups, len(X))
+        self._fit_sizer(rows, joint, typed, codes, widths, slot_groups)
         self.stage1_classes_ = np.arange(1, labels.N_JOINTS + 1)
         self.classes_ = np.arange(labels.N_FAULT_TYPES)
         return self
@@ -240,18 +245,11 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         self.prior_log_odds_ = float(np.log(faulty.mean() / (1.0 - faulty.mean())))
         self.oof_scores_ = {"score": scores, "faulty": faulty, "joint": joint}
 
-    def _fit_sizer(self, rows, joint, typed, codes, defect_width, slot_groups,
-                   n_windows) -> None:
+    def _fit_sizer(self, rows, joint, typed, codes, widths, slot_groups) -> None:
         self.sizer_, self.width_halfwidth_m_ = None, float("nan")
-        if defect_width is None:
+        if widths is None:
             return
-        widths = np.asarray(defect_width, dtype=float)
-        if widths.shape != (n_windows, labels.N_JOINTS):
-            raise ValueError(f"defect_width must have shape ({n_windows}, {labels.N_JOINTS}), "
-                             f"got {widths.shape}")
         target = 1e3 * widths.ravel()[typed]
-        if not (np.all(np.isfinite(target)) and np.all(target > 0)):
-            raise ValueError("defect_width must be positive and finite at the faulty joints")
         design = self._size_design(rows[typed], joint[typed], codes)
         sizer = make_pipeline(StandardScaler(), Ridge(alpha=1.0))
         n_folds = min(self.cv, np.unique(slot_groups[typed]).size)
@@ -433,8 +431,12 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         return np.hstack([rows[:, self._columns("lines")], turned, _one_hot(joint)])
 
     def _type_design(self, rows, joint):
+        """Own order lines (outer or inner race), and how alike the band profile is to each
+        fault type's mean profile at that joint (the force's direction, through the joint's own
+        housing modes)."""
         shares = rows[:, self._columns("shares")]
-        return np.hstack([rows[:, self._columns("own lines")], _per_joint(shares, joint),
+        return np.hstack([rows[:, self._columns("own lines")],
+                          _template_similarity(shares, self.band_templates_[joint]),
                           _one_hot(joint)])
 
     def _size_design(self, rows, joint, codes):
@@ -483,10 +485,44 @@ def _one_hot(joint) -> np.ndarray:
     return np.eye(labels.N_JOINTS)[joint]
 
 
+def _band_templates(shares, joint, codes) -> np.ndarray:
+    """(6, 5, n_shares): the mean band profile of each fault type 1-5 at each joint."""
+    templates = np.zeros((labels.N_JOINTS, N_TYPES, shares.shape[1]))
+    for j in range(labels.N_JOINTS):
+        for code in range(1, N_TYPES + 1):
+            chosen = (joint == j) & (codes == code)
+            if chosen.any():
+                templates[j, code - 1] = shares[chosen].mean(axis=0)
+    return templates
+
+
+def _template_similarity(shares, templates) -> np.ndarray:
+    """Cosine similarity (n, 2 * 5) of each row's outer- and inner-race halves of ``shares``
+    (n, n_shares) to those of its templates (n, 5, n_shares)."""
+    half = shares.shape[1] // 2
+    columns = []
+    for part in (slice(0, half), slice(half, None)):
+        a, b = shares[:, None, part], templates[:, :, part]
+        norms = np.linalg.norm(a, axis=2) * np.linalg.norm(b, axis=2)
+        columns.append(np.sum(a * b, axis=2) / np.maximum(norms, 1e-12))
+    return np.hstack(columns)
+
+
 def _per_joint(values, joint) -> np.ndarray:
     """``values`` (n, F) spread into one block of columns per joint (n, 6 * F): each joint
     learns its own weights (its own housing modes)."""
     return (values[:, None, :] * _one_hot(joint)[:, :, None]).reshape(len(values), -1)
+
+
+def _check_widths(defect_width, Y) -> np.ndarray:
+    """``defect_width`` as (n, 6) floats [m], positive and finite where ``Y`` is faulty."""
+    widths = np.asarray(defect_width, dtype=float)
+    if widths.shape != Y.shape:
+        raise ValueError(f"defect_width must have shape {Y.shape}, got {widths.shape}")
+    faulty = widths[Y != 0]
+    if not (np.all(np.isfinite(faulty)) and np.all(faulty > 0)):
+        raise ValueError("defect_width must be positive and finite at the faulty joints")
+    return widths
 
 
 MIN_HEALTHY_PER_JOINT = 20  # with fewer healthy scores a joint takes the pooled location, scale
