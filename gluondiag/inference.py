@@ -99,7 +99,7 @@ def input_spec(model) -> InputSpec:
     >>> from gluondiag.pipeline import make_baseline
     >>> X, y = np.random.default_rng(0).normal(size=(8, 64, 6)), ["Norm", "SF1"] * 4
     >>> input_spec(make_baseline("nbc").fit(X, y))
-    InputSpec(fs=None, n_steps=64, n_channels=6)
+    InputSpec(fs=None, n_steps=64, n_channels=6, channels=None)
     """
     if isinstance(model, (str, os.PathLike)):
         manifest = persist.read_manifest(model)

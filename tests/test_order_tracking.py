@@ -109,6 +109,8 @@ def test_the_defect_lines_stand_at_the_faulty_joint_only(windows):
     np.testing.assert_allclose(shares.sum(axis=-1), 1.0)
     ring_bin = np.argmin(np.abs(features.frequencies_ - 2_000.0))  # joint 2 rings at 2 kHz
     assert abs(np.argmax(shares[0, 1]) - ring_bin) <= 1
+    profile = F[0, 1, [i for i, n in enumerate(names) if n.startswith("bpfo_bin_db")]]
+    assert abs(np.argmax(profile) - ring_bin) <= 1 and profile.max() > 12.0
     np.testing.assert_allclose(F[..., names.index("revolutions")], 15.0, atol=0.2)
 
 

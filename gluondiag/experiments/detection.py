@@ -86,7 +86,7 @@ def fit_pod(width_mm, hit) -> tuple | None:
     >>> w = np.linspace(0.1, 0.7, 200)
     >>> hit = w > 0.3
     >>> b0, b1 = fit_pod(w, hit)
-    >>> bool(b1 > 0) and abs(np.exp(-b0 / b1) - 0.3) < 0.02   # PoD 0.5 at 0.3 mm
+    >>> bool(b1 > 0 and abs(np.exp(-b0 / b1) - 0.3) < 0.02)   # PoD 0.5 at 0.3 mm
     True
     """
     width_mm, hit = np.asarray(width_mm, dtype=float), np.asarray(hit, dtype=bool)

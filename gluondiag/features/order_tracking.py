@@ -31,6 +31,7 @@ from __future__ import annotations
 import numpy as np
 from joblib import Parallel, delayed
 from numpy.lib.stride_tricks import sliding_window_view
+from scipy import fft, sparse
 from sklearn.utils.validation import check_is_fitted
 from tqdm.auto import tqdm
 
@@ -57,7 +58,7 @@ def bearing_orders(bearing: BallBearing = BEARING_6205_2RS) -> dict[str, float]:
 
     Examples
     --------
-    >>> {name: round(order, 3) for name, order in bearing_orders().items()}  # doctest: +NORMALIZE_WHITESPACE
+    >>> {name: round(float(order), 3) for name, order in bearing_orders().items()}  # doctest: +NORMALIZE_WHITESPACE
     {'bpfo': 3.585, '2bpfo': 7.17, '3bpfo': 10.754, 'bpfi': 5.415, '2bpfi': 10.83,
      'bpfi-1x': 4.415, 'bpfi+1x': 6.415, '1x': 1.0, '2x': 2.0}
     """
@@ -107,7 +108,8 @@ def band_power(x, fs: float, band, frame: int = 64, hop: int = 10):
     frames = sliding_window_view(x.transpose(0, 2, 1), frame, axis=2)[:, :, ::hop]
     products = frames.reshape(-1, frame) @ basis
     n_bins = frequencies.size
-    power = products[:, :n_bins] ** 2 + products[:, n_bins:] ** 2
+    np.square(products, out=products)
+    power = products[:, :n_bins] + products[:, n_bins:]
     n, n_channels, n_frames = frames.shape[:3]
     power = power.reshape(n, n_channels, n_frames, n_bins).transpose(0, 2, 1, 3)
     return power, np.arange(n_frames) * hop + frame // 2, frequencies
@@ -185,21 +187,27 @@ def angle_domain(power, revolutions, moving, samples_per_rev: int) -> np.ndarray
     >>> angle_domain(values, revs, revs < 0.9, 2)[:, 0].tolist()
     [2.0, 7.0]
     """
-    power = np.asarray(power, dtype=np.float64)
-    angle = np.asarray(revolutions, dtype=np.float64)[moving]
-    if angle.size == 0:
+    power = np.asarray(power)
+    if not np.issubdtype(power.dtype, np.floating):
+        power = power.astype(np.float64)
+    used = np.flatnonzero(moving)
+    if used.size == 0:
         return np.empty((0, power.shape[1]))
+    angle = np.asarray(revolutions, dtype=np.float64)[used]
     index = np.floor((angle - angle[0]) * samples_per_rev).astype(np.intp)
     if np.any(np.diff(index) < 0):
         raise ValueError("revolutions must not decrease (the angle turned through, see "
                          "motor_revolutions)")
-    starts = np.flatnonzero(np.diff(index, prepend=-1))  # first frame of each filled bin
-    filled = index[starts]
-    counts = np.diff(np.append(starts, index.size))
-    binned = np.empty((int(index[-1]) + 1, power.shape[1]))
-    binned[filled] = np.add.reduceat(power[moving], starts, axis=0) / counts[:, None]
-    if filled.size < len(binned):
-        empty = np.setdiff1d(np.arange(len(binned)), filled)
+    n_bins = int(index[-1]) + 1
+    counts = np.bincount(index, minlength=n_bins)
+    # Bin means as one sparse product (bins x frames, weight 1/count): far faster than a
+    # reduceat over the rows of a wide array.
+    weights = (1.0 / counts[index]).astype(power.dtype)
+    averaging = sparse.csr_matrix((weights, (index, used)), shape=(n_bins, len(power)))
+    binned = np.asarray(averaging @ power, dtype=np.float64)
+    filled = np.flatnonzero(counts)
+    if filled.size < n_bins:
+        empty = np.flatnonzero(counts == 0)
         right = np.searchsorted(filled, empty)
         low, high = filled[right - 1], filled[right]
         weight = ((empty - low) / (high - low))[:, None]
@@ -210,6 +218,9 @@ def angle_domain(power, revolutions, moving, samples_per_rev: int) -> np.ndarray
 def order_spectrum(envelope, samples_per_rev: int):
     """Power spectrum over orders of angle-domain envelopes (mean removed, Hann taper).
 
+    The tapered envelope is zero-padded to the next length with small prime factors (a length
+    with a large prime factor would make the FFT several times slower).
+
     Parameters
     ----------
     envelope : array-like of shape (n_bins, n_columns)
@@ -218,15 +229,17 @@ def order_spectrum(envelope, samples_per_rev: int):
 
     Returns
     -------
-    orders : ndarray of shape (n_bins // 2 + 1,)
-        Events per revolution of each spectral bin (``samples_per_rev`` / n_bins apart).
-    spectrum : ndarray of shape (n_bins // 2 + 1, n_columns)
+    orders : ndarray of shape (n_fft // 2 + 1,)
+        Events per revolution of each spectral bin (``samples_per_rev`` / n_fft apart, n_fft
+        the padded length).
+    spectrum : ndarray of shape (n_fft // 2 + 1, n_columns)
     """
     envelope = np.asarray(envelope, dtype=np.float64)
     centred = envelope - envelope.mean(axis=0)
-    taper = np.hanning(len(envelope))[:, None]
-    spectrum = np.abs(np.fft.rfft(centred * taper, axis=0)) ** 2
-    return np.fft.rfftfreq(len(envelope), 1.0 / samples_per_rev), spectrum
+    n_fft = fft.next_fast_len(len(envelope), real=True)
+    transform = fft.rfft(centred * np.hanning(len(envelope))[:, None], n=n_fft, axis=0)
+    spectrum = transform.real ** 2 + transform.imag ** 2
+    return np.fft.rfftfreq(n_fft, 1.0 / samples_per_rev), spectrum
 
 
 def line_levels(orders, spectrum, targets, tolerance: float = 0.02,
@@ -276,7 +289,7 @@ class OrderTrackingFeatures(WindowTransformer):
     column per frequency bin) of its own accelerometer and of its neighbours' (j - 1, j + 1) is
     resampled in joint j's motor-shaft angle (:func:`motor_revolutions` of ``q[j]`` and the
     gear ratio), over the frames where the shaft turns faster than ``min_speed``, and the order
-    spectra (:func:`order_spectrum`) of its logarithm (over its median: the lines, robust to a
+    spectra (:func:`order_spectrum`) of its logarithm (the lines, robust to a
     louder neighbour's impacts) and of itself (the absolute levels) are read at the bearing
     orders (:func:`bearing_orders`) against the local floor (:func:`line_levels`). The features
     of each joint, in this order:
@@ -291,6 +304,9 @@ class OrderTrackingFeatures(WindowTransformer):
     - ``bpfo_share_{k}``, ``bpfi_share_{k}`` (one per frequency bin): how the line power above
       the floor of the outer- and inner-race family (``LINE_FAMILIES``) spreads over the
       frequency bins, summing to 1 (uniform where there is none);
+    - ``bpfo_bin_db_{k}``, ``bpfi_bin_db_{k}`` (one per frequency bin): each family's mean line
+      level over the floor [dB] in the log envelope of that bin alone (the same profile over
+      the band, less noisy where the lines are weak);
     - ``revolutions``: the shaft's turns over the frames used;
     - ``bpfo_level``, ``bpfi_level``: log10 of each family's line power above the floor, and
       ``floor_level``: log10 of the floor at BPFO, summed over the bins (absolute levels, which
@@ -298,7 +314,7 @@ class OrderTrackingFeatures(WindowTransformer):
 
     A joint that turned too little in the window for an order spectrum with a floor around each
     line (``2.1 / floor_halfwidth`` revolutions, 3.5 by default) gets neutral features (0 dB
-    lines, uniform shares, levels at the log floor) with its true ``revolutions``: the diagnoser
+    lines, uniform shares, 0 dB profiles, levels at the log floor) with its true ``revolutions``: the diagnoser
     calls it not observable.
 
     Parameters
@@ -356,7 +372,7 @@ class OrderTrackingFeatures(WindowTransformer):
     >>> X[0, :, 6:] = np.linspace(0, 1.0, 20_000)[:, None]         # every joint turns 1 rad
     >>> features = OrderTrackingFeatures(fs=10_000.0).fit(X)
     >>> features.joint_features(X).shape, features.n_joint_features_
-    ((1, 6, 70), 70)
+    ((1, 6, 102), 102)
     """
 
     _output_dtype = "float64"
@@ -475,12 +491,12 @@ class OrderTrackingFeatures(WindowTransformer):
 
     def _names(self) -> tuple[str, ...]:
         orders = tuple(bearing_orders())
-        shares = tuple(f"{family}_share_{k}" for family in LINE_FAMILIES
-                       for k in range(len(self.frequencies_)))
+        by_bin = tuple(f"{family}_{kind}_{k}" for kind in ("share", "bin_db")
+                       for family in LINE_FAMILIES for k in range(len(self.frequencies_)))
         return (tuple(f"{order}_db" for order in orders)
                 + tuple(f"{order}_full_db" for order in orders)
                 + ("prev_bpfo_db", "prev_bpfi_db", "next_bpfo_db", "next_bpfi_db")
-                + shares + ("revolutions", "bpfo_level", "bpfi_level", "floor_level"))
+                + by_bin + ("revolutions", "bpfo_level", "bpfi_level", "floor_level"))
 
     def _joint(self, power: np.ndarray, revolutions: np.ndarray, joint: int) -> np.ndarray:
         """One joint's features from the window's band power (n_frames, 6, n_bins) and the
@@ -500,8 +516,7 @@ class OrderTrackingFeatures(WindowTransformer):
         # shaft's angle, would otherwise raise the floor and mask a smaller defect here. The
         # absolute levels (and the band shares) come from the power envelope of the own channel.
         logs = np.hstack([envelopes, own.sum(axis=1, keepdims=True)])
-        logs = np.log(np.maximum(logs, LEVEL_FLOOR)
-                      / np.maximum(np.median(logs, axis=0), LEVEL_FLOOR))
+        logs = np.log(np.maximum(logs, LEVEL_FLOOR))  # (order_spectrum removes the mean)
         orders, spectrum = order_spectrum(np.hstack([logs, own]), self.samples_per_rev)
         targets = list(self.orders_.values())
         peak, floor = line_levels(orders, spectrum, targets, self.tolerance,
@@ -520,22 +535,25 @@ class OrderTrackingFeatures(WindowTransformer):
             else:
                 neighbour_db += [1.0, 1.0]
         excess = np.maximum(power_peak - power_floor, 0.0)
-        shares, levels = [], []
+        own_db = _db(ratio[:, :n_bins])
+        shares, profiles, levels = [], [], []
         for family in LINE_FAMILIES.values():
-            power_by_bin = excess[[names.index(name) for name in family]].sum(axis=0)
+            rows = [names.index(name) for name in family]
+            power_by_bin = excess[rows].sum(axis=0)
             total = power_by_bin.sum()
             shares.append(power_by_bin / total if total > 0 else np.full(n_bins, 1.0 / n_bins))
+            profiles.append(own_db[rows].mean(axis=0))
             levels.append(np.log10(max(total, LEVEL_FLOOR)))
         floor_level = np.log10(power_floor[names.index("bpfo")].sum())
         return np.concatenate([
             _db(per_sensor[:, 0]), _db(ratio[:, -1]), _db(np.asarray(neighbour_db)),
-            *shares, [turned], levels, [floor_level]])
+            *shares, *profiles, [turned], levels, [floor_level]])
 
     def _neutral(self, turned: float, n_bins: int) -> np.ndarray:
         n_lines = 2 * len(self.orders_) + 4
         level = np.log10(LEVEL_FLOOR)
         return np.concatenate([np.zeros(n_lines), np.full(2 * n_bins, 1.0 / n_bins),
-                               [turned, level, level, level]])
+                               np.zeros(2 * n_bins), [turned, level, level, level]])
 
 
 def _db(ratio) -> np.ndarray:

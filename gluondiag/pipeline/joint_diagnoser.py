@@ -111,6 +111,8 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
     band_templates_ : ndarray of shape (6, 5, n_shares)
         Mean band profile (``*_share_*`` features) of each fault type 1-5 at each joint over
         the faulty training joints (zeros where the type never occurred there).
+    profile_templates_ : ndarray of shape (6, 5, n_profiles)
+        The same for the line-level profiles (``*_bin_db_*``, less their mean over the band).
     width_halfwidth_m_ : float
         Half-width [m] of the width interval (NaN without a width model).
     stage1_classes_ : ndarray
@@ -195,6 +197,8 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         codes = Y.ravel()[typed]
         self.band_templates_ = _band_templates(rows[typed][:, self._columns("shares")],
                                                joint[typed], codes)
+        self.profile_templates_ = _band_templates(self._profiles(rows[typed]), joint[typed],
+                                                  codes)
         type_design = self._type_design(rows[typed], joint[typed])
         self.typer_ = (_logistic(self.C).fit(type_design, codes) if np.unique(codes).size > 1
                        else DummyClassifier(strategy="most_frequent").fit(type_design, codes))
@@ -284,10 +288,11 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
             type_log_proba[:, known] = np.log(
                 self.typer_.predict_proba(self._type_design(rows, joint)))
         width = np.full((len(rows), N_TYPES), np.nan)
-        if self.sizer_ is not None:
-            for code in range(1, N_TYPES + 1):
-                design = self._size_design(rows, joint, np.full(len(rows), code))
-                width[:, code - 1] = 1e-3 * np.maximum(self.sizer_.predict(design), 0.0)
+        if self.sizer_ is not None:  # every slot sized as each type, in one call
+            codes = np.repeat(np.arange(1, N_TYPES + 1), len(rows))
+            design = self._size_design(np.tile(rows, (N_TYPES, 1)), np.tile(joint, N_TYPES),
+                                       codes)
+            width = 1e-3 * np.maximum(self.sizer_.predict(design), 0.0).reshape(N_TYPES, -1).T
         z = self._standardised(score, joint)
         return JointEvidence(score=score.reshape(shape), z=z.reshape(shape),
                              observable=observable.reshape(shape),
@@ -431,13 +436,22 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         return np.hstack([rows[:, self._columns("lines")], turned, _one_hot(joint)])
 
     def _type_design(self, rows, joint):
-        """Own order lines (outer or inner race), and how alike the band profile is to each
-        fault type's mean profile at that joint (the force's direction, through the joint's own
-        housing modes)."""
+        """Own order lines (outer or inner race), and how alike the band profiles (line power
+        shares and line levels per bin) are to each fault type's mean profiles at that joint
+        (the force's direction, through the joint's own housing modes)."""
         shares = rows[:, self._columns("shares")]
         return np.hstack([rows[:, self._columns("own lines")],
                           _template_similarity(shares, self.band_templates_[joint]),
+                          _template_similarity(self._profiles(rows),
+                                               self.profile_templates_[joint]),
                           _one_hot(joint)])
+
+    def _profiles(self, rows):
+        """Each family's line-level profile over the band, less its mean (its shape)."""
+        profiles = rows[:, self._columns("profiles")]
+        half = profiles.shape[1] // 2
+        return np.hstack([part - part.mean(axis=1, keepdims=True)
+                          for part in (profiles[:, :half], profiles[:, half:])])
 
     def _size_design(self, rows, joint, codes):
         """Absolute line levels with per-joint and per-type weights: the impact force of a
@@ -452,6 +466,7 @@ _FEATURE_KINDS = {
     "lines": lambda name: name.endswith("_db"),
     "own lines": lambda name: name.endswith("_db") and not name.startswith(("prev_", "next_")),
     "shares": lambda name: "_share_" in name,
+    "profiles": lambda name: "_bin_db_" in name,
     "levels": lambda name: name.endswith("_level"),
     "revolutions": lambda name: name == "revolutions",
 }
