@@ -62,6 +62,30 @@ def test_thresholds_hold_the_false_alarm_rate_on_out_of_fold_healthy_scores(mode
     assert np.all(np.diff(model.thresholds_) < 0)  # more windows: lower threshold
 
 
+def test_with_a_confidence_the_rate_holds_for_most_training_sets_not_on_average():
+    from scipy.stats import norm
+
+    from gluondiag.pipeline.evidence import false_alarm_thresholds
+
+    rng = np.random.default_rng(0)
+    realised = {confidence: [] for confidence in (None, 0.9)}
+    for _ in range(300):
+        healthy = rng.normal(size=400)
+        for confidence in realised:
+            threshold = false_alarm_thresholds(healthy, 0.05, 1, confidence=confidence)[0]
+            realised[confidence].append(norm.sf(threshold))  # the true false-alarm rate
+    held = {c: np.mean(np.asarray(r) <= 0.05) for c, r in realised.items()}
+    assert held[0.9] >= 0.85 and 0.3 <= held[None] <= 0.7, held
+    # fewer independent scores than scores (overlapping windows): a higher threshold
+    healthy = rng.normal(size=400)
+    assert false_alarm_thresholds(healthy, 0.05, 1, confidence=0.9, n_independent=80)[0] > \
+        false_alarm_thresholds(healthy, 0.05, 1, confidence=0.9)[0]
+    with pytest.raises(ValueError, match="confidence must be in"):
+        false_alarm_thresholds(healthy, 0.05, 1, confidence=1.0)
+    with pytest.raises(ValueError, match="n_independent must be a positive integer"):
+        false_alarm_thresholds(healthy, 0.05, 1, confidence=0.9, n_independent=0)
+
+
 def test_predict_proba_is_calibrated_shaped_and_sums_to_one(model, data):
     *_, X, Y, _ = data
     proba = model.predict_proba(X)
@@ -89,7 +113,7 @@ def test_a_joint_that_never_turns_is_not_observable_never_healthy(model):
 def test_evidence_of_consecutive_windows_finds_what_one_window_misses(model):
     faults = np.zeros((8, 6), dtype=int)
     faults[:, 2] = 3
-    X = impact_windows(faults, widths_mm=np.full((8, 6), 0.2), seed=9)
+    X = impact_windows(faults, widths_mm=np.full((8, 6), 0.22), seed=9)
     evidence = model.evidence(X)
     single = model.predict(X)[:, 2]
     verdict = model.verdict(evidence)
@@ -129,6 +153,8 @@ def test_bad_input_gets_one_clear_error(model, data):
         JointDiagnoser(fs=FS).fit(X, Y, defect_width=W[:10])
     with pytest.raises(ValueError, match="false_alarm_rate must be in"):
         JointDiagnoser(fs=FS, false_alarm_rate=0.0).fit(X, Y)
+    with pytest.raises(ValueError, match="false_alarm_confidence must be in"):
+        JointDiagnoser(fs=FS, false_alarm_confidence=1.5).fit(X, Y)
     with pytest.raises(ValueError, match="no width model"):
         JointDiagnoser(fs=FS).fit(X, Y).predict_width(X_test)
     with pytest.raises(ValueError, match="at least one window"):

@@ -14,6 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import stats
 
 from .. import labels
 
@@ -21,7 +22,9 @@ MONTE_CARLO_DRAWS = 20_000
 
 
 def false_alarm_thresholds(healthy_scores, rate: float, max_windows: int,
-                           correlation: float = 0.0, random_state=0) -> np.ndarray:
+                           correlation: float = 0.0, random_state=0, *,
+                           confidence: float | None = None,
+                           n_independent: int | None = None) -> np.ndarray:
     """Thresholds of the mean score of 1 … ``max_windows`` windows at a false-alarm rate.
 
     Parameters
@@ -39,6 +42,16 @@ def false_alarm_thresholds(healthy_scores, rate: float, max_windows: int,
         the share ``correlation`` of one score's variance however large ``k``.
     random_state : int or numpy.random.Generator
         Seed of the Monte Carlo draws.
+    confidence : float or None, default=None
+        None: the rate holds on average over training sets. A probability in (0, 1): the rate
+        holds for this training set with that probability (a tolerance bound: the threshold
+        leaves above it the largest share ``m / n_independent`` of the scores such that the
+        exceedance probability of that order statistic, Beta(m + 1, n - m), stays below
+        ``rate`` with probability ``confidence``; the largest score where no share does, and
+        ``1 / (n_independent + 1)`` for ``k > 1``).
+    n_independent : int or None, default=None
+        With ``confidence``: how many of the scores are independent (e.g. the healthy
+        (run, joint) slots, where the windows of a run overlap); None: all ``n``.
 
     Returns
     -------
@@ -49,14 +62,17 @@ def false_alarm_thresholds(healthy_scores, rate: float, max_windows: int,
         most ``rate``; ``k > 1`` the ``1 - rate`` quantile of ``sqrt(c) u + sqrt(1 - c) m_k``,
         ``u`` one healthy score and ``m_k`` the mean of ``k`` (all drawn from the healthy
         scores, ``c`` the correlation): variance ``c + (1 - c) / k``, the healthy tail's shape.
+        With ``confidence``, the share above the threshold replaces ``rate`` in both.
 
     Examples
     --------
     >>> scores = np.random.default_rng(0).normal(size=10_000)
     >>> np.round(false_alarm_thresholds(scores, 0.01, 4), 1).tolist()
-    [2.3, 1.6, 1.3, 1.2]
+    [2.3, 1.6, 1.3, 1.1]
     >>> np.round(false_alarm_thresholds(scores, 0.01, 4, correlation=0.5), 1).tolist()
-    [2.3, 2.0, 1.9, 1.8]
+    [2.3, 2.0, 1.9, 1.9]
+    >>> np.round(false_alarm_thresholds(scores, 0.01, 1, confidence=0.9, n_independent=1_000), 1)
+    array([2.5])
     """
     scores = np.sort(np.asarray(healthy_scores, dtype=float))
     if scores.ndim != 1 or scores.size == 0 or not np.all(np.isfinite(scores)):
@@ -65,15 +81,35 @@ def false_alarm_thresholds(healthy_scores, rate: float, max_windows: int,
         raise ValueError(f"rate must be in (0, 1), got {rate!r}")
     if not 0.0 <= correlation < 1.0:
         raise ValueError(f"correlation must be in [0, 1), got {correlation!r}")
-    rank = min(int(np.ceil((scores.size + 1) * (1.0 - rate))), scores.size)
+    if confidence is None:
+        rank = min(int(np.ceil((scores.size + 1) * (1.0 - rate))), scores.size)
+    else:
+        n = scores.size if n_independent is None else n_independent
+        rate = _tolerance_rate(rate, confidence, n)
+        rank = min(max(int(np.ceil(scores.size * (1.0 - rate))), 1), scores.size)
+        rate = max(rate, 1.0 / (n + 1))  # none: the largest score's own rate for k > 1
     thresholds = [scores[rank - 1]]
     rng = np.random.default_rng(random_state)
+    shared = rng.choice(scores, size=MONTE_CARLO_DRAWS)
+    # the same draws for every k (the mean of the first k), so that the thresholds fall smoothly
+    means = np.cumsum(rng.choice(scores, size=(MONTE_CARLO_DRAWS, max_windows)), axis=1) \
+        / np.arange(1, max_windows + 1)
     for k in range(2, max_windows + 1):
-        shared = rng.choice(scores, size=MONTE_CARLO_DRAWS)
-        means = rng.choice(scores, size=(MONTE_CARLO_DRAWS, k)).mean(axis=1)
-        statistic = np.sqrt(correlation) * shared + np.sqrt(1.0 - correlation) * means
+        statistic = np.sqrt(correlation) * shared + np.sqrt(1.0 - correlation) * means[:, k - 1]
         thresholds.append(np.quantile(statistic, 1.0 - rate))
     return np.asarray(thresholds)
+
+
+def _tolerance_rate(rate: float, confidence: float, n: int) -> float:
+    """Share ``m / n`` of ``n`` independent scores to leave above a threshold so that the
+    exceedance probability stays below ``rate`` with probability ``confidence`` (0: none)."""
+    if not 0.0 < confidence < 1.0:
+        raise ValueError(f"confidence must be in (0, 1), got {confidence!r}")
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ValueError(f"n_independent must be a positive integer, got {n!r}")
+    above = np.arange(n)
+    allowed = above[stats.beta.cdf(rate, above + 1, n - above) >= confidence]
+    return float(allowed.max()) / n if allowed.size else 0.0
 
 
 @dataclass(frozen=True)

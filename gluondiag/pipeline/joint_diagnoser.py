@@ -31,9 +31,11 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
     1. **detection** (stage 1): a logistic regression of the order lines scores the joint; the
        score is standardised by that joint's healthy training scores (each joint's healthy
        background differs), and the joint is faulty when it exceeds a threshold that only
-       ``false_alarm_rate`` of healthy joints exceed. Both are read from out-of-fold scores
-       (``cv`` folds by run, ``groups``), which the final detector did not train on, so they
-       hold on new runs;
+       ``false_alarm_rate`` of healthy joints exceed, with probability
+       ``false_alarm_confidence`` over the draw of the training runs (a tolerance bound on
+       the independent healthy (run, joint) slots, not only on average). Both are read from
+       out-of-fold scores (``cv`` folds by run, ``groups``), which the final detector did not
+       train on, so they hold on new runs;
     2. **fault type** (stage 2) of a detected joint, 1-5, from the order lines (outer or inner
        race) and from how the line power spreads over the resonance band (the direction of
        the defect force);
@@ -63,6 +65,11 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         The windows' channel layout; it must hold every ``acc[j]`` and ``q[j]``.
     false_alarm_rate : float, default=0.01
         Share of healthy joints called faulty, in (0, 1).
+    false_alarm_confidence : float or None, default=0.9
+        Probability that the false-alarm rate on new runs stays at or below
+        ``false_alarm_rate`` (:func:`~gluondiag.pipeline.evidence.false_alarm_thresholds`),
+        in (0, 1); the fewer the healthy training runs, the higher the threshold it takes.
+        None: the rate holds on average only (the conformal threshold).
     min_revolutions : float, default=5.0
         Motor revolutions a joint must turn in a window to be judged (about 18 outer-race ball
         passes).
@@ -137,12 +144,13 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
     """
 
     def __init__(self, fs, *, channels=layouts.WITH_ANGLES, false_alarm_rate=0.01,
-                 min_revolutions=5.0, max_windows=12, cycle_correlation=0.25,
+                 false_alarm_confidence=0.9, min_revolutions=5.0, max_windows=12, cycle_correlation=0.25,
                  width_coverage=0.9, C=1.0, cv=5, features=None, random_state=0,
                  n_jobs=None, verbose=0):
         self.fs = fs
         self.channels = channels
         self.false_alarm_rate = false_alarm_rate
+        self.false_alarm_confidence = false_alarm_confidence
         self.min_revolutions = min_revolutions
         self.max_windows = max_windows
         self.cycle_correlation = cycle_correlation
@@ -212,8 +220,10 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
     def _check_params(self) -> None:
         check_sampling_rate(self.fs)
         layouts.require(self.channels, layouts.WITH_ANGLES, "the per-joint diagnoser")
-        for name in ("false_alarm_rate", "width_coverage"):
+        for name in ("false_alarm_rate", "width_coverage", "false_alarm_confidence"):
             value = getattr(self, name)
+            if name == "false_alarm_confidence" and value is None:
+                continue
             if not (isinstance(value, (int, float)) and 0.0 < value < 1.0):
                 raise ValueError(f"{name} must be in (0, 1), got {value!r}")
         if not (isinstance(self.cycle_correlation, (int, float))
@@ -241,9 +251,13 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         healthy = ~faulty
         self.healthy_location_, self.healthy_scale_ = _joint_location_scale(
             scores[healthy], joint[healthy])
+        # the windows of one run overlap: the independent healthy scores are (run, joint) slots
+        slots = np.unique(np.column_stack([np.unique(groups, return_inverse=True)[1],
+                                           joint])[healthy], axis=0)
         self.thresholds_ = false_alarm_thresholds(
             self._standardised(scores[healthy], joint[healthy]), self.false_alarm_rate,
-            self.max_windows, self.cycle_correlation, self.random_state)
+            self.max_windows, self.cycle_correlation, self.random_state,
+            confidence=self.false_alarm_confidence, n_independent=len(slots))
         platt = LogisticRegression(C=1e6).fit(self._standardised(scores, joint)[:, None], faulty)
         self.calibration_ = (float(platt.coef_[0, 0]), float(platt.intercept_[0]))
         self.prior_log_odds_ = float(np.log(faulty.mean() / (1.0 - faulty.mean())))
