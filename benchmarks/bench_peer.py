@@ -13,8 +13,8 @@ scikit-learn and aeon, in a virtual environment of its own, and reads the datase
     python -m venv peer && peer/bin/pip install aeon
     peer/bin/python benchmarks/bench_peer.py bench-diagnosis/all_m1_cycle
 
-Prints per-joint accuracy, exact match, false alarms on healthy joints and the fit and predict
-times; ``--json`` writes them.
+Prints per-joint accuracy, exact match, false alarms on healthy joints, detection rate, fault
+type right on the detected faults, and the fit and predict times; ``--json`` writes them.
 """
 
 from __future__ import annotations
@@ -95,6 +95,7 @@ def main() -> None:
     predict_s = time.perf_counter() - start
     truth = y[test]
     healthy = truth == 0
+    found = ~healthy & (predicted != 0)
     results = {
         "train_windows": int(is_train.sum()), "test_windows": int(test.size),
         "test_runs": int(np.unique(groups[test]).size),
@@ -102,6 +103,8 @@ def main() -> None:
         "exact_match": float(np.mean(np.all(predicted == truth, axis=1))),
         "false_alarm_rate": float(np.mean(predicted[healthy] != 0)),
         "detection_rate": float(np.mean(predicted[~healthy] != 0)),
+        "type_right": float(np.mean(predicted[found] == truth[found])) if found.any()
+        else float("nan"),
         "front_end_s": front_s, "fit_s": fit_s, "predict_s_per_window": predict_s / test.size,
     }
     print(json.dumps(results, indent=1))
