@@ -47,7 +47,7 @@ def register(commands) -> None:
         "held-out runs (accuracy beside the false-alarm rate), and diagnose two new runs of "
         "six cycles, an inner-race defect at joint 3 and a healthy robot, joint by joint. "
         "Writes model.zip and figures/*.png to the output folder.",
-        epilog="example: gluondiag demo -o demo -j 2   (about 2 min on 2 cores)")
+        epilog="example: gluondiag demo -o demo -j 2   (6 min 38 s on 2 cores, measured)")
     _add_common(demo, DEMO_SCALES, "gluondiag-demo")
     demo.set_defaults(run=_demo)
 
