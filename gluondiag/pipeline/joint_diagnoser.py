@@ -37,8 +37,8 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
        out-of-fold scores (``cv`` folds by run, ``groups``), which the final detector did not
        train on, so they hold on new runs;
     2. **fault type** (stage 2) of a detected joint, 1-5, from the order lines (outer or inner
-       race) and from how the line power spreads over the resonance band (the direction of
-       the defect force);
+       race) and from how the line power and the line levels spread over the resonance band
+       (the direction of the defect force);
     3. **defect width** [m] with an interval (split-conformal, ``width_coverage``), from the
        absolute line levels (the Hertz impact force grows with the width) of the joint and
        the fault type found, when ``fit`` is given the training widths;
