@@ -1,17 +1,25 @@
 """Plant speed (and optionally accuracy): the full FMU at 10 kHz output through the driver.
 
-    python benchmarks/bench_plant.py [--seconds 10] [--repeats 3] [--build] [--accuracy 1.0]
+    python benchmarks/bench_plant.py [--seconds 10] [--repeats 3] [--baseline OLD.fmu]
+                                     [--profile] [--build] [--accuracy 1.0]
 
 Prints simulated seconds per wall second of ``gluondiag.plant.simulate`` (one core; target
->= 10x real time), with --build the time of ``gluondiag build-fmu`` into a scratch file, and
-with --accuracy T the relative RMS error of acc and the max error of q against the reference
-solution over T seconds of each motion.
+>= 40x real time), for the repository's FMU and, with --baseline, for another FMU file in the
+same run (compare speeds within one run, never across machines). --profile rebuilds each FMU's
+own sources with -DGLUONDIAG_PROFILE and splits the time into the wrapper's blocks (slow
+segments, fast force, fast exponential step, outputs, the rest of the wrapper) and the Python
+driver; the timers cost a little, so the profiled total is slower than the plain one. --build
+times ``gluondiag build-fmu`` into a scratch file; --accuracy T gives the relative RMS error of
+acc and the max error of q against the reference solution over T seconds of each motion.
 """
 
 import argparse
+import ctypes
 import os
+import subprocess
 import tempfile
 import time
+import zipfile
 from pathlib import Path
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
@@ -20,12 +28,72 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 
 from gluondiag.plant import Scenario, build_fmu, simulate  # noqa: E402
+from gluondiag.plant.build import CFLAGS, default_paths  # noqa: E402
+from gluondiag.plant.driver import Cosimulation  # noqa: E402
+
+BLOCKS = ("slow segments (RK4, cut values)", "fast force", "fast exponential step", "outputs")
+
+
+def speed(scenario: Scenario, fmu: Path, repeats: int) -> float:
+    simulate(Scenario(motion=1, duration=0.1), fmu)  # extract the FMU once
+    walls = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        simulate(scenario, fmu)
+        walls.append(time.perf_counter() - start)
+    return min(walls)
+
+
+def profiled_copy(fmu: Path, folder: Path) -> Path:
+    """The FMU with its binary rebuilt from its own sources with the wrapper's timers."""
+    unzipped = folder / "unzipped"
+    with zipfile.ZipFile(fmu) as archive:
+        archive.extractall(unzipped)
+    sources = unzipped / "sources"
+    library = next((unzipped / "binaries" / "linux64").glob("*.so"))
+    subprocess.run(["gcc", *CFLAGS, "-DGLUONDIAG_PROFILE", f"-I{sources}", "-o", str(library),
+                    str(sources / "fmi2_cosim.c"), str(sources / "model.c"), "-lm"], check=True)
+    copy = folder / fmu.name
+    with zipfile.ZipFile(copy, "w") as archive:
+        for path in sorted(unzipped.rglob("*")):
+            if path.is_file():
+                archive.write(path, path.relative_to(unzipped).as_posix())
+    return copy
+
+
+def profile(scenario: Scenario, fmu: Path) -> None:
+    with tempfile.TemporaryDirectory() as tmp:
+        copy = profiled_copy(fmu, Path(tmp))
+        n = int(round(scenario.total_duration() * scenario.fs))
+        start = time.perf_counter()
+        with Cosimulation(scenario, copy) as run:
+            if not hasattr(run._slave.dll, "gluondiag_profile"):
+                print(f"  {fmu}: built before the wrapper had timers, no profile")
+                return
+            read = run._slave.dll.gluondiag_profile
+            read.argtypes = [ctypes.c_void_p]
+            read(np.zeros(5).ctypes.data)  # reset: initialisation is not a step
+            run.advance(n)
+            seconds = np.zeros(5)
+            read(seconds.ctypes.data)
+        wall = time.perf_counter() - start
+    steps = seconds[4]
+    print(f"  profile of {fmu.name} ({scenario.total_duration():g} s simulated, {wall:.3f} s "
+          f"with timers):")
+    for name, value in zip(BLOCKS, seconds[:4]):
+        print(f"    {name:34s} {value:7.3f} s  {100 * value / wall:5.1f} %")
+    rest = steps - seconds[:4].sum()
+    print(f"    {'rest of the wrapper':34s} {rest:7.3f} s  {100 * rest / wall:5.1f} %")
+    print(f"    {'Python driver (fmpy, numpy)':34s} {wall - steps:7.3f} s  "
+          f"{100 * (wall - steps) / wall:5.1f} %")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=10.0)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--baseline", type=Path, help="another FMU to time in the same run")
+    parser.add_argument("--profile", action="store_true")
     parser.add_argument("--build", action="store_true")
     parser.add_argument("--accuracy", type=float, default=0.0, metavar="T")
     args = parser.parse_args()
@@ -37,15 +105,13 @@ def main() -> None:
               f"states; instructions {report.instructions})")
 
     scenario = Scenario(motion=1, duration=args.seconds, faults="2=IF,3=OFY", seed=1)
-    simulate(Scenario(motion=1, duration=0.1))  # extract the FMU once
-    walls = []
-    for _ in range(args.repeats):
-        start = time.perf_counter()
-        simulate(scenario)
-        walls.append(time.perf_counter() - start)
-    best = min(walls)
-    print(f"simulate: {args.seconds:g} s of motion 1 at 10 kHz output in {best:.3f} s "
-          f"(best of {args.repeats}) = {args.seconds / best:.1f}x real time")
+    fmus = [default_paths()[2]] + ([args.baseline] if args.baseline else [])
+    for fmu in fmus:
+        best = speed(scenario, fmu, args.repeats)
+        print(f"{fmu}: {args.seconds:g} s of motion 1 at 10 kHz output in {best:.3f} s "
+              f"(best of {args.repeats}) = {args.seconds / best:.1f}x real time")
+        if args.profile:
+            profile(scenario, fmu)
 
     if args.accuracy:
         from gluondiag.plant.reference import reference_solution

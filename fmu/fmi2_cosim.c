@@ -5,10 +5,18 @@
  *   slow part  x_s' = f(t, x_s, u)            classic RK4 at step H (SOLVER_SLOW_STEP),
  *   fast part  x_f' = A x_f + b(t, x_s, u)    exact discretisation at step h (SOLVER_FAST_STEP):
  *              x_f <- Phi x_f + Gamma b(t_mid), Phi = exp(A h), Gamma = int_0^h exp(A s) ds,
- * with x_s Hermite-interpolated inside each slow step. Inputs come either from the importer
+ * with x_s Hermite-interpolated inside each slow step. The outputs' smooth slow part (the cut
+ * values, model_outputs_slow) is evaluated at the ends of each slow step and interpolated
+ * linearly; the rest of the outputs at each output instant. Inputs come either from the importer
  * (motion = 0, held over each doStep, as FMI prescribes) or from an embedded motion table
  * (motion = 1, 2: resources/motion_<k>.bin, evaluated at any time, repeating with its period).
+ *
+ * Compiled with -DGLUONDIAG_PROFILE, the wrapper times its blocks (benchmarks/bench_plant.py).
  */
+#ifdef GLUONDIAG_PROFILE
+#define _POSIX_C_SOURCE 199309L
+#include <time.h>
+#endif
 #include <math.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -37,6 +45,7 @@ typedef struct {
     double u_ext[N_INPUTS];
     double start_time, time;
     double t0, t1, xs0[N_SLOW], xs1[N_SLOW], d0[N_SLOW], d1[N_SLOW];
+    double cut0[N_CUT], cut1[N_CUT];  /* cut values of the outputs at t0 and t1 */
     double xf[N_FAST];
     double y[N_OUTPUTS];
     double pc[N_PC];
@@ -58,6 +67,26 @@ typedef struct {
 } Instance;
 
 #define COPIED_BYTES offsetof(Instance, cb)
+
+#ifdef GLUONDIAG_PROFILE
+/* seconds in: the slow segments, the fast force, the fast exponential step, the outputs, and
+ * all of gluondiag_do_steps; read (and reset) by gluondiag_profile */
+enum { PROFILE_SLOW, PROFILE_FORCE, PROFILE_EXPONENTIAL, PROFILE_OUTPUTS, PROFILE_TOTAL, N_PROFILE };
+static double profile_seconds[N_PROFILE];
+static double profile_now(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+#define PROFILED(block, ...) do { double start_ = profile_now(); __VA_ARGS__; \
+    profile_seconds[block] += profile_now() - start_; } while (0)
+FMI2_Export void gluondiag_profile(double seconds[N_PROFILE]) {
+    memcpy(seconds, profile_seconds, sizeof profile_seconds);
+    memset(profile_seconds, 0, sizeof profile_seconds);
+}
+#else
+#define PROFILED(block, ...) __VA_ARGS__
+#endif
 
 static const char *STATE_NAMES[] = {"instantiated", "initialization mode", "step mode",
                                     "terminated", "error"};
@@ -202,17 +231,33 @@ static void slow_state_at(const Instance *c, double t, double *xs) {
         xs[i] = h00 * c->xs0[i] + h10 * H * c->d0[i] + h01 * c->xs1[i] + h11 * H * c->d1[i];
 }
 
+static void cut_at(Instance *c, double t, const double *xs, double *cut) {
+    double u[N_INPUTS];
+    const double *arg[MODEL_ARG];
+    double *res[MODEL_RES];
+    inputs_at(c, t, u);
+    arg[0] = &t; arg[1] = xs; arg[2] = c->xf; arg[3] = u; arg[4] = c->p; arg[5] = c->pc;
+    res[0] = cut;
+    call(c, model_outputs_slow, arg, res);
+}
+
 /* Advance the slow part by one segment, ending at the next multiple of the slow step or at
- * `limit`, whichever comes first. */
+ * `limit`, whichever comes first. With inputs from the importer (held over the segment, which
+ * ends at the communication point) the cut values at t0 are recomputed with the new inputs. */
 static void next_segment(Instance *c, double limit) {
     double grid = c->start_time + (floor((c->t1 - c->start_time) / c->slow_step + 1e-9) + 1) * c->slow_step;
     double end = grid < limit ? grid : limit;
     memcpy(c->xs0, c->xs1, sizeof c->xs0);
     memcpy(c->d0, c->d1, sizeof c->d0);
     c->t0 = c->t1;
+    if (c->motion == 0 && !c->custom_table)
+        cut_at(c, c->t0, c->xs0, c->cut0);
+    else
+        memcpy(c->cut0, c->cut1, sizeof c->cut0);
     rk4(c, c->t0, end - c->t0, c->xs0, c->d0, c->xs1);
     c->t1 = end;
     slow_rhs_at(c, c->t1, c->xs1, c->d1);
+    cut_at(c, c->t1, c->xs1, c->cut1);
 }
 
 /* exp([[A, I], [0, 0]] h) = [[Phi, Gamma], [0, I]] by scaling, Taylor series and squaring. */
@@ -270,18 +315,22 @@ static void fast_step(Instance *c, double t, double h, const double *columns) {
     const double *arg[MODEL_ARG];
     double *res[MODEL_RES];
     int i, k;
-    slow_state_at(c, mid, xs);
-    if (FAST_FORCE_USES_INPUTS) inputs_at(c, mid, u);
-    arg[0] = &mid; arg[1] = xs; arg[2] = u; arg[3] = c->p; arg[4] = c->pc;
-    res[0] = z + N_FAST;
-    call(c, model_fast_force, arg, res);
-    memcpy(z, c->xf, sizeof c->xf);
-    memset(next, 0, sizeof next);
-    for (k = 0; k < N_FAST + N_FAST_FORCE; k++) {
-        const double *column = columns + k * N_FAST, zk = z[k];
-        for (i = 0; i < N_FAST; i++) next[i] += column[i] * zk;
-    }
-    memcpy(c->xf, next, sizeof next);
+    PROFILED(PROFILE_FORCE, {
+        slow_state_at(c, mid, xs);
+        if (FAST_FORCE_USES_INPUTS) inputs_at(c, mid, u);
+        arg[0] = &mid; arg[1] = xs; arg[2] = u; arg[3] = c->p; arg[4] = c->pc;
+        res[0] = z + N_FAST;
+        call(c, model_fast_force, arg, res);
+    });
+    PROFILED(PROFILE_EXPONENTIAL, {
+        memcpy(z, c->xf, sizeof c->xf);
+        memset(next, 0, sizeof next);
+        for (k = 0; k < N_FAST + N_FAST_FORCE; k++) {
+            const double *column = columns + k * N_FAST, zk = z[k];
+            for (i = 0; i < N_FAST; i++) next[i] += column[i] * zk;
+        }
+        memcpy(c->xf, next, sizeof next);
+    });
 }
 
 static void step_matrix(const double *A, double h, double *columns) {
@@ -298,12 +347,15 @@ static void step_matrix(const double *A, double h, double *columns) {
 /* Outputs at the end of the last step. Sample-and-hold terms of the model that switch exactly
  * at this instant are read at their left limit, the value the step integrated. */
 static void compute_outputs(Instance *c) {
-    double xs[N_SLOW], u[N_INPUTS], t = c->time - 1e-9 * c->fast_step;
+    double xs[N_SLOW], u[N_INPUTS], cut[N_CUT], t = c->time - 1e-9 * c->fast_step;
+    double H = c->t1 - c->t0, s = H > 0 ? (c->time - c->t0) / H : 1;
     const double *arg[MODEL_ARG];
     double *res[MODEL_RES];
+    int i;
     slow_state_at(c, c->time, xs);
     inputs_at(c, c->time, u);
-    arg[0] = &t; arg[1] = xs; arg[2] = c->xf; arg[3] = u; arg[4] = c->p; arg[5] = c->pc;
+    for (i = 0; i < N_CUT; i++) cut[i] = (1 - s) * c->cut0[i] + s * c->cut1[i];
+    arg[0] = &t; arg[1] = xs; arg[2] = c->xf; arg[3] = u; arg[4] = c->p; arg[5] = c->pc; arg[6] = cut;
     res[0] = c->y;
     call(c, model_outputs, arg, res);
     c->outputs_valid = 1;
@@ -328,7 +380,7 @@ static fmi2Status advance(Instance *c, double t_end) {
     int i;
     while (c->time < t_end - eps) {
         double limit = (c->motion == 0 && !c->custom_table) ? t_end : 1e300, step_end, h, k;
-        if (c->time >= c->t1 - eps) next_segment(c, limit);
+        if (c->time >= c->t1 - eps) PROFILED(PROFILE_SLOW, next_segment(c, limit));
         k = floor((c->time - c->start_time) / c->fast_step + 1e-6);
         step_end = c->start_time + (k + 1) * c->fast_step;
         if (step_end > c->t1 - eps) step_end = c->t1;
@@ -345,7 +397,7 @@ static fmi2Status advance(Instance *c, double t_end) {
     }
     c->time = t_end;
     memcpy(last, c->y, sizeof last);
-    compute_outputs(c);
+    PROFILED(PROFILE_OUTPUTS, compute_outputs(c));
     for (i = 0; i < N_OUTPUTS; i++)
         if (!isfinite(c->y[i])) {  /* an instance in error keeps showing its last finite outputs */
             memcpy(c->y, last, sizeof last);
@@ -407,6 +459,8 @@ static fmi2Status prepare(Instance *c) {
     memcpy(c->xf, x0 + N_SLOW, sizeof c->xf);
     c->time = c->t0 = c->t1 = c->start_time;
     slow_rhs_at(c, c->t1, c->xs1, c->d1);
+    cut_at(c, c->t1, c->xs1, c->cut1);
+    memcpy(c->cut0, c->cut1, sizeof c->cut0);
     compute_outputs(c);
     for (i = 0; i < N_OUTPUTS; i++)
         if (!isfinite(c->y[i])) {
@@ -759,7 +813,8 @@ FMI2_Export fmi2Status gluondiag_do_steps(fmi2Component c, fmi2Real dt, int n, f
     if (!(dt > 0) || !isfinite(dt) || n < 0 || (n && !out))
         return FAIL(inst, "gluondiag_do_steps: need a finite dt > 0, n >= 0 and an output buffer, got dt = %g, n = %d", dt, n);
     for (k = 0; k < n; k++) {
-        fmi2Status status = advance(inst, inst->start_time + (floor((inst->time - inst->start_time) / dt + 0.5) + 1) * dt);
+        fmi2Status status;
+        PROFILED(PROFILE_TOTAL, status = advance(inst, inst->start_time + (floor((inst->time - inst->start_time) / dt + 0.5) + 1) * dt));
         if (status != fmi2OK) {
             inst->state = ST_ERROR;
             return status;
