@@ -219,6 +219,59 @@ def test_bad_signal_files_are_refused(tmp_path, text, message):
         read_signals(path)
 
 
+def test_an_fmpy_result_csv_with_quoted_names_is_read(tmp_path):
+    from fmpy import simulate_fmu
+    from fmpy.util import write_csv
+
+    from gluondiag.plant.build import default_paths
+
+    result = simulate_fmu(str(default_paths()[2]), stop_time=0.05, output_interval=1e-4,
+                          start_values={"fault_type[3]": 1})
+    path = tmp_path / "fmpy.csv"
+    write_csv(str(path), result)
+    assert path.read_text().startswith('"time","acc[1]"')  # fmpy quotes its names
+    signals = read_signals(path)
+    assert signals.fs == pytest.approx(1e4) and signals.meta["missing"] == []
+    np.testing.assert_array_equal(signals.acc[:, 2], result["acc[3]"])
+    np.testing.assert_array_equal(signals.tau_motor[:, 5], result["tau_motor[6]"])
+
+
+@pytest.mark.parametrize("layout", ["groups", "columns"])
+def test_npz_signals_by_group_or_by_column(tmp_path, layout):
+    signals = signals_of(synthetic_run(RUN_FAULTS["SF1"], n=50), 2000.0)
+    if layout == "groups":
+        arrays = {"t": signals.t, "acc": signals.acc, "q": signals.q}
+    else:
+        arrays = {"time": signals.t, **{f"acc[{j + 1}]": signals.acc[:, j] for j in range(6)}}
+    np.savez(tmp_path / "run.npz", **arrays)
+    back = read_signals(tmp_path / "run.npz")
+    assert back.fs == pytest.approx(2000.0, rel=1e-12)
+    np.testing.assert_array_equal(back.acc, signals.acc)
+    expected_missing = ["qd", "tau_motor"] if layout == "groups" else ["q", "qd", "tau_motor"]
+    assert back.meta["missing"] == expected_missing
+    if layout == "groups":
+        np.testing.assert_array_equal(back.q, signals.q)
+
+
+@pytest.mark.parametrize("arrays, message", [
+    ({"t": np.arange(5.0), "acc": np.ones((5, 3))}, r"acc must have shape \(n, 6\)"),
+    ({"t": np.arange(5.0), "acc": np.ones((4, 6))}, "columns of .* samples"),
+    ({"t": np.array(["a", "b"]), "acc": np.ones((2, 6))}, "t is not numeric"),
+    ({"acc": np.ones((5, 6))}, "has no column time"),
+    ({"t": np.ones((5, 2)), "acc": np.ones((5, 6))}, "must be one column"),
+])
+def test_bad_npz_signals_are_refused(tmp_path, arrays, message):
+    np.savez(tmp_path / "bad.npz", **arrays)
+    with pytest.raises(ValueError, match=message):
+        read_signals(tmp_path / "bad.npz")
+
+
+def test_a_corrupt_npz_is_refused(tmp_path):
+    (tmp_path / "broken.npz").write_bytes(b"PK\x03\x04 not really a zip")
+    with pytest.raises(ValueError, match="not a readable .npz"):
+        read_signals(tmp_path / "broken.npz")
+
+
 def test_a_missing_signal_file_is_named(tmp_path):
     with pytest.raises(FileNotFoundError, match="no signals file .*nope.csv"):
         read_signals(tmp_path / "nope.csv")

@@ -6,6 +6,7 @@ from fmpy.util import read_csv
 
 from gluondiag.cli import main
 from gluondiag.plant import FMUError, Scenario, simulate
+from gluondiag.plant.driver import Cosimulation
 from gluondiag.robot import constant_speed, motion
 
 
@@ -22,6 +23,21 @@ def test_signals_have_the_documented_shapes_and_metadata(short_run):
         assert np.all(np.isfinite(getattr(s, name)))
     assert s.meta["fault_types"] == [3, 0, 0, 0, 0, 1]
     assert len(s.meta["fmu_sha256"]) == 64
+
+
+def test_blocks_into_a_given_buffer_continue_the_run(short_run):
+    scenario = Scenario(motion=2, duration=0.5, faults="1=OFY,6=IF", seed=3)
+    with Cosimulation(scenario) as run:
+        first = run.advance(2000)
+        rest = np.full((3000, len(run.outputs)), np.nan)
+        assert run.advance(3000, out=rest) is rest
+        acc = np.vstack([run.initial, first, rest])[:, run.columns("acc")]
+        for bad in (np.empty((3000, len(run.outputs))), np.empty((10, 3)),
+                    np.empty((10, len(run.outputs)), dtype=np.float32),
+                    np.empty((len(run.outputs), 10)).T):
+            with pytest.raises(ValueError, match="out must be"):
+                run.advance(10, out=bad)
+    np.testing.assert_array_equal(acc, short_run.acc)  # the same samples as one block
 
 
 def test_feedforward_from_casadi_keeps_tracking_error_tiny(short_run):

@@ -149,7 +149,21 @@ def _unzipped(fmu_path: str, digest: str) -> str:
 
 
 def _file_digest(path: Path) -> str:
+    stat = os.stat(path)
+    return _digest_of(str(Path(path).resolve()), stat.st_mtime_ns, stat.st_size)
+
+
+@lru_cache(maxsize=16)
+def _digest_of(path: str, mtime_ns: int, size: int) -> str:
+    """SHA-256 of a file, read again whenever its time stamp or size changes."""
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+@lru_cache(maxsize=4)
+def _description(unzipdir: str):
+    from fmpy import read_model_description
+
+    return read_model_description(unzipdir)
 
 
 def _trajectory_table(trajectory: Trajectory) -> tuple[np.ndarray, float]:
@@ -191,7 +205,6 @@ class Cosimulation:
     """
 
     def __init__(self, scenario: Scenario, fmu_path: Path | None = None):
-        from fmpy import read_model_description
         from fmpy.fmi2 import FMU2Slave
 
         fmu_path = Path(fmu_path or default_paths()[2])
@@ -202,7 +215,7 @@ class Cosimulation:
         _warn_if_off_grid(self.fs, scenario.parameters)
         self.digest = _file_digest(fmu_path)
         unzipdir = _unzipped(str(fmu_path), self.digest)
-        description = read_model_description(unzipdir)
+        description = _description(unzipdir)
         refs = {v.name: v for v in description.modelVariables}
         self._messages: list[str] = []
         self._slave = FMU2Slave(guid=description.guid, unzipDirectory=unzipdir,
@@ -246,11 +259,16 @@ class Cosimulation:
         """Output columns of ``group[1]`` ... ``group[6]`` (a name of ``OUTPUT_GROUPS``)."""
         return [self.outputs.index(f"{group}[{j}]") for j in range(1, N_JOINTS + 1)]
 
-    def advance(self, n: int) -> np.ndarray:
-        """The next ``n`` output samples, shape (n, n_outputs); raises FMUError if refused."""
+    def advance(self, n: int, out: np.ndarray | None = None) -> np.ndarray:
+        """The next ``n`` output samples, shape (n, n_outputs), written into ``out`` if given
+        (a C-contiguous float64 array of that shape); raises FMUError if refused."""
         if not self._stepping:
             raise RuntimeError("the co-simulation is closed or has failed")
-        block = np.empty((n, len(self.outputs)))
+        shape = (n, len(self.outputs))
+        if out is not None and (out.shape != shape or out.dtype != np.float64
+                                or not out.flags.c_contiguous or not out.flags.writeable):
+            raise ValueError(f"out must be a writeable C-contiguous float64 array of shape {shape}")
+        block = np.empty(shape) if out is None else out
         status = self._do_steps(self._slave.component, 1.0 / self.fs, n, block.ctypes.data)
         if status != 0:
             self._stepping = False
@@ -294,7 +312,9 @@ def simulate(scenario: Scenario, fmu_path: Path | None = None) -> Signals:
     duration = scenario.total_duration()
     with Cosimulation(scenario, fmu_path) as run:
         n_samples = int(round(duration * run.fs))
-        out = np.vstack([run.initial, run.advance(n_samples)])
+        out = np.empty((n_samples + 1, len(run.outputs)))
+        out[0] = run.initial
+        run.advance(n_samples, out=out[1:])
     group = lambda g: out[:, run.columns(g)]  # noqa: E731
     meta = {"scenario": _describe(scenario), "fault_types": scenario.fault_vector().tolist(),
             "defect_width_m": scenario.widths().tolist(),

@@ -10,8 +10,8 @@ only used where a switch ``c`` (an ``if_else_zero`` condition) is on is evaluate
 
 Zero switches propagate through products, negation, squares and sums (a sum is zero unless one
 of its terms is: the switches common to both). Conditions that guard work are always evaluated.
-The only difference from CasADi's code is the sign of a zero, and a switched-off product of a
-non-finite factor, which is 0 here where CasADi gives NaN.
+The only differences from CasADi's code are the sign of a zero, and a switched-off product with a
+non-finite factor, which is 0 here (IEEE arithmetic in CasADi's C would give NaN).
 """
 
 from __future__ import annotations

@@ -1,7 +1,9 @@
-"""Write simulated signals as CSV, read them back, and plot them."""
+"""Write simulated signals as CSV, read them back (CSV, fmpy CSV or .npz), and plot them."""
 
 from __future__ import annotations
 
+import warnings
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -27,12 +29,14 @@ def write_signals(path, signals: Signals) -> Path:
 
 
 def read_signals(path) -> Signals:
-    """Signals from a CSV as :func:`write_signals` writes it (``gluondiag simulate -o``).
+    """Signals from a CSV or an ``.npz`` file.
 
-    The CSV needs a header row naming ``time`` [s] and ``acc[1]`` ... ``acc[6]`` [m/s²],
-    uniformly sampled; columns of the other outputs (``q[j]``, ``qd[j]``, ``tau_motor[j]``)
-    are read where present and NaN otherwise, so a measurement of the six accelerometers
-    alone is read too.
+    A CSV needs a header row naming ``time`` [s] and ``acc[1]`` ... ``acc[6]`` [m/s²], as
+    ``gluondiag simulate -o`` and ``fmpy simulate --output-file`` write them (fmpy quotes the
+    names). An ``.npz`` holds the same columns by name, or arrays ``t`` (or ``time``) of shape
+    (n,) and ``acc`` (and ``q``, ``qd``, ``tau_motor``) of shape (n, 6). The sampling must be
+    uniform; the other outputs (``q[j]``, ``qd[j]``, ``tau_motor[j]``) are read where present and
+    NaN otherwise, so a measurement of the six accelerometers alone is read too.
 
     Parameters
     ----------
@@ -49,27 +53,22 @@ def read_signals(path) -> Signals:
     FileNotFoundError
         If there is no file at ``path``.
     ValueError
-        If the header lacks ``time`` or an ``acc[j]`` column, a value is not a number, there
-        are fewer than two rows, or the time does not grow in equal steps.
+        If the file lacks ``time`` or an ``acc[j]`` column, a value is not a number, there are
+        fewer than two rows, or the time does not grow in equal steps.
     """
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"no signals file {path}")
-    with path.open() as file:
-        names = [name.strip() for name in file.readline().strip().split(",")]
+    columns = _npz_columns(path) if path.suffix.lower() == ".npz" else _csv_columns(path)
     required = ["time"] + [f"acc[{j}]" for j in range(1, N_JOINTS + 1)]
-    missing = [name for name in required if name not in names]
+    missing = [name for name in required if name not in columns]
     if missing:
-        raise ValueError(f"{path} has no column {', '.join(missing)}: a signals CSV needs a "
-                         f"header row with time and acc[1] ... acc[{N_JOINTS}]")
-    try:
-        values = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-    except ValueError as exc:
-        raise ValueError(f"{path} is not a numeric CSV: {exc}") from None
-    if values.shape[0] < 2 or values.shape[1] != len(names):
-        raise ValueError(f"{path} holds {values.shape[0]} rows of {values.shape[1]} values "
-                         f"under {len(names)} column names; a run needs at least two samples")
-    columns = dict(zip(names, values.T))
+        raise ValueError(f"{path} has no column {', '.join(missing)}: a signals file needs "
+                         f"time and acc[1] ... acc[{N_JOINTS}]")
+    lengths = {len(column) for column in columns.values()}
+    if len(lengths) > 1 or min(lengths) < 2:
+        raise ValueError(f"{path} holds columns of {sorted(lengths)} samples; a run needs at "
+                         f"least two samples in every column")
     t = columns["time"]
     steps = np.diff(t)
     step = float(np.median(steps))
@@ -86,6 +85,44 @@ def read_signals(path) -> Signals:
                                       for j in range(1, N_JOINTS + 1)])
               for group in OUTPUT_GROUPS}
     return Signals(t=t, fs=fs, meta={"source": str(path), "fs": fs, "missing": absent}, **groups)
+
+
+def _csv_columns(path: Path) -> dict[str, np.ndarray]:
+    with path.open() as file:
+        names = [name.strip().strip('"').strip() for name in file.readline().strip().split(",")]
+    try:
+        with warnings.catch_warnings():  # a header alone is refused below, by name
+            warnings.filterwarnings("ignore", "loadtxt: input contained no data")
+            values = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    except ValueError as exc:
+        raise ValueError(f"{path} is not a numeric CSV: {exc}") from None
+    if values.shape[0] and values.shape[1] != len(names):
+        raise ValueError(f"{path} holds rows of {values.shape[1]} values under {len(names)} "
+                         f"column names")
+    return dict(zip(names, values.T if values.shape[0] else np.zeros((len(names), 0))))
+
+
+def _npz_columns(path: Path) -> dict[str, np.ndarray]:
+    try:
+        with np.load(path, allow_pickle=False) as archive:
+            arrays = {name: np.asarray(archive[name]) for name in archive.files}
+    except (OSError, ValueError, zipfile.BadZipFile) as exc:
+        raise ValueError(f"{path} is not a readable .npz file: {exc}") from None
+    columns = {}
+    for name, array in arrays.items():
+        if not np.issubdtype(array.dtype, np.number):
+            raise ValueError(f"{path}: {name} is not numeric ({array.dtype})")
+        name = "time" if name == "t" else name
+        if name in OUTPUT_GROUPS:
+            if array.ndim != 2 or array.shape[1] != N_JOINTS:
+                raise ValueError(f"{path}: {name} must have shape (n, {N_JOINTS}), got "
+                                 f"{array.shape}")
+            columns |= {f"{name}[{j + 1}]": array[:, j].astype(float) for j in range(N_JOINTS)}
+        elif array.ndim == 1:
+            columns[name] = array.astype(float)
+        else:
+            raise ValueError(f"{path}: {name} must be one column, got shape {array.shape}")
+    return columns
 
 
 def plot_signals(path, signals: Signals) -> Path:
