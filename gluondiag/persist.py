@@ -95,9 +95,6 @@ def save(estimator, path, *, metadata=None) -> dict:
         If ``metadata`` is not a JSON-serialisable dict.
     TypeError
         If the estimator cannot be pickled (it holds a lambda, an open file, ...).
-    FileNotFoundError
-        If the directory of ``path`` does not exist.
-
     Examples
     --------
     >>> import tempfile, pathlib
@@ -114,8 +111,7 @@ def save(estimator, path, *, metadata=None) -> dict:
     """
     path = Path(path)
     _check_metadata(metadata)
-    if not path.parent.is_dir():
-        raise FileNotFoundError(f"cannot save {path}: the directory {path.parent} does not exist")
+    path.parent.mkdir(parents=True, exist_ok=True)
     members = _serialise(estimator)
     manifest = _manifest(estimator, members, metadata)
     _write_atomically(path, manifest, members)

@@ -208,8 +208,6 @@ LABELS_AND_BEARING = [
 ]
 
 PERSIST = [
-    bad("save into a missing directory", lambda ctx: persist.save({}, ctx.tmp / "no" / "m.zip"),
-        FileNotFoundError, r"the directory .*/no does not exist"),
     bad("save what cannot be pickled", lambda ctx: persist.save(lambda: 1, ctx.tmp / "m.zip"),
         TypeError, r"cannot save a function: it cannot be pickled"),
     bad("save bad metadata", lambda ctx: persist.save({}, ctx.tmp / "m.zip", metadata=[1]),
@@ -275,8 +273,6 @@ CLI_CASES = [
     usage("simulate number", ["simulate", "--duration", "abc"],
           r"argument --duration: invalid float value: 'abc'"),
     usage("build-fmu option", ["build-fmu", "--bogus"], r"unrecognized arguments: --bogus"),
-    cli("build-fmu output", ["build-fmu", "-o", "{tmp}/no/such/dir/x.fmu"],
-        r"cannot write .*x.fmu: the directory .* does not exist"),
     cli("dataset preset", ["dataset", "--preset", "nope", "-o", "{tmp}/ds"],
         r"unknown preset 'nope'"),
     cli("dataset scale", ["dataset", "--preset", "sf", "--scale", "huge", "-o", "{tmp}/ds"],

@@ -59,7 +59,7 @@ def two_stage(sf_data, models):
 @pytest.fixture(scope="module")
 def nbc(sf_data, models):
     """A stage-1 label classifier (NBC) of sf."""
-    path = models / "nbc.zip"
+    path = models / "new" / "folder" / "nbc.zip"  # missing folders are created
     assert cli.main(["train", str(sf_data), "-o", str(path), "--model", "nbc"]) == 0
     return path
 
@@ -166,6 +166,16 @@ def test_every_command_has_help_with_an_example():
         assert "example" in result.stdout and f"gluondiag {command} " in result.stdout
 
 
+def test_gitignore_covers_the_default_output_folders():
+    from pathlib import Path
+
+    ignored = set(Path(__file__).parents[1].joinpath(".gitignore").read_text().split())
+    subcommands = next(a for a in cli.build_parser()._actions if a.dest == "command").choices
+    for command in ("demo", "reproduce"):
+        default = subcommands[command].get_default("output")
+        assert f"/{default}/" in ignored, f"{command} writes {default}/ by default"
+
+
 # --- bad input --------------------------------------------------------------------------------
 
 
@@ -196,7 +206,6 @@ def misfits(models):
     (["train", "{jf}", "-o", "{out}", "--model", "two-stage"], "stage-2 dataset .* DCNN, CNN"),
     (["train", "{sf}", "-o", "{out}", "--model", "SVM", "--mode", "multilabel"],
      "--mode applies to the two-stage model only, not SVM"),
-    (["train", "{sf}", "-o", "{tmp}/no/such/dir/m.zip", "--model", "NBC"], "cannot save .* does not exist"),
     (["evaluate", "--model", "{missing}", "{sf}"], "No such file"),
     (["evaluate", "--model", "{text}", "{sf}"], "not a gluondiag artifact"),
     (["evaluate", "--model", "{damaged}", "{sf}"], "no manifest.json"),

@@ -153,7 +153,8 @@ def test_an_existing_dataset_is_reused_or_refused(sf_tiny, monkeypatch):
     monkeypatch.setattr(generate, "simulate_windows", lambda *args: pytest.fail("simulated"))
     again = make_dataset(out=path, n_jobs=1, **TINY_SF)
     np.testing.assert_array_equal(again.X, sf_tiny.X)
-    with pytest.raises(DatasetError, match="another configuration; pass overwrite"):
+    with pytest.raises(DatasetError, match=r"another configuration; pass overwrite=True "
+                                           r"\(--overwrite on the command line\)"):
         make_dataset(out=path, seed=9, **TINY_SF)
 
 

@@ -404,6 +404,12 @@ def test_failed_write_keeps_the_old_artifact(artifact, monkeypatch):
     assert os.listdir(path.parent) == [path.name]  # the temporary file is gone
 
 
+def test_save_creates_missing_folders(tmp_path):
+    path = tmp_path / "not" / "yet" / "model.zip"
+    persist.save({"x": 1}, path)
+    assert persist.load(path) == {"x": 1}
+
+
 def test_save_replaces_and_leaves_no_temporary_files(artifact):
     path, _ = artifact
     persist.save({"new": True}, path)

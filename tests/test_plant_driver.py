@@ -5,7 +5,7 @@ import pytest
 from fmpy.util import read_csv
 
 from gluondiag.cli import main
-from gluondiag.plant import FMUError, Scenario, simulate
+from gluondiag.plant import FMUError, Scenario, build_fmu, simulate
 from gluondiag.plant.driver import Cosimulation
 from gluondiag.robot import constant_speed, motion
 
@@ -119,3 +119,5 @@ def test_cli_build_fmu_writes_a_valid_fmu(tmp_path):
     assert validate_fmu(str(out)) == []
     signals = simulate(Scenario(duration=0.2), fmu_path=out)
     assert np.all(np.isfinite(signals.acc))
+    again = build_fmu(output=tmp_path / "again" / "rebuilt.fmu")  # reproducible: the same bytes
+    assert again.path.read_bytes() == out.read_bytes()

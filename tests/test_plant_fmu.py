@@ -1,5 +1,6 @@
 """The committed FMU: built from the current sources, valid, and usable from fmpy's CLI and API."""
 
+import shutil
 import subprocess
 import sys
 
@@ -31,8 +32,6 @@ def test_committed_fmu_is_built_from_the_current_sources():
 
 
 def test_the_staleness_check_sees_a_changed_source(tmp_path):
-    import shutil
-
     copy = tmp_path / "modelica"
     shutil.copytree(MODELICA_DIR, copy)
     before = build.source_hash(copy, FMU_DIR)
@@ -184,3 +183,25 @@ def test_fmu_state_can_be_saved_and_restored(slave):
         fmu.doStep(k * 1e-4, 1e-4)
     assert fmu.getReal(outputs) == later
     fmu.freeFMUstate(state)
+
+
+@pytest.mark.skipif(shutil.which("cmake") is None, reason="fmpy compile needs cmake")
+def test_fmpy_compile_rebuilds_the_binary_from_the_fmus_sources(tmp_path):
+    """Another platform's user gets a binary from the FMU's own sources (fmpy's cmake route)."""
+    import zipfile
+
+    from fmpy import simulate_fmu
+
+    source_only = tmp_path / "fault_robot.fmu"
+    with zipfile.ZipFile(FMU_PATH) as original, zipfile.ZipFile(source_only, "w") as copy:
+        for item in original.infolist():
+            if not item.filename.startswith("binaries/"):
+                copy.writestr(item, original.read(item))
+    result = fmpy_cli("compile", str(source_only))
+    assert result.returncode == 0, result.stderr[-2000:]
+    with zipfile.ZipFile(source_only) as rebuilt:
+        assert "binaries/linux64/fault_robot.so" in rebuilt.namelist()
+    settings = dict(stop_time=0.3, output_interval=1e-4, start_values={"fault_type[3]": 1})
+    ours, theirs = simulate_fmu(str(FMU_PATH), **settings), simulate_fmu(str(source_only), **settings)
+    for name in ours.dtype.names:
+        np.testing.assert_array_equal(theirs[name], ours[name])

@@ -133,8 +133,7 @@ def _evaluate(args) -> int:
     if args.json:
         results = {"model": str(args.model), "data": str(args.data), "split": args.split,
                    "n_windows": len(part), "target": target, **results}
-        Path(args.json).write_text(json.dumps(_finite(results), indent=2) + "\n")
-        print(f"wrote {args.json}")
+        _write_json(args.json, results)
     return EXIT_OK
 
 
@@ -287,6 +286,14 @@ def _matrix_text(names, matrix) -> str:
     return "\n".join(lines)
 
 
+def _write_json(path, content: dict) -> None:
+    """Write ``content`` as JSON (NaN as null), creating missing folders, and say so."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(_finite(content), indent=2) + "\n")
+    print(f"wrote {path}")
+
+
 def _finite(value):
     """``value`` with NaN floats as None, for strict JSON."""
     if isinstance(value, dict):
@@ -323,8 +330,7 @@ def _diagnose(args) -> int:
     if args.json:
         content = {"model": str(args.model), "source": str(source), "fs": signals.fs,
                    "truth": None if truth is None else truth.tolist(), **diagnosis.as_dict()}
-        Path(args.json).write_text(json.dumps(_finite(content), indent=2) + "\n")
-        print(f"wrote {args.json}")
+        _write_json(args.json, content)
     return EXIT_OK
 
 
@@ -420,7 +426,8 @@ def register(commands) -> None:
         "gluondiag diagnose --model sf.zip --signals run.csv")
     diagnose.add_argument("--model", required=True, help="artifact file (gluondiag train)")
     run = diagnose.add_mutually_exclusive_group(required=True)
-    run.add_argument("--signals", metavar="RUN.csv", help="signals CSV (gluondiag simulate -o)")
+    run.add_argument("--signals", metavar="RUN", help="signals file: a CSV of gluondiag simulate "
+                     "-o or fmpy simulate --output-file, or an .npz (time, acc[1..6], ...)")
     run.add_argument("--fault", help="simulate a run with these faults, e.g. 3=IF or "
                      "2=OFY,3=JF4 (Norm: healthy)")
     diagnose.add_argument("--motion", type=int, choices=(1, 2), default=1,

@@ -110,7 +110,8 @@ def _prepare(out: Path, config: dict, overwrite: bool) -> bool:
         return True
     if complete and not overwrite:
         raise DatasetError(
-            f"{out} holds a dataset of another configuration; pass overwrite to replace it"
+            f"{out} holds a dataset of another configuration; pass overwrite=True "
+            f"(--overwrite on the command line) to replace it"
         )
     write_json(out / GENERATION, config)  # before meta goes, so the directory stays ours
     (out / META).unlink(missing_ok=True)

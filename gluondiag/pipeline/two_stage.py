@@ -191,7 +191,8 @@ class TwoStageDiagnoser(PerJointClassifierMixin, BaseEstimator):
         except ValueError as exc:
             raise ValueError(
                 f"mode='paper' learns the joint combinations of the paper's label tables: "
-                f"{exc}; use mode='multilabel' for any combination"
+                f"{exc}; use mode='multilabel' (--mode multilabel on the command line) for any "
+                f"combination"
             ) from exc
 
     # --- prediction -----------------------------------------------------------------------

@@ -52,8 +52,8 @@ def default_paths(root: Path | None = None) -> tuple[Path, Path, Path]:
     return root / "modelica", root / "fmu", root / "fmu" / "fault_robot.fmu"
 
 
-EXPORTER_MODULES = ("build", "codegen", "explicit_ode", "model_description", "modelica_data",
-                    "pymoca_compat")
+EXPORTER_MODULES = ("build", "codegen", "explicit_ode", "gated_c", "model_description",
+                    "modelica_data", "pymoca_compat")
 
 
 def source_files(modelica_dir: Path, fmu_dir: Path) -> list[Path]:
@@ -104,9 +104,6 @@ def build_fmu(output: Path | None = None, modelica_dir: Path | None = None,
     modelica_dir = Path(modelica_dir or default_modelica)
     fmu_dir = Path(fmu_dir or default_fmu_dir)
     output = Path(output or default_output)
-    if not output.parent.is_dir():
-        raise FileNotFoundError(f"cannot write {output}: the directory {output.parent} does not "
-                                f"exist")
     start = time.perf_counter()
     modelica_data.write_generated(modelica_dir / MODEL_NAME.split(".")[0])
     digest = source_hash(modelica_dir, fmu_dir)
