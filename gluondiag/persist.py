@@ -316,7 +316,51 @@ def _describe(estimator) -> dict:
     layout = channel_layout(estimator)
     if layout is not None:
         description["channels"] = layout
+    if _components(estimator) or _pipeline_steps(estimator):
+        description["outline"] = outline(estimator)
     return description
+
+
+def outline(estimator, depth: int = 0) -> str:
+    """What an estimator is made of, in one line: a pipeline's steps in order (``a → b``) and a
+    composite's parts (parameters and fitted attributes that are estimators), nested.
+
+    >>> from sklearn.pipeline import make_pipeline
+    >>> from sklearn.preprocessing import StandardScaler
+    >>> from sklearn.svm import SVC
+    >>> outline(make_pipeline(StandardScaler(), SVC()))
+    'Pipeline(standardscaler: StandardScaler → svc: SVC)'
+    """
+    name = type(estimator).__name__
+    if depth > 4:
+        return name
+    steps = _pipeline_steps(estimator)
+    if steps:
+        return f"{name}({' → '.join(f'{key}: {outline(step, depth + 1)}' for key, step in steps)})"
+    parts = _components(estimator)
+    if not parts:
+        return name
+    return f"{name}({', '.join(f'{key}={outline(part, depth + 1)}' for key, part in parts)})"
+
+
+def _pipeline_steps(estimator) -> list:
+    steps = getattr(estimator, "steps", None)
+    if isinstance(steps, list) and steps and all(isinstance(s, tuple) and len(s) == 2 for s in steps):
+        return steps
+    return []
+
+
+def _components(estimator) -> list:
+    """(name, estimator) of the parameters and fitted attributes that are estimators."""
+    is_estimator = lambda value: hasattr(value, "fit") and not isinstance(value, type)  # noqa: E731
+    try:
+        params = estimator.get_params(deep=False)
+    except (AttributeError, TypeError):
+        return []
+    parts = [(key, value) for key, value in params.items() if is_estimator(value)]
+    fitted = [(key, value) for key, value in vars(estimator).items()
+              if key.endswith("_") and not key.startswith("_") and is_estimator(value)]
+    return parts + fitted
 
 
 def fitted_attribute(estimator, name):

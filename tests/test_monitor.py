@@ -1,5 +1,7 @@
 """gluondiag.monitor, `gluondiag monitor`, and the FMU's fault onset that switches faults on."""
 
+import re
+
 import numpy as np
 
 from gluondiag.channels import ACCELEROMETERS
@@ -125,6 +127,27 @@ def test_cli_prints_a_readable_line_per_hop(artifact, gluondiag_main, capsys):
         assert len(row) == 10 and float(row[-1]) > 0 and row[8] == "1"
         assert row[7] == ("3=IF" if float(row[0]) >= 1.5 else "Norm")
     assert "x real time" in lines[-1] and "predict latency median" in lines[-1]
+
+
+def test_cli_reports_the_overall_real_time_factor_beside_the_plants(artifact, gluondiag_main,
+                                                                     capsys):
+    assert gluondiag_main(["monitor", "--model", str(artifact), "--duration", "0.5"]) == 0
+    last = capsys.readouterr().out.splitlines()[-1]
+    simulated, wall = (float(v) for v in re.findall(r"simulated ([\d.]+) s in ([\d.]+) s", last)[0])
+    overall, plant = (float(v) for v in re.findall(r"\(([\d.]+)x real time; the plant alone "
+                                                    r"([\d.]+)x\)", last)[0])
+    # the wall time is printed to 10 ms, the factors to 0.1
+    assert simulated / (wall + 0.005) - 0.05 <= overall <= simulated / (wall - 0.005) + 0.05
+    assert plant >= overall
+
+
+def test_cli_warns_of_an_onset_past_the_end_and_of_a_diagnosis_slower_than_the_hop(
+        artifact, gluondiag_main, capsys):
+    assert gluondiag_main(["monitor", "--model", str(artifact), "--fault", "3=IF", "--fault-at",
+                           "99", "--duration", "0.1003", "--hop", "0.0001"]) == 0
+    err = capsys.readouterr().err
+    assert "--fault-at 99 s is at or past the end of the run (0.1003 s)" in err
+    assert "longer than the hop (0.1 ms): at real time it cannot keep up" in err
 
 
 def test_cli_help_has_an_example(gluondiag_main, capsys):

@@ -148,10 +148,15 @@ def test_manifest_describes_estimator_versions_and_payload(tmp_path, diagnoser):
 def test_manifest_of_pipelines_and_plain_objects(tmp_path):
     baseline = make_baseline("envelope", features__fs=FS)
     estimator = persist.save(baseline, tmp_path / "baseline.zip")["estimator"]
+    outline = estimator.pop("outline")
     assert estimator == {"class": "sklearn.pipeline.Pipeline", "fs": FS}  # unfitted: no shape
+    assert outline.startswith("Pipeline(features: ") and " → " in outline
     X = np.random.default_rng(0).normal(size=(8, 64, 3))
     fitted = persist.save(baseline.fit(X, np.arange(8) % 2), tmp_path / "fitted.zip")
     assert fitted["estimator"]["n_channels_in_"] == 3 and fitted["estimator"]["classes_"] == [0, 1]
+    two_stage = TwoStageDiagnoser(locator=make_baseline("nbc"), typer=make_baseline("svm"), fs=FS)
+    parts = persist.save(two_stage, tmp_path / "two.zip")["estimator"]["outline"]
+    assert parts.startswith("TwoStageDiagnoser(locator=Pipeline(") and "typer=Pipeline(" in parts
     plain = persist.save({"a": 1}, tmp_path / "plain.zip")["estimator"]
     assert plain == {"class": "builtins.dict", "fs": None}
     assert persist.load(tmp_path / "plain.zip") == {"a": 1}

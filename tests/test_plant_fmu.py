@@ -36,7 +36,7 @@ def test_the_staleness_check_sees_a_changed_source(tmp_path):
     shutil.copytree(MODELICA_DIR, copy)
     before = build.source_hash(copy, FMU_DIR)
     model = copy / "GluonRobot" / "HousingChain.mo"
-    model.write_text(model.read_text().replace("zeta(min = 0, max = 1) = 0.03", "zeta(min = 0, max = 1) = 0.04"))
+    model.write_text(model.read_text().replace(") = 0.03 \"damping", ") = 0.04 \"damping"))
     assert build.source_hash(copy, FMU_DIR) != before
 
 
@@ -52,6 +52,16 @@ def test_array_variables_keep_their_declared_units():
     for j in range(1, 7):
         assert units[f"fault_onset[{j}]"] == "s" and units[f"defect_width[{j}]"] == "m"
         assert units[f"acc[{j}]"] == "m/s2" and units[f"tau_ff[{j}]"] == "N.m"
+
+
+def test_every_real_parameter_input_and_output_has_a_unit():
+    description = read_model_description(str(FMU_PATH))
+    real = [v for v in description.modelVariables if v.type == "Real"
+            and v.causality in ("parameter", "input", "output")]
+    assert len(real) > 60
+    assert [v.name for v in real if not v.unit] == []  # dimensionless ones declare unit="1"
+    units = {v.name: v.unit for v in real}
+    assert units["housings.zeta"] == units["bearings.slip"] == "1"
 
 
 def test_fmpy_simulate_runs_motion_1_with_defaults(tmp_path):

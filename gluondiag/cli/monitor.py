@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 import numpy as np
 
@@ -42,19 +43,29 @@ def _monitor(args) -> int:
                         noise_std=args.noise, seed=args.seed,
                         fs=args.fs or expected.fs or DEFAULT_FS_HZ)
     updates = monitor(args.model, scenario, hop=args.hop, realtime=args.realtime)
+    if args.fault_at is not None and args.fault_at >= scenario.total_duration():
+        print(f"gluondiag monitor: warning: --fault-at {args.fault_at:g} s is at or past the end "
+              f"of the run ({scenario.total_duration():g} s): no fault will appear",
+              file=sys.stderr)
     onset = f" from {args.fault_at:g} s" if args.fault_at else ""
     print(f"monitoring motion {args.motion} for {scenario.total_duration():g} s, faults "
           f"{args.fault}{onset}: {expected.n_steps}-sample windows at {scenario.fs:g} Hz "
           f"every {args.hop:g} s (* = differs from the truth)")
     print(_header(N_JOINTS), flush=True)
-    latencies, step_ms = [], 0.0
+    latencies, step_ms, slow = [], 0.0, False
     for last in updates:
         print(_line(last), flush=True)
         latencies.append(last.latency_ms)
         step_ms += last.step_ms
+        if last.latency_ms > 1e3 * args.hop and not slow:
+            slow = True
+            print(f"gluondiag monitor: warning: a diagnosis took {last.latency_ms:.0f} ms, longer "
+                  f"than the hop ({1e3 * args.hop:g} ms): at real time it cannot keep up "
+                  f"(choose a longer --hop)", file=sys.stderr)
     simulated = scenario.total_duration()
-    print(f"simulated {simulated:g} s in {last.wall_s:.2f} s of wall time (plant "
-          f"{simulated / (step_ms / 1e3):.0f}x real time); predict latency median "
+    print(f"simulated {simulated:g} s in {last.wall_s:.2f} s of wall time "
+          f"({simulated / last.wall_s:.1f}x real time; the plant alone "
+          f"{simulated / (step_ms / 1e3):.1f}x); predict latency median "
           f"{np.median(latencies):.1f} ms, max {max(latencies):.1f} ms")
     return EXIT_OK
 

@@ -2,10 +2,10 @@ within GluonRobot;
 model HousingChain "Radial vibration of the six motor housings, each coupled to its neighbours"
   parameter Real mass[6](each unit = "kg", each min = 1e-3) = {0.8, 0.6, 0.45, 0.35, 0.3, 0.2} "vibrating mass of each housing";
   parameter Real f1[6](each unit = "Hz", each min = 1) = {1800, 2000, 2300, 2600, 2900, 3200} "first radial mode of each housing";
-  parameter Real f2_ratio(min = 1) = 1.2 "second radial mode / first";
+  parameter Real f2_ratio(unit = "1", min = 1) = 1.2 "second radial mode / first";
   parameter Real axis_angle(unit = "rad") = 0.5236 "angle of the first mode's axis from the sensor (Y) axis";
-  parameter Real zeta(min = 0, max = 1) = 0.03 "damping ratio of the housing modes";
-  parameter Real coupling(min = 0) = 0.15 "stiffness to each neighbour / own first-mode stiffness";
+  parameter Real zeta(unit = "1", min = 0, max = 1) = 0.03 "damping ratio of the housing modes";
+  parameter Real coupling(unit = "1", min = 0) = 0.15 "stiffness to each neighbour / own first-mode stiffness";
   input Real Fy[6](each unit = "N") "radial force along Y";
   input Real Fz[6](each unit = "N") "radial force along Z";
   output Real acc_y[6](each unit = "m/s2") "housing acceleration along Y, the sensor axis";

@@ -5,9 +5,9 @@ model MotorBearings "6205-2RS motor bearings of the six joints: defect impact tr
   parameter Real widths[6](each unit = "m", each min = 0, each max = 0.004) = fill(0.0005, 6) "defect width per joint";
   parameter Real onsets[6](each unit = "s", each min = 0) = fill(0, 6) "time from which each joint's defect is present (impacts that begin earlier are left out)";
   parameter Integer key = 1 "seed of slip jitter, impact amplitudes, shaft angles and background";
-  parameter Real impact_gain(min = 0) = 1 "scale of every defect impact force";
-  parameter Real slip(min = 0, max = 0.1) = 0.015 "rms relative jitter of the ball-pass intervals";
-  parameter Real spread(min = 0, max = 1) = 0.1 "relative spread of the impact amplitudes";
+  parameter Real impact_gain(unit = "1", min = 0) = 1 "scale of every defect impact force";
+  parameter Real slip(unit = "1", min = 0, max = 0.1) = 0.015 "rms relative jitter of the ball-pass intervals";
+  parameter Real spread(unit = "1", min = 0, max = 1) = 0.1 "relative spread of the impact amplitudes";
   parameter Real impact_duration(unit = "s", min = 1e-6) = 0.0001 "length of one impact pulse";
   parameter Real background(unit = "N", min = 0) = 0.01 "rms healthy broadband force at the reference shaft frequency";
   parameter Real background_rate(unit = "Hz", min = 1) = 50000 "rate of independent background samples";
