@@ -20,6 +20,7 @@ import pytest
 import torch
 from sklearn.linear_model import LogisticRegression
 
+import gluondiag
 from gluondiag import labels, persist
 from gluondiag.pipeline import TwoStageDiagnoser, make_baseline, make_locator, make_typer
 
@@ -313,6 +314,16 @@ def test_incompatible_package_versions_are_refused_unless_allowed(artifact):
     with pytest.warns(UserWarning, match="incompatible versions"):
         clf = persist.load(path, allow_version_mismatch=True)
     assert clf.predict([[1.0]]).tolist() == [1]
+
+
+def test_artifacts_of_gluondiag_0_1_are_refused(artifact):
+    """0.2 moved and changed classes (EnvelopeSpectrumFeatures, fitted attributes): a 0.1
+    artifact would fail or mislead after unpickling, so the release check stops it first."""
+    path, _ = artifact
+    assert persist._release_series(gluondiag.__version__) == (0, 2)
+    edit_manifest(path, lambda m: m["versions"].update(gluondiag="0.1.0"))
+    with pytest.raises(persist.ArtifactError, match=r"gluondiag 0\.1\.0 \(running 0\.2"):
+        persist.load(path)
 
 
 def test_compatible_versions_load(artifact):

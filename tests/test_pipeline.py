@@ -13,10 +13,10 @@ from sklearn.pipeline import Pipeline
 from sklearn.utils.estimator_checks import parametrize_with_checks
 
 from gluondiag import labels
+from gluondiag.features import EnvelopeSpectrumFeatures
 from gluondiag.nets import DCNNClassifier, LSTMClassifier
 from gluondiag.pipeline import (
     BASELINES,
-    EnvelopeSpectrumFeatures,
     JointMaskClassifier,
     TwoStageDiagnoser,
     make_baseline,

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from sklearn.base import BaseEstimator, TransformerMixin
 
-from ._validation import validate_windows
+from ..validation import validate_windows
 
 
 class WindowTransformer(TransformerMixin, BaseEstimator):

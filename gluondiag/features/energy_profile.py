@@ -7,7 +7,7 @@ from scipy import signal
 from sklearn.utils.validation import check_is_fitted
 
 from ._base import WindowTransformer
-from ._validation import check_positive_int, check_sampling_rate
+from ..validation import check_positive_int, check_sampling_rate
 from .envelope import BATCH_WINDOWS, bandpass_sos
 
 # Energies below this (squared window units) count as this in the logarithm.

@@ -7,7 +7,7 @@ from scipy import fft, signal
 from sklearn.utils.validation import check_is_fitted
 
 from ._base import WindowTransformer
-from ._validation import check_band, check_positive_int, check_sampling_rate
+from ..validation import check_band, check_positive_int, check_sampling_rate
 
 ANTIALIAS_ORDER = 8  # scipy.signal.decimate's Chebyshev type I default
 MAX_DECIMATION_STAGE = 13  # scipy.signal.decimate: "call decimate multiple times" above 13

@@ -39,7 +39,7 @@ from .. import channels as layouts
 from ..bearing import BEARING_6205_2RS, RESONANCE_BAND_HZ, BallBearing
 from ..labels import N_JOINTS
 from ._base import WindowTransformer
-from ._validation import check_band, check_positive_int, check_sampling_rate
+from ..validation import check_band, check_positive_int, check_sampling_rate
 
 BATCH_WINDOWS = 8  # windows whose short-time power is held at a time (~4.5 MB each at 10 kHz)
 FLOOR_BINS = 2.1  # a line's floor needs bins up to ~2 resolutions away: revolutions >= 2.1/half

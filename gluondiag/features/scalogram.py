@@ -11,7 +11,7 @@ from sklearn.utils.validation import check_is_fitted
 from ._base import WindowTransformer
 from ._fft_cwt import FilterBank
 from ._resize import BandedResampler, resize_matrix
-from ._validation import check_band, check_positive_int, check_sampling_rate
+from ..validation import check_band, check_positive_int, check_sampling_rate
 
 # Without scales or a band: from Nyquist down five octaves, in cycles per sample
 # (156 Hz … 5 kHz at 10 kHz sampling, which holds the structural resonances).

@@ -10,7 +10,7 @@ from scipy.special import entr
 from sklearn.utils.validation import check_is_fitted
 
 from ._base import WindowTransformer
-from ._validation import check_positive_int
+from ..validation import check_positive_int
 
 
 class WaveletPacketEnergy(WindowTransformer):

@@ -22,7 +22,7 @@ from skorch import NeuralNetClassifier
 from skorch.callbacks import EarlyStopping, EpochScoring, GradientNormClipping
 from skorch.dataset import ValidSplit
 
-from gluondiag.features._validation import check_positive_int
+from gluondiag.validation import check_positive_int
 
 # Patience for early_stopping=True: skorch's EarlyStopping default.
 DEFAULT_PATIENCE = 5

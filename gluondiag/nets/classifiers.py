@@ -6,7 +6,7 @@ import numpy as np
 import torch
 from sklearn.utils.validation import check_array, validate_data
 
-from gluondiag.features._validation import validate_windows
+from gluondiag.validation import validate_windows
 
 from ._base import NetClassifier, fill_docstring
 from .backbones import TorchvisionBackbone

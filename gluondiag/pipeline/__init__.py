@@ -9,12 +9,10 @@
 - :func:`make_locator`, :func:`make_typer`: its default stages, ready to tune.
 - :func:`make_baseline`: the classical comparisons ("svm", "nbc", "bpnn" on wavelet-packet
   energies, as in the paper) and the physics baseline ("envelope", on squared envelope
-  spectra), as scikit-learn pipelines.
-- :class:`EnvelopeSpectrumFeatures`: squared-envelope-spectrum band levels (a transformer).
+  spectra, :class:`gluondiag.features.EnvelopeSpectrumFeatures`), as scikit-learn pipelines.
 - :class:`JointMaskClassifier`: one binary classifier per joint, the multi-label stage 1.
 """
 
-from .envelope_features import EnvelopeSpectrumFeatures
 from .factories import BASELINES, impact_band, make_baseline, make_locator, make_typer
 from .evidence import JointEvidence, JointVerdict
 from .joint_diagnoser import JointDiagnoser
@@ -23,7 +21,6 @@ from .two_stage import TwoStageDiagnoser
 
 __all__ = [
     "BASELINES",
-    "EnvelopeSpectrumFeatures",
     "JointDiagnoser",
     "JointEvidence",
     "JointVerdict",

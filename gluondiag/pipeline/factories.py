@@ -19,12 +19,11 @@ from gluondiag.features import (
     BandEnergyProfile,
     CWTScalogram,
     EnvelopeDemodulator,
+    EnvelopeSpectrumFeatures,
     SequenceScaler,
     WaveletPacketEnergy,
 )
 from gluondiag.nets import DCNNClassifier, LSTMClassifier
-
-from .envelope_features import EnvelopeSpectrumFeatures
 
 # Stage-2 images: 64 scales resized to 64x64 and a two-layer-per-block DenseNet keep the
 # two stages within DESIGN §6's 10 ms per window on one CPU core (benchmarks/bench_pipeline.py).

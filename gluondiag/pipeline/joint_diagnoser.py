@@ -14,7 +14,7 @@ from sklearn.utils.validation import check_consistent_length, check_is_fitted
 from .. import channels as layouts
 from .. import labels
 from ..features import OrderTrackingFeatures
-from ..features._validation import check_sampling_rate, validate_windows
+from ..validation import check_sampling_rate, validate_windows
 from .evidence import JointEvidence, JointVerdict, false_alarm_thresholds
 from .per_joint import PerJointClassifierMixin, check_fault_codes
 

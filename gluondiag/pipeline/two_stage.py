@@ -8,7 +8,7 @@ from sklearn.utils.validation import check_consistent_length, check_is_fitted
 
 from gluondiag import channels as layouts
 from gluondiag import labels
-from gluondiag.features._validation import check_sampling_rate, validate_windows
+from gluondiag.validation import check_sampling_rate, validate_windows
 
 from .factories import make_locator, make_typer
 from .joint_mask import JointMaskClassifier

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 from sklearn.utils.validation import check_is_fitted
 
-from gluondiag.features import squared_envelope_spectrum
-from gluondiag.features._base import WindowTransformer
-from gluondiag.features._validation import check_band, check_positive_int, check_sampling_rate
+from ..validation import check_band, check_positive_int, check_sampling_rate
+from ._base import WindowTransformer
+from .envelope import squared_envelope_spectrum
 
 STATISTICS = ("energy", "peak")
 # Band values are returned in decibels; a silent band is read as this value, so an all-zero

@@ -1,4 +1,9 @@
-"""The one input check of the feature transformers, and the parameter checks they share."""
+"""Input and parameter checks shared by the estimators (``features``, ``nets``, ``pipeline``).
+
+:func:`validate_windows` is the one check of a batch of windows (n_windows, n_steps,
+n_channels); the ``check_*`` functions validate the parameters they share (rates, bands,
+positive integers), each with an error that names the parameter.
+"""
 
 from __future__ import annotations
 
