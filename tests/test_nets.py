@@ -325,6 +325,31 @@ def test_validation_split_scores_decoded_labels():
     assert last["valid_acc"] >= 0.9  # compares class indices with encoded targets
 
 
+def test_groups_hold_out_whole_runs_for_validation():
+    X, y = impulse_trains(90, seed=1, labels=["JF1", "JF2", "JF3"])
+    runs = np.repeat(np.arange(9), 10)  # nine runs of ten windows
+    clf = CNN1DClassifier(validation_fraction=0.3, max_epochs=2, random_state=0)
+    clf.fit(X, y, groups=runs)
+    held_out = clf.validation_groups_
+    assert 1 <= len(held_out) < 9 and set(held_out) <= set(runs)
+    valid = sum(batch.get("valid_batch_size", 0) for batch in clf.history[-1]["batches"])
+    assert valid == 10 * len(held_out)  # every window of the held-out runs, no other
+    assert CNN1DClassifier(validation_fraction=0.3, max_epochs=1).fit(X, y).validation_groups_ is None
+    again = CNN1DClassifier(validation_fraction=0.3, max_epochs=2, random_state=0)
+    assert again.fit(X, y, groups=runs).validation_groups_.tolist() == held_out.tolist()
+
+
+@pytest.mark.parametrize("params, groups, message", [
+    ({}, np.repeat(np.arange(9), 10), "set validation_fraction > 0"),
+    ({"validation_fraction": 0.2}, np.zeros(90), "holds one run"),
+    ({"validation_fraction": 0.2}, np.arange(80), "groups has 80 entries for 90 samples"),
+])
+def test_bad_groups_are_refused(params, groups, message):
+    X, y = impulse_trains(90, seed=1, labels=["JF1", "JF2", "JF3"])
+    with pytest.raises(ValueError, match=message):
+        CNN1DClassifier(max_epochs=1, **params).fit(X, y, groups=groups)
+
+
 def test_early_stopping_stops_on_noise():
     X, _ = training_data(LSTMClassifier, n=80)
     y = np.random.default_rng(0).integers(2, size=80)  # nothing to learn

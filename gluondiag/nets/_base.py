@@ -9,6 +9,7 @@ import numpy as np
 import torch
 from sklearn.exceptions import NotFittedError
 from sklearn.metrics import accuracy_score
+from sklearn.model_selection import GroupShuffleSplit
 from sklearn.preprocessing import LabelEncoder
 from sklearn.utils import check_random_state
 from sklearn.utils.multiclass import check_classification_targets
@@ -21,6 +22,7 @@ from sklearn.utils.validation import (
 from skorch import NeuralNetClassifier
 from skorch.callbacks import EarlyStopping, EpochScoring, GradientNormClipping
 from skorch.dataset import ValidSplit
+from torch.utils.data import Subset
 
 from gluondiag.validation import check_positive_int
 
@@ -39,10 +41,11 @@ TRAINING_PARAMETERS = """\
     batch_size : int, default=32
         Samples per mini-batch, in training and in prediction.
     validation_fraction : float, default=0.0
-        Share of the training samples held out (stratified by class) to report
-        ``valid_loss`` and ``valid_acc`` after every epoch; 0 trains on all of them.
-        The split is by sample: overlapping windows of one run land on both sides, so
-        these scores are optimistic.
+        Share of the training samples held out to report ``valid_loss`` and ``valid_acc``
+        after every epoch; 0 trains on all of them. Without ``groups`` in ``fit`` the split
+        is by sample (stratified by class): overlapping windows of one run land on both
+        sides, so these scores are optimistic. ``fit(X, y, groups=runs)`` holds out whole
+        runs instead (about that share of them), as the held-out scores should be.
     early_stopping : bool or int, default=False
         An int n stops training once the validation loss has not improved for n epochs
         and restores the best epoch's weights (skorch's ``EarlyStopping``, callback name
@@ -168,7 +171,7 @@ class NetClassifier(NeuralNetClassifier):
 
     # --- training -------------------------------------------------------------------------
 
-    def fit(self, X, y):
+    def fit(self, X, y, groups=None):
         """Train a new module on ``X`` and labels ``y`` (continue it with ``warm_start``).
 
         Parameters
@@ -177,12 +180,17 @@ class NetClassifier(NeuralNetClassifier):
             Training inputs, shaped as the class documents.
         y : array-like of shape (n_samples,)
             Class labels, any hashable values (e.g. "SF1" or 3).
+        groups : array-like of shape (n_samples,), optional
+            The run (or any unit of independence) of each sample: the validation split
+            (``validation_fraction``) then holds out whole runs, which
+            ``validation_groups_`` lists. In a Pipeline: ``pipe.fit(X, y, <step>__groups=runs)``.
 
         Returns
         -------
         self
         """
-        return self._train(X, y, reset=not (self.warm_start and self.initialized_), classes=None)
+        return self._train(X, y, reset=not (self.warm_start and self.initialized_), classes=None,
+                           groups=groups)
 
     def partial_fit(self, X, y, classes=None):
         """Train for ``max_epochs`` more on ``X`` and ``y``; the first call starts a module.
@@ -203,17 +211,35 @@ class NetClassifier(NeuralNetClassifier):
         """
         return self._train(X, y, reset=not self.initialized_, classes=classes)
 
-    def _train(self, X, y, *, reset, classes):
+    def _train(self, X, y, *, reset, classes, groups=None):
         # Labels are checked before X, so that a bad y is reported as such.
         y = self._encode_labels(_check_targets(self, y), reset=reset, classes=classes)
         X = self._validate_X(X, reset=reset)
         check_consistent_length(X, y)
         self._check_training_parameters()
-        with _seeded_torch(self.random_state, self.device):
-            if reset:
-                self.initialize()
-            super().partial_fit(X, y)
+        self._split_groups = self._check_groups(groups, len(y))
+        self.validation_groups_ = None
+        try:
+            with _seeded_torch(self.random_state, self.device):
+                if reset:
+                    self.initialize()
+                super().partial_fit(X, y)
+        finally:
+            del self._split_groups  # a property of this call, not of the fitted model
         return self
+
+    def _check_groups(self, groups, n_samples: int):
+        if groups is None:
+            return None
+        if self.train_split is not None or not self.validation_fraction:
+            raise ValueError("groups sets the runs of the validation split: set "
+                             "validation_fraction > 0 (and no train_split)")
+        groups = column_or_1d(groups)
+        if len(groups) != n_samples:
+            raise ValueError(f"groups has {len(groups)} entries for {n_samples} samples")
+        if np.unique(groups).size < 2:
+            raise ValueError("groups holds one run: a validation split by run needs at least two")
+        return groups
 
     def _encode_labels(self, y: np.ndarray, *, reset: bool, classes) -> np.ndarray:
         """``y`` as int64 targets 0 … K-1; with ``reset``, learn the labels first."""
@@ -249,9 +275,18 @@ class NetClassifier(NeuralNetClassifier):
             )
 
     def get_split_datasets(self, X, y=None, **fit_params):
-        """Split off a stratified ``validation_fraction`` (skorch hook; see ``train_split``)."""
+        """Split off ``validation_fraction``, of whole runs where ``fit`` had ``groups``, else
+        stratified by class (skorch hook; see ``train_split``)."""
         if self.train_split is not None or not self.validation_fraction:
             return super().get_split_datasets(X, y, **fit_params)
+        groups = getattr(self, "_split_groups", None)
+        if groups is not None:
+            splitter = GroupShuffleSplit(n_splits=1, test_size=self.validation_fraction,
+                                         random_state=self.random_state)
+            train, valid = next(splitter.split(np.zeros(len(groups)), groups=groups))
+            self.validation_groups_ = np.unique(groups[valid])
+            dataset = self.get_dataset(X, y)
+            return Subset(dataset, train), Subset(dataset, valid)
         split = ValidSplit(
             self.validation_fraction, stratified=True, random_state=self.random_state
         )
