@@ -149,7 +149,9 @@ def test_train_on_a_stage2_dataset_defaults_to_the_dcnn_on_labels(jf_data, model
     path = models / "dcnn.zip"
     code, out, _ = run_cli(capsys, "train", jf_data, "-o", path, "--budget", "tiny")
     assert code == 0 and "training DCNN" in out and "test accuracy" in out
-    assert out.count("train_loss") == 1  # the net's epoch lines; --quiet drops them
+    epochs = [line for line in out.splitlines() if line.strip().startswith("epoch ")]
+    assert epochs and "train_loss" in epochs[0] and epochs[-1].endswith("done)")
+    assert "\x1b[" not in out  # plain text: no colour codes in piped output
     code, out, _ = run_cli(capsys, "train", jf_data, "-o", path, "--budget", "tiny", "-q")
     assert code == 0 and "train_loss" not in out
     manifest = persist.read_manifest(path)

@@ -325,6 +325,15 @@ def test_validation_split_scores_decoded_labels():
     assert last["valid_acc"] >= 0.9  # compares class indices with encoded targets
 
 
+def test_verbose_prints_a_plain_line_per_epoch_with_the_time_left(capsys):
+    X, y = impulse_trains(40, seed=1, labels=["a", "b", "c"])
+    CNN1DClassifier(max_epochs=3, verbose=1, validation_fraction=0.25, random_state=0).fit(X, y)
+    lines = capsys.readouterr().out.splitlines()
+    assert [line.split(":")[0].strip() for line in lines] == ["epoch 1/3", "epoch 2/3", "epoch 3/3"]
+    assert "train_loss" in lines[0] and "valid_acc" in lines[0] and "s left)" in lines[0]
+    assert lines[-1].endswith("done)") and not any("\x1b" in line for line in lines)
+
+
 def test_groups_hold_out_whole_runs_for_validation():
     X, y = impulse_trains(90, seed=1, labels=["JF1", "JF2", "JF3"])
     runs = np.repeat(np.arange(9), 10)  # nine runs of ten windows

@@ -111,13 +111,17 @@ def test_cli_simulate_bad_input_exits_1_with_a_message(argv, message, capsys):
     assert message in capsys.readouterr().err
 
 
-def test_cli_build_fmu_writes_a_valid_fmu(tmp_path):
+def test_cli_build_fmu_writes_a_valid_fmu(tmp_path, capsys):
     from fmpy.validation import validate_fmu
 
     out = tmp_path / "rebuilt.fmu"
     assert main(["build-fmu", "-o", str(out)]) == 0
+    steps = capsys.readouterr().out.splitlines()
+    assert steps[0].startswith("  generating the Modelica constants (") and len(steps) == 6
+    assert steps[-1].startswith(f"built {out} in ")
     assert validate_fmu(str(out)) == []
     signals = simulate(Scenario(duration=0.2), fmu_path=out)
     assert np.all(np.isfinite(signals.acc))
     again = build_fmu(output=tmp_path / "again" / "rebuilt.fmu")  # reproducible: the same bytes
     assert again.path.read_bytes() == out.read_bytes()
+    assert capsys.readouterr().out == ""  # the API logs only when given log=

@@ -22,7 +22,7 @@ def _torques(args) -> int:
 def _build_fmu(args) -> int:
     from ..plant import build_fmu
 
-    report = build_fmu(output=args.output)
+    report = build_fmu(output=args.output, log=None if args.quiet else print)
     print(f"built {report.path} in {report.seconds:.1f} s: {report.n_slow} slow and "
           f"{report.n_fast} fast states; source hash {report.source_hash[:12]}")
     return EXIT_OK
@@ -66,6 +66,7 @@ def register(commands) -> None:
         "co-simulation FMU with embedded motions 1 and 2.",
         epilog="example: gluondiag build-fmu")
     build.add_argument("-o", "--output", default=None, help="FMU to write (default fmu/fault_robot.fmu)")
+    build.add_argument("-q", "--quiet", action="store_true", help="no step lines")
     build.set_defaults(run=_build_fmu)
 
     sim = commands.add_parser(

@@ -109,16 +109,24 @@ def reproduce(out, scale: str = "small", *, seed: int = 0, n_jobs: int | None = 
     start = time.perf_counter()
     report = Report(out, f"gluondiag reproduce — scale {scale}")
     report.text(_INTRODUCTION)
-    _signals_section(ctx, report)
-    stage1 = _stage_section(ctx, report, 1)
-    stage2 = _stage_section(ctx, report, 2)
-    _backbone_section(ctx, report)
-    _cross_motion_section(ctx, report, stage1, stage2)
-    _noise_section(ctx, report, stage1, stage2)
-    _sampling_section(ctx, report, stage1, stage2)
-    _two_stage_section(ctx, report)
-    joint_diagnosis_section(ctx, report)
-    _datasets_section(ctx, report)
+    stages = {}
+    sections = [
+        ("Fig. 10: signals", lambda: _signals_section(ctx, report)),
+        ("stage 1: Table 5, Fig. 11", lambda: stages.update({1: _stage_section(ctx, report, 1)})),
+        ("stage 2: Table 9, Fig. 12", lambda: stages.update({2: _stage_section(ctx, report, 2)})),
+        ("Table 8: backbones", lambda: _backbone_section(ctx, report)),
+        ("motion transfer", lambda: _cross_motion_section(ctx, report, stages[1], stages[2])),
+        ("noise", lambda: _noise_section(ctx, report, stages[1], stages[2])),
+        ("sampling rate", lambda: _sampling_section(ctx, report, stages[1], stages[2])),
+        ("two-stage pipelines", lambda: _two_stage_section(ctx, report)),
+        ("per-joint diagnosis", lambda: joint_diagnosis_section(ctx, report)),
+        ("datasets", lambda: _datasets_section(ctx, report)),
+    ]
+    for k, (title, run_section) in enumerate(sections, 1):
+        if progress:
+            log(f"[{k}/{len(sections)}] {title} ({(time.perf_counter() - start) / 60:.1f} min "
+                f"so far)")
+        run_section()
     ctx.timings["total"] = time.perf_counter() - start
     report.heading("Run time")
     report.table(["step", "seconds"], [(k, f"{v:.1f}") for k, v in ctx.timings.items()])

@@ -20,7 +20,7 @@ from sklearn.utils.validation import (
     column_or_1d,
 )
 from skorch import NeuralNetClassifier
-from skorch.callbacks import EarlyStopping, EpochScoring, GradientNormClipping
+from skorch.callbacks import Callback, EarlyStopping, EpochScoring, GradientNormClipping
 from skorch.dataset import ValidSplit
 from torch.utils.data import Subset
 
@@ -64,7 +64,8 @@ TRAINING_PARAMETERS = """\
     device : str, default="cpu"
         Torch device: "cpu", "cuda", "cuda:1", ...
     verbose : int, default=0
-        1 prints skorch's table of losses and scores after every epoch.
+        1 prints a line after every epoch: its losses and scores, its time and the time
+        left for the remaining epochs (plain text, no colours).
     iterator_train__shuffle : bool, default=True
         Whether each epoch visits the training samples in a new random order.
     **kwargs
@@ -296,10 +297,9 @@ class NetClassifier(NeuralNetClassifier):
     def _default_callbacks(self):
         # skorch's valid_acc scorer would compare predict's decoded labels with encoded
         # targets; the replacement compares class indices.
-        callbacks = [
-            (name, _encoded_accuracy_scoring() if name == "valid_acc" else callback)
-            for name, callback in super()._default_callbacks
-        ]
+        replaced = {"valid_acc": _encoded_accuracy_scoring, "print_log": EpochLog}
+        callbacks = [(name, replaced[name]() if name in replaced else callback)
+                     for name, callback in super()._default_callbacks]
         if self._gradient_clip_norm is not None:
             clipping = GradientNormClipping(gradient_clip_value=self._gradient_clip_norm)
             callbacks.append(("gradient_clipping", clipping))
@@ -393,6 +393,26 @@ def _check_targets(estimator, y) -> np.ndarray:
 def _encoded_accuracy(net, X, y) -> float:
     """Accuracy of ``net`` on skorch's validation data, whose targets ``y`` are encoded."""
     return accuracy_score(y, NeuralNetClassifier.predict_proba(net, X).argmax(axis=1))
+
+
+class EpochLog(Callback):
+    """One plain line per epoch (with ``verbose``): losses, scores, its time, the time left.
+
+    Replaces skorch's coloured table, so that piped output and logs carry no escape codes.
+    """
+
+    def on_epoch_end(self, net, **kwargs):
+        if not net.verbose:
+            return
+        history = net.history
+        epoch, total = history[-1, "epoch"], net.max_epochs
+        scores = [f"{key} {history[-1, key]:.4f}" for key in
+                  ("train_loss", "valid_loss", "valid_acc") if key in history[-1]]
+        seconds = history[-1, "dur"]
+        left = (total - epoch) * float(np.mean(history[:, "dur"]))
+        ending = f"about {left:.0f} s left" if epoch < total else "done"
+        print(f"  epoch {epoch}/{total}: {', '.join(scores)} ({seconds:.1f} s; {ending})",
+              flush=True)
 
 
 def _encoded_accuracy_scoring() -> EpochScoring:

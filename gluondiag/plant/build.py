@@ -98,17 +98,27 @@ def _compile(sources: Path, library: Path) -> None:
 
 
 def build_fmu(output: Path | None = None, modelica_dir: Path | None = None,
-              fmu_dir: Path | None = None) -> BuildReport:
-    """Build the FMU (see the module docstring); returns where it went and what it took."""
+              fmu_dir: Path | None = None, log=None) -> BuildReport:
+    """Build the FMU (see the module docstring); returns where it went and what it took.
+
+    ``log``, a function of one string (e.g. ``print``), hears of each step as it starts.
+    """
+    def step(text: str) -> None:
+        if log is not None:
+            log(f"  {text} ({time.perf_counter() - start:.1f} s)")
+
     default_modelica, default_fmu_dir, default_output = default_paths()
     modelica_dir = Path(modelica_dir or default_modelica)
     fmu_dir = Path(fmu_dir or default_fmu_dir)
     output = Path(output or default_output)
     start = time.perf_counter()
+    step("generating the Modelica constants")
     modelica_data.write_generated(modelica_dir / MODEL_NAME.split(".")[0])
     digest = source_hash(modelica_dir, fmu_dir)
     guid = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, "gluondiag:" + digest)) + "}"
+    step("flattening the Modelica model (pymoca) and sorting its equations")
     model = explicit_ode.load(modelica_dir, MODEL_NAME)
+    step("generating C (CasADi, gated_c)")
     functions = codegen.model_functions(model)
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
@@ -120,7 +130,9 @@ def build_fmu(output: Path | None = None, modelica_dir: Path | None = None,
         for header in ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"):
             shutil.copy(_fmi_headers() / header, sources)
         library = tmp / f"{model_description.MODEL_IDENTIFIER}.so"
+        step("compiling")
         _compile(sources, library)
+        step("tabulating the motions and writing the FMU")
         tool = f"gluondiag {__version__} (pymoca, CasADi)"
         entries = {
             "modelDescription.xml": model_description.model_description(model, guid, tool).encode(),
