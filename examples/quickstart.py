@@ -29,9 +29,9 @@ def main(argv=None) -> None:
     model.fit(train.X, train.y, defect_width=train.defect_width, groups=train.groups)
     persist.save(model, args.out / "model.zip")
     model = persist.load(args.out / "model.zip")
-    print("predicted fault codes per joint:\n", model.predict(test.X[:3]))
-    print("true fault codes per joint:\n", np.asarray(test.y[:3]))
-    print("defect widths [mm]:\n", np.round(1e3 * model.predict_width(test.X[:3])[0], 2))
+    print("predicted fault codes per joint:\n", model.predict(test.X[-3:]))
+    print("true fault codes per joint:\n", np.asarray(test.y[-3:]))
+    print("defect widths [mm]:\n", np.round(1e3 * model.predict_width(test.X[-3:])[0], 2))
     print("scores on held-out runs:", model.stage_scores(test.X, test.y))
 
 

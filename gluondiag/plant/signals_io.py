@@ -141,7 +141,8 @@ def plot_signals(path, signals: Signals) -> Path:
         ax.grid(alpha=0.3)
     axes[-1].plot(signals.t, signals.q, lw=1)
     axes[-1].set_ylabel(f"q [{UNITS['q']}]")
-    axes[-1].legend([f"joint {j}" for j in range(1, N_JOINTS + 1)], ncol=6, fontsize=7)
+    axes[-1].legend([f"joint {j}" for j in range(1, N_JOINTS + 1)], ncol=6, fontsize=7,
+                    loc="upper right")  # "best" searches 100 000 points, slowly
     axes[-1].set_xlabel("time t [s]")
     axes[-1].grid(alpha=0.3)
     fig.tight_layout()
