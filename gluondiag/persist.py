@@ -336,7 +336,8 @@ def outline(estimator, depth: int = 0) -> str:
         return name
     steps = _pipeline_steps(estimator)
     if steps:
-        return f"{name}({' → '.join(f'{key}: {outline(step, depth + 1)}' for key, step in steps)})"
+        inner = " → ".join(f"{key}: {outline(step, depth + 1)}" for key, step in steps)
+        return f"{name}({inner})"
     parts = _components(estimator)
     if not parts:
         return name
@@ -345,7 +346,8 @@ def outline(estimator, depth: int = 0) -> str:
 
 def _pipeline_steps(estimator) -> list:
     steps = getattr(estimator, "steps", None)
-    if isinstance(steps, list) and steps and all(isinstance(s, tuple) and len(s) == 2 for s in steps):
+    pairs = isinstance(steps, list) and all(isinstance(s, tuple) and len(s) == 2 for s in steps)
+    if pairs and steps:
         return steps
     return []
 
