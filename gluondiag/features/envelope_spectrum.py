@@ -67,7 +67,7 @@ class EnvelopeSpectrumFeatures(WindowTransformer):
     Examples
     --------
     >>> import numpy as np
-    >>> from gluondiag.pipeline import EnvelopeSpectrumFeatures
+    >>> from gluondiag.features import EnvelopeSpectrumFeatures
     >>> t = np.arange(1_000) / 10_000.0
     >>> am = (1 + np.cos(2 * np.pi * 120.0 * t)) * np.sin(2 * np.pi * 3_000.0 * t)
     >>> X = am[np.newaxis, :, np.newaxis]
