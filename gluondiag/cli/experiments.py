@@ -58,7 +58,7 @@ def register(commands) -> None:
         "(stage 2) on run-grouped splits, and write report.md with the analogues of Fig. 10-12 "
         "and Tables 5, 8 and 9 beside the paper's numbers, plus motion transfer, noise and "
         "sampling-rate studies.",
-        epilog="example: gluondiag reproduce --scale small -o report -j 2   (about 15 min on "
-        "2 cores; --scale paper is the paper's sizes, a GPU is advised)")
+        epilog="example: gluondiag reproduce --scale small -o report   (83 min and 19 GB of "
+        "disk on 2 cores, measured; --scale paper is the paper's sizes, a GPU is advised)")
     _add_common(reproduce, REPRODUCE_SCALES, "gluondiag-report")
     reproduce.set_defaults(run=_reproduce)
