@@ -6,9 +6,10 @@ model.c holds the code of seven functions (prefixed ``model_``):
 * ``fast_matrix(p) -> Aᵀ`` (so the column-major output reads as row-major A);
 * ``slow_rhs(t, xs, u, p, pc)``, ``fast_force(t, xs, u, p, pc)`` (its non-zero rows only) and
   ``initial(u, p)``;
-* the outputs in two parts: ``outputs_slow(t, xs, xf, u, p, pc) -> cut``, their smooth part that
-  reads neither t nor x_f (the rigid body's accelerations, the drive torques), which the wrapper
-  evaluates on the slow grid and interpolates linearly, and ``outputs(t, xs, xf, u, p, pc, cut)``.
+* the outputs in two parts: ``outputs_slow(t, xs, xf, u, p, pc) -> cut``, their costly smooth
+  part that reads neither t nor x_f (the rigid body's specific force at the sensors), which the
+  wrapper evaluates on the slow grid and interpolates linearly, and
+  ``outputs(t, xs, xf, u, p, pc, cut)``.
 
 The once-per-run functions are CasADi's code; the per-step ones are ``gated_c``'s, which skips
 the work of switched-off impact terms (same operations, same results).

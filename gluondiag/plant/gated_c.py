@@ -34,21 +34,6 @@ _NOT_SMOOTH = {ca.OP_FLOOR, ca.OP_CEIL, ca.OP_LT, ca.OP_LE, ca.OP_EQ, ca.OP_NE, 
                ca.OP_FMAX, ca.OP_FMOD, ca.OP_REMAINDER, ca.OP_COPYSIGN}
 
 
-def _instructions(f: ca.Function) -> list[tuple[int, list[int], list[int], float]]:
-    producer: dict[int, int] = {}
-    program = []
-    for k in range(f.n_instructions()):
-        op, inputs, outputs = f.instruction_id(k), f.instruction_input(k), f.instruction_output(k)
-        if op in (ca.OP_INPUT, ca.OP_CONST):
-            args = list(inputs)
-        else:
-            args = [producer[w] for w in inputs]
-        program.append((op, args, list(outputs), f.instruction_constant(k)))
-        if op != ca.OP_OUTPUT:
-            producer[outputs[0]] = k
-    return program
-
-
 def _zero_switches(program) -> list[frozenset]:
     """Per instruction: the conditions whose being off makes its value zero."""
     none = frozenset()
@@ -160,7 +145,15 @@ def instructions(f: ca.Function) -> list[tuple[int, list[int], list[int], float]
     inputs of an operation are the indices of the instructions that produced them."""
     if not f.is_a("SXFunction"):
         raise ValueError(f"gated C needs an SX function, got {f.class_name()}")
-    return _instructions(f)
+    producer: dict[int, int] = {}  # work slot -> the instruction that wrote it last
+    program = []
+    for k in range(f.n_instructions()):
+        op, inputs, outputs = f.instruction_id(k), f.instruction_input(k), f.instruction_output(k)
+        args = list(inputs) if op in (ca.OP_INPUT, ca.OP_CONST) else [producer[w] for w in inputs]
+        program.append((op, args, list(outputs), f.instruction_constant(k)))
+        if op != ca.OP_OUTPUT:
+            producer[outputs[0]] = k
+    return program
 
 
 def split_slow(program, fast_inputs: set[int], cut_input: int, min_operations: int = 50):
