@@ -9,7 +9,7 @@ import pytest
 
 from gluondiag import persist
 from gluondiag.cli import main
-from gluondiag.experiments import DEMO_SCALES, REPRODUCE_SCALES, zoo
+from gluondiag.experiments import DEMO_SCALES, PROTOCOLS, REPRODUCE_SCALES, zoo
 from gluondiag.experiments.demo import run_demo
 from gluondiag.experiments.evaluation import add_noise, count_parameters
 from gluondiag.experiments.report import Report, markdown_table
@@ -25,9 +25,10 @@ REPORT_SECTIONS = (
 
 
 def test_scales_are_the_datasets_scales():
-    from gluondiag.data import SCALES
+    from gluondiag.data import PROTOCOLS as data_protocols, SCALES
 
     assert REPRODUCE_SCALES == SCALES and set(DEMO_SCALES) <= set(SCALES)
+    assert PROTOCOLS == data_protocols
 
 
 @pytest.mark.parametrize("stage, names", [(1, zoo.STAGE1_MODELS), (2, zoo.STAGE2_MODELS)])

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import time
 
+from ..experiments import PROTOCOLS
 from .common import EXIT_OK
 
 
@@ -21,10 +22,11 @@ def _dataset_make(args) -> int:
         n_jobs=args.jobs, sampling=args.sampling, progress=not args.quiet,
         labels=args.labels.split(",") if args.labels else None, window=args.window,
         stride=args.stride, overwrite=args.overwrite, scheduler=args.scheduler,
-        angles=not args.no_angles)
+        angles=not args.no_angles, protocol=args.protocol)
     train, test = dataset.train_test()
     n, steps, channels = dataset.X.shape
-    print(f"{args.output}: {n} windows ({len(train)} train, {len(test)} test) of {steps} samples "
+    print(f"{args.output}: {n} windows ({len(train)} train, {len(test)} test, protocol "
+          f"{dataset.protocol}) of {steps} samples "
           f"x {channels} channels at {dataset.meta['fs']:g} Hz from {len(dataset.meta['runs'])} "
           f"runs ({time.perf_counter() - start:.1f} s); see `gluondiag dataset info {args.output}`")
     return EXIT_OK
@@ -49,6 +51,10 @@ def _add_dataset_options(parser: argparse.ArgumentParser, required: bool) -> Non
     parser.add_argument("--sampling", default="physical",
                         help="physical: 10 kHz, 1 s windows (default); cycle: 10 kHz, 10 s "
                         "windows; paper: 100 Hz, 10 s windows")
+    parser.add_argument("--protocol", choices=PROTOCOLS, default=PROTOCOLS[0],
+                        help="ours (default): many runs per label at varied conditions, split "
+                        "by run; paper: the paper's one run per label at fixed conditions, 99 %% "
+                        "overlapping windows, split at random by window")
     parser.add_argument("--labels", help="only these labels of the preset, e.g. Norm,SF3")
     parser.add_argument("--window", type=int, help="window length [samples]")
     parser.add_argument("--stride", type=int, help="start-to-start distance of windows [samples]")
@@ -73,7 +79,7 @@ def register(commands) -> None:
         "dataset", help="simulate a dataset of the paper's fault scenarios, or describe one",
         description="Simulate the runs of a preset (label set x motion x seeded runs) in "
         "parallel, cut overlapping windows and store X.npy, y.npy, y_label.npy, groups.npy and "
-        "meta.json; a run is wholly in the training or the test split. An interrupted "
+        "meta.json; a run is wholly in the training or the test split (except under --protocol paper). An interrupted "
         "generation resumes when run again. `gluondiag dataset make` takes the same options.",
         epilog="examples: gluondiag dataset --preset sf --motion 1 --scale small "
         "-o data/sf_m1 -j 2; gluondiag dataset --preset sf -o data/sf_m1 --scheduler "

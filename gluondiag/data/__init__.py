@@ -2,7 +2,8 @@
 
 - :func:`make_dataset` plans a preset's runs (label set × motion × seeded runs), simulates them
   with ``joblib.Parallel`` (resumable; any joblib backend, or a Dask cluster with
-  ``scheduler=``) and stores X, y, groups and meta.
+  ``scheduler=``) and stores X, y, groups and meta; ``protocol="paper"`` plans the paper's
+  one run per label at fixed conditions, split by window (:mod:`.protocols`).
 - :func:`load` opens a stored dataset (X memory-mapped) as a :class:`Dataset`;
   ``Dataset.train_test()`` splits it by run.
 - ``PRESETS`` (``sf``, ``mf``, ``jf-sf``, ``jf-mf``), ``SAMPLINGS`` (``physical``, ``paper``)
@@ -15,7 +16,8 @@ from .cluster import ClusterError
 from .dataset import Dataset, load
 from .generate import make_dataset
 from .presets import PRESETS, SAMPLINGS, SCALES, Preset, Sampling
-from .scenarios import RunPlan, plan_runs, run_scenario
+from .protocols import PAPER_CONDITIONS, PROTOCOLS
+from .scenarios import RunPlan, plan_paper_runs, plan_runs, run_scenario
 from .store import DatasetError
 from .windows import sliding_windows
 
@@ -24,7 +26,9 @@ __all__ = [
     "ClusterError",
     "Dataset",
     "DatasetError",
+    "PAPER_CONDITIONS",
     "PRESETS",
+    "PROTOCOLS",
     "Preset",
     "RunPlan",
     "SAMPLINGS",
@@ -32,6 +36,7 @@ __all__ = [
     "Sampling",
     "load",
     "make_dataset",
+    "plan_paper_runs",
     "plan_runs",
     "run_scenario",
     "sliding_windows",

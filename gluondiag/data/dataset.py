@@ -1,4 +1,4 @@
-"""A stored dataset in memory: memory-mapped windows, labels, run groups and the run split."""
+"""A stored dataset in memory: memory-mapped windows, labels, run groups and the split."""
 
 from __future__ import annotations
 
@@ -10,7 +10,8 @@ import numpy as np
 from .. import channels as layouts
 from . import store
 from .augment import Augmentation
-from .presets import SPLITS
+from .presets import MIXED_SPLIT, SPLITS
+from .protocols import DEFAULT_PROTOCOL
 
 
 def window_arrays(runs: list[dict]) -> dict:
@@ -22,6 +23,21 @@ def window_arrays(runs: list[dict]) -> dict:
         "y_label": np.repeat(np.array([run["label"] for run in runs], dtype=str), counts),
         "groups": np.repeat(np.array([run["run"] for run in runs], dtype=np.int64), counts),
     }
+
+
+def window_positions(runs: list[dict]) -> dict:
+    """``split`` (``"train"`` or ``"test"``) and ``position`` (index of the window within its
+    run) of each window of the runs described in a meta."""
+    splits, positions = [], []
+    for run in runs:
+        mixed = run["split"] == MIXED_SPLIT
+        split = np.full(run["n_windows"], "train" if mixed else run["split"],
+                        dtype=f"<U{max(map(len, SPLITS))}")
+        if mixed:
+            split[np.asarray(run["test_windows"], dtype=np.int64)] = "test"
+        splits.append(split)
+        positions.append(np.arange(run["n_windows"]))
+    return {"split": np.concatenate(splits), "position": np.concatenate(positions)}
 
 
 @dataclass(frozen=True, eq=False)
@@ -37,7 +53,13 @@ class Dataset:
     y_label : ndarray of str, shape (n,)
         The label of each window: a Table 3 name (stage 1) or ``JF0``-``JF5`` (stage 2).
     groups : ndarray of int, shape (n,)
-        Run id of each window. A run is wholly in the training or wholly in the test split.
+        Run id of each window. Under the ``ours`` protocol a run is wholly in the training or
+        wholly in the test split; under ``paper`` its windows go to both.
+    split : ndarray of str, shape (n,)
+        ``"train"`` or ``"test"`` for each window.
+    position : ndarray of int, shape (n,)
+        Index of each window within its run: windows ``k`` and ``m`` of a run share
+        ``max(0, window - |k - m| * stride)`` samples.
     meta : dict
         The dataset's meta.json (it describes the whole stored dataset, also for a subset).
     path : Path or None
@@ -48,6 +70,8 @@ class Dataset:
     y: np.ndarray
     y_label: np.ndarray
     groups: np.ndarray
+    split: np.ndarray
+    position: np.ndarray
     meta: dict
     path: Path | None = None
 
@@ -64,19 +88,16 @@ class Dataset:
         return tuple(self.meta["channels"])
 
     @property
+    def protocol(self) -> str:
+        """``"ours"`` (split by run, varied conditions) or ``"paper"`` (see :mod:`.protocols`)."""
+        return self.meta.get("protocol", DEFAULT_PROTOCOL)
+
+    @property
     def defect_width(self) -> np.ndarray:
         """Defect width [m] of each joint in each window's run, (n, 6); 0 where healthy."""
         runs = self.meta["runs"]
         by_run = np.zeros((max(run["run"] for run in runs) + 1, len(runs[0]["defect_width_m"])))
         by_run[[run["run"] for run in runs]] = [run["defect_width_m"] for run in runs]
-        return by_run[self.groups]
-
-    @property
-    def split(self) -> np.ndarray:
-        """``"train"`` or ``"test"`` for each window, from its run."""
-        runs = self.meta["runs"]
-        by_run = np.empty(max(run["run"] for run in runs) + 1, dtype=f"<U{max(map(len, SPLITS))}")
-        by_run[[run["run"] for run in runs]] = [run["split"] for run in runs]
         return by_run[self.groups]
 
     def subset(self, selection) -> "Dataset":
@@ -85,11 +106,13 @@ class Dataset:
         if index.size and index[-1] - index[0] + 1 == index.size:
             index = slice(int(index[0]), int(index[-1]) + 1)
         return replace(self, X=self.X[index], y=self.y[index], y_label=self.y_label[index],
-                       groups=self.groups[index])
+                       groups=self.groups[index], split=self.split[index],
+                       position=self.position[index])
 
     def train_test(self, augment: Augmentation | None = None,
                    random_state=None) -> tuple["Dataset", "Dataset"]:
-        """The training and the test windows, split by run.
+        """The training and the test windows: split by run (``ours``) or by window
+        (``paper``).
 
         Parameters
         ----------
@@ -102,7 +125,8 @@ class Dataset:
         Returns
         -------
         (Dataset, Dataset)
-            Memory-mapped views of the stored arrays (the training set is stored first).
+            Memory-mapped views of the stored arrays (``ours``: the training set is stored
+            first); under ``paper`` copies in memory (the splits interleave).
         """
         split = self.split
         train, test = self.subset(split == "train"), self.subset(split == "test")
@@ -118,7 +142,8 @@ class Dataset:
                 for label in self.labels}
 
     def run_counts(self) -> dict[str, dict[str, int]]:
-        """Runs (the unit of independence) per label and split: ``{label: {"train": n, ...}}``."""
+        """Runs (the unit of independence) per label and split: ``{label: {"train": n, ...}}``;
+        under ``paper`` a label's one run counts in both splits."""
         split = self.split
         return {label: {part: int(np.unique(self.groups[(self.y_label == label)
                                                         & (split == part)]).size)
@@ -132,14 +157,15 @@ class Dataset:
         runs = {run["run"]: run["split"] for run in meta["runs"] if run["run"] in present}
         lines = [
             f"preset {meta['preset']} ({meta['description']}), motion {meta['motion']}, "
-            f"scale {meta['scale']}, seed {meta['seed']}",
+            f"scale {meta['scale']}, seed {meta['seed']}, protocol {self.protocol}",
             f"X {n} x {steps} x {channels} {self.X.dtype} ({self.X.nbytes / 1e6:.1f} MB), "
             f"channels {', '.join(meta['channels'])}",
             f"sampling {meta['sampling']}: {meta['fs']:g} Hz, window {meta['window']} samples "
             f"({meta['window'] / meta['fs']:g} s), stride {meta['stride']} "
             f"({meta['stride'] / meta['fs']:g} s)",
             f"runs {len(runs)}: " + ", ".join(
-                f"{sum(part == split for part in runs.values())} {split}" for split in SPLITS),
+                f"{sum(part == split for part in runs.values())} {split}"
+                for split in SPLITS + ((MIXED_SPLIT,) if MIXED_SPLIT in runs.values() else ())),
             f"{'label':<8}{'windows (runs)':>16}{'':>16}",
             f"{'':<8}{'train':>16}{'test':>16}",
         ]
@@ -183,8 +209,14 @@ def load(path, mmap_mode: str | None = "r") -> Dataset:
         if not np.array_equal(np.asarray(arrays[name]), values):
             raise store.DatasetError(f"{path / (name + '.npy')} disagrees with the runs in "
                                      f"{store.META}: corrupt dataset")
-    if {run["split"] for run in meta["runs"]} - set(SPLITS):
-        raise store.DatasetError(f"{path / store.META} names splits other than {SPLITS}")
+    if {run["split"] for run in meta["runs"]} - {*SPLITS, MIXED_SPLIT}:
+        raise store.DatasetError(f"{path / store.META} names splits other than "
+                                 f"{(*SPLITS, MIXED_SPLIT)}")
+    try:
+        positions = window_positions(meta["runs"])
+    except (KeyError, TypeError, ValueError, IndexError) as exc:
+        raise store.DatasetError(f"{path / store.META} has malformed test windows: "
+                                 f"{exc!r}") from None
     try:
         layout = layouts.check_layout(meta.get("channels", ()))
     except ValueError as exc:
@@ -193,4 +225,4 @@ def load(path, mmap_mode: str | None = "r") -> Dataset:
         raise store.DatasetError(f"{path / 'X.npy'} holds {arrays['X'].shape[2]} channels, but "
                                  f"{store.META} names {len(layout)}: {', '.join(layout)}")
     return Dataset(X=arrays["X"], y=arrays["y"], y_label=arrays["y_label"],
-                   groups=arrays["groups"], meta=meta, path=path)
+                   groups=arrays["groups"], meta=meta, path=path, **positions)

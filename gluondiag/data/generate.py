@@ -14,6 +14,7 @@ from __future__ import annotations
 import hashlib
 import json
 import platform
+from dataclasses import asdict
 from contextlib import nullcontext
 from importlib.metadata import version
 from itertools import accumulate
@@ -32,8 +33,10 @@ from . import store
 from .cluster import dask_backend
 from .dataset import Dataset, load, window_arrays
 from .presets import SPLITS, Sampling, get_preset, get_sampling
-from .scenarios import DEFECT_WIDTH_RANGE_M, NOISE_STD_RANGE, RunPlan, plan_runs
-from .windows import sliding_windows
+from .protocols import DEFAULT_PROTOCOL, PAPER_CONDITIONS, check_protocol
+from .scenarios import (DEFECT_WIDTH_RANGE_M, NOISE_STD_RANGE, RunPlan, plan_paper_runs,
+                        plan_runs)
+from .windows import check_samples, samples_for, sliding_windows
 
 
 def simulate_windows(plan: RunPlan, sampling: Sampling, channels) -> np.ndarray:
@@ -64,7 +67,8 @@ def make_dataset(preset: str, *, out, motion: int = 1, scale: str = "small", see
                  labels=None, window: int | None = None, stride: int | None = None,
                  max_run_s: float | None = None, defect_width_m=DEFECT_WIDTH_RANGE_M,
                  noise_std=NOISE_STD_RANGE, overwrite: bool = False,
-                 scheduler: str | None = None, angles: bool = True) -> Dataset:
+                 scheduler: str | None = None, angles: bool = True,
+                 protocol: str = DEFAULT_PROTOCOL) -> Dataset:
     """Simulate a preset's scenario set and store it as a dataset in ``out``.
 
     Parameters
@@ -106,6 +110,11 @@ def make_dataset(preset: str, *, out, motion: int = 1, scale: str = "small", see
     angles : bool
         Also store the joint angles ``q[j]`` of the preset's joints (what the encoders give),
         after the accelerometers; the layout is ``meta["channels"]``.
+    protocol : {"ours", "paper"}
+        ``"ours"``: many runs per label at varied conditions, split by run. ``"paper"``: the
+        paper's one run per label at fixed conditions (``defect_width_m``, ``noise_std`` and
+        ``max_run_s`` are then unused), windows 99 % overlapping unless ``stride`` is given,
+        split at random by window (see :mod:`gluondiag.data.protocols`).
 
     Returns
     -------
@@ -129,18 +138,24 @@ def make_dataset(preset: str, *, out, motion: int = 1, scale: str = "small", see
     label_names = spec.select_labels(labels)
     windows_per_label = spec.windows_per_label(scale)
     layout = spec.layout(angles)
-    cut = get_sampling(sampling, window=window, stride=stride, max_run_s=max_run_s)
     if isinstance(motion, bool) or motion not in tuple(MOTIONS):
         raise ValueError(f"unknown motion {motion!r}: use one of {tuple(MOTIONS)}")
-    plans = plan_runs(spec, label_names, motion, windows_per_label, cut, seed,
-                      defect_width_m=defect_width_m, noise_std=noise_std,
-                      runs_per_label=spec.runs_per_label(scale))
+    if check_protocol(protocol) == "paper":
+        cut = _paper_sampling(sampling, window, stride, sum(windows_per_label))
+        plans = plan_paper_runs(spec, label_names, motion, windows_per_label, cut, seed)
+        conditions = {"protocol": protocol, "conditions": asdict(PAPER_CONDITIONS)}
+    else:
+        cut = get_sampling(sampling, window=window, stride=stride, max_run_s=max_run_s)
+        plans = plan_runs(spec, label_names, motion, windows_per_label, cut, seed,
+                          defect_width_m=defect_width_m, noise_std=noise_std,
+                          runs_per_label=spec.runs_per_label(scale))
+        # no "protocol" key: datasets stored before protocols existed keep their configuration
+        conditions = {"defect_width_m": tuple(defect_width_m), "noise_std": tuple(noise_std)}
     fmu_sha256 = fmu_digest()
     config = json.loads(json.dumps({
         "preset": spec.name, "labels": label_names, "motion": motion, "scale": scale,
         "windows_per_label": dict(zip(SPLITS, windows_per_label)),
-        "sampling": cut.as_dict(), "channels": layout, "seed": seed,
-        "defect_width_m": tuple(defect_width_m), "noise_std": tuple(noise_std),
+        "sampling": cut.as_dict(), "channels": layout, "seed": seed, **conditions,
         "fmu_sha256": fmu_sha256,
     }))
     out = Path(out)
@@ -169,7 +184,7 @@ def make_dataset(preset: str, *, out, motion: int = 1, scale: str = "small", see
     meta = {
         "format": store.FORMAT, "format_version": store.FORMAT_VERSION,
         "preset": spec.name, "description": spec.description, "stage": spec.stage,
-        "labels": list(label_names), "motion": motion, "scale": scale, "seed": seed,
+        "protocol": protocol, "labels": list(label_names), "motion": motion, "scale": scale, "seed": seed,
         "sampling": cut.name, "fs": cut.fs, "window": cut.window, "stride": cut.stride,
         "channels": list(layout), "shape": list(shape),
         "n_windows": n_windows, "config": config, "fmu_sha256": fmu_sha256,
@@ -177,6 +192,18 @@ def make_dataset(preset: str, *, out, motion: int = 1, scale: str = "small", see
     }
     store.finish(out, work, window_arrays(meta["runs"]), meta)
     return load(out)
+
+
+def _paper_sampling(name: str, window: int | None, stride: int | None,
+                    n_windows: int) -> Sampling:
+    """The sampling ``name`` with the paper protocol's stride and a run that holds
+    ``n_windows`` windows."""
+    base = get_sampling(name, window=window)
+    stride = PAPER_CONDITIONS.stride(base.window) if stride is None else check_samples(
+        "stride", stride)
+    n_samples = samples_for(n_windows, base.window, stride)
+    return get_sampling(name, window=base.window, stride=stride,
+                        max_run_s=(n_samples - 1) / base.fs)
 
 
 def _fingerprint(config: dict, plan: RunPlan) -> str:

@@ -62,6 +62,8 @@ from .windows import check_samples
 
 SCALES = ("tiny", "small", "paper")
 SPLITS = ("train", "test")
+MIXED_SPLIT = "train+test"
+"""The split of a run whose windows go to both splits (the ``paper`` protocol)."""
 
 # (train, test) windows per label. Paper scale is the paper's: 1000 + 200 windows per label and
 # motion for stage 1, 500 + 100 for stage 2; small trains on a tenth; tiny only exercises the code.
@@ -140,9 +142,12 @@ class Preset:
         kinds = ("acc", "q") if angles else ("acc",)
         return tuple(f"{kind}[{joint}]" for kind in kinds for joint in self.channels)
 
-    def fault_vector(self, label: str, rng: np.random.Generator) -> np.ndarray:
-        """Fault codes (6,) of one run of ``label``; the random types come from ``rng``."""
-        drawn = rng.integers(1, labels.N_FAULT_TYPES, size=labels.N_JOINTS)
+    def fault_vector(self, label: str, rng: np.random.Generator,
+                     fixed_type: int | None = None) -> np.ndarray:
+        """Fault codes (6,) of one run of ``label``; the types the label does not name come
+        from ``rng``, or are all ``fixed_type``."""
+        drawn = (rng.integers(1, labels.N_FAULT_TYPES, size=labels.N_JOINTS)
+                 if fixed_type is None else np.full(labels.N_JOINTS, int(fixed_type)))
         if self.fault_joint is None:
             return np.where(labels.label_to_mask(label), drawn, 0)
         faults = np.zeros(labels.N_JOINTS, dtype=int)

@@ -5,7 +5,8 @@ depends only on the arguments, never on the number of workers. Runs are numbered
 then test, label by label. Run ``i`` draws its fault types, defect widths and noise level from
 ``SeedSequence(seed).spawn(n_runs)[i]``; its FMU seed is ``(offset + i) mod 2**17`` with the
 offset drawn from the dataset seed, so no two runs of a dataset share slip, impact-amplitude
-and noise streams.
+and noise streams. The ``paper`` protocol (:mod:`.protocols`) plans one run per label at fixed
+conditions instead, whose windows a seeded draw splits (:func:`plan_paper_runs`).
 """
 
 from __future__ import annotations
@@ -15,7 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..plant import Scenario
-from .presets import SPLITS, Preset, Sampling
+from .presets import MIXED_SPLIT, SPLITS, Preset, Sampling
+from .protocols import PAPER_CONDITIONS, PaperConditions
 from .windows import samples_for, split_counts
 
 # The FMU hashes 128 * seed + stream index modulo 2**24: seeds 2**17 apart give equal runs.
@@ -28,7 +30,9 @@ NOISE_STD_RANGE = (0.01, 0.05)
 class RunPlan:
     """One run of a dataset: which label and split it serves and the scenario it simulates.
 
-    ``n_windows`` windows are cut from it; ``scenario.duration`` holds exactly those.
+    ``n_windows`` windows are cut from it; ``scenario.duration`` holds exactly those. A run of
+    split ``MIXED_SPLIT`` sends the windows ``test_windows`` (indices within the run) to the
+    test split and the others to training.
     """
 
     run: int
@@ -36,15 +40,17 @@ class RunPlan:
     split: str
     n_windows: int
     scenario: Scenario
+    test_windows: tuple[int, ...] = ()
 
     def describe(self) -> dict:
         """JSON-ready description (the dataset's meta lists one per run)."""
         s = self.scenario
+        mixed = {"test_windows": list(self.test_windows)} if self.split == MIXED_SPLIT else {}
         return {"run": self.run, "label": self.label, "split": self.split,
                 "n_windows": self.n_windows, "motion": s.motion, "duration_s": s.duration,
                 "fault_types": list(s.faults), "defect_width_m": list(s.defect_width),
                 "noise_std": s.noise_std, "seed": s.seed, "fs": s.fs,
-                "parameters": dict(s.parameters)}
+                "parameters": dict(s.parameters)} | mixed
 
 
 def run_scenario(run: dict) -> Scenario:
@@ -94,8 +100,7 @@ def plan_runs(preset: Preset, label_names, motion: int, windows_per_label: tuple
     """
     low_width, high_width = _check_range(defect_width_m, "defect_width_m")
     low_noise, high_noise = _check_range(noise_std, "noise_std")
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    _check_seed(seed)
     per_run = (sampling.max_run_samples - sampling.window) // sampling.stride + 1
     layout = [
         (split, label, count)
@@ -105,23 +110,77 @@ def plan_runs(preset: Preset, label_names, motion: int, windows_per_label: tuple
     ]
     if len(layout) > FMU_SEED_PERIOD:
         raise ValueError(f"{len(layout)} runs exceed the FMU's {FMU_SEED_PERIOD} distinct seeds")
-    root = np.random.SeedSequence(seed)
-    offset = int(np.random.default_rng(root).integers(FMU_SEED_PERIOD))
     plans = []
-    for run, ((split, label, count), child) in enumerate(zip(layout, root.spawn(len(layout)))):
-        rng = np.random.default_rng(child)
+    for run, ((split, label, count), rng, fmu_seed) in enumerate(zip(layout,
+                                                                    *_run_seeds(seed, layout))):
         faults = preset.fault_vector(label, rng)
         widths = np.where(faults != 0, rng.uniform(low_width, high_width, faults.size), 0.0)
-        n_samples = samples_for(count, sampling.window, sampling.stride)
-        scenario = Scenario(
-            motion=motion, duration=(n_samples - 1) / sampling.fs,
-            faults=tuple(int(code) for code in faults),
-            defect_width=tuple(float(width) for width in widths),
-            noise_std=float(rng.uniform(low_noise, high_noise)),
-            seed=(offset + run) % FMU_SEED_PERIOD, **sampling.simulation_settings(),
-        )
+        scenario = _scenario(motion, faults, widths, rng.uniform(low_noise, high_noise),
+                             fmu_seed, count, sampling)
         plans.append(RunPlan(run, label, split, count, scenario))
     return plans
+
+
+def plan_paper_runs(preset: Preset, label_names, motion: int, windows_per_label: tuple[int, int],
+                    sampling: Sampling, seed: int,
+                    conditions: PaperConditions = PAPER_CONDITIONS) -> list[RunPlan]:
+    """The runs of a dataset under the paper's protocol: one per label, at fixed conditions.
+
+    Each run holds the label's training and test windows together (split ``MIXED_SPLIT``); a
+    draw from the run's seed picks which of its windows are test windows, so test windows
+    overlap training windows of the same run, as in the paper's random split by window.
+
+    Parameters
+    ----------
+    preset, label_names, motion, windows_per_label, sampling, seed
+        As for :func:`plan_runs`; the sampling's stride and longest run do not limit a run.
+    conditions : PaperConditions
+        Defect width, fault type and noise of every run.
+
+    Returns
+    -------
+    list of RunPlan
+    """
+    _check_seed(seed)
+    n_train, n_test = windows_per_label
+    layout = list(label_names)
+    plans = []
+    for run, (label, rng, fmu_seed) in enumerate(zip(layout, *_run_seeds(seed, layout))):
+        faults = preset.fault_vector(label, rng, fixed_type=conditions.fault_type)
+        widths = np.where(faults != 0, conditions.defect_width_m, 0.0)
+        count = n_train + n_test
+        test = np.sort(rng.choice(count, size=n_test, replace=False))
+        scenario = _scenario(motion, faults, widths, conditions.noise_std, fmu_seed, count,
+                             sampling)
+        plans.append(RunPlan(run, label, MIXED_SPLIT, count, scenario,
+                             tuple(int(k) for k in test)))
+    return plans
+
+
+def _run_seeds(seed: int, layout: list) -> tuple[list, list]:
+    """Each run's generator and FMU seed: ``SeedSequence(seed).spawn``, and consecutive FMU
+    seeds from an offset drawn from ``seed``."""
+    root = np.random.SeedSequence(seed)
+    offset = int(np.random.default_rng(root).integers(FMU_SEED_PERIOD))
+    return ([np.random.default_rng(child) for child in root.spawn(len(layout))],
+            [(offset + run) % FMU_SEED_PERIOD for run in range(len(layout))])
+
+
+def _scenario(motion: int, faults, widths, noise_std: float, fmu_seed: int, n_windows: int,
+              sampling: Sampling) -> Scenario:
+    """The scenario of a run just long enough for ``n_windows`` windows of ``sampling``."""
+    n_samples = samples_for(n_windows, sampling.window, sampling.stride)
+    return Scenario(
+        motion=motion, duration=(n_samples - 1) / sampling.fs,
+        faults=tuple(int(code) for code in faults),
+        defect_width=tuple(float(width) for width in widths), noise_std=float(noise_std),
+        seed=fmu_seed, **sampling.simulation_settings(),
+    )
+
+
+def _check_seed(seed) -> None:
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
 
 
 def _check_range(bounds, what: str) -> tuple[float, float]:
