@@ -125,6 +125,22 @@ def test_evaluate_a_label_classifier_on_every_split(nbc, sf_data, capsys):
     assert sizes == {"train": 14, "test": 7, "all": 21}
 
 
+def test_evaluate_refuses_to_score_across_protocols_unless_told(nbc, sf_data, tmp_path, capsys):
+    paper = make_dataset("sf", out=tmp_path / "paper", protocol="paper", **SMALL_PAPER).path
+    assert persist.read_manifest(nbc)["metadata"]["protocol"] == "ours"
+    code, _, err = run_cli(capsys, "evaluate", "--model", nbc, paper)
+    assert code == 1 and "trained under protocol ours" in err and "--cross-protocol" in err
+    out_json = tmp_path / "cross.json"
+    code, out, _ = run_cli(capsys, "evaluate", "--model", nbc, paper, "--cross-protocol",
+                           "--json", out_json)
+    assert code == 0 and "CROSS-PROTOCOL" in out and "protocol paper" in out
+    scores = json.loads(out_json.read_text())
+    assert (scores["protocol"], scores["model_protocol"]) == ("paper", "ours")
+    # the same protocol needs no flag, and says which it is
+    code, out, _ = run_cli(capsys, "evaluate", "--model", nbc, sf_data)
+    assert code == 0 and "protocol ours" in out and "CROSS-PROTOCOL" not in out
+
+
 def test_diagnose_a_simulated_run_beside_the_truth(two_stage, capsys):
     code, out, err = run_cli(capsys, "diagnose", "--model", two_stage, "--fault", "3=IF",
                              "--duration", "2.5")

@@ -30,7 +30,8 @@ def _train(args) -> int:
     train, test = dataset.train_test()
     fit_y, test_y = (train.y, test.y) if target == "fault_codes" else (train.y_label, test.y_label)
     print(f"training {name} (budget {args.budget}, seed {args.seed}) on {len(train)} windows of "
-          f"{len(set(train.groups.tolist()))} runs of {args.data}: preset {meta['preset']}, "
+          f"{len(set(train.groups.tolist()))} runs of {args.data}: protocol {dataset.protocol}, "
+          f"preset {meta['preset']}, "
           f"motion {meta['motion']}, {meta['fs']:g} Hz, {meta['window']} samples x "
           f"{len(meta['channels'])} channels", flush=True)
     if not args.quiet:
@@ -51,7 +52,7 @@ def _train(args) -> int:
                    f"joints (set: {100 * estimator.false_alarm_rate:g} %)")
     metadata = {
         "dataset": str(Path(args.data).resolve()), "preset": meta["preset"],
-        "stage": meta["stage"], "motion": meta["motion"], "sampling": meta["sampling"],
+        "protocol": dataset.protocol, "stage": meta["stage"], "motion": meta["motion"], "sampling": meta["sampling"],
         "fs": meta["fs"], "window": meta["window"], "stride": meta["stride"],
         "channels": meta["channels"], "labels": meta["labels"], "target": target,
         "model": name, "budget": args.budget, "seed": args.seed, "mode": args.mode,
@@ -120,6 +121,7 @@ def _evaluate(args) -> int:
     manifest = persist.read_manifest(args.model)
     dataset = load(args.data)
     target = _check_fits(args, input_spec(args.model), manifest, dataset)
+    trained_under = _check_protocol(args, manifest, dataset)
     estimator = persist.load(args.model)
     part = dataset if args.split == "all" else dict(zip(("train", "test"),
                                                         dataset.train_test()))[args.split]
@@ -128,11 +130,16 @@ def _evaluate(args) -> int:
     results = (_two_stage_results if target == "fault_codes" else _label_results)(estimator, part)
     split = "all runs" if args.split == "all" else f"{args.split} split"
     print(f"{args.model} on {args.data} ({split}, {len(part)} windows of "
-          f"{len(set(part.groups.tolist()))} runs)")
+          f"{len(set(part.groups.tolist()))} runs, protocol {dataset.protocol})")
+    if trained_under != dataset.protocol:
+        print(f"CROSS-PROTOCOL: the model was trained under protocol {trained_under}, the "
+              f"dataset follows {dataset.protocol}; these scores compare with neither "
+              "protocol's own scores")
     print(results.pop("text"))
     if args.json:
         results = {"model": str(args.model), "data": str(args.data), "split": args.split,
-                   "n_windows": len(part), "target": target, **results}
+                   "n_windows": len(part), "target": target, "protocol": dataset.protocol,
+                   "model_protocol": trained_under, **results}
         _write_json(args.json, results)
     return EXIT_OK
 
@@ -159,6 +166,19 @@ def _check_fits(args, spec, manifest: dict, dataset) -> str:
                              f"{', '.join(unknown)}, the model learned only "
                              f"{', '.join(map(str, learned))}")
     return target
+
+
+def _check_protocol(args, manifest: dict, dataset) -> str:
+    """The protocol the model was trained under (``ours`` when its manifest predates
+    protocols); a ValueError if it is not the dataset's and ``--cross-protocol`` is not set."""
+    trained_under = manifest["metadata"].get("protocol", "ours")
+    if trained_under != dataset.protocol and not args.cross_protocol:
+        raise ValueError(
+            f"{args.model} was trained under protocol {trained_under}, {args.data} follows "
+            f"protocol {dataset.protocol}: scores across protocols are not comparable (the "
+            "paper's splits windows of one run, ours splits runs); pass --cross-protocol to "
+            "score it anyway")
+    return trained_under
 
 
 def _label_results(estimator, part) -> dict:
@@ -402,7 +422,8 @@ def register(commands) -> None:
         description="Accuracy, per-label precision/recall/F1 and the confusion matrix of a "
         "saved model on a dataset's split; for a two-stage model also the exact-match and "
         "per-joint accuracy, stage-1 label accuracy and stage 2's accuracy. A model trained "
-        "on other windows (rate, length, channels) or labels than the dataset's is refused.",
+        "on other windows (rate, length, channels) or labels than the dataset's is refused, "
+        "and so is one trained under another protocol unless --cross-protocol is given.",
         epilog="example: gluondiag evaluate --model sf.zip data/sf_m2 --split all "
         "--json sf_on_m2.json")
     evaluate.add_argument("--model", required=True, help="artifact file (gluondiag train)")
@@ -410,6 +431,9 @@ def register(commands) -> None:
     evaluate.add_argument("--split", choices=SPLITS, default="test",
                           help="the runs scored (default test; all: the whole dataset)")
     evaluate.add_argument("--json", help="also write the scores to this JSON file")
+    evaluate.add_argument("--cross-protocol", action="store_true",
+                          help="score a model trained under one protocol (ours, paper) on a "
+                          "dataset of the other, marked as such (refused without it)")
     evaluate.set_defaults(run=_evaluate)
 
     diagnose = commands.add_parser(

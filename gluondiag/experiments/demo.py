@@ -121,7 +121,8 @@ def run_demo(out="gluondiag-demo", *, scale: str = "small", seed: int = 0,
         log(f"   defect width: mean absolute error {scores['width_mae_mm']:.3f} mm")
     model_path = out / "model.zip"
     persist.save(diagnoser, model_path, metadata={"dataset": str(data_path), "scores": scores,
-                                                  "channels": list(dataset.channels)})
+                                                  "channels": list(dataset.channels),
+                                                  "protocol": dataset.protocol})
     made += _figures(out, predicted, test)
 
     cycles = HELD_OUT_CYCLES[scale]
