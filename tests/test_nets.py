@@ -22,6 +22,8 @@ from gluondiag.features import CWTScalogram, SequenceScaler
 from gluondiag.nets import (
     CNN1DClassifier,
     DCNNClassifier,
+    DenseNet121Module,
+    DenseNetModule,
     LSTMClassifier,
     LSTMModule,
     RNNClassifier,
@@ -615,3 +617,26 @@ def test_torchvision_backbones(backbone):
     X, y = stripe_images(12, size=32)
     clf = DCNNClassifier(backbone=backbone, max_epochs=1, batch_size=4, random_state=0)
     assert clf.fit(X, y).predict_proba(X).shape == (12, 3)
+
+
+def test_densenet121_has_the_imagenet_architecture():
+    """Blocks 6-12-24-16, growth 32, bottleneck 4, 64-map stem: torchvision's 7 978 856
+    parameters with ImageNet's head."""
+    net = DenseNet121Module(n_channels=3, n_classes=1000)
+    assert sum(p.numel() for p in net.parameters()) == 7_978_856
+    dense = [m for m in net.modules() if type(m).__name__ == "_DenseLayer"]
+    assert len(dense) == 6 + 12 + 24 + 16
+    assert net.eval()(torch.zeros(1, 3, 32, 32)).shape == (1, 1000)
+    with pytest.raises(ValueError, match="stem must be"):
+        DenseNetModule(1, 2, stem="big")
+
+
+@pytest.mark.skipif(HAS_TORCHVISION, reason="torchvision is installed")
+def test_densenet121_backbone_without_torchvision_is_our_own():
+    X, y = stripe_images(6, size=32)
+    clf = DCNNClassifier(backbone="densenet121", max_epochs=1, batch_size=6,
+                         validation_fraction=0, random_state=0)
+    assert clf.fit(X, y).predict_proba(X).shape == (6, 3)
+    assert isinstance(clf.module_, DenseNet121Module)
+    with pytest.raises(ImportError, match="needs torchvision"):  # ImageNet weights: torchvision's
+        DCNNClassifier(backbone="densenet121", weights_path="w.pt").fit(X, y)

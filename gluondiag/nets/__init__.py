@@ -8,17 +8,19 @@
 Each takes any hashable class labels, runs on CPU or GPU (``device``), is seedable
 (``random_state``) and has the paper's settings one call away (``.paper()``). The torch
 modules behind them (:class:`LSTMModule`, :class:`RNNModule`, :class:`CNN1DModule`,
-:class:`DenseNetModule`, :class:`TorchvisionBackbone`) are exported for reuse.
+:class:`DenseNetModule`, :class:`DenseNet121Module`, :class:`TorchvisionBackbone`) are
+exported for reuse.
 """
 
 from .backbones import TorchvisionBackbone
 from .classifiers import CNN1DClassifier, DCNNClassifier, LSTMClassifier, RNNClassifier
-from .modules import CNN1DModule, DenseNetModule, LSTMModule, RNNModule
+from .modules import CNN1DModule, DenseNet121Module, DenseNetModule, LSTMModule, RNNModule
 
 __all__ = [
     "CNN1DClassifier",
     "CNN1DModule",
     "DCNNClassifier",
+    "DenseNet121Module",
     "DenseNetModule",
     "LSTMClassifier",
     "LSTMModule",

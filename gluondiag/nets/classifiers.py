@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import importlib.util
+
 import numpy as np
 import torch
 from sklearn.utils.validation import check_array, validate_data
@@ -10,7 +12,7 @@ from gluondiag.validation import validate_windows
 
 from ._base import NetClassifier, fill_docstring
 from .backbones import TorchvisionBackbone
-from .modules import CNN1DModule, DenseNetModule, LSTMModule, RNNModule
+from .modules import CNN1DModule, DenseNet121Module, DenseNetModule, LSTMModule, RNNModule
 
 # The paper's Table 4 (LSTM) and Table 7 (DCNN); the loss is the cross-entropy in both.
 LSTM_PAPER_SETTINGS = {
@@ -213,7 +215,9 @@ class DCNNClassifier(NetClassifier):
         ``n_channels`` and ``n_classes`` (filled from the data) and return logits.
     backbone : str or None, default=None
         A ``torchvision.models`` name ("densenet121", "resnet50", "mobilenet_v3_small",
-        ...), which needs torchvision (an ImportError in ``fit`` says so otherwise).
+        ...), which needs torchvision (an ImportError in ``fit`` says so otherwise), except
+        "densenet121" without ``weights_path``: where torchvision is not importable it is
+        our own :class:`DenseNet121Module` (the same architecture, trained from scratch).
     weights_path : str or path-like or None, default=None
         With ``backbone``: a local state-dict file of the unmodified torchvision network
         (e.g. ImageNet weights) to start from. Nothing is downloaded.
@@ -260,12 +264,20 @@ class DCNNClassifier(NetClassifier):
             return super()._module_class()
         if self.module is not None:
             raise ValueError("give either module or backbone, not both")
+        if self._own_densenet121():
+            return DenseNet121Module
         return TorchvisionBackbone
 
     def _module_arguments(self) -> dict:
-        if self.backbone is None:
+        if self.backbone is None or self._own_densenet121():
             return {}
         return {"name": self.backbone, "weights_path": self.weights_path}
+
+    def _own_densenet121(self) -> bool:
+        """Whether the backbone is our DenseNet-121: asked for, untrained, no torchvision."""
+        if self.backbone != "densenet121" or self.weights_path is not None:
+            return False
+        return importlib.util.find_spec("torchvision") is None
 
     def _validate_X(self, X, *, reset: bool) -> np.ndarray:
         return _validate_images(self, X, reset=reset)

@@ -143,11 +143,20 @@ class CNN1DModule(nn.Module):
 
 
 class _DenseLayer(nn.Module):
-    """BatchNorm -> ReLU -> 3x3 conv giving ``growth_rate`` maps, concatenated to the input."""
+    """BatchNorm -> ReLU -> 3x3 conv giving ``growth_rate`` maps, concatenated to the input;
+    with ``bottleneck`` first BatchNorm -> ReLU -> 1x1 conv to ``bottleneck * growth_rate``
+    maps (DenseNet-B)."""
 
-    def __init__(self, in_channels: int, growth_rate: int):
+    def __init__(self, in_channels: int, growth_rate: int, bottleneck: int = 0):
         super().__init__()
+        layers: list[nn.Module] = []
+        if bottleneck:
+            width = bottleneck * growth_rate
+            layers += [nn.BatchNorm2d(in_channels), nn.ReLU(),
+                       nn.Conv2d(in_channels, width, 1, bias=False)]
+            in_channels = width
         self.body = nn.Sequential(
+            *layers,
             nn.BatchNorm2d(in_channels),
             nn.ReLU(),
             nn.Conv2d(in_channels, growth_rate, 3, padding=1, bias=False),
@@ -175,6 +184,7 @@ class DenseNetModule(nn.Module):
     between blocks, then BatchNorm -> ReLU -> global average pool -> linear. Shapes: input
     (batch, n_channels, height, width) -> logits (batch, n_classes); with the default three
     blocks any height and width >= 16 works (the maps are 1/8 of the image at the end).
+    :class:`DenseNet121Module` is the ImageNet DenseNet-121 built from the same parts.
 
     Parameters
     ----------
@@ -188,6 +198,13 @@ class DenseNetModule(nn.Module):
         Dense layers per block; its length is the number of blocks.
     compression : float, default=0.5
         Fraction of feature maps a transition keeps.
+    bottleneck : int, default=0
+        0: plain dense layers; k: each layer first reduces to ``k * growth_rate`` maps with a
+        1x1 conv (DenseNet-B; DenseNet-121 has 4).
+    stem : {"compact", "imagenet"}, default="compact"
+        ``compact``: one stride-2 3x3 conv to ``2 * growth_rate`` maps. ``imagenet``: a
+        stride-2 7x7 conv to ``2 * growth_rate`` maps, BatchNorm, ReLU and a stride-2 3x3 max
+        pool (the maps are 1/4 of the image before the first block).
 
     Examples
     --------
@@ -198,14 +215,22 @@ class DenseNetModule(nn.Module):
     """
 
     def __init__(
-        self, n_channels, n_classes, growth_rate=12, block_layers=(4, 4, 4), compression=0.5
+        self, n_channels, n_classes, growth_rate=12, block_layers=(4, 4, 4), compression=0.5,
+        bottleneck=0, stem="compact",
     ):
         super().__init__()
         width = 2 * growth_rate
-        layers: list[nn.Module] = [nn.Conv2d(n_channels, width, 3, stride=2, padding=1, bias=False)]
+        if stem == "compact":
+            layers: list[nn.Module] = [nn.Conv2d(n_channels, width, 3, stride=2, padding=1,
+                                                 bias=False)]
+        elif stem == "imagenet":
+            layers = [nn.Conv2d(n_channels, width, 7, stride=2, padding=3, bias=False),
+                      nn.BatchNorm2d(width), nn.ReLU(), nn.MaxPool2d(3, stride=2, padding=1)]
+        else:
+            raise ValueError(f"stem must be 'compact' or 'imagenet', got {stem!r}")
         for block, n_layers in enumerate(block_layers):
             for _ in range(n_layers):
-                layers.append(_DenseLayer(width, growth_rate))
+                layers.append(_DenseLayer(width, growth_rate, bottleneck))
                 width += growth_rate
             if block < len(block_layers) - 1:
                 reduced = max(1, int(width * compression))
@@ -217,3 +242,26 @@ class DenseNetModule(nn.Module):
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         return self.head(self.features(x))
+
+
+class DenseNet121Module(DenseNetModule):
+    """DenseNet-121 (Huang et al. 2017), the network of the paper's Table 8, in our own code.
+
+    Blocks of 6, 12, 24 and 16 bottleneck layers (1x1 conv to 128 maps, 3x3 conv adding 32),
+    transitions halving the maps, the ImageNet stem (7x7 conv to 64 maps, 3x3 max pool):
+    6.96 M parameters for 3 input channels and 6 classes (7.98 M with ImageNet's 1000).
+    Any height and width >= 32 works (the maps are 1/32 of the image at the end). It trains
+    from scratch; ImageNet weights need torchvision's network (:class:`TorchvisionBackbone`).
+
+    Examples
+    --------
+    >>> import torch
+    >>> from gluondiag.nets import DenseNet121Module
+    >>> net = DenseNet121Module(n_channels=3, n_classes=1000)
+    >>> sum(p.numel() for p in net.parameters())
+    7978856
+    """
+
+    def __init__(self, n_channels, n_classes):
+        super().__init__(n_channels, n_classes, growth_rate=32, block_layers=(6, 12, 24, 16),
+                         compression=0.5, bottleneck=4, stem="imagenet")
