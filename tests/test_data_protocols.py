@@ -131,3 +131,11 @@ def test_cli_makes_and_describes_a_paper_dataset(tmp_path, capsys):
     assert main(["dataset", "info", str(out)]) == 0
     shown = capsys.readouterr().out
     assert "protocol paper" in shown and "2 train+test" in shown
+
+
+def test_ours_can_draw_only_some_fault_types(tmp_path):
+    ds = make_dataset("sf", out=tmp_path / "if", scale="tiny", sampling="paper", window=100,
+                      fault_types=["IF"], labels=["SF2", "SF3"], progress=False)
+    assert set(ds.y[ds.y > 0].tolist()) == {1} and ds.meta["config"]["fault_types"] == [1]
+    with pytest.raises(ValueError, match="must name faults"):
+        make_dataset("sf", out=tmp_path / "bad", fault_types=["Norm"], progress=False)

@@ -25,6 +25,7 @@ from joblib import Parallel, delayed
 from tqdm.auto import tqdm
 
 from .. import __version__
+from ..labels import fault_code
 from ..plant import simulate
 from ..plant.build import default_paths
 from ..channels import signal_columns
@@ -68,7 +69,7 @@ def make_dataset(preset: str, *, out, motion: int = 1, scale: str = "small", see
                  max_run_s: float | None = None, defect_width_m=DEFECT_WIDTH_RANGE_M,
                  noise_std=NOISE_STD_RANGE, overwrite: bool = False,
                  scheduler: str | None = None, angles: bool = True,
-                 protocol: str = DEFAULT_PROTOCOL) -> Dataset:
+                 protocol: str = DEFAULT_PROTOCOL, fault_types=None) -> Dataset:
     """Simulate a preset's scenario set and store it as a dataset in ``out``.
 
     Parameters
@@ -115,6 +116,9 @@ def make_dataset(preset: str, *, out, motion: int = 1, scale: str = "small", see
         paper's one run per label at fixed conditions (``defect_width_m``, ``noise_std`` and
         ``max_run_s`` are then unused), windows 99 % overlapping unless ``stride`` is given,
         split at random by window (see :mod:`gluondiag.data.protocols`).
+    fault_types : sequence of str or int, optional
+        ``ours``: the fault types (``JF1``, ``IF``, codes) drawn for faulty joints whose
+        type the label does not name; all of JF1-JF5 by default.
 
     Returns
     -------
@@ -146,11 +150,14 @@ def make_dataset(preset: str, *, out, motion: int = 1, scale: str = "small", see
         conditions = {"protocol": protocol, "conditions": asdict(PAPER_CONDITIONS)}
     else:
         cut = get_sampling(sampling, window=window, stride=stride, max_run_s=max_run_s)
+        types = None if fault_types is None else _fault_codes(fault_types)
         plans = plan_runs(spec, label_names, motion, windows_per_label, cut, seed,
                           defect_width_m=defect_width_m, noise_std=noise_std,
-                          runs_per_label=spec.runs_per_label(scale))
+                          runs_per_label=spec.runs_per_label(scale), fault_types=types)
         # no "protocol" key: datasets stored before protocols existed keep their configuration
         conditions = {"defect_width_m": tuple(defect_width_m), "noise_std": tuple(noise_std)}
+        if types is not None:
+            conditions["fault_types"] = types
     fmu_sha256 = fmu_digest()
     config = json.loads(json.dumps({
         "preset": spec.name, "labels": label_names, "motion": motion, "scale": scale,
@@ -184,7 +191,8 @@ def make_dataset(preset: str, *, out, motion: int = 1, scale: str = "small", see
     meta = {
         "format": store.FORMAT, "format_version": store.FORMAT_VERSION,
         "preset": spec.name, "description": spec.description, "stage": spec.stage,
-        "protocol": protocol, "labels": list(label_names), "motion": motion, "scale": scale, "seed": seed,
+        "protocol": protocol, "labels": list(label_names), "motion": motion, "scale": scale,
+        "seed": seed,
         "sampling": cut.name, "fs": cut.fs, "window": cut.window, "stride": cut.stride,
         "channels": list(layout), "shape": list(shape),
         "n_windows": n_windows, "config": config, "fmu_sha256": fmu_sha256,
@@ -192,6 +200,14 @@ def make_dataset(preset: str, *, out, motion: int = 1, scale: str = "small", see
     }
     store.finish(out, work, window_arrays(meta["runs"]), meta)
     return load(out)
+
+
+def _fault_codes(names) -> list[int]:
+    """Codes 1-5 of fault-type names or codes; a ValueError for healthy or unknown ones."""
+    codes = [int(fault_code(str(name))) for name in names]
+    if not codes or 0 in codes:
+        raise ValueError(f"fault_types must name faults (JF1-JF5), got {list(names)}")
+    return sorted(set(codes))
 
 
 def _paper_sampling(name: str, window: int | None, stride: int | None,

@@ -143,11 +143,11 @@ class Preset:
         return tuple(f"{kind}[{joint}]" for kind in kinds for joint in self.channels)
 
     def fault_vector(self, label: str, rng: np.random.Generator,
-                     fixed_type: int | None = None) -> np.ndarray:
-        """Fault codes (6,) of one run of ``label``; the types the label does not name come
-        from ``rng``, or are all ``fixed_type``."""
-        drawn = (rng.integers(1, labels.N_FAULT_TYPES, size=labels.N_JOINTS)
-                 if fixed_type is None else np.full(labels.N_JOINTS, int(fixed_type)))
+                     types=None) -> np.ndarray:
+        """Fault codes (6,) of one run of ``label``; the types the label does not name are
+        drawn from ``rng``: uniformly from JF1-JF5, or from the codes ``types``."""
+        drawn = (rng.integers(1, labels.N_FAULT_TYPES, size=labels.N_JOINTS) if types is None
+                 else rng.choice(np.asarray(types, dtype=int), size=labels.N_JOINTS))
         if self.fault_joint is None:
             return np.where(labels.label_to_mask(label), drawn, 0)
         faults = np.zeros(labels.N_JOINTS, dtype=int)

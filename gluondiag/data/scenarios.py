@@ -71,8 +71,8 @@ def run_scenario(run: dict) -> Scenario:
 
 def plan_runs(preset: Preset, label_names, motion: int, windows_per_label: tuple[int, int],
               sampling: Sampling, seed: int, defect_width_m=DEFECT_WIDTH_RANGE_M,
-              noise_std=NOISE_STD_RANGE, runs_per_label: tuple[int, int] = (1, 1)
-              ) -> list[RunPlan]:
+              noise_std=NOISE_STD_RANGE, runs_per_label: tuple[int, int] = (1, 1),
+              fault_types=None) -> list[RunPlan]:
     """The runs of a dataset, train runs first.
 
     Parameters
@@ -93,6 +93,9 @@ def plan_runs(preset: Preset, label_names, motion: int, windows_per_label: tuple
     runs_per_label : (int, int)
         Least training and test runs per label (fewer only if there are fewer windows); the
         windows are spread evenly over them.
+    fault_types : sequence of int, optional
+        Codes drawn for the faulty joints whose type the label does not name; JF1-JF5 if
+        None.
 
     Returns
     -------
@@ -113,7 +116,7 @@ def plan_runs(preset: Preset, label_names, motion: int, windows_per_label: tuple
     plans = []
     for run, ((split, label, count), rng, fmu_seed) in enumerate(zip(layout,
                                                                     *_run_seeds(seed, layout))):
-        faults = preset.fault_vector(label, rng)
+        faults = preset.fault_vector(label, rng, fault_types)
         widths = np.where(faults != 0, rng.uniform(low_width, high_width, faults.size), 0.0)
         scenario = _scenario(motion, faults, widths, rng.uniform(low_noise, high_noise),
                              fmu_seed, count, sampling)
@@ -146,7 +149,7 @@ def plan_paper_runs(preset: Preset, label_names, motion: int, windows_per_label:
     layout = list(label_names)
     plans = []
     for run, (label, rng, fmu_seed) in enumerate(zip(layout, *_run_seeds(seed, layout))):
-        faults = preset.fault_vector(label, rng, fixed_type=conditions.fault_type)
+        faults = preset.fault_vector(label, rng, types=(conditions.fault_type,))
         widths = np.where(faults != 0, conditions.defect_width_m, 0.0)
         count = n_train + n_test
         test = np.sort(rng.choice(count, size=n_test, replace=False))
