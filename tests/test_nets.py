@@ -640,3 +640,14 @@ def test_densenet121_backbone_without_torchvision_is_our_own():
     assert isinstance(clf.module_, DenseNet121Module)
     with pytest.raises(ImportError, match="needs torchvision"):  # ImageNet weights: torchvision's
         DCNNClassifier(backbone="densenet121", weights_path="w.pt").fit(X, y)
+
+
+@pytest.mark.skipif(HAS_TORCHVISION, reason="torchvision is installed")
+def test_a_backbone_leaves_out_the_built_in_densenet_parameters():
+    from gluondiag.pipeline import make_typer
+
+    typer = make_typer(dcnn__backbone="densenet121", dcnn__max_epochs=1,
+                       dcnn__validation_fraction=0, cwt__image_size=(32, 32))
+    X = np.random.default_rng(0).normal(size=(4, 256, 1)).astype(np.float32)
+    typer.fit(X, ["a", "b", "a", "b"])
+    assert isinstance(typer.named_steps["dcnn"].module_, DenseNet121Module)

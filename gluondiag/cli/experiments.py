@@ -4,9 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from ..experiments import DEMO_SCALES, REPRODUCE_SCALES
+from ..experiments import DEMO_SCALES, PROTOCOLS, REPRODUCE_SCALES
 from .common import EXIT_OK
-
 
 
 def _demo(args) -> int:
@@ -20,8 +19,8 @@ def _demo(args) -> int:
 def _reproduce(args) -> int:
     from ..experiments.reproduce import reproduce
 
-    reproduce(args.output, scale=args.scale, seed=args.seed, n_jobs=args.jobs,
-              progress=not args.quiet)
+    reproduce(args.output, scale=args.scale, protocol=args.protocol, seed=args.seed,
+              n_jobs=args.jobs, progress=not args.quiet, densenet_weights=args.densenet_weights)
     return EXIT_OK
 
 
@@ -55,10 +54,20 @@ def register(commands) -> None:
         "reproduce", help="regenerate the paper's experiments and write a report",
         description="Simulate the paper's datasets (sf, mf, jf-sf, jf-mf; motions 1 and 2), "
         "train and score LSTM, RNN, BPNN, SVM, NBC (stage 1) and DCNN, CNN, BPNN, SVM, NBC "
-        "(stage 2) on run-grouped splits, and write report.md with the analogues of Fig. 10-12 "
-        "and Tables 5, 8 and 9 beside the paper's numbers, plus motion transfer, noise and "
-        "sampling-rate studies.",
+        "(stage 2) and the leakage probe (a sample memoriser) on run-grouped splits, and write "
+        "report.md with the analogues of Fig. 10-12 and Tables 5, 8 and 9 beside the paper's "
+        "numbers, plus motion transfer, noise and sampling-rate studies. With --protocol "
+        "paper: the same tables under the paper's protocol (one run per label at fixed "
+        "conditions, 99 %% overlapping windows split at random), DenseNet-121, the same "
+        "models under our protocol, and an ablation that changes one condition at a time.",
         epilog="example: gluondiag reproduce --scale small -o report   (83 min and 19 GB of "
         "disk on 2 cores, measured; --scale paper is the paper's sizes, a GPU is advised)")
     _add_common(reproduce, REPRODUCE_SCALES, "gluondiag-report")
+    reproduce.add_argument("--protocol", choices=PROTOCOLS, default=PROTOCOLS[0],
+                           help="ours (default): splits by run at varied conditions; paper: "
+                           "the paper's protocol, beside ours")
+    reproduce.add_argument("--densenet-weights", metavar="FILE",
+                           help="--protocol paper: a local state dict of torchvision's "
+                           "ImageNet DenseNet-121, for Table 8's transfer row (needs "
+                           "torchvision; nothing is downloaded)")
     reproduce.set_defaults(run=_reproduce)

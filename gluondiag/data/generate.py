@@ -34,7 +34,7 @@ from . import store
 from .cluster import dask_backend
 from .dataset import Dataset, load, window_arrays
 from .presets import SPLITS, Sampling, get_preset, get_sampling
-from .protocols import DEFAULT_PROTOCOL, PAPER_CONDITIONS, check_protocol
+from .protocols import DEFAULT_PROTOCOL, PAPER_CONDITIONS, PaperConditions, check_protocol
 from .scenarios import (DEFECT_WIDTH_RANGE_M, NOISE_STD_RANGE, RunPlan, plan_paper_runs,
                         plan_runs)
 from .windows import check_samples, samples_for, sliding_windows
@@ -69,7 +69,8 @@ def make_dataset(preset: str, *, out, motion: int = 1, scale: str = "small", see
                  max_run_s: float | None = None, defect_width_m=DEFECT_WIDTH_RANGE_M,
                  noise_std=NOISE_STD_RANGE, overwrite: bool = False,
                  scheduler: str | None = None, angles: bool = True,
-                 protocol: str = DEFAULT_PROTOCOL, fault_types=None) -> Dataset:
+                 protocol: str = DEFAULT_PROTOCOL, fault_types=None,
+                 conditions: PaperConditions = PAPER_CONDITIONS) -> Dataset:
     """Simulate a preset's scenario set and store it as a dataset in ``out``.
 
     Parameters
@@ -113,12 +114,14 @@ def make_dataset(preset: str, *, out, motion: int = 1, scale: str = "small", see
         after the accelerometers; the layout is ``meta["channels"]``.
     protocol : {"ours", "paper"}
         ``"ours"``: many runs per label at varied conditions, split by run. ``"paper"``: the
-        paper's one run per label at fixed conditions (``defect_width_m``, ``noise_std`` and
+        paper's one run per label at fixed ``conditions`` (``defect_width_m``, ``noise_std`` and
         ``max_run_s`` are then unused), windows 99 % overlapping unless ``stride`` is given,
         split at random by window (see :mod:`gluondiag.data.protocols`).
     fault_types : sequence of str or int, optional
         ``ours``: the fault types (``JF1``, ``IF``, codes) drawn for faulty joints whose
         type the label does not name; all of JF1-JF5 by default.
+    conditions : PaperConditions
+        ``paper``: the fixed width, fault type, noise and overlap of every run.
 
     Returns
     -------
@@ -145,9 +148,10 @@ def make_dataset(preset: str, *, out, motion: int = 1, scale: str = "small", see
     if isinstance(motion, bool) or motion not in tuple(MOTIONS):
         raise ValueError(f"unknown motion {motion!r}: use one of {tuple(MOTIONS)}")
     if check_protocol(protocol) == "paper":
-        cut = _paper_sampling(sampling, window, stride, sum(windows_per_label))
-        plans = plan_paper_runs(spec, label_names, motion, windows_per_label, cut, seed)
-        conditions = {"protocol": protocol, "conditions": asdict(PAPER_CONDITIONS)}
+        cut = _paper_sampling(sampling, window, stride, sum(windows_per_label), conditions)
+        plans = plan_paper_runs(spec, label_names, motion, windows_per_label, cut, seed,
+                                conditions)
+        settings = {"protocol": protocol, "conditions": asdict(conditions)}
     else:
         cut = get_sampling(sampling, window=window, stride=stride, max_run_s=max_run_s)
         types = None if fault_types is None else _fault_codes(fault_types)
@@ -155,14 +159,14 @@ def make_dataset(preset: str, *, out, motion: int = 1, scale: str = "small", see
                           defect_width_m=defect_width_m, noise_std=noise_std,
                           runs_per_label=spec.runs_per_label(scale), fault_types=types)
         # no "protocol" key: datasets stored before protocols existed keep their configuration
-        conditions = {"defect_width_m": tuple(defect_width_m), "noise_std": tuple(noise_std)}
+        settings = {"defect_width_m": tuple(defect_width_m), "noise_std": tuple(noise_std)}
         if types is not None:
-            conditions["fault_types"] = types
+            settings["fault_types"] = types
     fmu_sha256 = fmu_digest()
     config = json.loads(json.dumps({
         "preset": spec.name, "labels": label_names, "motion": motion, "scale": scale,
         "windows_per_label": dict(zip(SPLITS, windows_per_label)),
-        "sampling": cut.as_dict(), "channels": layout, "seed": seed, **conditions,
+        "sampling": cut.as_dict(), "channels": layout, "seed": seed, **settings,
         "fmu_sha256": fmu_sha256,
     }))
     out = Path(out)
@@ -210,12 +214,12 @@ def _fault_codes(names) -> list[int]:
     return sorted(set(codes))
 
 
-def _paper_sampling(name: str, window: int | None, stride: int | None,
-                    n_windows: int) -> Sampling:
+def _paper_sampling(name: str, window: int | None, stride: int | None, n_windows: int,
+                    conditions: PaperConditions) -> Sampling:
     """The sampling ``name`` with the paper protocol's stride and a run that holds
     ``n_windows`` windows."""
     base = get_sampling(name, window=window)
-    stride = PAPER_CONDITIONS.stride(base.window) if stride is None else check_samples(
+    stride = conditions.stride(base.window) if stride is None else check_samples(
         "stride", stride)
     n_samples = samples_for(n_windows, base.window, stride)
     return get_sampling(name, window=base.window, stride=stride,

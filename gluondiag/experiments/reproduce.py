@@ -17,7 +17,7 @@ import numpy as np
 
 from .. import labels
 from ..data import make_dataset
-from . import REPRODUCE_SCALES, figures, zoo
+from . import PROTOCOLS, REPRODUCE_SCALES, figures, zoo
 from .evaluation import Result, add_noise, fit_and_score
 from .joint_report import joint_diagnosis_section
 from .paper_results import TABLE5_LSTM, TABLE8_BACKBONES, TABLE9_DCNN
@@ -47,19 +47,25 @@ class _Context:
     n_jobs: int | None
     progress: bool
     log: object
+    protocol: str = "ours"
     timings: dict = field(default_factory=dict)
     datasets: dict = field(default_factory=dict)
 
-    def dataset(self, preset: str, motion: int, sampling: str = "paper"):
+    def dataset(self, preset: str, motion: int, sampling: str = "paper", *,
+                protocol: str | None = None, tag: str = "", **options):
         """The dataset, made (or, stored by an earlier call with the same settings, reused by
-        ``make_dataset``) on its first use in this run."""
-        name = f"{preset}_m{motion}" + ("" if sampling == "paper" else f"_{sampling}")
+        ``make_dataset``) on its first use in this run; under the run's protocol unless
+        ``protocol`` is given. ``options`` go to ``make_dataset``; ``tag`` names them."""
+        protocol = protocol or self.protocol
+        name = (f"{preset}_m{motion}" + ("" if sampling == "paper" else f"_{sampling}")
+                + ("" if protocol == "ours" else f"_{protocol}") + (f"_{tag}" if tag else ""))
         if name not in self.datasets:
             self.log(f"dataset {name} ({self.scale})")
             start = time.perf_counter()
             self.datasets[name] = make_dataset(
                 preset, out=self.out / "data" / name, motion=motion, scale=self.scale,
-                seed=self.seed, sampling=sampling, n_jobs=self.n_jobs, progress=self.progress)
+                seed=options.pop("seed", self.seed), sampling=sampling, n_jobs=self.n_jobs,
+                progress=self.progress, protocol=protocol, **options)
             self.timings[f"dataset {name}"] = time.perf_counter() - start
         return name, self.datasets[name]
 
@@ -74,8 +80,9 @@ class _Context:
         return result
 
 
-def reproduce(out, scale: str = "small", *, seed: int = 0, n_jobs: int | None = None,
-              progress: bool = True, log=print) -> Path:
+def reproduce(out, scale: str = "small", *, protocol: str = "ours", seed: int = 0,
+              n_jobs: int | None = None, progress: bool = True, log=print,
+              densenet_weights=None) -> Path:
     """Run the paper's experiments at ``scale`` and write ``out/report.md`` with its figures.
 
     Parameters
@@ -85,8 +92,13 @@ def reproduce(out, scale: str = "small", *, seed: int = 0, n_jobs: int | None = 
         (kept, so a second call reuses them).
     scale : {"tiny", "small", "paper"}, default="small"
         Dataset sizes (see :mod:`gluondiag.data.presets`) and the nets' training budget
-        (:mod:`gluondiag.experiments.zoo`). ``small`` takes about 15 min on 2 CPU cores;
-        ``paper`` is the paper's sizes and settings (a GPU is advised).
+        (:mod:`gluondiag.experiments.zoo`). ``ours`` at ``small`` took 83 min on 2 CPU
+        cores; ``paper`` is the paper's sizes and settings (a GPU is advised).
+    protocol : {"ours", "paper"}, default="ours"
+        ``ours``: splits by run at varied conditions, and the sections beyond the paper.
+        ``paper``: the paper's protocol (:mod:`gluondiag.data.protocols`), its tables beside
+        the paper's, the leakage probe, the same models under ours, and the ablation
+        (:mod:`gluondiag.experiments.paper_protocol`).
     seed : int, default=0
         Seed of the datasets and the models.
     n_jobs : int or None, default=None
@@ -95,6 +107,9 @@ def reproduce(out, scale: str = "small", *, seed: int = 0, n_jobs: int | None = 
         Progress bars while simulating.
     log : callable, default=print
         Receives one line per step.
+    densenet_weights : path-like or None, default=None
+        ``paper``: a local ImageNet state-dict file of torchvision's DenseNet-121, for the
+        transfer-learning row of Table 8 (needs torchvision; nothing is downloaded).
 
     Returns
     -------
@@ -103,25 +118,22 @@ def reproduce(out, scale: str = "small", *, seed: int = 0, n_jobs: int | None = 
     """
     if scale not in REPRODUCE_SCALES:
         raise ValueError(f"unknown scale {scale!r}; use one of {REPRODUCE_SCALES}")
+    if protocol not in PROTOCOLS:
+        raise ValueError(f"unknown protocol {protocol!r}; use one of {PROTOCOLS}")
     out = Path(out)
     (out / "figures").mkdir(parents=True, exist_ok=True)
-    ctx = _Context(out, scale, seed, n_jobs, progress, log)
+    ctx = _Context(out, scale, seed, n_jobs, progress, log, protocol)
     start = time.perf_counter()
-    report = Report(out, f"gluondiag reproduce — scale {scale}")
-    report.text(_INTRODUCTION)
-    stages = {}
-    sections = [
-        ("Fig. 10: signals", lambda: _signals_section(ctx, report)),
-        ("stage 1: Table 5, Fig. 11", lambda: stages.update({1: _stage_section(ctx, report, 1)})),
-        ("stage 2: Table 9, Fig. 12", lambda: stages.update({2: _stage_section(ctx, report, 2)})),
-        ("Table 8: backbones", lambda: _backbone_section(ctx, report)),
-        ("motion transfer", lambda: _cross_motion_section(ctx, report, stages[1], stages[2])),
-        ("noise", lambda: _noise_section(ctx, report, stages[1], stages[2])),
-        ("sampling rate", lambda: _sampling_section(ctx, report, stages[1], stages[2])),
-        ("two-stage pipelines", lambda: _two_stage_section(ctx, report)),
-        ("per-joint diagnosis", lambda: joint_diagnosis_section(ctx, report)),
-        ("datasets", lambda: _datasets_section(ctx, report)),
-    ]
+    report = Report(out, f"gluondiag reproduce — scale {scale}, protocol {protocol}")
+    if protocol == "paper":
+        from .paper_protocol import INTRODUCTION, paper_sections
+
+        report.text(INTRODUCTION)
+        sections = paper_sections(ctx, report, _stage_section, densenet_weights)
+    else:
+        report.text(_INTRODUCTION)
+        sections = _our_sections(ctx, report)
+    sections.append(("datasets", lambda: _datasets_section(ctx, report)))
     for k, (title, run_section) in enumerate(sections, 1):
         if progress:
             log(f"[{k}/{len(sections)}] {title} ({(time.perf_counter() - start) / 60:.1f} min "
@@ -133,6 +145,22 @@ def reproduce(out, scale: str = "small", *, seed: int = 0, n_jobs: int | None = 
     path = report.write()
     log(f"wrote {path} ({ctx.timings['total'] / 60:.1f} min)")
     return path
+
+
+def _our_sections(ctx: _Context, report: Report) -> list:
+    """The report's sections under our protocol: (title, callable) in order."""
+    stages = {}
+    return [
+        ("Fig. 10: signals", lambda: _signals_section(ctx, report)),
+        ("stage 1: Table 5, Fig. 11", lambda: stages.update({1: _stage_section(ctx, report, 1)})),
+        ("stage 2: Table 9, Fig. 12", lambda: stages.update({2: _stage_section(ctx, report, 2)})),
+        ("Table 8: backbones", lambda: _backbone_section(ctx, report)),
+        ("motion transfer", lambda: _cross_motion_section(ctx, report, stages[1], stages[2])),
+        ("noise", lambda: _noise_section(ctx, report, stages[1], stages[2])),
+        ("sampling rate", lambda: _sampling_section(ctx, report, stages[1], stages[2])),
+        ("two-stage pipelines", lambda: _two_stage_section(ctx, report)),
+        ("per-joint diagnosis", lambda: joint_diagnosis_section(ctx, report)),
+    ]
 
 
 _INTRODUCTION = """
@@ -312,7 +340,9 @@ def _sampling_section(ctx, report, stage1, stage2) -> None:
 def _datasets_section(ctx, report) -> None:
     report.heading("Datasets: windows and runs per label and split")
     report.text("A run is the unit of independence: its windows overlap and share its defect "
-                "widths, noise level and seed. Every split above is by run.")
+                "widths, noise level and seed. Under our protocol every split is by run; "
+                "under the paper's a label's one run holds both its training and its test "
+                "windows.")
     rows = []
     for name, dataset in ctx.datasets.items():
         windows, runs = dataset.counts(), dataset.run_counts()

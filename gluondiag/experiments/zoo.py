@@ -5,7 +5,8 @@ RNN, its shallow baselines BPNN, SVM and NBC on wavelet-packet energies, and our
 profile (``make_baseline("profile")``). Stage 2 (the
 fault type of one joint; windows of its channel): the paper's DCNN on CWT scalograms, its
 two-layer 1-D CNN, the same shallow baselines, and the envelope-spectrum baseline it did not
-try. The recurrent nets and the 1-D CNN read the envelope front end of
+try. In both stages the ``Memoriser`` learns nothing but training samples: its score is what
+overlapping windows alone buy (:mod:`~gluondiag.experiments.leakage`). The recurrent nets and the 1-D CNN read the envelope front end of
 :func:`~gluondiag.pipeline.make_locator` (see there); the paper fed them normalised raw
 samples.
 
@@ -29,8 +30,10 @@ from ..nets import CNN1DClassifier, LSTMClassifier, RNNClassifier
 from ..pipeline import impact_band, make_baseline, make_locator, make_typer
 
 BUDGETS = ("tiny", "small", "paper")
-STAGE1_MODELS = ("LSTM", "RNN", "BPNN", "SVM", "NBC", "Profile")
-STAGE2_MODELS = ("DCNN", "CNN", "BPNN", "SVM", "NBC", "Envelope")
+MEMORISER = "Memoriser"
+"""The leakage probe (:class:`~gluondiag.experiments.leakage.SampleMemoriser`), in both stages."""
+STAGE1_MODELS = ("LSTM", "RNN", "BPNN", "SVM", "NBC", "Profile", MEMORISER)
+STAGE2_MODELS = ("DCNN", "CNN", "BPNN", "SVM", "NBC", "Envelope", MEMORISER)
 _TINY_EPOCHS = 2
 JOINT = "Joint"
 """Name of the per-joint order-tracking diagnoser (:class:`~gluondiag.pipeline.JointDiagnoser`)."""
@@ -64,6 +67,10 @@ def _prefixed(step: str, settings: dict) -> dict:
 
 
 def _baseline(name: str, fs: float, seed: int) -> Pipeline:
+    if name == MEMORISER:
+        from .leakage import SampleMemoriser
+
+        return Pipeline([("memoriser", SampleMemoriser())])
     if name in ("Envelope", "Profile"):
         return make_baseline(name.lower(), features__band=impact_band(fs), features__fs=fs)
     params = {"classifier__random_state": seed} if name in ("BPNN", "SVM") else {}

@@ -319,7 +319,7 @@ class NetClassifier(NeuralNetClassifier):
             "n_channels": self.n_channels_in_,
             "n_classes": len(self.classes_),
             **self._module_arguments(),
-            **self.get_params_for("module"),
+            **self._module_params(),
         }
         self.module_ = self.initialized_instance(self._module_class(), kwargs)
         return self
@@ -330,6 +330,10 @@ class NetClassifier(NeuralNetClassifier):
     def _module_arguments(self) -> dict:
         """Module arguments the classifier's own parameters imply (besides the data's)."""
         return {}
+
+    def _module_params(self) -> dict:
+        """The ``module__`` parameters given to the module."""
+        return self.get_params_for("module")
 
     # --- prediction -----------------------------------------------------------------------
 

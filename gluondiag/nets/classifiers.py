@@ -33,6 +33,8 @@ DCNN_PAPER_SETTINGS = {
 # Recurrent nets clip the gradient norm here: without it, Adam at lr 0.01 on short test
 # runs met exploding gradients (a loss of 0.25 jumping to 2) in about one run in three.
 RECURRENT_GRADIENT_CLIP_NORM = 1.0
+# module__ parameters of the built-in DenseNetModule, unused by a backbone.
+_DENSENET_PARAMS = ("growth_rate", "block_layers", "compression", "bottleneck", "stem")
 # Smallest image height and width: the built-in DenseNet (three blocks by default) shrinks
 # images 8-fold, leaving 2x2 maps here.
 MIN_IMAGE_SIZE = 16
@@ -218,6 +220,8 @@ class DCNNClassifier(NetClassifier):
         ...), which needs torchvision (an ImportError in ``fit`` says so otherwise), except
         "densenet121" without ``weights_path``: where torchvision is not importable it is
         our own :class:`DenseNet121Module` (the same architecture, trained from scratch).
+        The built-in DenseNet's ``module__`` parameters (``growth_rate``, ``block_layers``,
+        ...) do not apply to a backbone and are left out.
     weights_path : str or path-like or None, default=None
         With ``backbone``: a local state-dict file of the unmodified torchvision network
         (e.g. ImageNet weights) to start from. Nothing is downloaded.
@@ -272,6 +276,14 @@ class DCNNClassifier(NetClassifier):
         if self.backbone is None or self._own_densenet121():
             return {}
         return {"name": self.backbone, "weights_path": self.weights_path}
+
+    def _module_params(self) -> dict:
+        # with a backbone, the built-in DenseNet's module__ parameters (make_typer sets
+        # growth_rate and block_layers) do not apply
+        params = super()._module_params()
+        if self.backbone is None:
+            return params
+        return {key: value for key, value in params.items() if key not in _DENSENET_PARAMS}
 
     def _own_densenet121(self) -> bool:
         """Whether the backbone is our DenseNet-121: asked for, untrained, no torchvision."""

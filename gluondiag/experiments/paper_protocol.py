@@ -1,0 +1,163 @@
+"""``gluondiag reproduce --protocol paper``: the paper's numbers under its own protocol, then
+what leakage and fixed conditions buy.
+
+The sections after the paper's tables: DenseNet-121 (Table 8), the same models under our
+protocol, and an ablation that changes one condition at a time.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from ..data import PAPER_CONDITIONS
+from .leakage import train_overlap
+from .paper_results import TABLE5_LSTM, TABLE8_BACKBONES, TABLE9_DCNN
+from .zoo import MEMORISER
+
+# The datasets and models the comparisons read: one per stage, motion 1.
+PROBES = {1: ("sf", ("LSTM", "SVM", MEMORISER)), 2: ("jf-sf", ("DCNN", "SVM", MEMORISER))}
+OURS_PRESETS = {1: ("sf", "mf"), 2: ("jf-sf", "jf-mf")}
+# New runs that change one condition of the paper's protocol: (row, conditions, stages).
+ABLATION = (
+    ("new runs, the same conditions", {}, (1, 2)),
+    ("new runs, defect width 0.3 mm", {"defect_width_m": 0.3e-3}, (1, 2)),
+    ("new runs, defect width 0.7 mm", {"defect_width_m": 0.7e-3}, (1, 2)),
+    ("new runs, noise 0.05 m/s²", {"noise_std": 0.05}, (1, 2)),
+    ("new runs, outer-race faults (OFY)", {"fault_type": 3}, (1,)),
+)
+OVERLAP_STRIDES = {"90 % overlap": 0.9}
+NEW_RUN_SEED_OFFSET = 1000  # the seed of the new runs, past the dataset's
+
+
+INTRODUCTION = """
+The experiments of Sections 4.1-4.2 of the paper under **the paper's protocol**
+(`gluondiag.data.protocols`): per label one long run at fixed conditions (defect width
+0.5 mm, inner-race faults, noise 0.02 m/s²), windows of 1000 points at 100 Hz cut with
+99 % overlap (stride 10 points), and a random split by window in the paper's proportions
+(5:1). Test windows thus share up to 99 % of their samples with training windows of the
+same run.
+
+The `Memoriser` (`gluondiag.experiments.leakage.SampleMemoriser`) learns nothing but the
+training samples themselves; its score is what the overlap alone buys. The sections after
+the paper's tables score the same models on new runs, one condition changed at a time, and
+under our protocol (split by run, varied widths, types and noise).
+"""
+
+
+def paper_sections(ctx, report, stage_section, densenet_weights=None) -> list:
+    """The report's sections under the paper's protocol: (title, callable) in order;
+    ``stage_section`` writes the paper's Tables 5 and 9 and Figs. 11 and 12."""
+    stages = {}
+    return [
+        ("stage 1: Table 5, Fig. 11", lambda: stages.update({1: stage_section(ctx, report, 1)})),
+        ("stage 2: Table 9, Fig. 12", lambda: stages.update({2: stage_section(ctx, report, 2)})),
+        ("Table 8: DenseNet-121", lambda: _densenet_section(ctx, report, densenet_weights)),
+        ("our protocol", lambda: stages.update({"ours": _ours_section(ctx, report, stages)})),
+        ("what makes the difference", lambda: _ablation_section(ctx, report, stages)),
+    ]
+
+
+def _densenet_section(ctx, report, weights) -> None:
+    report.heading("Table 8: DenseNet-121 on jf-sf, motion 1, under the paper's protocol")
+    name, dataset = ctx.dataset("jf-sf", 1)
+    rows, notes = [], []
+    variants = {"DenseNet-121, from scratch": {"dcnn__backbone": "densenet121"}}
+    if weights is None:
+        notes.append("The ImageNet transfer row needs torchvision and a local weights file "
+                     "(`--densenet-weights FILE`); none was given, so it did not run.")
+    else:
+        variants["DenseNet-121, ImageNet transfer"] = {
+            "dcnn__backbone": "densenet121", "dcnn__weights_path": str(weights),
+            "cwt__colormap": "viridis"}
+    for variant, params in variants.items():
+        try:
+            result = ctx.fit(2, "DCNN", name, dataset, **params)
+        except ImportError as exc:
+            notes.append(f"{variant} did not run: {exc}")
+            continue
+        source = type(result.estimator.steps[-1][1].module_).__name__
+        rows.append((f"{variant} ({source})", result.train_accuracy, result.test_accuracy,
+                     f"{result.n_parameters:,}", f"{result.fit_seconds:.0f}"))
+    paper = TABLE8_BACKBONES["DenseNet121"]
+    rows.append(("paper: DenseNet121, ImageNet transfer", paper[0], paper[1], f"{paper[2]:,}",
+                 "-"))
+    report.table(["model", "train accuracy", "test accuracy", "parameters", "fit [s]"], rows)
+    report.text("DenseNet-121 is built by `gluondiag.nets.DenseNet121Module` where torchvision "
+                "is not importable (6-12-24-16 blocks, growth 32), by torchvision otherwise. "
+                + " ".join(notes))
+
+
+def _ours_section(ctx, report, stages) -> dict:
+    report.heading("The same models under our protocol (split by run, varied conditions)")
+    report.text("Datasets of the same presets and motion 1 under our protocol: many runs per "
+                "label, each with its own defect widths (0.3-0.7 mm), fault types and noise "
+                "(0.01-0.05 m/s²); test windows come from runs no training window comes from. "
+                "Paper: the mean recall of its Table 5 or 9 (the accuracy on its balanced "
+                "test sets).")
+    rows, results = [], {}
+    for stage, presets in OURS_PRESETS.items():
+        models = PROBES[stage][1]
+        for preset in presets:
+            name, dataset = ctx.dataset(preset, 1, protocol="ours")
+            for model in models:
+                result = results[preset, model] = ctx.fit(stage, model, name, dataset)
+                rows.append((preset, model, stages[stage][preset, 1][model].test_accuracy,
+                             result.test_accuracy, _published(stage, preset, model)))
+    report.table(["dataset (motion 1)", "model", "paper protocol", "our protocol",
+                  "paper (published)"], rows)
+    return results
+
+
+def _published(stage: int, preset: str, model: str):
+    """The paper's accuracy of its headline model on a dataset (mean recall), or "-"."""
+    headline, table = ("LSTM", TABLE5_LSTM) if stage == 1 else ("DCNN", TABLE9_DCNN)
+    if model != headline:
+        return "-"
+    return float(np.mean([recall for _, recall, _ in table[preset][1].values()]))
+
+
+def _ablation_section(ctx, report, stages) -> None:
+    report.heading("What makes the difference: one condition at a time")
+    report.text("The models trained under the paper's protocol (motion 1), scored on test "
+                "windows that differ from its own in one respect each: new runs (no shared "
+                "samples) at the same conditions, then with one condition changed; then "
+                "models trained and tested at 10 kHz (1 s windows) or with less overlap "
+                "under the paper's protocol; last, our protocol. Overlap: the mean share of a "
+                "test window's samples that a training window of its run holds.")
+    for stage, (preset, models) in PROBES.items():
+        rows = [("paper protocol (its test split)", _mean_overlap(ctx.dataset(preset, 1)[1]),
+                 *(stages[stage][preset, 1][m].test_accuracy for m in models))]
+        for row, changes, applies in ABLATION:
+            if stage not in applies:
+                continue
+            _, new = ctx.dataset(preset, 1, tag=_tag(changes),
+                                 seed=ctx.seed + NEW_RUN_SEED_OFFSET,
+                                 conditions=replace(PAPER_CONDITIONS, **changes))
+            _, test = new.train_test()
+            X = np.asarray(test.X)
+            rows.append((row, 0.0, *(stages[stage][preset, 1][m].score_on(X, test.y_label)
+                                     for m in models)))
+        for row, overlap in OVERLAP_STRIDES.items():
+            name, dataset = ctx.dataset(preset, 1, tag=f"overlap{round(100 * overlap)}",
+                                        conditions=replace(PAPER_CONDITIONS, overlap=overlap))
+            rows.append((f"paper protocol, {row}", _mean_overlap(dataset),
+                         *(ctx.fit(stage, m, name, dataset).test_accuracy for m in models)))
+        name, dataset = ctx.dataset(preset, 1, sampling="physical")
+        rows.append(("paper protocol at 10 kHz (1 s windows)", _mean_overlap(dataset),
+                     *(ctx.fit(stage, m, name, dataset).test_accuracy for m in models)))
+        rows.append(("our protocol (split by run, varied conditions)", 0.0,
+                     *(stages["ours"][preset, m].test_accuracy for m in models)))
+        report.text(f"**Stage {stage}: {preset}, motion 1**")
+        report.table(["test windows", "overlap"] + [f"{m} accuracy" for m in models], rows)
+
+
+def _tag(changes: dict) -> str:
+    """A dataset-name suffix for new runs with ``changes`` to the paper's conditions."""
+    return "new" + "".join(f"_{key}{value:g}" for key, value in changes.items())
+
+
+def _mean_overlap(dataset) -> float:
+    overlap = train_overlap(dataset)
+    return float(np.nanmean(overlap)) if np.isfinite(overlap).any() else 0.0
