@@ -115,9 +115,33 @@ def test_reproduce_writes_every_section_at_tiny_scale(tmp_path):
     assert any(line.startswith("wrote") for line in lines)
 
 
+PAPER_PROTOCOL_SECTIONS = (
+    "protocol paper", "Table 5 analogue", "Table 9 analogue", "DenseNet-121, from scratch "
+    "(DenseNet121Module)", "The same models under our protocol", "one condition at a time",
+    "new runs, the same conditions", "paper protocol at 10 kHz", "Memoriser",
+    "windows and runs per label and split",
+)
+
+
+def test_reproduce_under_the_paper_protocol_at_tiny_scale(tmp_path):
+    path = reproduce(tmp_path / "paper", "tiny", protocol="paper", n_jobs=2, progress=False,
+                     log=lambda line: None)
+    text = path.read_text()
+    for section in PAPER_PROTOCOL_SECTIONS:
+        assert section in text, section
+    assert "did not run" in text  # no weights file: the transfer row says why it is missing
+    # the memoriser scores 1.0 on the paper's split (its test windows share samples) ...
+    lines = text.splitlines()
+    header = next(line for line in lines if "Memoriser test acc" in line)
+    column = [cell.strip() for cell in header.split("|")].index("Memoriser test acc")
+    row = next(line for line in lines if line.startswith("| sf m1 |"))
+    assert float(row.split("|")[column]) == 1.0
+
+
 @pytest.mark.parametrize("call, match", [
     (lambda out: run_demo(out, scale="paper"), "unknown demo scale 'paper'"),
     (lambda out: reproduce(out, "huge"), "unknown scale 'huge'"),
+    (lambda out: reproduce(out, "tiny", protocol="papers"), "unknown protocol 'papers'"),
 ])
 def test_experiments_refuse_unknown_scales(tmp_path, call, match):
     with pytest.raises(ValueError, match=match):

@@ -27,6 +27,7 @@ ABLATION = (
     ("new runs, noise 0.05 m/s²", {"noise_std": 0.05}, (1, 2)),
     ("new runs, outer-race faults (OFY)", {"fault_type": 3}, (1,)),
 )
+TINY_ABLATION_ROWS = 2  # tiny only exercises the code
 OVERLAP_STRIDES = {"90 % overlap": 0.9}
 NEW_RUN_SEED_OFFSET = 1000  # the seed of the new runs, past the dataset's
 
@@ -99,7 +100,7 @@ def _ours_section(ctx, report, stages) -> dict:
     rows, results = [], {}
     for stage, presets in OURS_PRESETS.items():
         models = PROBES[stage][1]
-        for preset in presets:
+        for preset in presets[:1 if ctx.scale == "tiny" else None]:
             name, dataset = ctx.dataset(preset, 1, protocol="ours")
             for model in models:
                 result = results[preset, model] = ctx.fit(stage, model, name, dataset)
@@ -129,9 +130,8 @@ def _ablation_section(ctx, report, stages) -> None:
     for stage, (preset, models) in PROBES.items():
         rows = [("paper protocol (its test split)", _mean_overlap(ctx.dataset(preset, 1)[1]),
                  *(stages[stage][preset, 1][m].test_accuracy for m in models))]
-        for row, changes, applies in ABLATION:
-            if stage not in applies:
-                continue
+        ablation = [a for a in ABLATION if stage in a[2]]
+        for row, changes, _ in ablation[:TINY_ABLATION_ROWS if ctx.scale == "tiny" else None]:
             _, new = ctx.dataset(preset, 1, tag=_tag(changes),
                                  seed=ctx.seed + NEW_RUN_SEED_OFFSET,
                                  conditions=replace(PAPER_CONDITIONS, **changes))

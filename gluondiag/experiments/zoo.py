@@ -40,6 +40,12 @@ JOINT = "Joint"
 PAPER_PAIR = {"locator": "LSTM", "typer": "DCNN"}
 PHYSICS_PAIR = {"locator": "Profile", "typer": "Envelope"}
 SEQUENCE_STEPS = 1000  # the recurrent nets read the envelope decimated to about this many steps
+# At 100 Hz the envelope of the aliased band changes over tenths of a second: a 10 s window's
+# envelope is decimated to about this many steps: ten times fewer recurrent steps, from which
+# the paper's 500-unit LSTM learnt its fixed-condition task (sf, motion 1: 0.986 on a random
+# split by window, 0.971 on a time block, 0.986 on new runs), where from 1000 raw steps it
+# did not (0.21).
+ALIASED_SEQUENCE_STEPS = 100
 
 
 def _net_settings(net_class, budget: str, seed: int) -> dict:
@@ -53,11 +59,13 @@ def _net_settings(net_class, budget: str, seed: int) -> dict:
 
 def _sequence_net(net_class, step: str, fs: float, n_steps, budget: str, seed: int) -> Pipeline:
     """Envelope front end and scaling of :func:`make_locator`, then ``net_class``; a long
-    window's envelope is decimated to about ``SEQUENCE_STEPS`` steps."""
+    window's envelope is decimated to about ``SEQUENCE_STEPS`` steps (``ALIASED_SEQUENCE_STEPS``
+    at rates that alias the resonance band)."""
     locator = make_locator(fs=fs)
     envelope = locator.named_steps["envelope"]
-    if n_steps is not None and envelope.decimate > 1:
-        envelope.set_params(decimate=max(1, n_steps // SEQUENCE_STEPS))
+    if n_steps is not None:
+        steps = SEQUENCE_STEPS if envelope.decimate > 1 else ALIASED_SEQUENCE_STEPS
+        envelope.set_params(decimate=max(1, n_steps // steps))
     steps = locator.steps[:-1] + [(step, net_class(**_net_settings(net_class, budget, seed)))]
     return Pipeline(steps)
 

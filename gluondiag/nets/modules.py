@@ -21,12 +21,36 @@ class _RecurrentModule(nn.Module):
 
     _layer: type[nn.Module]
 
-    def __init__(self, n_channels, n_classes, hidden_size=32, num_layers=1, dropout=0.0):
+    def __init__(self, n_channels, n_classes, hidden_size=32, num_layers=1, dropout=0.0,
+                 init="keras"):
         super().__init__()
         self.recurrent = self._layer(
             n_channels, hidden_size, num_layers=num_layers, dropout=dropout, batch_first=True
         )
         self.head = nn.Linear(hidden_size, n_classes)
+        if init == "keras":
+            self._keras_init()
+        elif init != "torch":
+            raise ValueError(f"init must be 'keras' or 'torch', got {init!r}")
+
+    def _keras_init(self) -> None:
+        """Keras's defaults (the paper's framework): Glorot-uniform input and output weights,
+        orthogonal recurrent weights per gate, zero biases, and for an LSTM a forget-gate bias
+        of 1 (Jozefowicz et al. 2015), so that memory spans the window from the start."""
+        gates = self.recurrent.weight_hh_l0.shape[0] // self.recurrent.hidden_size
+        for name, weight in self.recurrent.named_parameters():
+            if name.startswith("weight_hh"):
+                for gate in weight.data.chunk(gates, dim=0):
+                    nn.init.orthogonal_(gate)
+            elif name.startswith("weight_ih"):
+                nn.init.xavier_uniform_(weight.data)
+            else:
+                nn.init.zeros_(weight.data)
+                if name.startswith("bias_ih") and isinstance(self.recurrent, nn.LSTM):
+                    size = self.recurrent.hidden_size  # gate order: input, forget, cell, output
+                    weight.data[size:2 * size] = 1.0
+        nn.init.xavier_uniform_(self.head.weight)
+        nn.init.zeros_(self.head.bias)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         outputs, _ = self.recurrent(x)
@@ -50,6 +74,10 @@ class LSTMModule(_RecurrentModule):
         Stacked LSTM layers.
     dropout : float, default=0.0
         Dropout between stacked layers (needs ``num_layers > 1``).
+    init : {"keras", "torch"}, default="keras"
+        ``keras``: the initialisation of the paper's framework (Glorot-uniform input
+        weights, orthogonal recurrent weights, forget-gate bias 1); ``torch``: PyTorch's
+        uniform defaults.
 
     Notes
     -----
@@ -84,6 +112,9 @@ class RNNModule(_RecurrentModule):
         Stacked RNN layers.
     dropout : float, default=0.0
         Dropout between stacked layers (needs ``num_layers > 1``).
+    init : {"keras", "torch"}, default="keras"
+        ``keras``: Glorot-uniform input weights, orthogonal recurrent weights, zero biases
+        (Keras's defaults); ``torch``: PyTorch's uniform defaults.
 
     Examples
     --------
