@@ -79,8 +79,9 @@ def register(commands) -> None:
         "dataset", help="simulate a dataset of the paper's fault scenarios, or describe one",
         description="Simulate the runs of a preset (label set x motion x seeded runs) in "
         "parallel, cut overlapping windows and store X.npy, y.npy, y_label.npy, groups.npy and "
-        "meta.json; a run is wholly in the training or the test split (except under --protocol paper). An interrupted "
-        "generation resumes when run again. `gluondiag dataset make` takes the same options.",
+        "meta.json; a run is wholly in the training or the test split (except under "
+        "--protocol paper). An interrupted generation resumes when run again. `gluondiag "
+        "dataset make` takes the same options.",
         epilog="examples: gluondiag dataset --preset sf --motion 1 --scale small "
         "-o data/sf_m1 -j 2; gluondiag dataset --preset sf -o data/sf_m1 --scheduler "
         "tcp://10.0.0.5:8786; gluondiag dataset info data/sf_m1")

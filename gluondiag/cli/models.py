@@ -52,7 +52,8 @@ def _train(args) -> int:
                    f"joints (set: {100 * estimator.false_alarm_rate:g} %)")
     metadata = {
         "dataset": str(Path(args.data).resolve()), "preset": meta["preset"],
-        "protocol": dataset.protocol, "stage": meta["stage"], "motion": meta["motion"], "sampling": meta["sampling"],
+        "protocol": dataset.protocol, "stage": meta["stage"], "motion": meta["motion"],
+        "sampling": meta["sampling"],
         "fs": meta["fs"], "window": meta["window"], "stride": meta["stride"],
         "channels": meta["channels"], "labels": meta["labels"], "target": target,
         "model": name, "budget": args.budget, "seed": args.seed, "mode": args.mode,

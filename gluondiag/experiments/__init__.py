@@ -1,8 +1,8 @@
 """Experiments: the paper's comparisons on our plant (``reproduce``) and the quick demo.
 
-The scale and protocol names are spelled out here, not imported from :mod:`gluondiag.data` (whose import
-simulates nothing but loads the plant driver), so that ``gluondiag --help`` stays fast; a test
-checks they match ``gluondiag.data.SCALES`` and ``gluondiag.data.PROTOCOLS``.
+The scale and protocol names are spelled out here, not imported from :mod:`gluondiag.data`
+(whose import simulates nothing but loads the plant driver), so that ``gluondiag --help``
+stays fast; a test checks they match ``gluondiag.data.SCALES`` and ``gluondiag.data.PROTOCOLS``.
 """
 
 REPRODUCE_SCALES = ("tiny", "small", "paper")

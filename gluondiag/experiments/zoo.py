@@ -6,9 +6,9 @@ profile (``make_baseline("profile")``). Stage 2 (the
 fault type of one joint; windows of its channel): the paper's DCNN on CWT scalograms, its
 two-layer 1-D CNN, the same shallow baselines, and the envelope-spectrum baseline it did not
 try. In both stages the ``Memoriser`` learns nothing but training samples: its score is what
-overlapping windows alone buy (:mod:`~gluondiag.experiments.leakage`). The recurrent nets and the 1-D CNN read the envelope front end of
-:func:`~gluondiag.pipeline.make_locator` (see there); the paper fed them normalised raw
-samples.
+overlapping windows alone buy (:mod:`~gluondiag.experiments.leakage`). The recurrent nets
+and the 1-D CNN read the envelope front end of :func:`~gluondiag.pipeline.make_locator` (see
+there); the paper fed them normalised raw samples.
 
 Budgets: ``tiny`` (2 epochs, to exercise the code), ``small`` (the nets' small defaults:
 32 recurrent units, a compact DenseNet, 10 epochs) and ``paper`` (the paper's settings,
