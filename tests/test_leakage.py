@@ -52,3 +52,13 @@ def test_the_memoriser_refuses_bad_input():
         memoriser.predict(np.zeros((1, 10, 3), dtype=np.float32))
     with pytest.raises(Exception, match="not fitted"):
         SampleMemoriser().predict(X)
+
+
+def test_a_sample_shared_by_labels_is_forgotten():
+    X = np.random.default_rng(1).normal(size=(2, 5, 1)).astype(np.float32)
+    X[1, 0] = X[0, 0]  # both runs start alike
+    memoriser = SampleMemoriser().fit(X, ["a", "b"])
+    assert memoriser.n_keys_ == 8
+    probe = X[:1].copy()
+    probe[0, 1:] = 99.0  # only the shared first sample is known
+    assert memoriser.matched_fraction(probe).tolist() == [0.0]

@@ -25,7 +25,8 @@ class SampleMemoriser(ClassifierMixin, BaseEstimator):
     """Label windows by the training samples they contain (exact float32 matches).
 
     ``fit`` keys every time step of every training window by the bit pattern of its channel
-    vector; ``predict`` gives a window the label that most of its remembered samples carry,
+    vector (a sample seen under several labels is forgotten); ``predict`` gives a window the
+    label that most of its remembered samples carry,
     and a window that holds none the most frequent training label (what a classifier that
     learnt nothing gives). Its accuracy on windows that share no samples with the training
     set is chance; on the paper's overlapping windows it is the score leakage alone reaches.
@@ -35,7 +36,7 @@ class SampleMemoriser(ClassifierMixin, BaseEstimator):
     classes_ : ndarray
         The training labels, sorted.
     n_keys_ : int
-        Distinct samples remembered.
+        Distinct samples remembered (those seen under one label only).
 
     Examples
     --------
@@ -55,8 +56,12 @@ class SampleMemoriser(ClassifierMixin, BaseEstimator):
         self.classes_, codes = np.unique(y, return_inverse=True)
         keys = _sample_keys(X)
         labels = np.repeat(codes, X.shape[1])
-        self._keys, first = np.unique(keys, return_index=True)
-        self._labels = labels[first]
+        order = np.argsort(keys, kind="stable")
+        keys, labels = keys[order], labels[order]
+        starts = np.flatnonzero(np.r_[True, keys[1:] != keys[:-1]])
+        # a sample seen under several labels (e.g. the same start of every run) says nothing
+        single = (np.minimum.reduceat(labels, starts) == np.maximum.reduceat(labels, starts))
+        self._keys, self._labels = keys[starts[single]], labels[starts[single]]
         self._fallback = int(np.bincount(codes).argmax())
         self.n_keys_ = int(self._keys.size)
         return self
