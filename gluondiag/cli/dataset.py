@@ -25,10 +25,10 @@ def _dataset_make(args) -> int:
         angles=not args.no_angles, protocol=args.protocol)
     train, test = dataset.train_test()
     n, steps, channels = dataset.X.shape
-    print(f"{args.output}: {n} windows ({len(train)} train, {len(test)} test, protocol "
-          f"{dataset.protocol}) of {steps} samples "
+    print(f"{args.output}: {n} windows ({len(train)} train, {len(test)} test) of {steps} samples "
           f"x {channels} channels at {dataset.meta['fs']:g} Hz from {len(dataset.meta['runs'])} "
-          f"runs ({time.perf_counter() - start:.1f} s); see `gluondiag dataset info {args.output}`")
+          f"runs, protocol {dataset.protocol} ({time.perf_counter() - start:.1f} s); see "
+          f"`gluondiag dataset info {args.output}`")
     return EXIT_OK
 
 
