@@ -29,6 +29,10 @@ ABLATION = (
 )
 TINY_ABLATION_ROWS = 2  # tiny only exercises the code
 OVERLAP_STRIDES = {"90 % overlap": 0.9}
+HEADLINE_BUDGETS = {"tiny": "tiny", "small": "paper", "paper": "paper"}
+"""Training budget of the paper's headline nets (its LSTM and DCNN) at each scale: from small
+up, the paper's settings (Tables 4 and 7: 500 LSTM units, 20 epochs; DCNN 15 epochs)."""
+RECURRENT_STEPS = 100  # steps of the envelope the recurrent nets read, at 10 kHz as at 100 Hz
 NEW_RUN_SEED_OFFSET = 1000  # the seed of the new runs, past the dataset's
 
 
@@ -44,6 +48,12 @@ The `Memoriser` (`gluondiag.experiments.leakage.SampleMemoriser`) learns nothing
 training samples themselves; its score is what the overlap alone buys. The sections after
 the paper's tables score the same models on new runs, one condition changed at a time, and
 under our protocol (split by run, varied widths, types and noise).
+
+From the small scale up the paper's LSTM and DCNN train with its settings (Tables 4 and 7:
+500 LSTM units, Adam at lr 0.01, 20 epochs, batches of 50; DCNN Adam at lr 0.001, 15 epochs,
+batches of 20); the LSTM reads the envelope of the aliased resonance band (10-45 Hz),
+decimated to 100 steps per window, where the paper fed it normalised raw samples (from which
+it does not learn on our plant: 0.21 on a fixed-condition SF task that WPT + SVM solves).
 """
 
 
@@ -51,6 +61,7 @@ def paper_sections(ctx, report, stage_section, densenet_weights=None) -> list:
     """The report's sections under the paper's protocol: (title, callable) in order;
     ``stage_section`` writes the paper's Tables 5 and 9 and Figs. 11 and 12."""
     stages = {}
+    ctx.budgets.update({model: HEADLINE_BUDGETS[ctx.scale] for model in ("LSTM", "DCNN")})
     return [
         ("stage 1: Table 5, Fig. 11", lambda: stages.update({1: stage_section(ctx, report, 1)})),
         ("stage 2: Table 9, Fig. 12", lambda: stages.update({2: stage_section(ctx, report, 2)})),
@@ -146,11 +157,19 @@ def _ablation_section(ctx, report, stages) -> None:
                          *(ctx.fit(stage, m, name, dataset).test_accuracy for m in models)))
         name, dataset = ctx.dataset(preset, 1, sampling="physical")
         rows.append(("paper protocol at 10 kHz (1 s windows)", _mean_overlap(dataset),
-                     *(ctx.fit(stage, m, name, dataset).test_accuracy for m in models)))
+                     *(ctx.fit(stage, m, name, dataset, **_steps(m, dataset)).test_accuracy
+                       for m in models)))
         rows.append(("our protocol (split by run, varied conditions)", 0.0,
                      *(stages["ours"][preset, m].test_accuracy for m in models)))
         report.text(f"**Stage {stage}: {preset}, motion 1**")
         report.table(["test windows", "overlap"] + [f"{m} accuracy" for m in models], rows)
+
+
+def _steps(model: str, dataset) -> dict:
+    """Parameters that let the LSTM read ``RECURRENT_STEPS`` envelope steps of a window."""
+    if model != "LSTM":
+        return {}
+    return {"envelope__decimate": max(1, dataset.X.shape[1] // RECURRENT_STEPS)}
 
 
 def _tag(changes: dict) -> str:

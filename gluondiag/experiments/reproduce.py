@@ -48,6 +48,7 @@ class _Context:
     progress: bool
     log: object
     protocol: str = "ours"
+    budgets: dict = field(default_factory=dict)  # model -> training budget, where not the scale
     timings: dict = field(default_factory=dict)
     datasets: dict = field(default_factory=dict)
 
@@ -72,7 +73,7 @@ class _Context:
     def fit(self, stage: int, model: str, name: str, dataset, **params) -> Result:
         train, test = dataset.train_test()
         estimator = zoo.make_model(stage, model, fs=dataset.meta["fs"], n_steps=dataset.X.shape[1],
-                                   budget=self.scale, seed=self.seed,
+                                   budget=self.budgets.get(model, self.scale), seed=self.seed,
                                    channels=dataset.channels).set_params(**params)
         result = fit_and_score(model, name, estimator, train, test, dataset.labels)
         self.log(f"  {model:>9} on {name}: test accuracy {result.test_accuracy:.3f} "
