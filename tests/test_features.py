@@ -398,6 +398,23 @@ def test_envelope_recovers_the_modulation_frequency():
     assert abs(envelope.mean()) < 1e-3  # mean removed
 
 
+def test_envelope_can_keep_its_level():
+    """mean_free=False keeps the carrier's mean amplitude (1 for the AM carrier); the rhythm
+    is the mean-free envelope plus that level."""
+    X = am_carrier()[np.newaxis, :, np.newaxis]
+    kept = EnvelopeDemodulator(band=(2_000.0, 4_000.0), fs=FS, mean_free=False).fit_transform(X)
+    free = EnvelopeDemodulator(band=(2_000.0, 4_000.0), fs=FS).fit_transform(X)
+    assert abs(kept.mean() - 1.0) < 0.02
+    np.testing.assert_allclose(kept - free, kept.mean(), atol=0.02)
+
+
+def test_make_locator_keeps_the_level_of_aliased_envelopes():
+    from gluondiag.pipeline import make_locator
+
+    assert make_locator(fs=100.0).named_steps["envelope"].mean_free is False
+    assert make_locator(fs=10_000.0).named_steps["envelope"].mean_free is True
+
+
 def test_envelope_without_decimation_keeps_length():
     X = am_carrier(seconds=0.1)[np.newaxis, :, np.newaxis]
     out = EnvelopeDemodulator(band=(2_000.0, 4_000.0), fs=FS, decimate=1).fit_transform(X)

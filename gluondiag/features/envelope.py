@@ -15,11 +15,12 @@ BATCH_WINDOWS = 32  # windows demodulated at a time, which bounds the float64 in
 
 
 class EnvelopeDemodulator(WindowTransformer):
-    """Envelope of each channel in a resonance band, mean-free and decimated.
+    """Envelope of each channel in a resonance band, mean-free (by default) and decimated.
 
     Each channel is band-pass filtered around the resonance the bearing impacts excite
     (Butterworth, forward–backward so without phase shift), its Hilbert envelope is taken,
-    the window's mean envelope removed, and the result decimated by an integer factor after
+    the window's mean envelope removed (``mean_free``), and the result decimated by an integer
+    factor after
     an anti-alias filter (that of ``scipy.signal.decimate``, zero phase). What remains follows the
     impact rate (BPFO, BPFI) rather than the kHz ringing.
 
@@ -34,6 +35,10 @@ class EnvelopeDemodulator(WindowTransformer):
         stages; the output rate is ``fs / decimate``.
     order : int, default=4
         Butterworth prototype order (the band-pass has twice as many poles).
+    mean_free : bool, default=True
+        Remove each window's mean envelope, keeping its rhythm only. False keeps its level:
+        where the impacts alias into broadband energy (100 Hz sampling) the level of each
+        channel, not its rhythm, says which joints are faulty.
 
     Attributes
     ----------
@@ -66,11 +71,12 @@ class EnvelopeDemodulator(WindowTransformer):
     ((1, 1000, 1), 1000.0)
     """
 
-    def __init__(self, band, fs, *, decimate=10, order=4):
+    def __init__(self, band, fs, *, decimate=10, order=4, mean_free=True):
         self.band = band
         self.fs = fs
         self.decimate = decimate
         self.order = order
+        self.mean_free = mean_free
 
     def fit(self, X, y=None):
         """Check the band against Nyquist, design the filter and check the window length.
@@ -122,7 +128,8 @@ class EnvelopeDemodulator(WindowTransformer):
         for start in range(0, X.shape[0], BATCH_WINDOWS):
             batch = X[start : start + BATCH_WINDOWS]
             envelope = np.abs(signal.hilbert(signal.sosfiltfilt(self.sos_, batch, axis=1), axis=1))
-            envelope -= envelope.mean(axis=1, keepdims=True)
+            if self.mean_free:
+                envelope -= envelope.mean(axis=1, keepdims=True)
             for stage, antialias in self.antialias_:
                 envelope = signal.sosfiltfilt(antialias, envelope, axis=1)[:, ::stage]
             envelopes[start : start + BATCH_WINDOWS] = envelope[:, :n_out]

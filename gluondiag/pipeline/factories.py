@@ -148,7 +148,8 @@ def make_locator(fs=None, band=RESONANCE_BAND_HZ, **params) -> Pipeline:
       ``band`` and decimated by 10, which also shortens 1 s windows to 1000 steps;
     - at lower rates (the paper's 100 Hz point sampling) the ringing aliases across the
       whole spectrum while the motion stays below a few hertz, so it is taken in
-      ``ALIASED_BAND`` × ``fs`` (10-45 Hz at 100 Hz) and not decimated.
+      ``ALIASED_BAND`` × ``fs`` (10-45 Hz at 100 Hz), not decimated, and with its level
+      kept (``mean_free=False``): the aliased energy's level says which joints are faulty.
 
     Without ``fs`` the LSTM reads the scaled raw windows (steps ``scale`` and ``lstm``).
 
@@ -181,8 +182,10 @@ def make_locator(fs=None, band=RESONANCE_BAND_HZ, **params) -> Pipeline:
     steps = [("scale", SequenceScaler()), ("lstm", LSTMClassifier())]
     if fs is not None:
         impacts = impact_band(fs, band)
-        decimate = RESONANCE_DECIMATION if impacts == tuple(band) else 1
-        steps.insert(0, ("envelope", EnvelopeDemodulator(impacts, fs, decimate=decimate)))
+        resolved = impacts == tuple(band)
+        decimate = RESONANCE_DECIMATION if resolved else 1
+        steps.insert(0, ("envelope", EnvelopeDemodulator(impacts, fs, decimate=decimate,
+                                                         mean_free=resolved)))
     return _configured(steps, params)
 
 
