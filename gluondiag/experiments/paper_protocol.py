@@ -16,9 +16,9 @@ from .leakage import train_overlap
 from .paper_results import TABLE5_LSTM, TABLE8_BACKBONES, TABLE9_DCNN
 from .zoo import MEMORISER
 
-# The datasets and models the comparisons read: one per stage, motion 1.
+# The datasets and models the comparisons read: one per stage, motion 1 (under ours, mf and
+# jf-mf are in the report of `gluondiag reproduce --protocol ours`).
 PROBES = {1: ("sf", ("LSTM", "SVM", MEMORISER)), 2: ("jf-sf", ("DCNN", "SVM", MEMORISER))}
-OURS_PRESETS = {1: ("sf", "mf"), 2: ("jf-sf", "jf-mf")}
 # New runs that change one condition of the paper's protocol: (row, conditions, stages).
 ABLATION = (
     ("new runs, the same conditions", {}, (1, 2)),
@@ -103,20 +103,19 @@ def _densenet_section(ctx, report, weights) -> None:
 
 def _ours_section(ctx, report, stages) -> dict:
     report.heading("The same models under our protocol (split by run, varied conditions)")
-    report.text("Datasets of the same presets and motion 1 under our protocol: many runs per "
+    report.text("sf and jf-sf, motion 1, under our protocol (mf and jf-mf are in the report of "
+                "`--protocol ours`): many runs per "
                 "label, each with its own defect widths (0.3-0.7 mm), fault types and noise "
                 "(0.01-0.05 m/s²); test windows come from runs no training window comes from. "
                 "Paper: the mean recall of its Table 5 or 9 (the accuracy on its balanced "
                 "test sets).")
     rows, results = [], {}
-    for stage, presets in OURS_PRESETS.items():
-        models = PROBES[stage][1]
-        for preset in presets[:1 if ctx.scale == "tiny" else None]:
-            name, dataset = ctx.dataset(preset, 1, protocol="ours")
-            for model in models:
-                result = results[preset, model] = ctx.fit(stage, model, name, dataset)
-                rows.append((preset, model, stages[stage][preset, 1][model].test_accuracy,
-                             result.test_accuracy, _published(stage, preset, model)))
+    for stage, (preset, models) in PROBES.items():
+        name, dataset = ctx.dataset(preset, 1, protocol="ours")
+        for model in models:
+            result = results[preset, model] = ctx.fit(stage, model, name, dataset)
+            rows.append((preset, model, stages[stage][preset, 1][model].test_accuracy,
+                         result.test_accuracy, _published(stage, preset, model)))
     report.table(["dataset (motion 1)", "model", "paper protocol", "our protocol",
                   "paper (published)"], rows)
     return results
