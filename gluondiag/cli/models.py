@@ -89,7 +89,8 @@ def _new_model(args, meta: dict):
         return name, zoo.make_diagnoser(fs=meta["fs"], channels=channels,
                                         false_alarm_rate=args.false_alarm or 0.01), \
             "fault_codes"
-    settings = dict(fs=meta["fs"], budget=args.budget, seed=args.seed, channels=channels)
+    settings = dict(fs=meta["fs"], n_steps=meta["window"], budget=args.budget, seed=args.seed,
+                    channels=channels)
     if name == TWO_STAGE:
         return name, zoo.make_two_stage(mode=args.mode or "paper", **settings), "fault_codes"
     return name, zoo.make_model(stage, name, **settings), "labels"
