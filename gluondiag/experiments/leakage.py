@@ -67,24 +67,26 @@ class SampleMemoriser(ClassifierMixin, BaseEstimator):
         return self
 
     def predict(self, X):
-        check_is_fitted(self, "n_keys_")
-        X = validate_windows(self, X, reset=False)
-        keys = _sample_keys(X).reshape(X.shape[0], X.shape[1])
-        where = np.clip(np.searchsorted(self._keys, keys), 0, self._keys.size - 1)
-        found = self._keys[where] == keys
-        votes = np.zeros((X.shape[0], self.classes_.size), dtype=np.int64)
-        rows = np.repeat(np.arange(X.shape[0]), X.shape[1]).reshape(keys.shape)
+        found, where = self._look_up(X)
+        votes = np.zeros((found.shape[0], self.classes_.size), dtype=np.int64)
+        rows = np.repeat(np.arange(found.shape[0]), found.shape[1]).reshape(found.shape)
         np.add.at(votes, (rows[found], self._labels[where[found]]), 1)
         choice = np.where(votes.any(axis=1), votes.argmax(axis=1), self._fallback)
         return self.classes_[choice]
 
     def matched_fraction(self, X) -> np.ndarray:
         """Share (n,) of each window's samples that the training set holds."""
+        return self._look_up(X)[0].mean(axis=1)
+
+    def _look_up(self, X) -> tuple[np.ndarray, np.ndarray]:
+        """Whether each sample (n, T) is remembered, and where among the keys."""
         check_is_fitted(self, "n_keys_")
         X = validate_windows(self, X, reset=False)
         keys = _sample_keys(X).reshape(X.shape[0], X.shape[1])
+        if not self._keys.size:  # every training sample was seen under several labels
+            return np.zeros(keys.shape, dtype=bool), np.zeros(keys.shape, dtype=np.int64)
         where = np.clip(np.searchsorted(self._keys, keys), 0, self._keys.size - 1)
-        return (self._keys[where] == keys).mean(axis=1)
+        return self._keys[where] == keys, where
 
 
 def _sample_keys(X: np.ndarray, chunk: int = 256) -> np.ndarray:
