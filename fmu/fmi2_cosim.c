@@ -5,9 +5,14 @@
  *   slow part  x_s' = f(t, x_s, u)            classic RK4 at step H (SOLVER_SLOW_STEP),
  *   fast part  x_f' = A x_f + b(t, x_s, u)    exact discretisation at step h (SOLVER_FAST_STEP):
  *              x_f <- Phi x_f + Gamma b(t_mid), Phi = exp(A h), Gamma = int_0^h exp(A s) ds,
+ *              m <= FAST_GROUP consecutive full steps at once (the same sum, in one product:
+ *              x_f <- Phi^m x_f + sum_i Phi^(m-1-i) Gamma b_i),
  * with x_s Hermite-interpolated inside each slow step. The outputs' smooth slow part (the cut
  * values, model_outputs_slow) is evaluated at the ends of each slow step and interpolated
- * linearly; the rest of the outputs at each output instant. Inputs come either from the importer
+ * linearly; the rest of the outputs at each output instant. The fast forces of the full steps,
+ * and (in gluondiag_do_steps) the part of the outputs that does not read x_f, are evaluated
+ * MODEL_LANES points at a time by the model's *_lanes functions (the same bits) and cached for
+ * the current slow segment. Inputs come either from the importer
  * (motion = 0, held over each doStep, as FMI prescribes) or from an embedded motion table
  * (motion = 1, 2: resources/motion_<k>.bin, evaluated at any time, repeating with its period).
  *
@@ -26,6 +31,11 @@
 
 #include "fmi2Functions.h"
 #include "model.h"
+
+/* full fast steps taken in one product; GROUP_OFFSET(m): where the matrix of m steps begins */
+#define FAST_GROUP 5
+#define GROUP_OFFSET(m) (N_FAST * (((m) - 1) * N_FAST + N_FAST_FORCE * ((m) - 1) * (m) / 2))
+#define GROUP_DOUBLES GROUP_OFFSET(FAST_GROUP + 1)
 
 typedef enum { ST_INSTANTIATED, ST_INIT, ST_STEP, ST_TERMINATED, ST_ERROR } State;
 
@@ -62,6 +72,21 @@ typedef struct {
     double part_h[2];
     double PhiGamma_part[2][N_FAST * (N_FAST + N_FAST_FORCE)];
     int part_next;
+    /* by m = 1..FAST_GROUP, the columns of [Phi^m | Phi^(m-1) Gamma_b | ... | Gamma_b] at the
+     * fast step group_h */
+    double group_h;
+    double group[GROUP_DOUBLES];
+    /* b of the full steps force_k0 .. force_k0 + MODEL_LANES - 1 of the current segment (element
+     * i of step force_k0 + l at i * MODEL_LANES + l), valid while force_cached */
+    int force_cached;
+    double force_k0;
+    double force_cache[N_FAST_FORCE * MODEL_LANES];
+    /* the outputs' early part at the output instants pre_times of the current segment (output
+     * interval output_dt, set by gluondiag_do_steps; 0: none), valid while pre_cached */
+    double output_dt;
+    int pre_cached;
+    double pre_times[MODEL_LANES];
+    double pre_cache[N_PRE * MODEL_LANES];
     Table tables[N_MOTIONS + 1];
     char resources[4096];
 } Instance;
@@ -250,6 +275,7 @@ static void next_segment(Instance *c, double limit) {
     memcpy(c->xs0, c->xs1, sizeof c->xs0);
     memcpy(c->d0, c->d1, sizeof c->d0);
     c->t0 = c->t1;
+    c->force_cached = c->pre_cached = 0;
     if (c->motion == 0 && !c->custom_table)
         cut_at(c, c->t0, c->xs0, c->cut0);
     else
@@ -307,30 +333,103 @@ static void discretise(const double *A, double h, double *Phi, double *Gamma) {
         }
 }
 
-/* One exact step: x_f <- [Phi | Gamma_b] [x_f; b(t_mid)], Gamma_b = the columns of Gamma that
- * the non-zero rows of b act on. The matrix is stored by columns, so that the product is a sum
- * of scaled columns: independent lanes that vectorise without reassociating sums. */
-static void fast_step(Instance *c, double t, double h, const double *columns) {
-    double mid = t + 0.5 * h, xs[N_SLOW], u[N_INPUTS], z[N_FAST + N_FAST_FORCE], next[N_FAST];
+/* The non-zero rows of b at the middle of the step [t, t + h], into `force`. */
+static void fast_force_at(Instance *c, double t, double h, double *force) {
+    double mid = t + 0.5 * h, xs[N_SLOW], u[N_INPUTS];
     const double *arg[MODEL_ARG];
     double *res[MODEL_RES];
+    slow_state_at(c, mid, xs);
+    if (FAST_FORCE_USES_INPUTS) inputs_at(c, mid, u);
+    arg[0] = &mid; arg[1] = xs; arg[2] = u; arg[3] = c->p; arg[4] = c->pc;
+    res[0] = force;
+    call(c, model_fast_force, arg, res);
+}
+
+/* x_f <- M z, z = [x_f; b_0; ...] (n_force forces). The matrix is stored by columns, so that
+ * the product is a sum of scaled columns: independent lanes that vectorise without
+ * reassociating sums. */
+static void exact_update(Instance *c, const double *columns, double *z, int n_force) {
+    double next[N_FAST];
     int i, k;
-    PROFILED(PROFILE_FORCE, {
-        slow_state_at(c, mid, xs);
-        if (FAST_FORCE_USES_INPUTS) inputs_at(c, mid, u);
-        arg[0] = &mid; arg[1] = xs; arg[2] = u; arg[3] = c->p; arg[4] = c->pc;
-        res[0] = z + N_FAST;
-        call(c, model_fast_force, arg, res);
-    });
-    PROFILED(PROFILE_EXPONENTIAL, {
-        memcpy(z, c->xf, sizeof c->xf);
-        memset(next, 0, sizeof next);
-        for (k = 0; k < N_FAST + N_FAST_FORCE; k++) {
-            const double *column = columns + k * N_FAST, zk = z[k];
-            for (i = 0; i < N_FAST; i++) next[i] += column[i] * zk;
+    memcpy(z, c->xf, sizeof c->xf);
+    memset(next, 0, sizeof next);
+    for (k = 0; k < N_FAST + n_force * N_FAST_FORCE; k++) {
+        const double *column = columns + k * N_FAST, zk = z[k];
+        for (i = 0; i < N_FAST; i++) next[i] += column[i] * zk;
+    }
+    memcpy(c->xf, next, sizeof next);
+}
+
+/* One exact step of length h from t: x_f <- [Phi | Gamma_b] [x_f; b(t_mid)], Gamma_b = the
+ * columns of Gamma that the non-zero rows of b act on. */
+static void fast_step(Instance *c, double t, double h, const double *columns) {
+    double z[N_FAST + N_FAST_FORCE];
+    PROFILED(PROFILE_FORCE, fast_force_at(c, t, h, z + N_FAST));
+    PROFILED(PROFILE_EXPONENTIAL, exact_update(c, columns, z, 1));
+}
+
+/* b of MODEL_LANES full steps from the grid point k on, in one call of the lanes function
+ * (the same bits as fast_force_at at each step). Steps past the segment's end are computed
+ * too, but never used: the cache is dropped with the segment. */
+static void cache_forces(Instance *c, double k0) {
+    double t[MODEL_LANES], xs[N_SLOW], xs_lanes[N_SLOW * MODEL_LANES], u[N_INPUTS];
+    double u_lanes[N_INPUTS * MODEL_LANES];
+    const double *arg[MODEL_ARG];
+    double *res[MODEL_RES];
+    int l, i;
+    for (l = 0; l < MODEL_LANES; l++) {
+        t[l] = c->start_time + (k0 + l) * c->fast_step + 0.5 * c->fast_step;
+        slow_state_at(c, t[l], xs);
+        for (i = 0; i < N_SLOW; i++) xs_lanes[i * MODEL_LANES + l] = xs[i];
+        if (FAST_FORCE_USES_INPUTS) {
+            inputs_at(c, t[l], u);
+            for (i = 0; i < N_INPUTS; i++) u_lanes[i * MODEL_LANES + l] = u[i];
         }
-        memcpy(c->xf, next, sizeof next);
+    }
+    arg[0] = t; arg[1] = xs_lanes; arg[2] = u_lanes; arg[3] = c->p; arg[4] = c->pc;
+    res[0] = c->force_cache;
+    model_fast_force_lanes(arg, res);
+    c->force_k0 = k0;
+    c->force_cached = 1;
+}
+
+/* m full steps (m <= FAST_GROUP) from the grid point k, with b from the force cache. */
+static void fast_steps(Instance *c, double k, int m) {
+    double z[N_FAST + FAST_GROUP * N_FAST_FORCE];
+    int j, i;
+    PROFILED(PROFILE_FORCE, {
+        for (j = 0; j < m; j++) {
+            double step = k + j;
+            int lane;
+            if (!c->force_cached || step < c->force_k0 || step >= c->force_k0 + MODEL_LANES)
+                cache_forces(c, step);
+            lane = (int)(step - c->force_k0);
+            for (i = 0; i < N_FAST_FORCE; i++)
+                z[N_FAST + j * N_FAST_FORCE + i] = c->force_cache[i * MODEL_LANES + lane];
+        }
     });
+    PROFILED(PROFILE_EXPONENTIAL, exact_update(c, c->group + GROUP_OFFSET(m), z, m));
+}
+
+/* The group matrices of the current fast step, from PhiGamma: Phi^m = Phi Phi^(m-1); the force
+ * blocks of m - 1 steps times Phi, then Gamma_b. */
+static void group_matrices(Instance *c) {
+    const double *phi = c->PhiGamma;
+    int m, col, i, k;
+    memcpy(c->group, c->PhiGamma, sizeof c->PhiGamma);
+    for (m = 2; m <= FAST_GROUP; m++) {
+        const double *prev = c->group + GROUP_OFFSET(m - 1);
+        double *cur = c->group + GROUP_OFFSET(m);
+        for (col = 0; col < N_FAST + (m - 1) * N_FAST_FORCE; col++) {
+            double *out = cur + col * N_FAST;
+            memset(out, 0, sizeof(double) * N_FAST);
+            for (k = 0; k < N_FAST; k++)
+                for (i = 0; i < N_FAST; i++) out[i] += phi[k * N_FAST + i] * prev[col * N_FAST + k];
+        }
+        memcpy(cur + (N_FAST + (m - 1) * N_FAST_FORCE) * N_FAST, c->PhiGamma + N_FAST * N_FAST,
+               sizeof(double) * N_FAST * N_FAST_FORCE);
+    }
+    c->group_h = c->fast_step;
 }
 
 static void step_matrix(const double *A, double h, double *columns) {
@@ -344,18 +443,75 @@ static void step_matrix(const double *A, double h, double *columns) {
     }
 }
 
-/* Outputs at the end of the last step. Sample-and-hold terms of the model that switch exactly
- * at this instant are read at their left limit, the value the step integrated. */
-static void compute_outputs(Instance *c) {
-    double xs[N_SLOW], u[N_INPUTS], cut[N_CUT], t = c->time - 1e-9 * c->fast_step;
-    double H = c->t1 - c->t0, s = H > 0 ? (c->time - c->t0) / H : 1;
+/* The inputs of the outputs' early part (model_outputs_pre) at an output instant: sample-and-
+ * hold terms of the model that switch exactly at this instant are read at their left limit,
+ * the value the step integrated. */
+static void pre_inputs_at(Instance *c, double time, double *t, double *xs, double *u, double *cut) {
+    double H = c->t1 - c->t0, s = H > 0 ? (time - c->t0) / H : 1;
+    int i;
+    *t = time - 1e-9 * c->fast_step;
+    slow_state_at(c, time, xs);
+    inputs_at(c, time, u);
+    for (i = 0; i < N_CUT; i++) cut[i] = (1 - s) * c->cut0[i] + s * c->cut1[i];
+}
+
+/* The early part at the MODEL_LANES output instants start_time + (k0 + l) output_dt, in one call
+ * of the lanes function; instants past the segment's end are computed too, never used. */
+static void cache_pre(Instance *c, double k0) {
+    double t[MODEL_LANES], xs[N_SLOW], u[N_INPUTS], cut[N_CUT];
+    double xs_lanes[N_SLOW * MODEL_LANES], u_lanes[N_INPUTS * MODEL_LANES], cut_lanes[N_CUT * MODEL_LANES];
     const double *arg[MODEL_ARG];
     double *res[MODEL_RES];
-    int i;
-    slow_state_at(c, c->time, xs);
-    inputs_at(c, c->time, u);
-    for (i = 0; i < N_CUT; i++) cut[i] = (1 - s) * c->cut0[i] + s * c->cut1[i];
+    int l, i;
+    for (l = 0; l < MODEL_LANES; l++) {
+        c->pre_times[l] = c->start_time + (k0 + l) * c->output_dt;
+        pre_inputs_at(c, c->pre_times[l], &t[l], xs, u, cut);
+        for (i = 0; i < N_SLOW; i++) xs_lanes[i * MODEL_LANES + l] = xs[i];
+        for (i = 0; i < N_INPUTS; i++) u_lanes[i * MODEL_LANES + l] = u[i];
+        for (i = 0; i < N_CUT; i++) cut_lanes[i * MODEL_LANES + l] = cut[i];
+    }
+    arg[0] = t; arg[1] = xs_lanes; arg[2] = c->xf; arg[3] = u_lanes; arg[4] = c->p; arg[5] = c->pc;
+    arg[6] = cut_lanes;
+    res[0] = c->pre_cache;
+    model_outputs_pre_lanes(arg, res);
+    c->pre_cached = 1;
+}
+
+/* The early part at c->time: from the cache where gluondiag_do_steps set an output interval,
+ * c->time is one of its instants and the segment holds more of them; else by itself. */
+static void pre_at(Instance *c, double *pre) {
+    double t, xs[N_SLOW], u[N_INPUTS], cut[N_CUT];
+    const double *arg[MODEL_ARG];
+    double *res[MODEL_RES];
+    int l, i;
+    if (c->output_dt > 0) {
+        double k = floor((c->time - c->start_time) / c->output_dt + 0.5);
+        for (l = 0; l < MODEL_LANES && c->pre_cached; l++)
+            if (c->pre_times[l] == c->time) break;
+        if ((!c->pre_cached || l == MODEL_LANES) && c->start_time + k * c->output_dt == c->time
+            && c->t1 - c->time >= c->output_dt) {
+            cache_pre(c, k);
+            l = 0;
+        }
+        if (c->pre_cached && l < MODEL_LANES) {
+            for (i = 0; i < N_PRE; i++) pre[i] = c->pre_cache[i * MODEL_LANES + l];
+            return;
+        }
+    }
+    pre_inputs_at(c, c->time, &t, xs, u, cut);
     arg[0] = &t; arg[1] = xs; arg[2] = c->xf; arg[3] = u; arg[4] = c->p; arg[5] = c->pc; arg[6] = cut;
+    res[0] = pre;
+    call(c, model_outputs_pre, arg, res);
+}
+
+/* Outputs at the end of the last step. */
+static void compute_outputs(Instance *c) {
+    double pre[N_PRE];
+    const double *arg[MODEL_ARG];
+    double *res[MODEL_RES];
+    pre_at(c, pre);
+    arg[0] = NULL; arg[1] = NULL; arg[2] = c->xf; arg[3] = NULL; arg[4] = c->p; arg[5] = c->pc;
+    arg[6] = NULL; arg[7] = pre;
     res[0] = c->y;
     call(c, model_outputs, arg, res);
     c->outputs_valid = 1;
@@ -373,26 +529,35 @@ static const double *partial_step_matrix(Instance *c, double h, double eps) {
 }
 
 /* Fast steps end on the grid start_time + k h, computed from k rather than accumulated, so
- * that long runs keep full steps (whose matrices are precomputed) without drift. */
+ * that long runs keep full steps (whose matrices are precomputed) without drift. Full steps
+ * that follow each other within a slow segment and before t_end go FAST_GROUP at a time. */
 static fmi2Status advance(Instance *c, double t_end) {
     const double eps = 1e-6 * c->fast_step;
     double last[N_OUTPUTS];
     int i;
+    if (c->group_h != c->fast_step) group_matrices(c);  /* (a restored state may have another) */
     while (c->time < t_end - eps) {
-        double limit = (c->motion == 0 && !c->custom_table) ? t_end : 1e300, step_end, h, k;
+        double limit = (c->motion == 0 && !c->custom_table) ? t_end : 1e300, step_end, h, k, end;
+        int m;
         if (c->time >= c->t1 - eps) PROFILED(PROFILE_SLOW, next_segment(c, limit));
         k = floor((c->time - c->start_time) / c->fast_step + 1e-6);
+        end = c->t1 < t_end ? c->t1 : t_end;
+        m = (int)floor((end - (c->start_time + k * c->fast_step)) / c->fast_step + 1e-6);
+        if (m >= 1 && fabs(c->time - (c->start_time + k * c->fast_step)) <= eps
+            && c->start_time + (k + 1) * c->fast_step > c->time) {
+            if (m > FAST_GROUP) m = FAST_GROUP;
+            fast_steps(c, k, m);
+            step_end = c->start_time + (k + m) * c->fast_step;
+            c->time = step_end > end - eps ? end : step_end;
+            continue;
+        }
         step_end = c->start_time + (k + 1) * c->fast_step;
         if (step_end > c->t1 - eps) step_end = c->t1;
         if (step_end > t_end - eps) step_end = t_end;
         h = step_end - c->time;
         if (!(h > 0))  /* at |t| >> fast_step, t + fast_step rounds back to t */
             return FAIL(c, "time %g s is too large for the fast step %g s to advance it", c->time, c->fast_step);
-        if (fabs(h - c->fast_step) <= eps) {
-            fast_step(c, c->time, c->fast_step, c->PhiGamma);
-        } else {
-            fast_step(c, c->time, h, partial_step_matrix(c, h, eps));
-        }
+        fast_step(c, c->time, h, fabs(h - c->fast_step) <= eps ? c->PhiGamma : partial_step_matrix(c, h, eps));
         c->time = step_end;
     }
     c->time = t_end;
@@ -448,6 +613,7 @@ static fmi2Status prepare(Instance *c) {
     for (i = 0; i < N_FAST * N_FAST; i++)  /* (the matrix exponential would never end) */
         if (!isfinite(c->A[i])) return FAIL(c, "the structural parameters give a non-finite system matrix");
     step_matrix(c->A, c->fast_step, c->PhiGamma);
+    group_matrices(c);
     c->part_h[0] = c->part_h[1] = -1;
     inputs_at(c, c->start_time, u);
     arg[0] = u; arg[1] = c->p;
@@ -706,6 +872,7 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
     if (!valid_state(inst, (const Instance *)state))
         return FAIL(inst, "fmi2SetFMUstate: the state is damaged or not of this instance (state, motion, table, steps or parameters out of range)");
     memcpy(inst, state, COPIED_BYTES);
+    inst->force_cached = inst->pre_cached = 0;
     if (inst->motion > 0 && !load_table(inst, inst->motion)) return FAIL(inst, "cannot reload motion table");
     return fmi2OK;
 }
@@ -812,15 +979,18 @@ FMI2_Export fmi2Status gluondiag_do_steps(fmi2Component c, fmi2Real dt, int n, f
     if (!allowed(inst, "gluondiag_do_steps", M_STEP)) return fmi2Error;
     if (!(dt > 0) || !isfinite(dt) || n < 0 || (n && !out))
         return FAIL(inst, "gluondiag_do_steps: need a finite dt > 0, n >= 0 and an output buffer, got dt = %g, n = %d", dt, n);
+    inst->output_dt = dt;
     for (k = 0; k < n; k++) {
         fmi2Status status;
         PROFILED(PROFILE_TOTAL, status = advance(inst, inst->start_time + (floor((inst->time - inst->start_time) / dt + 0.5) + 1) * dt));
         if (status != fmi2OK) {
             inst->state = ST_ERROR;
+            inst->output_dt = 0;
             return status;
         }
         memcpy(out + (size_t)k * N_OUTPUTS, inst->y, sizeof(double) * N_OUTPUTS);
     }
+    inst->output_dt = 0;
     return fmi2OK;
 }
 

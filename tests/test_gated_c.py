@@ -14,13 +14,14 @@ from gluondiag.plant import gated_c
 pytestmark = pytest.mark.skipif(shutil.which("gcc") is None, reason="needs gcc")
 
 
-def _compiled(tmp_path, code: str, name: str):
+def _compiled(tmp_path, code: str, name: str, lanes: bool = False):
+    """The C function ``name``: CasADi's signature, or with ``lanes`` (arg, res) only."""
     source, library = tmp_path / f"{name}.c", tmp_path / f"{name}.so"
     source.write_text("#include <math.h>\n" + code)
-    subprocess.run(["gcc", "-O2", "-std=c99", "-shared", "-fPIC", "-o", str(library), str(source),
-                    "-lm"], check=True)
+    subprocess.run(["gcc", "-O3" if lanes else "-O2", "-std=c99", "-shared", "-fPIC", "-o",
+                    str(library), str(source), "-lm"], check=True)
     function = getattr(ctypes.CDLL(str(library)), name)
-    function.argtypes = [ctypes.c_void_p] * 4 + [ctypes.c_int]
+    function.argtypes = [ctypes.c_void_p] * 2 if lanes else [ctypes.c_void_p] * 4 + [ctypes.c_int]
     return function
 
 
@@ -90,3 +91,49 @@ def test_refuses_mx_functions_and_unsupported_operations():
     s = ca.SX.sym("s")
     with pytest.raises(ValueError, match="not supported"):
         gated_c.function_c(ca.Function("e", [s], [ca.erf(s)]))
+
+
+def test_lanes_give_each_lane_the_bits_of_the_scalar_code(tmp_path):
+    f, _ = _pulse_model()
+    x, gain = ca.SX.sym("x", 3), ca.SX.sym("gain")  # a shared input beside the lane inputs
+    g = ca.Function("g", [x, gain], [f(x) * gain + ca.sin(gain)])
+    lanes = 5
+    function = _compiled(tmp_path, gated_c.lanes_c(gated_c.instructions(g), "g_lanes", lanes, {0}),
+                         "g_lanes", lanes=True)
+    # switches on in some lanes and off in others, a NaN-making lane, extreme values
+    points = np.array([[3.1, 2.0, 0.5], [3.6, 2.0, 0.5], [0.0, -1.0, 0.0], [-2.9, 0.3, -4.0],
+                       [7.249, 1e-300, 1e300]])
+    lane_major = np.ascontiguousarray(points.T.ravel())
+    shared = np.array([0.75])
+    out = np.zeros(3 * lanes)
+    args = (ctypes.c_void_p * 2)(lane_major.ctypes.data, shared.ctypes.data)
+    assert function(args, (ctypes.c_void_p * 1)(out.ctypes.data)) == 0
+    expected = np.array([np.asarray(g(p, shared[0])).ravel() for p in points])
+    np.testing.assert_array_equal(out.reshape(3, lanes).T, expected)
+
+
+def test_lanes_reuse_the_slots_of_dead_values():
+    x = ca.SX.sym("x")
+    y = x
+    for k in range(200):  # a long chain: only a few values are alive at once
+        y = ca.sin(y) + 0.01 * k
+    code = gated_c.lanes_c(gated_c.instructions(ca.Function("chain", [x], [y])), "c", 4, {0})
+    n_slots = int(code.split("double w[")[1].split("]")[0])
+    assert n_slots <= 3
+
+
+def test_split_inputs_runs_the_early_part_ahead_with_the_same_bits(tmp_path):
+    early_in, late_in, shared = ca.SX.sym("e", 2), ca.SX.sym("l"), ca.SX.sym("p")
+    window = ca.if_else(ca.floor(early_in[0]) > 1, ca.sqrt(early_in[1]) * shared, 0)
+    f = ca.Function("f", [early_in, late_in, shared],
+                    [ca.vertcat(window * late_in + ca.cos(early_in[0]), early_in[1], shared * 2)])
+    early, late, n_cut = gated_c.split_inputs(gated_c.instructions(f), {1}, {2}, cut_input=3)
+    assert "arg[1]" not in gated_c.program_c(early, "early")
+    assert "arg[0]" not in gated_c.program_c(late, "late")  # all of it comes through the cut
+    early_c = _compiled(tmp_path, gated_c.program_c(early, "early"), "early")
+    late_c = _compiled(tmp_path, gated_c.program_c(late, "late"), "late")
+    for point in ([2.5, 4.0], [0.5, -1.0]):  # window on; off (sqrt(-1) is never taken)
+        inputs = [np.array(point), np.array([1.7]), np.array([3.0])]
+        cut = _call(early_c, inputs, n_cut)
+        np.testing.assert_array_equal(_call(late_c, [*inputs, cut], 3),
+                                      np.asarray(f(*inputs)).ravel())

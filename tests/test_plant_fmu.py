@@ -1,5 +1,6 @@
 """The committed FMU: built from the current sources, valid, and usable from fmpy's CLI and API."""
 
+import ctypes
 import shutil
 import subprocess
 import sys
@@ -193,6 +194,49 @@ def test_fmu_state_can_be_saved_and_restored(slave):
         fmu.doStep(k * 1e-4, 1e-4)
     assert fmu.getReal(outputs) == later
     fmu.freeFMUstate(state)
+
+
+def _do_steps(fmu, n: int) -> np.ndarray:
+    """n samples at 10 kHz through the block-stepping entry point (its lane caches)."""
+    do_steps = fmu.dll.gluondiag_do_steps
+    do_steps.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_int, ctypes.c_void_p]
+    out = np.empty((n, 24))
+    assert do_steps(fmu.component, 1e-4, n, out.ctypes.data) == 0
+    return out
+
+
+def test_block_stepping_gives_the_samples_of_fmi2_do_step_and_survives_a_state_restore(tmp_path):
+    runs = []
+    for name in ("one by one", "in blocks"):
+        unzipdir = extract(str(FMU_PATH), unzipdir=str(tmp_path / name))
+        description = read_model_description(unzipdir)
+        refs = {v.name: v.valueReference for v in description.modelVariables}
+        fmu = FMU2Slave(guid=description.guid, unzipDirectory=unzipdir,
+                        modelIdentifier="fault_robot", instanceName=name)
+        fmu.instantiate(callbacks=_collecting_callbacks([]))
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        fmu.setInteger([refs["fault_type[2]"], refs["fault_type[5]"]], [4, 5])
+        fmu.exitInitializationMode()
+        outputs = [refs[v.name] for v in description.modelVariables if v.causality == "output"]
+        runs.append((fmu, outputs))
+    (single, outputs), (blocks, _) = runs
+    one_by_one = []
+    for k in range(300):
+        single.doStep(k * 1e-4, 1e-4)
+        one_by_one.append(single.getReal(outputs))
+    first = _do_steps(blocks, 53)  # to the middle of a slow segment
+    state = blocks.getFMUstate()
+    rest = _do_steps(blocks, 247)
+    # the same up to rounding: doStep's instants t + h and the blocks' k dt differ in the last bit
+    np.testing.assert_allclose(np.vstack([first, rest]), np.array(one_by_one), rtol=1e-12,
+                               atol=1e-12)
+    blocks.setFMUstate(state)
+    np.testing.assert_array_equal(_do_steps(blocks, 247), rest)
+    blocks.freeFMUstate(state)
+    for fmu, _ in runs:
+        fmu.terminate()
+        fmu.freeInstance()
 
 
 @pytest.mark.skipif(shutil.which("cmake") is None, reason="fmpy compile needs cmake")

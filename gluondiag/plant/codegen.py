@@ -6,13 +6,16 @@ model.c holds the code of seven functions (prefixed ``model_``):
 * ``fast_matrix(p) -> Aᵀ`` (so the column-major output reads as row-major A);
 * ``slow_rhs(t, xs, u, p, pc)``, ``fast_force(t, xs, u, p, pc)`` (its non-zero rows only) and
   ``initial(u, p)``;
-* the outputs in two parts: ``outputs_slow(t, xs, xf, u, p, pc) -> cut``, their costly smooth
+* the outputs in three parts: ``outputs_slow(t, xs, xf, u, p, pc) -> cut``, their costly smooth
   part that reads neither t nor x_f (the rigid body's specific force at the sensors), which the
-  wrapper evaluates on the slow grid and interpolates linearly, and
-  ``outputs(t, xs, xf, u, p, pc, cut)``.
+  wrapper evaluates on the slow grid and interpolates linearly; ``outputs_pre(t, xs, xf, u, p,
+  pc, cut) -> pre``, the rest of what does not read x_f (the forces at the output instant), and
+  ``outputs(t, xs, xf, u, p, pc, cut, pre)``.
 
 The once-per-run functions are CasADi's code; the per-step ones are ``gated_c``'s, which skips
-the work of switched-off impact terms (same operations, same results).
+the work of switched-off impact terms (same operations, same results). The fast force and the
+outputs' early part also come as ``*_lanes`` functions that evaluate ``MODEL_LANES`` points at
+once (lane by lane the same bits), for the fast steps and output instants of a slow segment.
 
 model.h holds the sizes and variable tables the wrapper needs.
 """
@@ -20,6 +23,7 @@ model.h holds the sizes and variable tables the wrapper needs.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import casadi as ca
 
@@ -36,6 +40,23 @@ UNBOUNDED = 1e300
 CASADI_FUNCTIONS = ("model_precompute", "model_fast_matrix", "model_initial")
 OUTPUT_FAST_INPUTS = {0, 2}  # t and x_f: the outputs' cut values read neither
 CUT_INPUT = 6
+XF_INPUT, PRE_INPUT = 2, 7  # the outputs' x_f, and their early values
+P_INPUTS = {4, 5}  # p and pc, which every function reads
+LANES = 10  # points per call of a *_lanes function: 2 x 5 fast steps, 10 output instants of 1 ms
+FORCE_LANE_INPUTS = {0, 1, 2}  # t, x_s and u vary by lane; p and pc are shared
+PRE_LANE_INPUTS = {0, 1, 3, CUT_INPUT}  # t, x_s, u and the interpolated cut values
+LANE_FUNCTIONS = ("model_fast_force_lanes", "model_outputs_pre_lanes")
+
+
+class OutputPrograms(NamedTuple):
+    """The outputs' program in three parts (see the module docstring), with the sizes of the
+    values passed from one to the next."""
+
+    slow: list
+    pre: list
+    post: list
+    n_cut: int
+    n_pre: int
 
 
 @dataclass(frozen=True)
@@ -85,10 +106,13 @@ def fast_force_rows(model: ExplicitModel) -> list[int]:
     return [i for i in range(model.fast_force.numel()) if not model.fast_force[i].is_zero()]
 
 
-def output_programs(functions: list[ca.Function]):
-    """(slow, fast, n_cut) of the outputs, as ``gated_c.split_slow`` splits them."""
+def output_programs(functions: list[ca.Function]) -> OutputPrograms:
+    """The outputs as ``gated_c.split_slow`` and then ``gated_c.split_inputs`` split them."""
     outputs = next(f for f in functions if f.name() == "model_outputs")
-    return gated_c.split_slow(gated_c.instructions(outputs), OUTPUT_FAST_INPUTS, CUT_INPUT)
+    slow, fast, n_cut = gated_c.split_slow(gated_c.instructions(outputs), OUTPUT_FAST_INPUTS,
+                                           CUT_INPUT)
+    pre, post, n_pre = gated_c.split_inputs(fast, {XF_INPUT}, P_INPUTS, PRE_INPUT)
+    return OutputPrograms(slow, pre, post, n_cut, n_pre)
 
 
 def model_c(functions: list[ca.Function]) -> str:
@@ -97,10 +121,15 @@ def model_c(functions: list[ca.Function]) -> str:
     for f in functions:
         if f.name() in CASADI_FUNCTIONS:
             generator.add(f)
-    slow, fast, _ = output_programs(functions)
+    outputs = output_programs(functions)
+    force = gated_c.instructions(next(f for f in functions if f.name() == "model_fast_force"))
     gated = [gated_c.function_c(f) for f in functions
              if f.name() not in CASADI_FUNCTIONS and f.name() != "model_outputs"]
-    gated += [gated_c.program_c(slow, "model_outputs_slow"), gated_c.program_c(fast, "model_outputs")]
+    gated += [gated_c.program_c(outputs.slow, "model_outputs_slow"),
+              gated_c.program_c(outputs.pre, "model_outputs_pre"),
+              gated_c.program_c(outputs.post, "model_outputs"),
+              gated_c.lanes_c(force, LANE_FUNCTIONS[0], LANES, FORCE_LANE_INPUTS),
+              gated_c.lanes_c(outputs.pre, LANE_FUNCTIONS[1], LANES, PRE_LANE_INPUTS)]
     return generator.dump() + "\n" + "\n".join(gated)
 
 
@@ -134,11 +163,12 @@ def model_h(model: ExplicitModel, functions: list[ca.Function], guid: str) -> st
     n_res = max(f.sz_res() for f in functions)
     table = lambda name, ctype, values: (  # noqa: E731
         f"static const {ctype} {name}[] = {{{', '.join(values) if values else '0'}}};\n")
-    n_cut = output_programs(functions)[2]
-    names = [f.name() for f in functions] + ["model_outputs_slow"]
+    outputs = output_programs(functions)
+    names = [f.name() for f in functions] + ["model_outputs_slow", "model_outputs_pre"]
     declarations = "".join(
         f"int {name}(const double **arg, double **res, long long int *iw, double *w, int mem);\n"
-        for name in names)
+        for name in names) + "".join(
+        f"int {name}(const double **arg, double **res);\n" for name in LANE_FUNCTIONS)
     return (
         "/* Generated by gluondiag.plant.codegen from modelica/: do not edit. */\n"
         "#ifndef GLUONDIAG_MODEL_H\n#define GLUONDIAG_MODEL_H\n"
@@ -147,7 +177,8 @@ def model_h(model: ExplicitModel, functions: list[ca.Function], guid: str) -> st
         f"#define N_INPUTS {model.u.numel()}\n#define N_OUTPUTS {model.outputs.numel()}\n"
         f"#define N_PARAMS {len(params)}\n#define N_PC {max(n_pc, 1)}\n"
         f"#define N_FAST_FORCE {len(rows)}\n#define N_JOINTS {N_JOINTS}\n"
-        f"#define N_CUT {max(n_cut, 1)}\n"
+        f"#define N_CUT {max(outputs.n_cut, 1)}\n#define N_PRE {max(outputs.n_pre, 1)}\n"
+        f"#define MODEL_LANES {LANES}\n"
         f"#define FAST_FORCE_USES_INPUTS {int(ca.depends_on(model.fast_force, model.u))}\n"
         f"#define N_MOTIONS {len(MOTION_IDS)}\n#define TABLE_COLS {4 * N_JOINTS}\n"
         f"#define VR_MOTION {refs.motion}\n#define VR_SLOW_STEP {refs.slow_step}\n"
@@ -157,7 +188,7 @@ def model_h(model: ExplicitModel, functions: list[ca.Function], guid: str) -> st
         f"#define DEFAULT_SLOW_STEP {DEFAULT_SLOW_STEP_S!r}\n"
         f"#define DEFAULT_FAST_STEP {DEFAULT_FAST_STEP_S!r}\n"
         f"#define MODEL_WORK {max(work, 1)}\n#define MODEL_IWORK {max(iwork, 1)}\n"
-        f"#define MODEL_ARG {max(n_arg, CUT_INPUT + 1)}\n#define MODEL_RES {max(n_res, 1)}\n"
+        f"#define MODEL_ARG {max(n_arg, PRE_INPUT + 1)}\n#define MODEL_RES {max(n_res, 1)}\n"
         + table("PARAM_DEFAULT", "double", [repr(float(v.start)) for v in params])
         + table("PARAM_MIN", "double", [_bound(v.min, -UNBOUNDED) for v in params])
         + table("PARAM_MAX", "double", [_bound(v.max, UNBOUNDED) for v in params])

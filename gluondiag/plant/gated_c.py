@@ -81,9 +81,11 @@ def _guards(program, zero) -> list[frozenset | None]:
     return guard
 
 
-def _expression(k: int, program, zero, guard) -> str:
+def _expression(k: int, program, zero, guard, ref=lambda i: f"a{i}", lanes: bool = False) -> str:
+    """C of instruction k; ``ref(i)`` names the value of instruction i. With ``lanes`` the
+    logical operators are written without short-circuits, so that lane loops vectorise."""
     op, args, outputs, constant = program[k]
-    a = [f"a{i}" for i in args]
+    a = [ref(i) for i in args]
     if op == ca.OP_CONST:
         return _literal(float(constant))
     if op == ca.OP_INPUT:
@@ -102,10 +104,12 @@ def _expression(k: int, program, zero, guard) -> str:
         return f"{_CALLS[op]}({a[0]})"
     if op in _CALLS2:
         return f"{_CALLS2[op]}({a[0]},{a[1]})"
+    if lanes and op in (ca.OP_AND, ca.OP_OR):
+        return f"(({a[0]}!=0){'&' if op == ca.OP_AND else '|'}({a[1]}!=0))"
     if op in _BINARY:
         text = f"({a[0]}{_BINARY[op]}{a[1]})"
         extra = (zero[args[0]] | zero[args[1]]) - guard[k] if op == ca.OP_MUL else frozenset()
-        return f"({_test(extra)}?{text}:0)" if extra else text
+        return f"({_test(extra, ref, lanes)}?{text}:0)" if extra else text
     raise ValueError(f"gated C: operation {op} of CasADi is not supported")
 
 
@@ -117,8 +121,10 @@ def _literal(value: float) -> str:
     return repr(value)
 
 
-def _test(conditions: frozenset) -> str:
-    return " && ".join(f"a{c}" for c in sorted(conditions))
+def _test(conditions: frozenset, ref=lambda i: f"a{i}", lanes: bool = False) -> str:
+    if lanes:
+        return "(" + "&".join(f"({ref(c)}!=0)" for c in sorted(conditions)) + ")"
+    return " && ".join(ref(c) for c in sorted(conditions))
 
 
 def _schedule(program, guard) -> list[int]:
@@ -175,19 +181,44 @@ def split_slow(program, fast_inputs: set[int], cut_input: int, min_operations: i
         else:
             smooth.append(op not in _NOT_SMOOTH and op != ca.OP_OUTPUT
                           and all(smooth[a] for a in args))
+    return _split(program, smooth, cut_input,
+                  lambda k: _cone_size(program, k) >= min_operations)
+
+
+def split_inputs(program, late_inputs: set[int], shared_inputs: set[int], cut_input: int):
+    """Split a program into the part that does not read ``late_inputs`` and the rest.
+
+    Returns ``(early, late, n_cut)``: ``early`` computes the ``n_cut`` values that the rest reads
+    (results and inputs included, but for ``shared_inputs``, which the rest reads itself);
+    ``late`` reads them from input ``cut_input``. The results are the same bits: ``early`` can
+    run ahead (at many points at once, say) of the late inputs.
+    """
+    early = []
+    for op, args, _, _ in program:
+        if op == ca.OP_INPUT:
+            early.append(args[0] not in late_inputs)
+        else:
+            early.append(op != ca.OP_OUTPUT and all(early[a] for a in args))
+    return _split(program, early, cut_input, lambda k: program[k][0] != ca.OP_CONST and not (
+        program[k][0] == ca.OP_INPUT and program[k][1][0] in shared_inputs))
+
+
+def _split(program, early: list[bool], cut_input: int, cut):
+    """(early, late, n_cut): the early values k that late instructions read and ``cut(k)``
+    accepts, as outputs of the first program and inputs of the second."""
     cuts = set()
     for k, (op, args, _, _) in enumerate(program):
-        if op in (ca.OP_INPUT, ca.OP_CONST) or (smooth[k] and op != ca.OP_OUTPUT):
+        if op in (ca.OP_INPUT, ca.OP_CONST) or early[k]:
             continue
-        cuts.update(a for a in args if smooth[a])
-    cuts = [k for k in sorted(cuts) if _cone_size(program, k) >= min_operations]
+        cuts.update(a for a in args if early[a])
+    cuts = [k for k in sorted(cuts) if cut(k)]
     slot = {k: i for i, k in enumerate(cuts)}
     unused = (ca.OP_CONST, [], [], 0.0)  # in place of an output: the indices must stay
-    slow = [unused if ins[0] == ca.OP_OUTPUT else ins for ins in program]
-    slow += [(ca.OP_OUTPUT, [k], [0, i], 0.0) for i, k in enumerate(cuts)]
-    fast = [(ca.OP_INPUT, [cut_input, slot[k]], [], 0.0) if k in slot else ins
-            for k, ins in enumerate(program)]
-    return slow, fast, len(cuts)
+    first = [unused if ins[0] == ca.OP_OUTPUT else ins for ins in program]
+    first += [(ca.OP_OUTPUT, [k], [0, i], 0.0) for i, k in enumerate(cuts)]
+    second = [(ca.OP_INPUT, [cut_input, slot[k]], [], 0.0) if k in slot else ins
+              for k, ins in enumerate(program)]
+    return first, second, len(cuts)
 
 
 def _cone_size(program, k: int) -> int:
@@ -211,24 +242,111 @@ def program_c(program, name: str) -> str:
              "double *w, int mem) {", "  (void)iw; (void)w; (void)mem;"]
     lines += [f"  double {', '.join(f'a{k}' for k in values[i:i + 12])};"
               for i in range(0, len(values), 12)]
-    open_guard = frozenset()
-    for k in _schedule(program, guard):
+    order = [k for k in _schedule(program, guard)
+             if program[k][0] == ca.OP_OUTPUT or guard[k] is not None]
+
+    def statement(k: int) -> str:
         op, args, outputs, _ = program[k]
-        g = frozenset() if op == ca.OP_OUTPUT else guard[k]
-        if g is None:
-            continue
+        if op == ca.OP_OUTPUT:
+            return f"res[{outputs[0]}][{outputs[1]}] = a{args[0]};"
+        return f"a{k} = {_expression(k, program, zero, guard)};"
+
+    lines += _guarded_lines(program, guard, order, lambda g: [f"  if ({_test(g)}) {{"], statement)
+    lines += ["  return 0;", "}", ""]
+    return "\n".join(lines)
+
+
+def lanes_c(program, name: str, lanes: int, batched: set[int]) -> str:
+    """C of a program evaluated at ``lanes`` points at once, as ``int name(arg, res)``.
+
+    Element i of lane l of an input k in ``batched`` (or of a result) is at ``[k][i*lanes + l]``;
+    the other inputs are shared by all lanes. Each instruction whose value varies by lane is a
+    loop over the lanes, which the compiler vectorises; a guarded block runs where its conditions
+    hold in any lane, and its values in the other lanes are never used. Lane by lane the results
+    are the bits of ``program_c``'s. Lane values live in slots reused once they are dead, so the
+    working set stays small.
+    """
+    zero = _zero_switches(program)
+    guard = _guards(program, zero)
+    varies: list[bool] = []
+    for op, args, _, _ in program:
+        if op == ca.OP_INPUT:
+            varies.append(args[0] in batched)
+        else:
+            varies.append(op != ca.OP_CONST and any(varies[a] for a in args))
+    order = [k for k in _schedule(program, guard)
+             if program[k][0] == ca.OP_OUTPUT or guard[k] is not None]
+    slot = _lane_slots(program, zero, guard, order, varies)
+
+    def ref(i: int) -> str:
+        return f"w[{slot[i]}][l]" if varies[i] else f"a{i}"
+
+    scalars = [k for k in order if program[k][0] != ca.OP_OUTPUT and not varies[k]]
+    lines = [f"int {name}(const double **arg, double **res) {{",
+             f"  double w[{max(slot.values(), default=0) + 1}][{lanes}];", "  int l, on;",
+             "  (void)w; (void)l; (void)on;"]
+    lines += [f"  double {', '.join(f'a{k}' for k in scalars[i:i + 12])};"
+              for i in range(0, len(scalars), 12)]
+    loop = f"for (l = 0; l < {lanes}; l++) "
+
+    def opening(g: frozenset) -> list[str]:
+        if any(varies[c] for c in g):
+            return [f"  on = 0; {loop}on |= {_test(g, ref, lanes=True)};", "  if (on) {"]
+        return [f"  if ({_test(g)}) {{"]
+
+    def statement(k: int) -> str:
+        op, args, outputs, _ = program[k]
+        if op == ca.OP_OUTPUT:
+            return f"{loop}res[{outputs[0]}][{outputs[1] * lanes}+l] = {ref(args[0])};"
+        if op == ca.OP_INPUT and varies[k]:
+            return f"{loop}{ref(k)} = arg[{args[0]}][{args[1] * lanes}+l];"
+        if varies[k]:
+            return f"{loop}{ref(k)} = {_expression(k, program, zero, guard, ref, lanes=True)};"
+        return f"a{k} = {_expression(k, program, zero, guard)};"
+
+    lines += _guarded_lines(program, guard, order, opening, statement)
+    lines += ["  return 0;", "}", ""]
+    return "\n".join(lines)
+
+
+def _guarded_lines(program, guard, order, opening, statement) -> list[str]:
+    """The C lines of the instructions in ``order``: ``statement(k)`` each, a block of equal
+    guards opened by the lines ``opening(guard)`` and closed after its last instruction."""
+    lines: list[str] = []
+    open_guard = frozenset()
+    for k in order:
+        g = frozenset() if program[k][0] == ca.OP_OUTPUT else guard[k]
         if g != open_guard:
             if open_guard:
                 lines.append("  }")
             if g:
-                lines.append(f"  if ({_test(g)}) {{")
+                lines += opening(g)
             open_guard = g
-        indent = "    " if g else "  "
-        if op == ca.OP_OUTPUT:
-            lines.append(f"{indent}res[{outputs[0]}][{outputs[1]}] = a{args[0]};")
-        else:
-            lines.append(f"{indent}a{k} = {_expression(k, program, zero, guard)};")
+        lines.append(("    " if g else "  ") + statement(k))
     if open_guard:
         lines.append("  }")
-    lines += ["  return 0;", "}", ""]
-    return "\n".join(lines)
+    return lines
+
+
+def _lane_slots(program, zero, guard, order, varies) -> dict[int, int]:
+    """A slot per lane-varying value, shared by values whose lives (in ``order``) do not meet."""
+    last_use: dict[int, int] = {}
+    for position, k in enumerate(order):
+        op, args, _, _ = program[k]
+        reads = set() if op in (ca.OP_INPUT, ca.OP_CONST) else set(args)
+        if op != ca.OP_OUTPUT:
+            reads |= guard[k]
+        if op == ca.OP_MUL:
+            reads |= zero[args[0]] | zero[args[1]]
+        for a in reads:
+            last_use[a] = position
+    slot: dict[int, int] = {}
+    free: list[int] = []
+    dying: dict[int, list[int]] = {}
+    for position, k in enumerate(order):
+        if varies[k] and program[k][0] != ca.OP_OUTPUT:
+            slot[k] = free.pop() if free else len(set(slot.values()))
+            dying.setdefault(max(last_use.get(k, position), position), []).append(k)
+        for dead in dying.pop(position, []):
+            free.append(slot[dead])
+    return slot
