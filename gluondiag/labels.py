@@ -36,6 +36,7 @@ LABEL_JOINTS: dict[str, tuple[int, ...]] = {
 """Table 3: each stage-1 label and its faulty joints (1-based)."""
 
 ALL_LABELS = tuple(LABEL_JOINTS)
+HEALTHY_LABEL = "Norm"  # the stage-1 label of a robot with no faulty joint
 SF_LABELS = ("Norm", "SF1", "SF2", "SF3", "SF4", "SF5", "SF6")
 MF_LABELS = ("Norm", "MF1", "MF2", "MF3", "MF4", "MF5", "MF6")
 

@@ -11,7 +11,7 @@ from gluondiag import persist
 from gluondiag.cli import main
 from gluondiag.experiments import DEMO_SCALES, PROTOCOLS, REPRODUCE_SCALES, zoo
 from gluondiag.experiments.demo import run_demo
-from gluondiag.experiments.evaluation import add_noise, count_parameters
+from gluondiag.experiments.evaluation import add_noise, count_parameters, fit_and_score
 from gluondiag.experiments.report import Report, markdown_table
 from gluondiag.experiments.reproduce import reproduce
 
@@ -22,6 +22,27 @@ REPORT_SECTIONS = (
     "the per-joint diagnoser (computed order tracking)", "**Detection curves**",
     "windows and runs per label and split", "Run time",
 )
+
+
+def test_false_alarm_rate_is_the_share_of_healthy_windows_called_faulty():
+    from types import SimpleNamespace
+
+    from sklearn.dummy import DummyClassifier
+
+    X = np.zeros((6, 4, 2))
+    y = np.array(["Norm", "Norm", "SF1", "SF1", "Norm", "SF2"])
+    split = SimpleNamespace(X=X, y_label=y)
+    always_sf1 = fit_and_score("dummy", "sf", DummyClassifier(strategy="constant",
+                                                             constant="SF1"), split, split,
+                               ("Norm", "SF1", "SF2"))
+    assert always_sf1.false_alarm_rate == 1.0 and always_sf1.scores_on(X, y) == (2 / 6, 1.0)
+    always_norm = fit_and_score("dummy", "sf", DummyClassifier(strategy="constant",
+                                                              constant="Norm"), split, split,
+                                ("Norm", "SF1", "SF2"))
+    assert always_norm.false_alarm_rate == 0.0
+    no_healthy = SimpleNamespace(X=X[2:4], y_label=y[2:4])  # stage 2 has no healthy class
+    result = fit_and_score("dummy", "jf-sf", DummyClassifier(), no_healthy, no_healthy, ("SF1",))
+    assert np.isnan(result.false_alarm_rate) and np.isnan(result.scores_on(X[2:4], y[2:4])[1])
 
 
 def test_scales_are_the_datasets_scales():
@@ -136,6 +157,13 @@ def test_reproduce_under_the_paper_protocol_at_tiny_scale(tmp_path):
     column = [cell.strip() for cell in header.split("|")].index("Memoriser test acc")
     row = next(line for line in lines if line.startswith("| sf m1 |"))
     assert float(row.split("|")[column]) == 1.0
+    # ... and raises no false alarm there; every stage-1 table has the false-alarm rates
+    header = next(line for line in lines if "Memoriser false alarms" in line)
+    column = [cell.strip() for cell in header.split("|")].index("Memoriser false alarms")
+    row = next(line for line in lines[lines.index(header):] if line.startswith("| sf m1 |"))
+    assert float(row.split("|")[column]) == 0.0
+    assert "false alarms, our protocol" in text
+    assert sum("LSTM false alarms" in line for line in lines) == 2  # stage 1 and its ablation
 
 
 @pytest.mark.parametrize("call, match", [

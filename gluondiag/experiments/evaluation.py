@@ -8,6 +8,8 @@ from dataclasses import dataclass
 import numpy as np
 from sklearn.metrics import confusion_matrix, precision_recall_fscore_support
 
+from ..labels import HEALTHY_LABEL
+
 
 @dataclass
 class Result:
@@ -44,9 +46,23 @@ class Result:
     n_parameters: int | None
     estimator: object
 
+    @property
+    def false_alarm_rate(self) -> float:
+        """Share of the healthy test windows called faulty (NaN without healthy windows)."""
+        if HEALTHY_LABEL not in self.labels:
+            return float("nan")
+        k = self.labels.index(HEALTHY_LABEL)
+        healthy = self.confusion[k].sum()
+        return float(1 - self.confusion[k, k] / healthy) if healthy else float("nan")
+
     def score_on(self, X, y) -> float:
         """Accuracy of the fitted estimator on other windows (e.g. another motion)."""
-        return float(np.mean(self.estimator.predict(X) == np.asarray(y)))
+        return self.scores_on(X, y)[0]
+
+    def scores_on(self, X, y) -> tuple[float, float]:
+        """(accuracy, false-alarm rate) of the fitted estimator on other windows."""
+        predicted = self.estimator.predict(X)
+        return float(np.mean(predicted == np.asarray(y))), false_alarm_rate(y, predicted)
 
 
 def fit_and_score(model: str, dataset: str, estimator, train, test, labels) -> Result:
@@ -66,6 +82,19 @@ def fit_and_score(model: str, dataset: str, estimator, train, test, labels) -> R
         confusion=confusion_matrix(test.y_label, predicted, labels=list(labels)),
         fit_seconds=fit_seconds, n_parameters=count_parameters(estimator), estimator=estimator,
     )
+
+
+def false_alarm_rate(truth, predicted) -> float:
+    """Share of the windows labelled healthy (``Norm``) that are predicted as anything else;
+    NaN where no window is healthy (stage 2, say).
+
+    >>> false_alarm_rate(["Norm", "Norm", "SF1", "Norm"], ["Norm", "SF2", "SF1", "Norm"])
+    0.3333333333333333
+    """
+    healthy = np.asarray(truth) == HEALTHY_LABEL
+    if not healthy.any():
+        return float("nan")
+    return float(np.mean(np.asarray(predicted)[healthy] != HEALTHY_LABEL))
 
 
 def count_parameters(estimator) -> int | None:

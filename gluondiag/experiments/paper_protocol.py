@@ -113,12 +113,22 @@ def _ours_section(ctx, report, stages) -> dict:
     for stage, (preset, models) in PROBES.items():
         name, dataset = ctx.dataset(preset, 1, protocol="ours")
         for model in models:
+            paper = stages[stage][preset, 1][model]
             result = results[preset, model] = ctx.fit(stage, model, name, dataset)
-            rows.append((preset, model, stages[stage][preset, 1][model].test_accuracy,
-                         result.test_accuracy, _published(stage, preset, model)))
+            rows.append((preset, model, paper.test_accuracy, result.test_accuracy,
+                         _published(stage, preset, model), _rate(paper.false_alarm_rate),
+                         _rate(result.false_alarm_rate)))
     report.table(["dataset (motion 1)", "model", "paper protocol", "our protocol",
-                  "paper (published)"], rows)
+                  "paper (published)", "false alarms, paper protocol",
+                  "false alarms, our protocol"], rows)
+    report.text("Accuracy on the test split; false alarms: the share of its healthy (Norm) "
+                "windows called faulty (stage 1 only: stage 2 has no healthy class).")
     return results
+
+
+def _rate(value: float):
+    """A false-alarm rate for a table: "-" where there are no healthy windows."""
+    return "-" if np.isnan(value) else value
 
 
 def _published(stage: int, preset: str, model: str):
@@ -139,7 +149,7 @@ def _ablation_section(ctx, report, stages) -> None:
                 "test window's samples that a training window of its run holds.")
     for stage, (preset, models) in PROBES.items():
         rows = [("paper protocol (its test split)", _mean_overlap(ctx.dataset(preset, 1)[1]),
-                 *(stages[stage][preset, 1][m].test_accuracy for m in models))]
+                 [_scores(stages[stage][preset, 1][m]) for m in models])]
         ablation = [a for a in ABLATION if stage in a[2]]
         for row, changes, _ in ablation[:TINY_ABLATION_ROWS if ctx.scale == "tiny" else None]:
             _, new = ctx.dataset(preset, 1, tag=_tag(changes),
@@ -147,21 +157,36 @@ def _ablation_section(ctx, report, stages) -> None:
                                  conditions=replace(PAPER_CONDITIONS, **changes))
             _, test = new.train_test()
             X = np.asarray(test.X)
-            rows.append((row, 0.0, *(stages[stage][preset, 1][m].score_on(X, test.y_label)
-                                     for m in models)))
+            rows.append((row, 0.0, [stages[stage][preset, 1][m].scores_on(X, test.y_label)
+                                    for m in models]))
         for row, overlap in OVERLAP_STRIDES.items():
             name, dataset = ctx.dataset(preset, 1, tag=f"overlap{round(100 * overlap)}",
                                         conditions=replace(PAPER_CONDITIONS, overlap=overlap))
             rows.append((f"paper protocol, {row}", _mean_overlap(dataset),
-                         *(ctx.fit(stage, m, name, dataset).test_accuracy for m in models)))
+                         [_scores(ctx.fit(stage, m, name, dataset)) for m in models]))
         name, dataset = ctx.dataset(preset, 1, sampling="physical")
         rows.append(("paper protocol at 10 kHz (1 s windows)", _mean_overlap(dataset),
-                     *(ctx.fit(stage, m, name, dataset, **_steps(m, dataset)).test_accuracy
-                       for m in models)))
+                     [_scores(ctx.fit(stage, m, name, dataset, **_steps(m, dataset)))
+                      for m in models]))
         rows.append(("our protocol (split by run, varied conditions)", 0.0,
-                     *(stages["ours"][preset, m].test_accuracy for m in models)))
+                     [_scores(stages["ours"][preset, m]) for m in models]))
         report.text(f"**Stage {stage}: {preset}, motion 1**")
-        report.table(["test windows", "overlap"] + [f"{m} accuracy" for m in models], rows)
+        header = ["test windows", "overlap"] + [f"{m} accuracy" for m in models]
+        if stage == 1:
+            header += [f"{m} false alarms" for m in models]
+        report.table(header, [(row, overlap, *_ablation_cells(scores, stage))
+                              for row, overlap, scores in rows])
+
+
+def _scores(result) -> tuple[float, float]:
+    """(accuracy, false-alarm rate) of a fitted model on its test split."""
+    return result.test_accuracy, result.false_alarm_rate
+
+
+def _ablation_cells(scores: list, stage: int) -> list:
+    """The accuracy per model, then (stage 1) the false-alarm rate per model, from one
+    (accuracy, false-alarm rate) pair per model."""
+    return [a for a, _ in scores] + ([_rate(f) for _, f in scores] if stage == 1 else [])
 
 
 def _steps(model: str, dataset) -> dict:

@@ -236,6 +236,12 @@ def _stage_section(ctx: _Context, report: Report, stage: int) -> dict:
     report.table(["dataset"] + [f"{m} test acc" for m in models] + [f"{headline} train acc"],
                  [(f"{p} m{mo}", *(results[p, mo][m].test_accuracy for m in models),
                    results[p, mo][headline].train_accuracy) for p in presets for mo in MOTIONS])
+    if stage == 1:
+        report.text("False alarms: the share of the healthy (Norm) test windows each model "
+                    "calls faulty.")
+        report.table(["dataset"] + [f"{m} false alarms" for m in models],
+                     [(f"{p} m{mo}", *(results[p, mo][m].false_alarm_rate for m in models))
+                      for p in presets for mo in MOTIONS])
     first = results[presets[0], 1][headline]
     path = figures.confusion(ctx.out / "figures" / f"confusion_stage{stage}.png", first.confusion,
                              first.labels, title=f"{headline}, {first.dataset}, test split")
