@@ -140,7 +140,7 @@ PAPER_PROTOCOL_SECTIONS = (
     "protocol paper", "Table 5 analogue", "Table 9 analogue", "DenseNet-121, from scratch "
     "(DenseNet121Module)", "The same models under our protocol", "one condition at a time",
     "new runs, the same conditions", "paper protocol at 10 kHz", "Memoriser",
-    "windows and runs per label and split",
+    "windows and runs per label and split", "accuracy against the overlap",
 )
 
 
@@ -151,6 +151,8 @@ def test_reproduce_under_the_paper_protocol_at_tiny_scale(tmp_path):
     for section in PAPER_PROTOCOL_SECTIONS:
         assert section in text, section
     assert "did not run" in text  # no weights file: the transfer row says why it is missing
+    assert all((tmp_path / "paper" / "figures" / f"overlap_stage{k}.png").stat().st_size
+               for k in (1, 2))
     # the memoriser scores 1.0 on the paper's split (its test windows share samples) ...
     lines = text.splitlines()
     header = next(line for line in lines if "Memoriser test acc" in line)

@@ -12,6 +12,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..data import PAPER_CONDITIONS
+from . import figures
 from .leakage import train_overlap
 from .paper_results import TABLE5_LSTM, TABLE8_BACKBONES, TABLE9_DCNN
 from .zoo import MEMORISER
@@ -148,8 +149,9 @@ def _ablation_section(ctx, report, stages) -> None:
                 "under the paper's protocol; last, our protocol. Overlap: the mean share of a "
                 "test window's samples that a training window of its run holds.")
     for stage, (preset, models) in PROBES.items():
+        # (row, overlap, (accuracy, false-alarm rate) per model, at the paper's conditions?)
         rows = [("paper protocol (its test split)", _mean_overlap(ctx.dataset(preset, 1)[1]),
-                 [_scores(stages[stage][preset, 1][m]) for m in models])]
+                 [_scores(stages[stage][preset, 1][m]) for m in models], True)]
         ablation = [a for a in ABLATION if stage in a[2]]
         for row, changes, _ in ablation[:TINY_ABLATION_ROWS if ctx.scale == "tiny" else None]:
             _, new = ctx.dataset(preset, 1, tag=_tag(changes),
@@ -158,24 +160,37 @@ def _ablation_section(ctx, report, stages) -> None:
             _, test = new.train_test()
             X = np.asarray(test.X)
             rows.append((row, 0.0, [stages[stage][preset, 1][m].scores_on(X, test.y_label)
-                                    for m in models]))
+                                    for m in models], not changes))
         for row, overlap in OVERLAP_STRIDES.items():
             name, dataset = ctx.dataset(preset, 1, tag=f"overlap{round(100 * overlap)}",
                                         conditions=replace(PAPER_CONDITIONS, overlap=overlap))
             rows.append((f"paper protocol, {row}", _mean_overlap(dataset),
-                         [_scores(ctx.fit(stage, m, name, dataset)) for m in models]))
+                         [_scores(ctx.fit(stage, m, name, dataset)) for m in models], True))
         name, dataset = ctx.dataset(preset, 1, sampling="physical")
         rows.append(("paper protocol at 10 kHz (1 s windows)", _mean_overlap(dataset),
                      [_scores(ctx.fit(stage, m, name, dataset, **_steps(m, dataset)))
-                      for m in models]))
+                      for m in models], False))
         rows.append(("our protocol (split by run, varied conditions)", 0.0,
-                     [_scores(stages["ours"][preset, m]) for m in models]))
+                     [_scores(stages["ours"][preset, m]) for m in models], False))
         report.text(f"**Stage {stage}: {preset}, motion 1**")
         header = ["test windows", "overlap"] + [f"{m} accuracy" for m in models]
         if stage == 1:
             header += [f"{m} false alarms" for m in models]
         report.table(header, [(row, overlap, *_ablation_cells(scores, stage))
-                              for row, overlap, scores in rows])
+                              for row, overlap, scores, _ in rows])
+        _overlap_figure(ctx, report, stage, preset, models, rows)
+
+
+def _overlap_figure(ctx, report, stage: int, preset: str, models, rows) -> None:
+    """Accuracy against the train-test overlap, over the rows at the paper's conditions."""
+    points = sorted((overlap, scores) for _, overlap, scores, same in rows if same)
+    path = figures.curves(
+        ctx.out / "figures" / f"overlap_stage{stage}.png", [overlap for overlap, _ in points],
+        {m: [scores[k][0] for _, scores in points] for k, m in enumerate(models)},
+        xlabel="overlap: mean share of a test window's samples in a training window",
+        ylabel="test accuracy", title=f"Stage {stage} ({preset}, motion 1), paper's conditions")
+    report.figure(path, f"Stage {stage}: accuracy against the overlap between test and "
+                        "training windows (new runs, 90 % and 99 % overlap)")
 
 
 def _scores(result) -> tuple[float, float]:
