@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gluondiag.data import DatasetError, load, make_dataset
+from gluondiag.data import DatasetError, load, make_dataset, store
 from data_helpers import TINY_SF, assert_same_dataset
 
 N_KILLS = 12
@@ -166,11 +166,28 @@ def tiny_tmpfs(tmp_path):
     subprocess.run(["umount", str(mount_point)], check=True)
 
 
-def test_a_full_disk_gives_a_one_line_error(tiny_tmpfs):
+def test_a_full_disk_gives_a_one_line_error_with_the_sizes_before_writing_windows(tiny_tmpfs,
+                                                                                 reference):
     out = tiny_tmpfs / "ds"
     result = run_generator(out)
     assert result.returncode == 1
     assert re.fullmatch(ONE_LINE_ERROR.format(out=re.escape(str(out)),
                                               reason="No space left on device"), result.stderr)
+    need = f"{np.asarray(reference.X).nbytes / 1e6:.1f} MB"
+    assert f"(its windows need {need}, 1.0 MB are free)" in result.stderr
+    assert not (out / "runs" / "X.npy").exists()
     with pytest.raises(DatasetError, match="unfinished generation"):
         load(out)
+
+
+def test_a_failed_allocation_leaves_no_windows_file_taking_the_space(tiny_tmpfs, monkeypatch):
+    """Past the free-space check (told here that there is room), the file system refuses the
+    allocation itself: the new windows file goes, and the space with it."""
+    free = shutil.disk_usage(tiny_tmpfs).free
+    room = shutil.disk_usage(tiny_tmpfs)._replace(free=2**40)
+    monkeypatch.setattr(store.shutil, "disk_usage", lambda path: room)
+    with pytest.raises(DatasetError, match="No space left on device"):
+        make_dataset(out=tiny_tmpfs / "ds", n_jobs=1, **TINY_SF)
+    monkeypatch.undo()
+    assert not (tiny_tmpfs / "ds" / "runs" / "X.npy").exists()
+    assert shutil.disk_usage(tiny_tmpfs).free >= free - 2**16  # the directories' few blocks

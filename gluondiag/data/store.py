@@ -13,7 +13,8 @@ there too: ``runs/X.npy``, the windows file at its final size, into which each f
 windows go at their place, and ``runs/run_00042.done``, written once run 42's windows are
 flushed to it, holding the fingerprint of the run's plan. At the end the windows file is renamed
 to X.npy: nothing is copied. The windows file is allocated on disk when it is made, so a
-full disk shows at the start (as a DatasetError), not as a crash while a run is stored.
+full disk shows at the start (as a DatasetError naming the size needed and the space free),
+not as a crash while a run is stored; a failed allocation leaves no file behind.
 Every other file is written to a temporary name in the same
 directory and renamed into place, so it is either whole or missing; ``meta.json`` is removed
 before the arrays are replaced and written after them, so a directory with ``meta.json`` is
@@ -37,6 +38,7 @@ GENERATION = "generation.json"
 RUNS = "runs"
 ARRAYS = ("X", "y", "y_label", "groups")
 _TEMPORARY = ".tmp-"
+WINDOW_DTYPE = np.dtype(np.float32)
 
 
 class DatasetError(ValueError):
@@ -50,10 +52,14 @@ def writing(out: Path):
         yield
     except OSError as exc:
         where = f" ({exc.filename})" if exc.filename else ""
-        raise DatasetError(
-            f"cannot write the dataset in {out}: {exc.strerror or exc}{where}; free space or "
-            "choose another directory (a rerun resumes the runs already stored)"
-        ) from exc
+        raise _cannot_write(out, f"{exc.strerror or exc}{where}") from exc
+
+
+def _cannot_write(out: Path, reason: str) -> DatasetError:
+    return DatasetError(
+        f"cannot write the dataset in {out}: {reason}; free space or choose another directory "
+        "(a rerun resumes the runs already stored)"
+    )
 
 
 def _temporary(path: Path) -> Path:
@@ -125,20 +131,43 @@ def open_work(out: Path, shape: tuple) -> np.memmap:
     """The windows file of an unfinished generation, opened for writing.
 
     It is reused when it has ``shape``; otherwise it is made anew (zeros) and the run markers
-    go with the old one. Its blocks are allocated on disk either way.
+    go with the old one. Its blocks are allocated on disk either way. A new file that the free
+    space cannot hold is refused before anything is written; one whose allocation fails is
+    removed, so that a failed start does not leave the disk full.
     """
     path = Path(out) / RUNS / "X.npy"
     with writing(out):
         windows = _reusable(path, shape)
-        if windows is None:
+        made = windows is None
+        if made:
+            _check_space(out, path, np.prod(shape, dtype=np.int64) * WINDOW_DTYPE.itemsize)
             for marker in (Path(out) / RUNS).glob("run_*.done"):
                 marker.unlink()
-            windows = np.lib.format.open_memmap(path, mode="w+", dtype=np.float32,
+            windows = np.lib.format.open_memmap(path, mode="w+", dtype=WINDOW_DTYPE,
                                                 shape=tuple(shape))
         if hasattr(os, "posix_fallocate"):  # Linux; elsewhere the file stays sparse
-            with open(path, "rb+") as handle:
-                os.posix_fallocate(handle.fileno(), 0, path.stat().st_size)
+            try:
+                with open(path, "rb+") as handle:
+                    os.posix_fallocate(handle.fileno(), 0, path.stat().st_size)
+            except OSError:
+                if made:  # it holds no run yet; some file systems keep a failed allocation
+                    del windows
+                    path.unlink()
+                raise
     return windows
+
+
+def _check_space(out: Path, path: Path, size: int) -> None:
+    """Refuse a windows file of ``size`` bytes that the file system cannot hold."""
+    reclaimed = path.stat().st_blocks * 512 if path.is_file() else 0  # the file it replaces
+    free = shutil.disk_usage(path.parent).free + reclaimed
+    if size > free:
+        raise _cannot_write(out, f"No space left on device (its windows need {_size(size)}, "
+                                 f"{_size(free)} are free)")
+
+
+def _size(n_bytes: int) -> str:
+    return f"{n_bytes / 1e9:.1f} GB" if n_bytes >= 1e8 else f"{n_bytes / 1e6:.1f} MB"
 
 
 def _reusable(path: Path, shape: tuple) -> np.memmap | None:
@@ -146,7 +175,7 @@ def _reusable(path: Path, shape: tuple) -> np.memmap | None:
         windows = np.load(path, mmap_mode="r+")
     except (OSError, ValueError, EOFError):
         return None
-    return windows if windows.shape == tuple(shape) and windows.dtype == np.float32 else None
+    return windows if windows.shape == tuple(shape) and windows.dtype == WINDOW_DTYPE else None
 
 
 def _marker(out: Path, run: int) -> Path:
