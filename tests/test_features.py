@@ -24,6 +24,7 @@ from gluondiag.features import (
 )
 from gluondiag.features._fft_cwt import FilterBank
 from gluondiag.features._resize import BandedResampler, resize_matrix
+from gluondiag.features.envelope import DB_FLOOR
 
 FS = 10_000.0
 
@@ -237,6 +238,7 @@ def test_pipeline_of_window_transformers():
         (EnvelopeDemodulator(band=(1_000.0, 2_000.0), fs=FS, decimate=0), "decimate must be"),
         (EnvelopeDemodulator(band=(1_000.0, 2_000.0), fs=FS, order=0), "order must be"),
         (EnvelopeDemodulator(band=(1_000.0, 2_000.0), fs=FS, decimate=300), "too short"),
+        (EnvelopeDemodulator(band=(1_000.0, 2_000.0), fs=FS, db=True), "needs mean_free=False"),
         (SelectChannels(3), r"in \[-3, 2\]"),
         (SelectChannels(-4), r"in \[-3, 2\]"),
         (SelectChannels([]), "non-empty sequence"),
@@ -408,11 +410,22 @@ def test_envelope_can_keep_its_level():
     np.testing.assert_allclose(kept - free, kept.mean(), atol=0.02)
 
 
-def test_make_locator_keeps_the_level_of_aliased_envelopes():
+def test_envelope_level_in_decibels_is_20_log10_of_the_level_floored():
+    X = np.stack([am_carrier(), 1e-9 * am_carrier()], axis=-1)[np.newaxis]  # one channel ~ 0
+    kept = EnvelopeDemodulator(band=(2_000.0, 4_000.0), fs=FS, mean_free=False).fit_transform(X)
+    db = EnvelopeDemodulator(band=(2_000.0, 4_000.0), fs=FS, mean_free=False,
+                             db=True).fit_transform(X)
+    assert db.shape == kept.shape and db.dtype == np.float32
+    np.testing.assert_allclose(db[..., 0], 20 * np.log10(kept[..., 0]), atol=1e-3)
+    np.testing.assert_array_equal(db[..., 1], 20 * np.log10(DB_FLOOR))
+
+
+def test_make_locator_keeps_the_level_of_aliased_envelopes_in_decibels():
     from gluondiag.pipeline import make_locator
 
-    assert make_locator(fs=100.0).named_steps["envelope"].mean_free is False
-    assert make_locator(fs=10_000.0).named_steps["envelope"].mean_free is True
+    aliased, resolved = (make_locator(fs=fs).named_steps["envelope"] for fs in (100.0, 10_000.0))
+    assert (aliased.mean_free, aliased.db) == (False, True)
+    assert (resolved.mean_free, resolved.db) == (True, False)
 
 
 def test_envelope_without_decimation_keeps_length():

@@ -12,6 +12,7 @@ from ..validation import check_band, check_positive_int, check_sampling_rate
 ANTIALIAS_ORDER = 8  # scipy.signal.decimate's Chebyshev type I default
 MAX_DECIMATION_STAGE = 13  # scipy.signal.decimate: "call decimate multiple times" above 13
 BATCH_WINDOWS = 32  # windows demodulated at a time, which bounds the float64 intermediates
+DB_FLOOR = 1e-6  # envelope [m/s²] below which db=True reports the same level: far under any noise
 
 
 class EnvelopeDemodulator(WindowTransformer):
@@ -39,6 +40,11 @@ class EnvelopeDemodulator(WindowTransformer):
         Remove each window's mean envelope, keeping its rhythm only. False keeps its level:
         where the impacts alias into broadband energy (100 Hz sampling) the level of each
         channel, not its rhythm, says which joints are faulty.
+    db : bool, default=False
+        Give the decimated envelope in decibels, ``20 log10`` of it re 1 m/s² (floored at
+        ``DB_FLOOR``); needs ``mean_free=False``. Where the level carries the information it
+        spans decades between healthy and faulty channels and bursts well above its typical
+        value: its logarithm is a well-scaled input for a net trained at one learning rate.
 
     Attributes
     ----------
@@ -71,12 +77,13 @@ class EnvelopeDemodulator(WindowTransformer):
     ((1, 1000, 1), 1000.0)
     """
 
-    def __init__(self, band, fs, *, decimate=10, order=4, mean_free=True):
+    def __init__(self, band, fs, *, decimate=10, order=4, mean_free=True, db=False):
         self.band = band
         self.fs = fs
         self.decimate = decimate
         self.order = order
         self.mean_free = mean_free
+        self.db = db
 
     def fit(self, X, y=None):
         """Check the band against Nyquist, design the filter and check the window length.
@@ -95,6 +102,9 @@ class EnvelopeDemodulator(WindowTransformer):
         fs = check_sampling_rate(self.fs)
         sos = bandpass_sos(self.band, fs, self.order)
         factor = check_positive_int("decimate", self.decimate)
+        if self.db and self.mean_free:
+            raise ValueError("db=True needs mean_free=False: a mean-free envelope has no level "
+                             "in decibels")
         X = self._validate_windows(X, reset=True)
         # sosfiltfilt pads by up to 3 * (2 * n_sections + 1) steps and needs more than that.
         n_sections = max(len(sos), ANTIALIAS_ORDER // 2 if factor > 1 else 0)
@@ -120,6 +130,7 @@ class EnvelopeDemodulator(WindowTransformer):
         Returns
         -------
         envelopes : ndarray of shape (n_windows, n_steps // decimate, n_channels), float32
+            [m/s²], or [dB re 1 m/s²] with ``db``.
         """
         check_is_fitted(self)
         X = self._validate_windows(X, reset=False)
@@ -132,6 +143,8 @@ class EnvelopeDemodulator(WindowTransformer):
                 envelope -= envelope.mean(axis=1, keepdims=True)
             for stage, antialias in self.antialias_:
                 envelope = signal.sosfiltfilt(antialias, envelope, axis=1)[:, ::stage]
+            if self.db:
+                envelope = 20.0 * np.log10(np.maximum(envelope, DB_FLOOR))
             envelopes[start : start + BATCH_WINDOWS] = envelope[:, :n_out]
         return envelopes
 

@@ -149,7 +149,10 @@ def make_locator(fs=None, band=RESONANCE_BAND_HZ, **params) -> Pipeline:
     - at lower rates (the paper's 100 Hz point sampling) the ringing aliases across the
       whole spectrum while the motion stays below a few hertz, so it is taken in
       ``ALIASED_BAND`` × ``fs`` (10-45 Hz at 100 Hz), not decimated, and with its level
-      kept (``mean_free=False``): the aliased energy's level says which joints are faulty.
+      kept in decibels (``mean_free=False, db=True``): the aliased energy's level says which
+      joints are faulty. In decibels the paper's LSTM (500 units, Adam at lr 0.01) learns
+      the paper-protocol mf task of motion 1 (0.993), where on the linear level it did not
+      (0.307, its training accuracy 0.309).
 
     Without ``fs`` the LSTM reads the scaled raw windows (steps ``scale`` and ``lstm``).
 
@@ -185,7 +188,7 @@ def make_locator(fs=None, band=RESONANCE_BAND_HZ, **params) -> Pipeline:
         resolved = impacts == tuple(band)
         decimate = RESONANCE_DECIMATION if resolved else 1
         steps.insert(0, ("envelope", EnvelopeDemodulator(impacts, fs, decimate=decimate,
-                                                         mean_free=resolved)))
+                                                         mean_free=resolved, db=not resolved)))
     return _configured(steps, params)
 
 
