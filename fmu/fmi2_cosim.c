@@ -81,6 +81,9 @@ typedef struct {
     int force_cached;
     double force_k0;
     double force_cache[N_FAST_FORCE * MODEL_LANES];
+    /* the inputs and the time-only part of the slow right-hand side at rhs_t, while rhs_cached */
+    int rhs_cached;
+    double rhs_t, rhs_u[N_INPUTS], rhs_pre[N_RHS_PRE];
     /* the outputs' early part at the output instants pre_times of the current segment (output
      * interval output_dt, set by gluondiag_do_steps; 0: none), valid while pre_cached */
     double output_dt;
@@ -218,12 +221,22 @@ static void inputs_at(Instance *c, double time, double *u) {
 
 /* ---------------------------------------------------------------- integration */
 
+/* The slow right-hand side. Its part that reads only t and the inputs (model_slow_rhs_pre: the
+ * slip jitter, the reference) is kept for the last time it was evaluated at: RK4 asks for each
+ * of its middle and end times twice. */
 static void slow_rhs_at(Instance *c, double t, const double *xs, double *dx) {
-    double u[N_INPUTS];
     const double *arg[MODEL_ARG];
     double *res[MODEL_RES];
-    inputs_at(c, t, u);
-    arg[0] = &t; arg[1] = xs; arg[2] = u; arg[3] = c->p; arg[4] = c->pc;
+    if (!c->rhs_cached || c->rhs_t != t) {
+        inputs_at(c, t, c->rhs_u);
+        arg[0] = &t; arg[1] = NULL; arg[2] = c->rhs_u; arg[3] = c->p; arg[4] = c->pc;
+        res[0] = c->rhs_pre;
+        call(c, model_slow_rhs_pre, arg, res);
+        c->rhs_t = t;
+        c->rhs_cached = 1;
+    }
+    arg[0] = &t; arg[1] = xs; arg[2] = c->rhs_u; arg[3] = c->p; arg[4] = c->pc;
+    arg[5] = c->rhs_pre;
     res[0] = dx;
     call(c, model_slow_rhs, arg, res);
 }
@@ -604,6 +617,7 @@ static fmi2Status prepare(Instance *c) {
         return FAIL(c, "cannot read resources/motion_%d.bin from '%s'", c->motion, c->resources);
     for (i = 0; i < N_PARAMS; i++)
         if (check_parameter(c, i, c->p[i]) != fmi2OK) return fmi2Error;
+    c->force_cached = c->pre_cached = c->rhs_cached = 0;
     arg[0] = c->p;
     res[0] = c->pc;
     call(c, model_precompute, arg, res);
@@ -804,6 +818,7 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
         if (kind == 0 && vr[i] < N_PARAMS && check_parameter(inst, vr[i], value[i]) != fmi2OK) return fmi2Error;
     }
     for (i = 0; i < n; i++) *real_slot(inst, vr[i], &kind) = value[i];
+    inst->rhs_cached = 0;  /* an input may have changed */
     return fmi2OK;
 }
 
@@ -872,7 +887,7 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
     if (!valid_state(inst, (const Instance *)state))
         return FAIL(inst, "fmi2SetFMUstate: the state is damaged or not of this instance (state, motion, table, steps or parameters out of range)");
     memcpy(inst, state, COPIED_BYTES);
-    inst->force_cached = inst->pre_cached = 0;
+    inst->force_cached = inst->pre_cached = inst->rhs_cached = 0;
     if (inst->motion > 0 && !load_table(inst, inst->motion)) return FAIL(inst, "cannot reload motion table");
     return fmi2OK;
 }
@@ -1017,5 +1032,6 @@ FMI2_Export fmi2Status gluondiag_set_table(fmi2Component c, int rows, fmi2Real d
     t->dt = dt;
     t->period = period;
     inst->custom_table = 1;
+    inst->rhs_cached = 0;
     return fmi2OK;
 }

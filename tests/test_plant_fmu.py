@@ -239,6 +239,42 @@ def test_block_stepping_gives_the_samples_of_fmi2_do_step_and_survives_a_state_r
         fmu.freeInstance()
 
 
+def _started(unzipdir, name, **integers):
+    description = read_model_description(unzipdir)
+    refs = {v.name: v.valueReference for v in description.modelVariables}
+    fmu = FMU2Slave(guid=description.guid, unzipDirectory=unzipdir, modelIdentifier="fault_robot",
+                    instanceName=name)
+    fmu.instantiate(callbacks=_collecting_callbacks([]))
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.setInteger([refs[key] for key in integers], list(integers.values()))
+    fmu.exitInitializationMode()
+    outputs = [refs[v.name] for v in description.modelVariables if v.causality == "output"]
+    return fmu, refs, outputs
+
+
+def test_an_input_set_between_steps_gives_the_samples_it_gives_after_a_state_restore(tmp_path):
+    """The wrapper's caches (the slow right-hand side's time-only part, the fast forces, the
+    outputs' early part) go with a state restore; with or without one, an input set at a
+    communication point must give the same samples (motion 0: the inputs drive the arm)."""
+    unzipdir = extract(str(FMU_PATH), unzipdir=str(tmp_path / "fmu"))
+    samples = []
+    for restore in (False, True):
+        fmu, refs, outputs = _started(unzipdir, f"restore {restore}", motion=0,
+                                      **{"fault_type[2]": 1})
+        fmu.doStep(0.0, 0.01)
+        if restore:  # a restored state keeps nothing of the evaluations before it
+            state = fmu.getFMUstate()
+            fmu.setFMUstate(state)
+            fmu.freeFMUstate(state)
+        fmu.setReal([refs["tau_ff[2]"], refs["q_ref[2]"]], [5.0, 0.1])
+        fmu.doStep(0.01, 0.001)
+        samples.append(fmu.getReal(outputs))
+        fmu.terminate()
+        fmu.freeInstance()
+    np.testing.assert_array_equal(samples[0], samples[1])
+
+
 @pytest.mark.skipif(shutil.which("cmake") is None, reason="fmpy compile needs cmake")
 def test_fmpy_compile_rebuilds_the_binary_from_the_fmus_sources(tmp_path):
     """Another platform's user gets a binary from the FMU's own sources (fmpy's cmake route)."""

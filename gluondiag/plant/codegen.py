@@ -1,11 +1,13 @@
 """C code of an ExplicitModel for the FMI wrapper (``fmu/fmi2_cosim.c``): model.c and model.h.
 
-model.c holds the code of seven functions (prefixed ``model_``):
+model.c holds the code of these functions (prefixed ``model_``):
 
 * ``precompute(p) -> pc``: the purely parametric parts of the right-hand sides, once per run;
 * ``fast_matrix(p) -> Aᵀ`` (so the column-major output reads as row-major A);
-* ``slow_rhs(t, xs, u, p, pc)``, ``fast_force(t, xs, u, p, pc)`` (its non-zero rows only) and
-  ``initial(u, p)``;
+* the slow right-hand side in two parts: ``slow_rhs_pre(t, xs, u, p, pc) -> pre``, what reads
+  neither x_s nor anything of it (the slip jitter: sums of sines of t), and
+  ``slow_rhs(t, xs, u, p, pc, pre)``;
+* ``fast_force(t, xs, u, p, pc)`` (its non-zero rows only) and ``initial(u, p)``;
 * the outputs in three parts: ``outputs_slow(t, xs, xf, u, p, pc) -> cut``, their costly smooth
   part that reads neither t nor x_f (the rigid body's specific force at the sensors), which the
   wrapper evaluates on the slow grid and interpolates linearly; ``outputs_pre(t, xs, xf, u, p,
@@ -41,7 +43,9 @@ CASADI_FUNCTIONS = ("model_precompute", "model_fast_matrix", "model_initial")
 OUTPUT_FAST_INPUTS = {0, 2}  # t and x_f: the outputs' cut values read neither
 CUT_INPUT = 6
 XF_INPUT, PRE_INPUT = 2, 7  # the outputs' x_f, and their early values
+XS_INPUT, RHS_PRE_INPUT = 1, 5  # the slow right-hand side's x_s, and its time-only values
 P_INPUTS = {4, 5}  # p and pc, which every function reads
+RHS_P_INPUTS = {3, 4}  # the same inputs of the slow right-hand side
 LANES = 10  # points per call of a *_lanes function: 2 x 5 fast steps, 10 output instants of 1 ms
 FORCE_LANE_INPUTS = {0, 1, 2}  # t, x_s and u vary by lane; p and pc are shared
 PRE_LANE_INPUTS = {0, 1, 3, CUT_INPUT}  # t, x_s, u and the interpolated cut values
@@ -115,6 +119,12 @@ def output_programs(functions: list[ca.Function]) -> OutputPrograms:
     return OutputPrograms(slow, pre, post, n_cut, n_pre)
 
 
+def slow_rhs_programs(functions: list[ca.Function]):
+    """(pre, rest, n_pre) of the slow right-hand side, split at x_s (``gated_c.split_inputs``)."""
+    rhs = next(f for f in functions if f.name() == "model_slow_rhs")
+    return gated_c.split_inputs(gated_c.instructions(rhs), {XS_INPUT}, RHS_P_INPUTS, RHS_PRE_INPUT)
+
+
 def model_c(functions: list[ca.Function]) -> str:
     generator = ca.CodeGenerator("model.c", {"with_header": False, "with_export": False,
                                              "casadi_int": "long long int"})
@@ -123,13 +133,15 @@ def model_c(functions: list[ca.Function]) -> str:
             generator.add(f)
     outputs = output_programs(functions)
     force = gated_c.instructions(next(f for f in functions if f.name() == "model_fast_force"))
-    gated = [gated_c.function_c(f) for f in functions
-             if f.name() not in CASADI_FUNCTIONS and f.name() != "model_outputs"]
-    gated += [gated_c.program_c(outputs.slow, "model_outputs_slow"),
-              gated_c.program_c(outputs.pre, "model_outputs_pre"),
-              gated_c.program_c(outputs.post, "model_outputs"),
-              gated_c.lanes_c(force, LANE_FUNCTIONS[0], LANES, FORCE_LANE_INPUTS),
-              gated_c.lanes_c(outputs.pre, LANE_FUNCTIONS[1], LANES, PRE_LANE_INPUTS)]
+    rhs_pre, rhs, _ = slow_rhs_programs(functions)
+    gated = [gated_c.program_c(rhs_pre, "model_slow_rhs_pre"),
+             gated_c.program_c(rhs, "model_slow_rhs"),
+             gated_c.program_c(force, "model_fast_force"),
+             gated_c.program_c(outputs.slow, "model_outputs_slow"),
+             gated_c.program_c(outputs.pre, "model_outputs_pre"),
+             gated_c.program_c(outputs.post, "model_outputs"),
+             gated_c.lanes_c(force, LANE_FUNCTIONS[0], LANES, FORCE_LANE_INPUTS),
+             gated_c.lanes_c(outputs.pre, LANE_FUNCTIONS[1], LANES, PRE_LANE_INPUTS)]
     return generator.dump() + "\n" + "\n".join(gated)
 
 
@@ -164,7 +176,8 @@ def model_h(model: ExplicitModel, functions: list[ca.Function], guid: str) -> st
     table = lambda name, ctype, values: (  # noqa: E731
         f"static const {ctype} {name}[] = {{{', '.join(values) if values else '0'}}};\n")
     outputs = output_programs(functions)
-    names = [f.name() for f in functions] + ["model_outputs_slow", "model_outputs_pre"]
+    names = [f.name() for f in functions] + ["model_outputs_slow", "model_outputs_pre",
+                                             "model_slow_rhs_pre"]
     declarations = "".join(
         f"int {name}(const double **arg, double **res, long long int *iw, double *w, int mem);\n"
         for name in names) + "".join(
@@ -178,6 +191,7 @@ def model_h(model: ExplicitModel, functions: list[ca.Function], guid: str) -> st
         f"#define N_PARAMS {len(params)}\n#define N_PC {max(n_pc, 1)}\n"
         f"#define N_FAST_FORCE {len(rows)}\n#define N_JOINTS {N_JOINTS}\n"
         f"#define N_CUT {max(outputs.n_cut, 1)}\n#define N_PRE {max(outputs.n_pre, 1)}\n"
+        f"#define N_RHS_PRE {max(slow_rhs_programs(functions)[2], 1)}\n"
         f"#define MODEL_LANES {LANES}\n"
         f"#define FAST_FORCE_USES_INPUTS {int(ca.depends_on(model.fast_force, model.u))}\n"
         f"#define N_MOTIONS {len(MOTION_IDS)}\n#define TABLE_COLS {4 * N_JOINTS}\n"
