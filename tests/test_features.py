@@ -420,12 +420,12 @@ def test_envelope_level_in_decibels_is_20_log10_of_the_level_floored():
     np.testing.assert_array_equal(db[..., 1], 20 * np.log10(DB_FLOOR))
 
 
-def test_make_locator_keeps_the_level_of_aliased_envelopes_in_decibels():
+def test_make_locator_keeps_the_level_of_aliased_envelopes():
     from gluondiag.pipeline import make_locator
 
-    aliased, resolved = (make_locator(fs=fs).named_steps["envelope"] for fs in (100.0, 10_000.0))
-    assert (aliased.mean_free, aliased.db) == (False, True)
-    assert (resolved.mean_free, resolved.db) == (True, False)
+    assert make_locator(fs=100.0).named_steps["envelope"].mean_free is False
+    assert make_locator(fs=10_000.0).named_steps["envelope"].mean_free is True
+    assert make_locator(fs=100.0, envelope__db=True).named_steps["envelope"].db is True
 
 
 def test_envelope_without_decimation_keeps_length():

@@ -52,10 +52,9 @@ under our protocol (split by run, varied widths, types and noise).
 
 From the small scale up the paper's LSTM and DCNN train with its settings (Tables 4 and 7:
 500 LSTM units, Adam at lr 0.01, 20 epochs, batches of 50; DCNN Adam at lr 0.001, 15 epochs,
-batches of 20); the LSTM reads the envelope of the aliased resonance band (10-45 Hz) in
-decibels, decimated to 100 steps per window, where the paper fed it normalised raw samples
-(from which it does not learn on our plant: 0.21 on a fixed-condition SF task that WPT + SVM
-solves).
+batches of 20); the LSTM reads the envelope of the aliased resonance band (10-45 Hz),
+decimated to 100 steps per window, where the paper fed it normalised raw samples (from which
+it does not learn on our plant: 0.21 on a fixed-condition SF task that WPT + SVM solves).
 """
 
 

@@ -149,10 +149,12 @@ def make_locator(fs=None, band=RESONANCE_BAND_HZ, **params) -> Pipeline:
     - at lower rates (the paper's 100 Hz point sampling) the ringing aliases across the
       whole spectrum while the motion stays below a few hertz, so it is taken in
       ``ALIASED_BAND`` × ``fs`` (10-45 Hz at 100 Hz), not decimated, and with its level
-      kept in decibels (``mean_free=False, db=True``): the aliased energy's level says which
-      joints are faulty. In decibels the paper's LSTM (500 units, Adam at lr 0.01) learns
-      the paper-protocol mf task of motion 1 (0.993), where on the linear level it did not
-      (0.307, its training accuracy 0.309).
+      kept (``mean_free=False``): the aliased energy's level says which joints are faulty.
+      ``envelope__db=True`` gives that level in decibels. Measured under the paper's protocol
+      (small scale, the paper's LSTM settings): it made the LSTM learn mf motion 1 (0.993,
+      where on the linear level training diverged: 0.307), but it lowered the LSTM on sf
+      motion 1 (1.000 → 0.950 on the test split, 0.807 → 0.614 on new runs) and the simple
+      RNN on all four stage-1 datasets (0.61 → 0.44 on average), so it is not the default.
 
     Without ``fs`` the LSTM reads the scaled raw windows (steps ``scale`` and ``lstm``).
 
@@ -188,7 +190,7 @@ def make_locator(fs=None, band=RESONANCE_BAND_HZ, **params) -> Pipeline:
         resolved = impacts == tuple(band)
         decimate = RESONANCE_DECIMATION if resolved else 1
         steps.insert(0, ("envelope", EnvelopeDemodulator(impacts, fs, decimate=decimate,
-                                                         mean_free=resolved, db=not resolved)))
+                                                         mean_free=resolved)))
     return _configured(steps, params)
 
 
