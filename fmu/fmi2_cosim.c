@@ -281,7 +281,9 @@ static void cut_at(Instance *c, double t, const double *xs, double *cut) {
 
 /* Advance the slow part by one segment, ending at the next multiple of the slow step or at
  * `limit`, whichever comes first. With inputs from the importer (held over the segment, which
- * ends at the communication point) the cut values at t0 are recomputed with the new inputs. */
+ * ends at the communication point) the derivative and the cut values at t0 are recomputed with
+ * the new inputs, so that every RK4 stage and the interpolant see them; with unchanged inputs
+ * the derivative comes from the cache, the same bits as the last segment's end. */
 static void next_segment(Instance *c, double limit) {
     double grid = c->start_time + (floor((c->t1 - c->start_time) / c->slow_step + 1e-9) + 1) * c->slow_step;
     double end = grid < limit ? grid : limit;
@@ -289,9 +291,10 @@ static void next_segment(Instance *c, double limit) {
     memcpy(c->d0, c->d1, sizeof c->d0);
     c->t0 = c->t1;
     c->force_cached = c->pre_cached = 0;
-    if (c->motion == 0 && !c->custom_table)
+    if (c->motion == 0 && !c->custom_table) {
+        slow_rhs_at(c, c->t0, c->xs0, c->d0);
         cut_at(c, c->t0, c->xs0, c->cut0);
-    else
+    } else
         memcpy(c->cut0, c->cut1, sizeof c->cut0);
     rk4(c, c->t0, end - c->t0, c->xs0, c->d0, c->xs1);
     c->t1 = end;

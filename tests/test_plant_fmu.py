@@ -275,6 +275,33 @@ def test_an_input_set_between_steps_gives_the_samples_it_gives_after_a_state_res
     np.testing.assert_array_equal(samples[0], samples[1])
 
 
+def test_an_input_set_at_a_communication_point_drives_the_whole_next_step(tmp_path):
+    """A feed-forward torque set at t = 0, after initialisation, gives the samples of one set
+    during it: the next step's every RK4 stage sees it (the arm's start state does not read
+    the torque)."""
+    unzipdir = extract(str(FMU_PATH), unzipdir=str(tmp_path / "fmu"))
+    samples = []
+    for during_initialisation in (True, False):
+        description = read_model_description(unzipdir)
+        refs = {v.name: v.valueReference for v in description.modelVariables}
+        fmu = FMU2Slave(guid=description.guid, unzipDirectory=unzipdir,
+                        modelIdentifier="fault_robot", instanceName=str(during_initialisation))
+        fmu.instantiate(callbacks=_collecting_callbacks([]))
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        fmu.setInteger([refs["motion"]], [0])
+        if during_initialisation:
+            fmu.setReal([refs["tau_ff[2]"]], [5.0])
+        fmu.exitInitializationMode()
+        fmu.setReal([refs["tau_ff[2]"]], [5.0])
+        outputs = [refs[v.name] for v in description.modelVariables if v.causality == "output"]
+        fmu.doStep(0.0, 0.002)
+        samples.append(fmu.getReal(outputs))
+        fmu.terminate()
+        fmu.freeInstance()
+    np.testing.assert_array_equal(samples[0], samples[1])
+
+
 @pytest.mark.skipif(shutil.which("cmake") is None, reason="fmpy compile needs cmake")
 def test_fmpy_compile_rebuilds_the_binary_from_the_fmus_sources(tmp_path):
     """Another platform's user gets a binary from the FMU's own sources (fmpy's cmake route)."""
