@@ -205,20 +205,29 @@ def _do_steps(fmu, n: int) -> np.ndarray:
     return out
 
 
+def _started(unzipdir, name, integers, reals=None):
+    """An initialised co-simulation instance with ``integers`` and ``reals`` (name -> value) set
+    in initialisation; with the value references by name and the outputs' references."""
+    description = read_model_description(unzipdir)
+    refs = {v.name: v.valueReference for v in description.modelVariables}
+    fmu = FMU2Slave(guid=description.guid, unzipDirectory=unzipdir, modelIdentifier="fault_robot",
+                    instanceName=name)
+    fmu.instantiate(callbacks=_collecting_callbacks([]))
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.setInteger([refs[key] for key in integers], list(integers.values()))
+    if reals:
+        fmu.setReal([refs[key] for key in reals], list(reals.values()))
+    fmu.exitInitializationMode()
+    outputs = [refs[v.name] for v in description.modelVariables if v.causality == "output"]
+    return fmu, refs, outputs
+
+
 def test_block_stepping_gives_the_samples_of_fmi2_do_step_and_survives_a_state_restore(tmp_path):
     runs = []
     for name in ("one by one", "in blocks"):
         unzipdir = extract(str(FMU_PATH), unzipdir=str(tmp_path / name))
-        description = read_model_description(unzipdir)
-        refs = {v.name: v.valueReference for v in description.modelVariables}
-        fmu = FMU2Slave(guid=description.guid, unzipDirectory=unzipdir,
-                        modelIdentifier="fault_robot", instanceName=name)
-        fmu.instantiate(callbacks=_collecting_callbacks([]))
-        fmu.setupExperiment(startTime=0.0)
-        fmu.enterInitializationMode()
-        fmu.setInteger([refs["fault_type[2]"], refs["fault_type[5]"]], [4, 5])
-        fmu.exitInitializationMode()
-        outputs = [refs[v.name] for v in description.modelVariables if v.causality == "output"]
+        fmu, _, outputs = _started(unzipdir, name, {"fault_type[2]": 4, "fault_type[5]": 5})
         runs.append((fmu, outputs))
     (single, outputs), (blocks, _) = runs
     one_by_one = []
@@ -239,20 +248,6 @@ def test_block_stepping_gives_the_samples_of_fmi2_do_step_and_survives_a_state_r
         fmu.freeInstance()
 
 
-def _started(unzipdir, name, **integers):
-    description = read_model_description(unzipdir)
-    refs = {v.name: v.valueReference for v in description.modelVariables}
-    fmu = FMU2Slave(guid=description.guid, unzipDirectory=unzipdir, modelIdentifier="fault_robot",
-                    instanceName=name)
-    fmu.instantiate(callbacks=_collecting_callbacks([]))
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
-    fmu.setInteger([refs[key] for key in integers], list(integers.values()))
-    fmu.exitInitializationMode()
-    outputs = [refs[v.name] for v in description.modelVariables if v.causality == "output"]
-    return fmu, refs, outputs
-
-
 def test_an_input_set_between_steps_gives_the_samples_it_gives_after_a_state_restore(tmp_path):
     """The wrapper's caches (the slow right-hand side's time-only part, the fast forces, the
     outputs' early part) go with a state restore; with or without one, an input set at a
@@ -260,8 +255,8 @@ def test_an_input_set_between_steps_gives_the_samples_it_gives_after_a_state_res
     unzipdir = extract(str(FMU_PATH), unzipdir=str(tmp_path / "fmu"))
     samples = []
     for restore in (False, True):
-        fmu, refs, outputs = _started(unzipdir, f"restore {restore}", motion=0,
-                                      **{"fault_type[2]": 1})
+        fmu, refs, outputs = _started(unzipdir, f"restore {restore}",
+                                      {"motion": 0, "fault_type[2]": 1})
         fmu.doStep(0.0, 0.01)
         if restore:  # a restored state keeps nothing of the evaluations before it
             state = fmu.getFMUstate()
@@ -282,19 +277,9 @@ def test_an_input_set_at_a_communication_point_drives_the_whole_next_step(tmp_pa
     unzipdir = extract(str(FMU_PATH), unzipdir=str(tmp_path / "fmu"))
     samples = []
     for during_initialisation in (True, False):
-        description = read_model_description(unzipdir)
-        refs = {v.name: v.valueReference for v in description.modelVariables}
-        fmu = FMU2Slave(guid=description.guid, unzipDirectory=unzipdir,
-                        modelIdentifier="fault_robot", instanceName=str(during_initialisation))
-        fmu.instantiate(callbacks=_collecting_callbacks([]))
-        fmu.setupExperiment(startTime=0.0)
-        fmu.enterInitializationMode()
-        fmu.setInteger([refs["motion"]], [0])
-        if during_initialisation:
-            fmu.setReal([refs["tau_ff[2]"]], [5.0])
-        fmu.exitInitializationMode()
+        fmu, refs, outputs = _started(unzipdir, str(during_initialisation), {"motion": 0},
+                                      {"tau_ff[2]": 5.0} if during_initialisation else None)
         fmu.setReal([refs["tau_ff[2]"]], [5.0])
-        outputs = [refs[v.name] for v in description.modelVariables if v.causality == "output"]
         fmu.doStep(0.0, 0.002)
         samples.append(fmu.getReal(outputs))
         fmu.terminate()
