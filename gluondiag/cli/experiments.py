@@ -20,7 +20,8 @@ def _reproduce(args) -> int:
     from ..experiments.reproduce import reproduce
 
     reproduce(args.output, scale=args.scale, protocol=args.protocol, seed=args.seed,
-              n_jobs=args.jobs, progress=not args.quiet, densenet_weights=args.densenet_weights)
+              n_jobs=args.jobs, progress=not args.quiet, densenet_weights=args.densenet_weights,
+              model_seeds=args.model_seeds)
     return EXIT_OK
 
 
@@ -70,4 +71,8 @@ def register(commands) -> None:
                            help="--protocol paper: a local state dict of torchvision's "
                            "ImageNet DenseNet-121, for Table 8's transfer row (needs "
                            "torchvision; nothing is downloaded)")
+    reproduce.add_argument("--model-seeds", type=int, default=1, metavar="N",
+                           help="fit each headline net (the LSTM of Table 5, the DCNN of Table "
+                           "9) with N model seeds and report their spread (default 1; each "
+                           "further seed is one more fit per dataset)")
     reproduce.set_defaults(run=_reproduce)

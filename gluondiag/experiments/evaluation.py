@@ -65,6 +65,11 @@ class Result:
         return float(np.mean(predicted == np.asarray(y))), false_alarm_rate(y, predicted)
 
 
+def rate_cell(value: float):
+    """A false-alarm rate for a table: "-" where there are no healthy windows."""
+    return "-" if np.isnan(value) else value
+
+
 def fit_and_score(model: str, dataset: str, estimator, train, test, labels) -> Result:
     """Fit ``estimator`` on ``train`` (a :class:`~gluondiag.data.Dataset`), score on ``test``."""
     X_train, X_test = np.asarray(train.X), np.asarray(test.X)

@@ -14,7 +14,9 @@ import numpy as np
 from ..data import PAPER_CONDITIONS
 from . import figures
 from .leakage import train_overlap
-from .paper_results import TABLE5_LSTM, TABLE8_BACKBONES, TABLE9_DCNN
+from .evaluation import rate_cell
+from .paper_results import TABLE8_BACKBONES, published_accuracy
+from .seed_spread import seed_spread_sections
 from .zoo import MEMORISER
 
 # The datasets and models the comparisons read: one per stage, motion 1 (under ours, mf and
@@ -66,6 +68,7 @@ def paper_sections(ctx, report, stage_section, densenet_weights=None) -> list:
     return [
         ("stage 1: Table 5, Fig. 11", lambda: stages.update({1: stage_section(ctx, report, 1)})),
         ("stage 2: Table 9, Fig. 12", lambda: stages.update({2: stage_section(ctx, report, 2)})),
+        *seed_spread_sections(ctx, report, stages),
         ("Table 8: DenseNet-121", lambda: _densenet_section(ctx, report, densenet_weights)),
         ("our protocol", lambda: stages.update({"ours": _ours_section(ctx, report, stages)})),
         ("what makes the difference", lambda: _ablation_section(ctx, report, stages)),
@@ -117,27 +120,14 @@ def _ours_section(ctx, report, stages) -> dict:
             paper = stages[stage][preset, 1][model]
             result = results[preset, model] = ctx.fit(stage, model, name, dataset)
             rows.append((preset, model, paper.test_accuracy, result.test_accuracy,
-                         _published(stage, preset, model), _rate(paper.false_alarm_rate),
-                         _rate(result.false_alarm_rate)))
+                         published_accuracy(stage, preset, model),
+                         rate_cell(paper.false_alarm_rate), rate_cell(result.false_alarm_rate)))
     report.table(["dataset (motion 1)", "model", "paper protocol", "our protocol",
                   "paper (published)", "false alarms, paper protocol",
                   "false alarms, our protocol"], rows)
     report.text("Accuracy on the test split; false alarms: the share of its healthy (Norm) "
                 "windows called faulty (stage 1 only: stage 2 has no healthy class).")
     return results
-
-
-def _rate(value: float):
-    """A false-alarm rate for a table: "-" where there are no healthy windows."""
-    return "-" if np.isnan(value) else value
-
-
-def _published(stage: int, preset: str, model: str):
-    """The paper's accuracy of its headline model on a dataset (mean recall), or "-"."""
-    headline, table = ("LSTM", TABLE5_LSTM) if stage == 1 else ("DCNN", TABLE9_DCNN)
-    if model != headline:
-        return "-"
-    return float(np.mean([recall for _, recall, _ in table[preset][1].values()]))
 
 
 def _ablation_section(ctx, report, stages) -> None:
@@ -201,7 +191,7 @@ def _scores(result) -> tuple[float, float]:
 def _ablation_cells(scores: list, stage: int) -> list:
     """The accuracy per model, then (stage 1) the false-alarm rate per model, from one
     (accuracy, false-alarm rate) pair per model."""
-    return [a for a, _ in scores] + ([_rate(f) for _, f in scores] if stage == 1 else [])
+    return [a for a, _ in scores] + ([rate_cell(f) for _, f in scores] if stage == 1 else [])
 
 
 def _steps(model: str, dataset) -> dict:

@@ -5,6 +5,8 @@ text does not give; only their ranking is stated (LSTM, then RNN, above BPNN, SV
 in stage 1; DCNN highest in stage 2).
 """
 
+import numpy as np
+
 # (precision, recall, F1) per label: {dataset: {motion: {label: (p, r, f1)}}}.
 TABLE5_LSTM = {
     "sf": {
@@ -59,3 +61,12 @@ TABLE8_BACKBONES = {
     "InceptionV3": (0.9959, 0.9967, 23_851_784),
     "InceptionResNetV2": (0.9937, 0.9967, 55_873_736),
 }
+
+
+def published_accuracy(stage: int, preset: str, model: str, motion: int = 1):
+    """The paper's accuracy of its headline model on a dataset (the mean recall of its Table 5
+    or 9: the accuracy on its balanced test sets), or "-" for another model."""
+    headline, table = ("LSTM", TABLE5_LSTM) if stage == 1 else ("DCNN", TABLE9_DCNN)
+    if model != headline:
+        return "-"
+    return float(np.mean([recall for _, recall, _ in table[preset][motion].values()]))

@@ -22,6 +22,7 @@ from .evaluation import Result, add_noise, fit_and_score
 from .joint_report import joint_diagnosis_section
 from .paper_results import TABLE5_LSTM, TABLE8_BACKBONES, TABLE9_DCNN
 from .report import Report
+from .seed_spread import seed_spread_sections
 
 MOTIONS = (1, 2)
 STAGE1_PRESETS = ("sf", "mf")
@@ -48,6 +49,7 @@ class _Context:
     progress: bool
     log: object
     protocol: str = "ours"
+    model_seeds: int = 1  # fits of each headline net (seeds seed, seed + 1, ...)
     budgets: dict = field(default_factory=dict)  # model -> training budget, where not the scale
     timings: dict = field(default_factory=dict)
     datasets: dict = field(default_factory=dict)
@@ -70,10 +72,14 @@ class _Context:
             self.timings[f"dataset {name}"] = time.perf_counter() - start
         return name, self.datasets[name]
 
-    def fit(self, stage: int, model: str, name: str, dataset, **params) -> Result:
+    def fit(self, stage: int, model: str, name: str, dataset, seed: int | None = None,
+            **params) -> Result:
+        """``model`` fitted on the dataset's training split (the model seed: ``seed``, else
+        the run's) and scored on its test split."""
         train, test = dataset.train_test()
         estimator = zoo.make_model(stage, model, fs=dataset.meta["fs"], n_steps=dataset.X.shape[1],
-                                   budget=self.budgets.get(model, self.scale), seed=self.seed,
+                                   budget=self.budgets.get(model, self.scale),
+                                   seed=self.seed if seed is None else seed,
                                    channels=dataset.channels).set_params(**params)
         result = fit_and_score(model, name, estimator, train, test, dataset.labels)
         self.log(f"  {model:>9} on {name}: test accuracy {result.test_accuracy:.3f} "
@@ -83,7 +89,7 @@ class _Context:
 
 def reproduce(out, scale: str = "small", *, protocol: str = "ours", seed: int = 0,
               n_jobs: int | None = None, progress: bool = True, log=print,
-              densenet_weights=None) -> Path:
+              densenet_weights=None, model_seeds: int = 1) -> Path:
     """Run the paper's experiments at ``scale`` and write ``out/report.md`` with its figures.
 
     Parameters
@@ -111,6 +117,11 @@ def reproduce(out, scale: str = "small", *, protocol: str = "ours", seed: int = 
     densenet_weights : path-like or None, default=None
         ``paper``: a local ImageNet state-dict file of torchvision's DenseNet-121, for the
         transfer-learning row of Table 8 (needs torchvision; nothing is downloaded).
+    model_seeds : int, default=1
+        Fits of each headline net (the LSTM of Table 5, the DCNN of Table 9) with the model
+        seeds ``seed``, ``seed + 1``, ...: above 1, a section reports their spread
+        (:mod:`gluondiag.experiments.seed_spread`), each further seed costing one fit per
+        dataset.
 
     Returns
     -------
@@ -121,9 +132,11 @@ def reproduce(out, scale: str = "small", *, protocol: str = "ours", seed: int = 
         raise ValueError(f"unknown scale {scale!r}; use one of {REPRODUCE_SCALES}")
     if protocol not in PROTOCOLS:
         raise ValueError(f"unknown protocol {protocol!r}; use one of {PROTOCOLS}")
+    if isinstance(model_seeds, bool) or not isinstance(model_seeds, int) or model_seeds < 1:
+        raise ValueError(f"model_seeds must be a positive integer, got {model_seeds!r}")
     out = Path(out)
     (out / "figures").mkdir(parents=True, exist_ok=True)
-    ctx = _Context(out, scale, seed, n_jobs, progress, log, protocol)
+    ctx = _Context(out, scale, seed, n_jobs, progress, log, protocol, model_seeds)
     start = time.perf_counter()
     report = Report(out, f"gluondiag reproduce — scale {scale}, protocol {protocol}")
     if protocol == "paper":
@@ -155,6 +168,7 @@ def _our_sections(ctx: _Context, report: Report) -> list:
         ("Fig. 10: signals", lambda: _signals_section(ctx, report)),
         ("stage 1: Table 5, Fig. 11", lambda: stages.update({1: _stage_section(ctx, report, 1)})),
         ("stage 2: Table 9, Fig. 12", lambda: stages.update({2: _stage_section(ctx, report, 2)})),
+        *seed_spread_sections(ctx, report, stages),
         ("Table 8: backbones", lambda: _backbone_section(ctx, report)),
         ("motion transfer", lambda: _cross_motion_section(ctx, report, stages[1], stages[2])),
         ("noise", lambda: _noise_section(ctx, report, stages[1], stages[2])),
