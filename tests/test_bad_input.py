@@ -308,6 +308,10 @@ CLI_CASES = [
     cli("reproduce output", ["reproduce", "--scale", "tiny", "-q", "-o", "{file}"],
         r"Not a directory"),
     usage("reproduce scale", ["reproduce", "--scale", "huge"], r"argument --scale: invalid"),
+    cli("reproduce seeds", ["reproduce", "--scale", "tiny", "-q", "--model-seeds", "0", "-o",
+                            "{tmp}/report"], r"model_seeds must be a positive integer, got 0"),
+    usage("reproduce seeds type", ["reproduce", "--model-seeds", "two"],
+          r"argument --model-seeds: invalid int value: 'two'"),
 ]
 
 

@@ -134,6 +134,7 @@ def test_reproduce_writes_every_section_at_tiny_scale(tmp_path):
         assert (path.parent / figure).stat().st_size > 10_000, figure
     assert len(re.findall(r"\]\(figures/", text)) >= 10
     assert any(line.startswith("wrote") for line in lines)
+    assert "over model seeds" not in text  # one model seed: no spread to report
 
 
 PAPER_PROTOCOL_SECTIONS = (
@@ -146,10 +147,28 @@ PAPER_PROTOCOL_SECTIONS = (
 
 def test_reproduce_under_the_paper_protocol_at_tiny_scale(tmp_path):
     path = reproduce(tmp_path / "paper", "tiny", protocol="paper", n_jobs=2, progress=False,
-                     log=lambda line: None)
+                     log=lambda line: None, model_seeds=3)
     text = path.read_text()
     for section in PAPER_PROTOCOL_SECTIONS:
         assert section in text, section
+    # every headline net of Tables 5 and 9, refitted: three mean recalls, their summary
+    lines = text.splitlines()
+    start = lines.index("## The headline nets over model seeds")
+    rows = [line.split("|")[1:-1] for line in lines[start:] if re.match(r"\| j?f?-?[sm]f m", line)]
+    assert [(r[0].strip(), r[1].strip()) for r in rows[:8]] == [
+        (f"{preset} m{motion}", model) for preset, model in (
+            ("sf", "LSTM"), ("mf", "LSTM"), ("jf-sf", "DCNN"), ("jf-mf", "DCNN"))
+        for motion in (1, 2)]
+    for row in rows[:8]:
+        recalls = [float(v) for v in row[2].split(",")]
+        assert len(recalls) == 3
+        assert [float(v) for v in row[3:6]] == pytest.approx(
+            [np.median(recalls), min(recalls), max(recalls)], abs=5e-4)
+        assert row[6].strip() == f"{sum(r >= 0.95 for r in recalls)} of 3"
+    recall_column = lines[lines.index("**sf**") + 2].split("|").index(" recall ")
+    seed0 = np.mean([float(line.split("|")[recall_column]) for line in lines
+                     if line.startswith("| motion 1 |")][:7])  # Table 5, sf, motion 1
+    assert float(rows[0][2].split(",")[0]) == pytest.approx(seed0, abs=1e-3)
     assert "did not run" in text  # no weights file: the transfer row says why it is missing
     assert all((tmp_path / "paper" / "figures" / f"overlap_stage{k}.png").stat().st_size
                for k in (1, 2))
@@ -172,10 +191,14 @@ def test_reproduce_under_the_paper_protocol_at_tiny_scale(tmp_path):
     (lambda out: run_demo(out, scale="paper"), "unknown demo scale 'paper'"),
     (lambda out: reproduce(out, "huge"), "unknown scale 'huge'"),
     (lambda out: reproduce(out, "tiny", protocol="papers"), "unknown protocol 'papers'"),
+    (lambda out: reproduce(out, "tiny", model_seeds=0), "model_seeds must be a positive"),
+    (lambda out: reproduce(out, "tiny", model_seeds=2.0), "model_seeds must be a positive"),
+    (lambda out: reproduce(out, "tiny", model_seeds=True), "model_seeds must be a positive"),
 ])
-def test_experiments_refuse_unknown_scales(tmp_path, call, match):
+def test_experiments_refuse_bad_settings_before_writing_anything(tmp_path, call, match):
     with pytest.raises(ValueError, match=match):
-        call(tmp_path)
+        call(tmp_path / "out")
+    assert not (tmp_path / "out").exists()  # refused before anything is written
 
 
 def test_cli_reports_an_unusable_output_folder(tmp_path, capsys):

@@ -82,7 +82,8 @@ class _Context:
                                    seed=self.seed if seed is None else seed,
                                    channels=dataset.channels).set_params(**params)
         result = fit_and_score(model, name, estimator, train, test, dataset.labels)
-        self.log(f"  {model:>9} on {name}: test accuracy {result.test_accuracy:.3f} "
+        seeded = "" if seed is None else f" (model seed {seed})"
+        self.log(f"  {model:>9} on {name}{seeded}: test accuracy {result.test_accuracy:.3f} "
                  f"({result.fit_seconds:.1f} s)")
         return result
 
@@ -99,8 +100,8 @@ def reproduce(out, scale: str = "small", *, protocol: str = "ours", seed: int = 
         (kept, so a second call reuses them).
     scale : {"tiny", "small", "paper"}, default="small"
         Dataset sizes (see :mod:`gluondiag.data.presets`) and the nets' training budget
-        (:mod:`gluondiag.experiments.zoo`). ``ours`` at ``small`` took 83 min on 2 CPU
-        cores; ``paper`` is the paper's sizes and settings (a GPU is advised).
+        (:mod:`gluondiag.experiments.zoo`). At ``small``, ``ours`` took 59 min and
+        ``protocol="paper"`` 34.5 min on a 2-core Xeon (measured); ``paper`` is the paper's sizes and settings (a GPU is advised).
     protocol : {"ours", "paper"}, default="ours"
         ``ours``: splits by run at varied conditions, and the sections beyond the paper.
         ``paper``: the paper's protocol (:mod:`gluondiag.data.protocols`), its tables beside
