@@ -384,6 +384,18 @@ static void fast_step(Instance *c, double t, double h, const double *columns) {
     PROFILED(PROFILE_EXPONENTIAL, exact_update(c, columns, z, 1));
 }
 
+/* Element i of lane l of a lane-major array (the *_lanes functions' layout): v[i] into it, and
+ * back. */
+static void to_lane(double *lanes, const double *v, int n, int l) {
+    int i;
+    for (i = 0; i < n; i++) lanes[i * MODEL_LANES + l] = v[i];
+}
+
+static void from_lane(double *v, const double *lanes, int n, int l) {
+    int i;
+    for (i = 0; i < n; i++) v[i] = lanes[i * MODEL_LANES + l];
+}
+
 /* b of MODEL_LANES full steps from the grid point k on, in one call of the lanes function
  * (the same bits as fast_force_at at each step). Steps past the segment's end are computed
  * too, but never used: the cache is dropped with the segment. */
@@ -392,14 +404,14 @@ static void cache_forces(Instance *c, double k0) {
     double u_lanes[N_INPUTS * MODEL_LANES];
     const double *arg[MODEL_ARG];
     double *res[MODEL_RES];
-    int l, i;
+    int l;
     for (l = 0; l < MODEL_LANES; l++) {
         t[l] = c->start_time + (k0 + l) * c->fast_step + 0.5 * c->fast_step;
         slow_state_at(c, t[l], xs);
-        for (i = 0; i < N_SLOW; i++) xs_lanes[i * MODEL_LANES + l] = xs[i];
+        to_lane(xs_lanes, xs, N_SLOW, l);
         if (FAST_FORCE_USES_INPUTS) {
             inputs_at(c, t[l], u);
-            for (i = 0; i < N_INPUTS; i++) u_lanes[i * MODEL_LANES + l] = u[i];
+            to_lane(u_lanes, u, N_INPUTS, l);
         }
     }
     arg[0] = t; arg[1] = xs_lanes; arg[2] = u_lanes; arg[3] = c->p; arg[4] = c->pc;
@@ -412,16 +424,14 @@ static void cache_forces(Instance *c, double k0) {
 /* m full steps (m <= FAST_GROUP) from the grid point k, with b from the force cache. */
 static void fast_steps(Instance *c, double k, int m) {
     double z[N_FAST + FAST_GROUP * N_FAST_FORCE];
-    int j, i;
+    int j;
     PROFILED(PROFILE_FORCE, {
         for (j = 0; j < m; j++) {
             double step = k + j;
-            int lane;
             if (!c->force_cached || step < c->force_k0 || step >= c->force_k0 + MODEL_LANES)
                 cache_forces(c, step);
-            lane = (int)(step - c->force_k0);
-            for (i = 0; i < N_FAST_FORCE; i++)
-                z[N_FAST + j * N_FAST_FORCE + i] = c->force_cache[i * MODEL_LANES + lane];
+            from_lane(z + N_FAST + j * N_FAST_FORCE, c->force_cache, N_FAST_FORCE,
+                      (int)(step - c->force_k0));
         }
     });
     PROFILED(PROFILE_EXPONENTIAL, exact_update(c, c->group + GROUP_OFFSET(m), z, m));
@@ -478,13 +488,13 @@ static void cache_pre(Instance *c, double k0) {
     double xs_lanes[N_SLOW * MODEL_LANES], u_lanes[N_INPUTS * MODEL_LANES], cut_lanes[N_CUT * MODEL_LANES];
     const double *arg[MODEL_ARG];
     double *res[MODEL_RES];
-    int l, i;
+    int l;
     for (l = 0; l < MODEL_LANES; l++) {
         c->pre_times[l] = c->start_time + (k0 + l) * c->output_dt;
         pre_inputs_at(c, c->pre_times[l], &t[l], xs, u, cut);
-        for (i = 0; i < N_SLOW; i++) xs_lanes[i * MODEL_LANES + l] = xs[i];
-        for (i = 0; i < N_INPUTS; i++) u_lanes[i * MODEL_LANES + l] = u[i];
-        for (i = 0; i < N_CUT; i++) cut_lanes[i * MODEL_LANES + l] = cut[i];
+        to_lane(xs_lanes, xs, N_SLOW, l);
+        to_lane(u_lanes, u, N_INPUTS, l);
+        to_lane(cut_lanes, cut, N_CUT, l);
     }
     arg[0] = t; arg[1] = xs_lanes; arg[2] = c->xf; arg[3] = u_lanes; arg[4] = c->p; arg[5] = c->pc;
     arg[6] = cut_lanes;
@@ -499,7 +509,7 @@ static void pre_at(Instance *c, double *pre) {
     double t, xs[N_SLOW], u[N_INPUTS], cut[N_CUT];
     const double *arg[MODEL_ARG];
     double *res[MODEL_RES];
-    int l, i;
+    int l;
     if (c->output_dt > 0) {
         double k = floor((c->time - c->start_time) / c->output_dt + 0.5);
         for (l = 0; l < MODEL_LANES && c->pre_cached; l++)
@@ -510,7 +520,7 @@ static void pre_at(Instance *c, double *pre) {
             l = 0;
         }
         if (c->pre_cached && l < MODEL_LANES) {
-            for (i = 0; i < N_PRE; i++) pre[i] = c->pre_cache[i * MODEL_LANES + l];
+            from_lane(pre, c->pre_cache, N_PRE, l);
             return;
         }
     }
