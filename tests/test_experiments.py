@@ -13,7 +13,7 @@ from gluondiag.experiments import DEMO_SCALES, PROTOCOLS, REPRODUCE_SCALES, zoo
 from gluondiag.experiments.demo import run_demo
 from gluondiag.experiments.evaluation import add_noise, count_parameters, fit_and_score
 from gluondiag.experiments.report import Report, markdown_table
-from gluondiag.experiments.reproduce import reproduce
+from gluondiag.experiments.reproduce import _Context, reproduce
 
 REPORT_SECTIONS = (
     "Fig. 10 analogue", "Table 5 analogue", "Table 9 analogue", "Table 8 analogue",
@@ -185,6 +185,18 @@ def test_reproduce_under_the_paper_protocol_at_tiny_scale(tmp_path):
     assert float(row.split("|")[column]) == 0.0
     assert "false alarms, our protocol" in text
     assert sum("LSTM false alarms" in line for line in lines) == 2  # stage 1 and its ablation
+
+
+def test_a_refit_with_another_model_seed_changes_the_model_seed_only(tmp_path):
+    lines = []
+    ctx = _Context(tmp_path, "tiny", 0, 1, False, lines.append, "paper")
+    name, dataset = ctx.dataset("sf", 1)
+    default, refit = ctx.fit(1, "LSTM", name, dataset), ctx.fit(1, "LSTM", name, dataset, seed=7)
+    assert default.estimator.named_steps["lstm"].random_state == 0
+    assert refit.estimator.named_steps["lstm"].random_state == 7
+    assert refit.estimator.get_params()["lstm__max_epochs"] == default.estimator.get_params()[
+        "lstm__max_epochs"]
+    assert "(model seed 7)" in lines[-1] and "model seed" not in lines[-2]
 
 
 @pytest.mark.parametrize("call, match", [
