@@ -93,14 +93,17 @@ def register(commands) -> None:
                         "OFY, IF+OF, OF+OF or JF0-JF5; default Norm)")
     parser.add_argument("--fault-at", type=float, default=None, metavar="SECONDS",
                         help="simulated time at which the faults appear (default: from the start)")
-    parser.add_argument("--width", type=float, default=0.5e-3, help="defect width [m] (default 0.0005)")
-    parser.add_argument("--duration", type=float, default=10.0, help="simulated time [s] (default 10, one cycle)")
+    parser.add_argument("--width", type=float, default=0.5e-3,
+                        help="defect width [m] (default 0.0005)")
+    parser.add_argument("--duration", type=float, default=10.0,
+                        help="simulated time [s] (default 10, one cycle)")
     parser.add_argument("--hop", type=float, default=0.25,
                         help="simulated time between diagnoses [s] (default 0.25)")
     parser.add_argument("--realtime", action="store_true",
                         help="pace the run at real time (default: as fast as it simulates)")
     parser.add_argument("--fs", type=float, default=None,
                         help="output rate [Hz] (default: the model's rate, else 10000)")
-    parser.add_argument("--noise", type=float, default=0.02, help="accelerometer noise rms [m/s²] (default 0.02)")
+    parser.add_argument("--noise", type=float, default=0.02,
+                        help="accelerometer noise rms [m/s²] (default 0.02)")
     parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     parser.set_defaults(run=_monitor)

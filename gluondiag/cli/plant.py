@@ -41,7 +41,8 @@ def _simulate(args) -> int:
     if args.plot:
         print(f"wrote {plot_signals(args.plot, signals)}")
     if not (args.output or args.plot):
-        print(f"simulated {signals.t[-1]:g} s at {signals.fs:g} Hz; give -o and/or --plot to keep it")
+        print(f"simulated {signals.t[-1]:g} s at {signals.fs:g} Hz; "
+              "give -o and/or --plot to keep it")
     return EXIT_OK
 
 
@@ -65,7 +66,8 @@ def register(commands) -> None:
         description="Modelica (modelica/GluonRobot) -> pymoca -> CasADi -> C -> FMI 2.0 "
         "co-simulation FMU with embedded motions 1 and 2.",
         epilog="example: gluondiag build-fmu")
-    build.add_argument("-o", "--output", default=None, help="FMU to write (default fmu/fault_robot.fmu)")
+    build.add_argument("-o", "--output", default=None,
+                       help="FMU to write (default fmu/fault_robot.fmu)")
     build.add_argument("-q", "--quiet", action="store_true", help="no step lines")
     build.set_defaults(run=_build_fmu)
 
