@@ -22,9 +22,11 @@ from gluondiag.features import (
     WaveletPacketEnergy,
     squared_envelope_spectrum,
 )
+from gluondiag.features._base import BATCH_WINDOWS
 from gluondiag.features._fft_cwt import FilterBank
 from gluondiag.features._resize import BandedResampler, resize_matrix
 from gluondiag.features.envelope import DB_FLOOR
+from gluondiag.features.wavelet_packet import band_energies
 
 FS = 10_000.0
 
@@ -308,6 +310,14 @@ def test_energy_entropy_features():
     assert names[[0, 8, 16, 17]].tolist() == expected
 
 
+def test_packet_energies_in_batches_are_those_of_all_windows_at_once():
+    """The transform's batches of BATCH_WINDOWS (which bound its memory) change no bit."""
+    X = windows(n=BATCH_WINDOWS + 3, n_steps=300, n_channels=2)
+    features = WaveletPacketEnergy(entropy=False).fit_transform(X)
+    at_once = band_energies(np.moveaxis(X, 1, 2).astype(np.float64), "db4", 3, "symmetric")
+    np.testing.assert_array_equal(features, at_once.reshape(len(X), -1))
+
+
 def test_zero_window_has_zero_entropy():
     features = WaveletPacketEnergy(level=2).fit_transform(np.zeros((1, 64, 1)))
     np.testing.assert_array_equal(features, 0.0)
@@ -512,8 +522,6 @@ def test_select_channels():
 
 def test_envelope_batches_and_staged_decimation_match_window_by_window():
     """Batches of BATCH_WINDOWS and a 100-fold decimation (in stages of 10) change nothing."""
-    from gluondiag.features.envelope import BATCH_WINDOWS
-
     rng = np.random.default_rng(11)
     X = rng.normal(size=(BATCH_WINDOWS + 3, 4000, 2))
     demodulator = EnvelopeDemodulator((1500.0, 4500.0), 10_000.0, decimate=100).fit(X)

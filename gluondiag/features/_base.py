@@ -7,6 +7,10 @@ from sklearn.base import BaseEstimator, TransformerMixin
 
 from ..validation import validate_windows
 
+BATCH_WINDOWS = 32
+"""Windows a transformer computes at a time, which bounds its float64 intermediates (a 10 s
+window at 10 kHz holds a million values per channel)."""
+
 
 class WindowTransformer(TransformerMixin, BaseEstimator):
     """Base of transformers whose input is windows shaped (n_windows, n_steps, n_channels).

@@ -6,9 +6,9 @@ import numpy as np
 from scipy import signal
 from sklearn.utils.validation import check_is_fitted
 
-from ._base import WindowTransformer
+from ._base import BATCH_WINDOWS, WindowTransformer
 from ..validation import check_positive_int, check_sampling_rate
-from .envelope import BATCH_WINDOWS, bandpass_sos
+from .envelope import bandpass_sos
 
 # Energies below this (squared window units) count as this in the logarithm.
 ENERGY_FLOOR = 1e-12

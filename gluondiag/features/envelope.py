@@ -6,12 +6,11 @@ import numpy as np
 from scipy import fft, signal
 from sklearn.utils.validation import check_is_fitted
 
-from ._base import WindowTransformer
+from ._base import BATCH_WINDOWS, WindowTransformer
 from ..validation import check_band, check_positive_int, check_sampling_rate
 
 ANTIALIAS_ORDER = 8  # scipy.signal.decimate's Chebyshev type I default
 MAX_DECIMATION_STAGE = 13  # scipy.signal.decimate: "call decimate multiple times" above 13
-BATCH_WINDOWS = 32  # windows demodulated at a time, which bounds the float64 intermediates
 DB_FLOOR = 1e-6  # envelope [m/s²] below which db=True reports the same level: far under any noise
 
 

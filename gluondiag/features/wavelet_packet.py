@@ -9,7 +9,7 @@ import pywt
 from scipy.special import entr
 from sklearn.utils.validation import check_is_fitted
 
-from ._base import WindowTransformer
+from ._base import BATCH_WINDOWS, WindowTransformer
 from ..validation import check_positive_int
 
 
@@ -119,8 +119,12 @@ class WaveletPacketEnergy(WindowTransformer):
         """
         check_is_fitted(self)
         X = self._validate_windows(X, reset=False)
-        signals = np.moveaxis(X, 1, 2).astype(np.float64)  # (n, C, T): pywt works on the last axis
-        energy = band_energies(signals, self.wavelet, self.level, self.mode)
+        energy = np.empty((len(X), self.n_channels_in_, self.n_bands_))
+        for start in range(0, len(X), BATCH_WINDOWS):  # the packets are windows-sized per level
+            batch = X[start : start + BATCH_WINDOWS]
+            signals = np.moveaxis(batch, 1, 2).astype(np.float64)  # (n, C, T): pywt's last axis
+            energy[start : start + BATCH_WINDOWS] = band_energies(signals, self.wavelet,
+                                                                  self.level, self.mode)
         features = [energy]
         if self.entropy:
             total = energy.sum(axis=-1, keepdims=True)
