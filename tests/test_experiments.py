@@ -14,6 +14,7 @@ from gluondiag.experiments.demo import run_demo
 from gluondiag.experiments.evaluation import add_noise, count_parameters, fit_and_score
 from gluondiag.experiments.report import Report, markdown_table
 from gluondiag.experiments.reproduce import _Context, reproduce
+from gluondiag.experiments.seed_spread import seed_spread_sections
 
 REPORT_SECTIONS = (
     "Fig. 10 analogue", "Table 5 analogue", "Table 9 analogue", "Table 8 analogue",
@@ -126,7 +127,8 @@ def test_demo_runs_end_to_end_at_tiny_scale(tmp_path, capsys):
 
 def test_reproduce_writes_every_section_at_tiny_scale(tmp_path):
     lines = []
-    path = reproduce(tmp_path / "report", "tiny", n_jobs=2, progress=False, log=lines.append)
+    path = reproduce(tmp_path / "report", "tiny", n_jobs=2, progress=False, log=lines.append,
+                     model_seeds=2)
     text = path.read_text()
     for section in REPORT_SECTIONS:
         assert section in text, section
@@ -134,7 +136,32 @@ def test_reproduce_writes_every_section_at_tiny_scale(tmp_path):
         assert (path.parent / figure).stat().st_size > 10_000, figure
     assert len(re.findall(r"\]\(figures/", text)) >= 10
     assert any(line.startswith("wrote") for line in lines)
-    assert "over model seeds" not in text  # one model seed: no spread to report
+    assert_seed_spread_rows(text.splitlines(), 2)
+
+
+def assert_seed_spread_rows(lines: list, n_seeds: int) -> list:
+    """The spread section's rows: every headline net of Tables 5 and 9 over both motions, with
+    ``n_seeds`` mean recalls and their median, min, max and count at the tables' level."""
+    start = lines.index("## The headline nets over model seeds") + 1
+    end = next((k for k in range(start, len(lines)) if lines[k].startswith("## ")), len(lines))
+    rows = [line.split("|")[1:-1] for line in lines[start:end]
+            if re.match(r"\| j?f?-?[sm]f m", line)]
+    assert [(r[0].strip(), r[1].strip()) for r in rows] == [
+        (f"{preset} m{motion}", model) for preset, model in (
+            ("sf", "LSTM"), ("mf", "LSTM"), ("jf-sf", "DCNN"), ("jf-mf", "DCNN"))
+        for motion in (1, 2)]
+    for row in rows:
+        recalls = [float(v) for v in row[2].split(",")]
+        assert len(recalls) == n_seeds
+        assert [float(v) for v in row[3:6]] == pytest.approx(
+            [np.median(recalls), min(recalls), max(recalls)], abs=5e-4)
+        assert row[6].strip() == f"{sum(r >= 0.95 for r in recalls)} of {n_seeds}"
+    return rows
+
+
+def test_one_model_seed_has_no_spread_section(tmp_path):
+    ctx = _Context(tmp_path, "tiny", 0, 1, False, print, "paper", model_seeds=1)
+    assert seed_spread_sections(ctx, Report(tmp_path, "T"), {}) == []
 
 
 PAPER_PROTOCOL_SECTIONS = (
@@ -151,20 +178,8 @@ def test_reproduce_under_the_paper_protocol_at_tiny_scale(tmp_path):
     text = path.read_text()
     for section in PAPER_PROTOCOL_SECTIONS:
         assert section in text, section
-    # every headline net of Tables 5 and 9, refitted: three mean recalls, their summary
     lines = text.splitlines()
-    start = lines.index("## The headline nets over model seeds")
-    rows = [line.split("|")[1:-1] for line in lines[start:] if re.match(r"\| j?f?-?[sm]f m", line)]
-    assert [(r[0].strip(), r[1].strip()) for r in rows[:8]] == [
-        (f"{preset} m{motion}", model) for preset, model in (
-            ("sf", "LSTM"), ("mf", "LSTM"), ("jf-sf", "DCNN"), ("jf-mf", "DCNN"))
-        for motion in (1, 2)]
-    for row in rows[:8]:
-        recalls = [float(v) for v in row[2].split(",")]
-        assert len(recalls) == 3
-        assert [float(v) for v in row[3:6]] == pytest.approx(
-            [np.median(recalls), min(recalls), max(recalls)], abs=5e-4)
-        assert row[6].strip() == f"{sum(r >= 0.95 for r in recalls)} of 3"
+    rows = assert_seed_spread_rows(lines, 3)
     recall_column = lines[lines.index("**sf**") + 2].split("|").index(" recall ")
     seed0 = np.mean([float(line.split("|")[recall_column]) for line in lines
                      if line.startswith("| motion 1 |")][:7])  # Table 5, sf, motion 1

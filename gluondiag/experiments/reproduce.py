@@ -100,7 +100,7 @@ def reproduce(out, scale: str = "small", *, protocol: str = "ours", seed: int = 
         (kept, so a second call reuses them).
     scale : {"tiny", "small", "paper"}, default="small"
         Dataset sizes (see :mod:`gluondiag.data.presets`) and the nets' training budget
-        (:mod:`gluondiag.experiments.zoo`). At ``small``, ``ours`` took 59 min and
+        (:mod:`gluondiag.experiments.zoo`). At ``small``, ``ours`` took 30 min and
         ``protocol="paper"`` 34.5 min on a 2-core Xeon (measured); ``paper`` is the paper's
         sizes and settings (a GPU is advised).
     protocol : {"ours", "paper"}, default="ours"
