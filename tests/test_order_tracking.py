@@ -144,7 +144,9 @@ def test_estimator_contract(windows):
     read_only = X.copy()
     read_only.setflags(write=False)
     np.testing.assert_allclose(fitted.transform(read_only), fitted.transform(X))
-    np.testing.assert_allclose(fitted.transform(X[1:2]), fitted.transform(X)[1:2])
+    # one window alone or in a batch: the same to float32 rounding (the band power is one float32
+    # matrix product, and BLAS may round a product of other shape differently: 2e-6 seen on AMD)
+    np.testing.assert_allclose(fitted.transform(X[1:2]), fitted.transform(X)[1:2], rtol=2e-5)
 
 
 def test_windows_without_the_angles_are_refused_naming_the_channels(windows):
