@@ -15,8 +15,9 @@ import numpy as np
 
 from .evaluation import rate_cell
 from .paper_results import published_accuracy
+from .zoo import PAPER_PAIR
 
-HEADLINES = {1: "LSTM", 2: "DCNN"}
+HEADLINES = {1: PAPER_PAIR["locator"], 2: PAPER_PAIR["typer"]}
 TABLE_LEVEL = 0.95
 """The level of the paper's Tables 5 and 9 that the spread is held against (mean recall)."""
 
