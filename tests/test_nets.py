@@ -16,6 +16,7 @@ from sklearn.base import clone
 from sklearn.exceptions import NotFittedError
 from sklearn.pipeline import make_pipeline
 from sklearn.utils.estimator_checks import parametrize_with_checks
+from skorch.callbacks import Callback
 from torch import nn
 
 from gluondiag.features import CWTScalogram, SequenceScaler
@@ -29,6 +30,7 @@ from gluondiag.nets import (
     RNNClassifier,
     TorchvisionBackbone,
 )
+from gluondiag.nets.batchnorm import batchnorm_layers
 
 SEQUENCE_CLASSIFIERS = (LSTMClassifier, RNNClassifier, CNN1DClassifier)
 ALL = (*SEQUENCE_CLASSIFIERS, DCNNClassifier)
@@ -529,6 +531,9 @@ def test_empty_input_rejected():
         ({"early_stopping": 3}, "early_stopping needs a validation split"),
         ({"early_stopping": 0, "validation_fraction": 0.2}, "early_stopping must be an integer"),
         ({"early_stopping": 2.5, "validation_fraction": 0.2}, "early_stopping must be an integer"),
+        ({"warmup_epochs": -1}, "warmup_epochs must be an integer >= 0"),
+        ({"warmup_epochs": 1.5}, "warmup_epochs must be an integer >= 0"),
+        ({"warmup_epochs": True}, "warmup_epochs must be an integer >= 0"),
     ],
     ids=repr,
 )
@@ -542,12 +547,94 @@ def test_invalid_parameters_raise_at_fit(params, match):
     [
         ({"weights_path": "w.pt"}, "weights_path needs a backbone"),
         ({"backbone": "resnet18", "module": nn.Linear}, "either module or backbone"),
+        ({"batchnorm_statistics": "exact"}, "batchnorm_statistics must be one of"),
+        ({"batchnorm_statistics": None}, "batchnorm_statistics must be one of"),
     ],
     ids=repr,
 )
 def test_invalid_dcnn_parameters_raise_at_fit(params, match):
     with pytest.raises(ValueError, match=match):
         DCNNClassifier(**params).fit(*training_data(DCNNClassifier))
+
+
+# --- learning-rate warm-up -------------------------------------------------------------------
+
+
+class LearningRates(Callback):
+    """Records the learning rate of every training batch."""
+
+    def initialize(self):
+        self.rates = []
+        return self
+
+    def on_batch_end(self, net, training=False, **kwargs):
+        if training:
+            self.rates.append(net.optimizer_.param_groups[0]["lr"])
+
+
+def test_warmup_raises_the_learning_rate_linearly_then_keeps_it():
+    X, y = training_data(LSTMClassifier, n=40)  # 4 batches of 10 an epoch
+    rates = LearningRates()
+    clf = tiny(LSTMClassifier, lr=0.01, batch_size=10, warmup_epochs=2, max_epochs=3,
+               callbacks=[("rates", rates)]).fit(X, y)
+    np.testing.assert_allclose(rates.rates, [0.01 * k / 8 for k in range(1, 9)] + [0.01] * 4)
+    clf.partial_fit(X, y)  # continues the schedule: no second warm-up
+    np.testing.assert_allclose(rates.rates[12:], [0.01] * 12)
+    assert [name for name, _ in clf.callbacks_].count("warmup") == 1
+
+
+def test_no_warmup_by_default():
+    rates = LearningRates()
+    clf = tiny(LSTMClassifier, lr=0.01, batch_size=10, callbacks=[("rates", rates)])
+    clf.fit(*training_data(LSTMClassifier, n=40))
+    assert rates.rates == [0.01] * 8 and "warmup" not in dict(clf.callbacks_)
+
+
+# --- BatchNorm statistics --------------------------------------------------------------------
+
+
+def test_precise_batchnorm_statistics_are_those_of_the_final_weights():
+    """With batches that divide the images, the first BatchNorm's recomputed mean is the mean
+    of its inputs over all images; the weights are those of the same fit without it."""
+    X, y = training_data(DCNNClassifier, n=40)
+    settings = {"batch_size": 10}
+    running = tiny(DCNNClassifier, **settings).fit(X, y)
+    precise = tiny(DCNNClassifier, batchnorm_statistics="precise", **settings).fit(X, y)
+    for (name, weight), (_, same) in zip(running.module_.named_parameters(),
+                                         precise.module_.named_parameters()):
+        assert torch.equal(weight, same), name
+    first = batchnorm_layers(precise.module_)[0]
+    stem = precise.module_.features[0]  # the compact stem: one convolution, then BatchNorm
+    with torch.no_grad():
+        inputs = stem(torch.as_tensor(X))
+    np.testing.assert_allclose(first.running_mean.numpy(), inputs.mean(dim=(0, 2, 3)).numpy(),
+                               rtol=1e-4, atol=1e-6)
+    assert not np.allclose(batchnorm_layers(running.module_)[0].running_mean.numpy(),
+                           first.running_mean.numpy())
+    assert first.momentum == 0.1 and precise.module_.training == running.module_.training
+    assert [name for name, _ in precise.callbacks_][-1] == "batchnorm_statistics"
+
+
+def test_precise_batchnorm_runs_after_early_stopping_and_skips_nets_without_batchnorm():
+    X, y = training_data(DCNNClassifier, n=40)
+    clf = tiny(DCNNClassifier, batchnorm_statistics="precise", validation_fraction=0.25,
+               early_stopping=1, max_epochs=3).fit(X, y)
+    names = [name for name, _ in clf.callbacks_]
+    assert names.index("early_stopping") < names.index("batchnorm_statistics")
+    no_batchnorm = DCNNClassifier(module=FlatImageModule, batchnorm_statistics="precise",
+                                  max_epochs=1, random_state=0)
+    assert no_batchnorm.fit(X, y).predict(X).shape == (40,)
+
+
+class FlatImageModule(nn.Module):
+    """16x16 images to logits through one linear layer: no BatchNorm."""
+
+    def __init__(self, n_channels, n_classes):
+        super().__init__()
+        self.head = nn.Sequential(nn.Flatten(), nn.Linear(n_channels * 16 * 16, n_classes))
+
+    def forward(self, x):
+        return self.head(x)
 
 
 # --- torchvision backbones -------------------------------------------------------------------

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from contextlib import contextmanager
-from numbers import Real
+from numbers import Integral, Real
 
 import numpy as np
 import torch
@@ -25,6 +25,8 @@ from skorch.dataset import ValidSplit
 from torch.utils.data import Subset
 
 from gluondiag.validation import check_positive_int
+
+from .warmup import LinearWarmup
 
 # Patience for early_stopping=True: skorch's EarlyStopping default.
 DEFAULT_PATIENCE = 5
@@ -50,6 +52,10 @@ TRAINING_PARAMETERS = """\
         An int n stops training once the validation loss has not improved for n epochs
         and restores the best epoch's weights (skorch's ``EarlyStopping``, callback name
         "early_stopping"); True means n = 5. Needs a validation split.
+    warmup_epochs : int, default=0
+        Epochs over which the learning rate rises linearly to ``lr``, batch by batch
+        (callback "warmup", :class:`~gluondiag.nets.warmup.LinearWarmup`); 0: ``lr`` from
+        the first batch.
     random_state : int, RandomState instance or None, default=None
         Seeds the weight initialisation, the shuffling and the validation split; torch's
         global generator is restored afterwards. The same int gives the same model on CPU
@@ -123,6 +129,7 @@ class NetClassifier(NeuralNetClassifier):
         batch_size=32,
         validation_fraction=0.0,
         early_stopping=False,
+        warmup_epochs=0,
         random_state=None,
         classes=None,
         train_split=None,
@@ -147,6 +154,7 @@ class NetClassifier(NeuralNetClassifier):
         )
         self.validation_fraction = validation_fraction
         self.early_stopping = early_stopping
+        self.warmup_epochs = warmup_epochs
         self.random_state = random_state
 
     def _get_param_names(self):
@@ -265,6 +273,7 @@ class NetClassifier(NeuralNetClassifier):
         fraction = self.validation_fraction
         if isinstance(fraction, bool) or not isinstance(fraction, Real) or not 0 <= fraction < 1:
             raise ValueError(f"validation_fraction must be a number in [0, 1), got {fraction!r}")
+        check_positive_int("warmup_epochs", self.warmup_epochs, minimum=0)
         if self.early_stopping is False:
             return
         if self.early_stopping is not True:
@@ -303,6 +312,8 @@ class NetClassifier(NeuralNetClassifier):
         if self._gradient_clip_norm is not None:
             clipping = GradientNormClipping(gradient_clip_value=self._gradient_clip_norm)
             callbacks.append(("gradient_clipping", clipping))
+        if _is_positive_int(self.warmup_epochs):
+            callbacks.append(("warmup", LinearWarmup(self.warmup_epochs)))
         if self.early_stopping is not False:
             patience = DEFAULT_PATIENCE if self.early_stopping is True else self.early_stopping
             callbacks.append(("early_stopping", EarlyStopping(patience=patience, load_best=True)))
@@ -377,6 +388,12 @@ class NetClassifier(NeuralNetClassifier):
     def _validate_X(self, X, *, reset: bool) -> np.ndarray:
         """Check ``X``, set (``reset``) or compare ``n_channels_in_``, return it as float32."""
         raise NotImplementedError
+
+
+def _is_positive_int(value) -> bool:
+    """Whether ``value`` is an int above 0 (not a bool): skorch builds the callbacks on
+    ``set_params`` too, before ``fit`` checks the parameters."""
+    return isinstance(value, Integral) and not isinstance(value, bool) and value > 0
 
 
 def _check_targets(estimator, y) -> np.ndarray:

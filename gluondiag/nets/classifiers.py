@@ -12,6 +12,7 @@ from gluondiag.validation import validate_windows
 
 from ._base import NetClassifier, fill_docstring
 from .backbones import TorchvisionBackbone
+from .batchnorm import BATCHNORM_STATISTICS, PreciseBatchNorm
 from .modules import CNN1DModule, DenseNet121Module, DenseNetModule, LSTMModule, RNNModule
 
 # The paper's Table 4 (LSTM) and Table 7 (DCNN); the loss is the cross-entropy in both.
@@ -227,6 +228,16 @@ class DCNNClassifier(NetClassifier):
         (e.g. ImageNet weights) to start from. Nothing is downloaded.
     lr : float, default=0.001
         Learning rate.
+    batchnorm_statistics : {"running", "precise"}, default="running"
+        The BatchNorm statistics used in prediction. ``running``: PyTorch's running averages
+        from training. ``precise``: recomputed after training over the images given to
+        ``fit``, with the final weights (callback "batchnorm_statistics",
+        :class:`~gluondiag.nets.batchnorm.PreciseBatchNorm`): one more pass, without
+        gradients. Measured under the paper's protocol (jf-sf and jf-mf, both motions, the
+        paper's training settings, a DenseNet of three blocks of four layers, growth 12,
+        five seeds each): with the running averages 7 of 20 fits scored 0.58-0.94 on the
+        test split (one at 0.58 got 0.98 with batch statistics); recomputed, all 20 reached
+        0.958-1.000.
     <training parameters>
 
     Attributes
@@ -256,10 +267,28 @@ class DCNNClassifier(NetClassifier):
     _default_module = DenseNetModule
     _paper_settings = DCNN_PAPER_SETTINGS
 
-    def __init__(self, module=None, *, backbone=None, weights_path=None, lr=0.001, **kwargs):
+    def __init__(self, module=None, *, backbone=None, weights_path=None, lr=0.001,
+                 batchnorm_statistics="running", **kwargs):
         super().__init__(module, lr=lr, **kwargs)
         self.backbone = backbone
         self.weights_path = weights_path
+        self.batchnorm_statistics = batchnorm_statistics
+
+    def _check_training_parameters(self) -> None:
+        super()._check_training_parameters()
+        statistics = self.batchnorm_statistics
+        if not (isinstance(statistics, str) and statistics in BATCHNORM_STATISTICS):
+            raise ValueError(f"batchnorm_statistics must be one of {BATCHNORM_STATISTICS}, "
+                             f"got {statistics!r}")
+
+    @property
+    def _default_callbacks(self):
+        callbacks = super()._default_callbacks
+        # str first: skorch rebuilds the callbacks on set_params, whatever value it was given
+        if isinstance(self.batchnorm_statistics, str) and self.batchnorm_statistics == "precise":
+            # last, after early stopping has restored its best weights
+            callbacks.append(("batchnorm_statistics", PreciseBatchNorm()))
+        return callbacks
 
     def _module_class(self):
         if self.backbone is None:
