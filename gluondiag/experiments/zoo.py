@@ -42,10 +42,11 @@ JOINT = "Joint"
 PAPER_PAIR = {"locator": "LSTM", "typer": "DCNN"}
 # What the paper budget adds to the paper's settings (Tables 4 and 7), measured under its
 # protocol at the small scale (2026-12-17, 2 cores):
-# - the LSTM warms its learning rate up over two epochs. At lr 0.01 from the first batch a
-#   500-unit LSTM left the useful range in its first epoch in 3 of 6 fits on mf (both
-#   motions, seeds 0-2): training loss above ln 7 throughout, chance on the test split
-#   (0.29-0.36); warmed up, those three scored 0.971, 0.993 and WARM_M2;
+# - the LSTM warms its learning rate up over its first five of 20 epochs. At lr 0.01 from
+#   the first batch a 500-unit LSTM left the useful range in its first epoch in 3 of 6 fits
+#   on mf (both motions, seeds 0-2): training loss at or above ln 7 throughout, chance on
+#   the test split (0.29-0.36). Warmed up over two epochs those three scored 0.971, 0.993
+#   and 0.636 (the last with loss spikes after the warm-up), over five the last 0.986;
 # - the DCNN is a larger compact DenseNet (three blocks of four layers, growth 12; the
 #   paper's DenseNet121 takes 15 times longer on 2 cores) whose BatchNorm statistics are
 #   recomputed after training. The small typer's net (blocks of two, growth 8) still lost
@@ -54,7 +55,7 @@ PAPER_PAIR = {"locator": "LSTM", "typer": "DCNN"}
 #   0.583-1.000 (7 of 20 fits on jf-sf and jf-mf below 0.95), with recomputed ones
 #   0.958-1.000 in all 20.
 PAPER_BUDGET_ADDITIONS = {
-    LSTMClassifier: {"warmup_epochs": 2},
+    LSTMClassifier: {"warmup_epochs": 5},
     DCNNClassifier: {"module__growth_rate": 12, "module__block_layers": (4, 4, 4),
                      "batchnorm_statistics": "precise"},
 }
