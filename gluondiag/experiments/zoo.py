@@ -46,7 +46,10 @@ PAPER_PAIR = {"locator": "LSTM", "typer": "DCNN"}
 #   the first batch a 500-unit LSTM left the useful range in its first epoch in 3 of 6 fits
 #   on mf (both motions, seeds 0-2): training loss at or above ln 7 throughout, chance on
 #   the test split (0.29-0.36). Warmed up over two epochs those three scored 0.971, 0.993
-#   and 0.636 (the last with loss spikes after the warm-up), over five the last 0.986;
+#   and 0.636 (the last with loss spikes after the warm-up), over five the last 0.986.
+#   It does not end the lottery: over seeds 0-2 on sf and mf, both motions, 10 of 12 fits
+#   reached 0.95 (9 of 12 without), a fit that had begun to learn thrown back as the rate
+#   rose (sf motion 1, seed 2: 0.314);
 # - the DCNN is a larger compact DenseNet (three blocks of four layers, growth 12; the
 #   paper's DenseNet121 takes 15 times longer on 2 cores) whose BatchNorm statistics are
 #   recomputed after training. The small typer's net (blocks of two, growth 8) still lost
