@@ -50,9 +50,9 @@ PAPER_PAIR = {"locator": "LSTM", "typer": "DCNN"}
 #   It does not end the lottery: over seeds 0-2 on sf and mf, both motions, 10 of 12 fits
 #   reached 0.95 (9 of 12 without), a fit that had begun to learn thrown back as the rate
 #   rose (sf motion 1, seed 2: 0.314);
-# - the DCNN is a larger compact DenseNet (three blocks of four layers, growth 12; the
-#   paper's DenseNet121 takes 15 times longer on 2 cores) whose BatchNorm statistics are
-#   recomputed after training. The small typer's net (blocks of two, growth 8) still lost
+# - the DCNN is a larger compact DenseNet (three blocks of four layers, growth 12: 31 s a
+#   fit here, where the paper's DenseNet121, Table 8's, takes 165 s) whose BatchNorm
+#   statistics are recomputed after training. The small typer's net (blocks of two, growth 8) still lost
 #   0.4 of training loss at its 15th epoch and scored 0.625-0.975 on jf-sf (6 of 10 fits,
 #   both motions, seeds 0-4, below 0.95); the larger one with PyTorch's running statistics
 #   0.583-1.000 (7 of 20 fits on jf-sf and jf-mf below 0.95), with recomputed ones
