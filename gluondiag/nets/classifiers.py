@@ -233,11 +233,8 @@ class DCNNClassifier(NetClassifier):
         from training. ``precise``: recomputed after training over the images given to
         ``fit``, with the final weights (callback "batchnorm_statistics",
         :class:`~gluondiag.nets.batchnorm.PreciseBatchNorm`): one more pass, without
-        gradients. Measured under the paper's protocol (jf-sf and jf-mf, both motions, the
-        paper's training settings, a DenseNet of three blocks of four layers, growth 12,
-        five seeds each): with the running averages 7 of 20 fits scored 0.58-0.94 on the
-        test split (one at 0.58 got 0.98 with batch statistics); recomputed, all 20 reached
-        0.958-1.000.
+        gradients. What it changed, measured:
+        ``gluondiag.experiments.zoo.PAPER_BUDGET_ADDITIONS``.
     <training parameters>
 
     Attributes
