@@ -17,6 +17,7 @@ from sklearn.exceptions import NotFittedError
 from sklearn.pipeline import make_pipeline
 from sklearn.utils.estimator_checks import parametrize_with_checks
 from skorch.callbacks import Callback
+from skorch.dataset import ValidSplit
 from torch import nn
 
 from gluondiag.features import CWTScalogram, SequenceScaler
@@ -534,6 +535,10 @@ def test_empty_input_rejected():
         ({"warmup_epochs": -1}, "warmup_epochs must be an integer >= 0"),
         ({"warmup_epochs": 1.5}, "warmup_epochs must be an integer >= 0"),
         ({"warmup_epochs": True}, "warmup_epochs must be an integer >= 0"),
+        ({"n_init": 0}, "n_init must be an integer >= 1"),
+        ({"n_init": 2.0}, "n_init must be an integer >= 1"),
+        ({"n_init": True}, "n_init must be an integer >= 1"),
+        ({"n_init": 2}, "n_init > 1 keeps the fit with the lowest validation loss"),
     ],
     ids=repr,
 )
@@ -588,6 +593,54 @@ def test_no_warmup_by_default():
     clf = tiny(LSTMClassifier, lr=0.01, batch_size=10, callbacks=[("rates", rates)])
     clf.fit(*training_data(LSTMClassifier, n=40))
     assert rates.rates == [0.01] * 8 and "warmup" not in dict(clf.callbacks_)
+
+
+# --- several initialisations ----------------------------------------------------------------
+
+
+class CountedSplit:
+    """A stratified validation split that counts its calls."""
+
+    def __init__(self):
+        self.calls = 0
+
+    def __call__(self, dataset, y=None, **kwargs):
+        self.calls += 1
+        return ValidSplit(0.25, stratified=True, random_state=0)(dataset, y, **kwargs)
+
+
+def test_n_init_keeps_the_fit_with_the_lowest_validation_loss():
+    X, y = training_data(LSTMClassifier)
+    split = CountedSplit()
+    settings = {"n_init": 3, "max_epochs": 3, "random_state": 1}
+    clf = tiny(LSTMClassifier, train_split=split, **settings).fit(X, y)
+    losses = clf.init_validation_losses_
+    assert losses.shape == (3,) and len(set(losses)) == 3  # three different fits
+    assert losses.argmin() == 1  # kept: not the last fit (seed 1 on these data)
+    assert split.calls == 1  # one validation split, shared by the three
+    # The kept module and its history belong together: its last epoch's validation loss
+    # (the weights training left) is the smallest.
+    assert len(clf.history_) == 3
+    np.testing.assert_allclose(clf.history_[-1, "valid_loss"], losses.min(), rtol=1e-6)
+    # The first initialisation is the fit n_init=1 gives.
+    single = tiny(LSTMClassifier, train_split=CountedSplit(), **{**settings, "n_init": 1})
+    np.testing.assert_allclose(single.fit(X, y).init_validation_losses_, losses[:1], rtol=1e-6)
+    again = tiny(LSTMClassifier, train_split=CountedSplit(), **settings).fit(X, y)
+    np.testing.assert_array_equal(again.predict_proba(X), clf.predict_proba(X))
+
+
+def test_n_init_restarts_only_a_new_module():
+    X, y = training_data(LSTMClassifier)
+    clf = tiny(LSTMClassifier, n_init=2, validation_fraction=0.25).partial_fit(X, y)
+    losses = clf.init_validation_losses_.copy()
+    clf.partial_fit(X, y)  # continues the kept module
+    assert len(clf.history_) == 4
+    np.testing.assert_array_equal(clf.init_validation_losses_, losses)
+
+
+def test_no_validation_split_no_validation_losses():
+    X, y = training_data(LSTMClassifier)
+    assert tiny(LSTMClassifier).fit(X, y).init_validation_losses_ is None
 
 
 # --- BatchNorm statistics --------------------------------------------------------------------

@@ -28,6 +28,10 @@ from gluondiag.validation import check_positive_int
 
 from .warmup import LinearWarmup
 
+# What a fit trains, kept from the best of n_init initialisations.
+_TRAINED_ATTRIBUTES = ("module_", "criterion_", "optimizer_", "history_", "callbacks_")
+_N_INIT_NEEDS_VALIDATION = ("n_init > 1 keeps the fit with the lowest validation loss: set "
+                            "validation_fraction > 0 (or a train_split that holds samples out)")
 # Patience for early_stopping=True: skorch's EarlyStopping default.
 DEFAULT_PATIENCE = 5
 
@@ -56,6 +60,12 @@ TRAINING_PARAMETERS = """\
         Epochs over which the learning rate rises linearly to ``lr``, batch by batch
         (callback "warmup", :class:`~gluondiag.nets.warmup.LinearWarmup`); 0: ``lr`` from
         the first batch.
+    n_init : int, default=1
+        Initialisations to train from; the fit with the lowest validation loss is kept, as
+        scikit-learn's ``KMeans`` keeps its best run. Each has its own initial weights and
+        batch order (seeds derived from ``random_state``; the first is the fit n_init=1
+        gives), all share one validation split, which this needs. ``fit`` takes about
+        n_init times as long; ``partial_fit`` restarts only on its first call.
     random_state : int, RandomState instance or None, default=None
         Seeds the weight initialisation, the shuffling and the validation split; torch's
         global generator is restored afterwards. The same int gives the same model on CPU
@@ -92,7 +102,10 @@ FITTED_ATTRIBUTES = """\
     module_ : torch.nn.Module
         The trained module.
     history_ : skorch.History
-        Losses and scores per epoch and batch."""
+        Losses and scores per epoch and batch.
+    init_validation_losses_ : ndarray of shape (n_init,) or None
+        The validation loss of each initialisation's fitted module (the kept one has the
+        smallest); None without a validation split."""
 
 
 def fill_docstring(doc: str) -> str:
@@ -130,6 +143,7 @@ class NetClassifier(NeuralNetClassifier):
         validation_fraction=0.0,
         early_stopping=False,
         warmup_epochs=0,
+        n_init=1,
         random_state=None,
         classes=None,
         train_split=None,
@@ -155,6 +169,7 @@ class NetClassifier(NeuralNetClassifier):
         self.validation_fraction = validation_fraction
         self.early_stopping = early_stopping
         self.warmup_epochs = warmup_epochs
+        self.n_init = n_init
         self.random_state = random_state
 
     def _get_param_names(self):
@@ -227,15 +242,49 @@ class NetClassifier(NeuralNetClassifier):
         check_consistent_length(X, y)
         self._check_training_parameters()
         self._split_groups = self._check_groups(groups, len(y))
+        self._split = {}  # the split of this call, shared by its initialisations
         self.validation_groups_ = None
         try:
-            with _seeded_torch(self.random_state, self.device):
-                if reset:
-                    self.initialize()
-                super().partial_fit(X, y)
+            if reset:
+                self._fit_initialisations(X, y)
+            else:
+                with _seeded_torch(self.random_state, self.device):
+                    super().partial_fit(X, y)
         finally:
-            del self._split_groups  # a property of this call, not of the fitted model
+            del self._split_groups, self._split  # properties of this call, not of the model
         return self
+
+    def _fit_initialisations(self, X, y) -> None:
+        """Train a new module from each of ``n_init`` initialisations; keep the one with the
+        lowest validation loss."""
+        losses, kept = [], None
+        for random_state in _initialisation_states(self.random_state, self.n_init):
+            self.history_ = None  # a new History, so that the kept fit's is not cleared
+            with _seeded_torch(random_state, self.device):
+                self.initialize()
+                super().partial_fit(X, y)
+            valid = self._split.get("datasets", (None, None))[1]
+            if valid is None:
+                if self.n_init > 1:
+                    raise ValueError(_N_INIT_NEEDS_VALIDATION)
+                self.init_validation_losses_ = None
+                return
+            losses.append(self._validation_loss(valid))
+            if kept is None or losses[-1] < min(losses[:-1]):
+                kept = {name: getattr(self, name) for name in _TRAINED_ATTRIBUTES}
+        for name, value in kept.items():
+            setattr(self, name, value)
+        self.init_validation_losses_ = np.array(losses)
+
+    def _validation_loss(self, dataset) -> float:
+        """Mean loss of the current module over ``dataset`` (the loss skorch's valid_loss
+        reports, for the module as training left it)."""
+        total, count = 0.0, 0
+        for batch in self.get_iterator(dataset, training=False):
+            n = len(batch[1])
+            total += float(self.validation_step(batch)["loss"]) * n
+            count += n
+        return total / count
 
     def _check_groups(self, groups, n_samples: int):
         if groups is None:
@@ -274,6 +323,9 @@ class NetClassifier(NeuralNetClassifier):
         if isinstance(fraction, bool) or not isinstance(fraction, Real) or not 0 <= fraction < 1:
             raise ValueError(f"validation_fraction must be a number in [0, 1), got {fraction!r}")
         check_positive_int("warmup_epochs", self.warmup_epochs, minimum=0)
+        if check_positive_int("n_init", self.n_init) > 1 and fraction == 0 and \
+                self.train_split is None:
+            raise ValueError(_N_INIT_NEEDS_VALIDATION)
         if self.early_stopping is False:
             return
         if self.early_stopping is not True:
@@ -286,7 +338,14 @@ class NetClassifier(NeuralNetClassifier):
 
     def get_split_datasets(self, X, y=None, **fit_params):
         """Split off ``validation_fraction``, of whole runs where ``fit`` had ``groups``, else
-        stratified by class (skorch hook; see ``train_split``)."""
+        stratified by class (skorch hook; see ``train_split``); within one ``fit``, the same
+        split for every initialisation."""
+        split = getattr(self, "_split", {})
+        if "datasets" not in split:
+            split["datasets"] = self._split_datasets(X, y, **fit_params)
+        return split["datasets"]
+
+    def _split_datasets(self, X, y, **fit_params):
         if self.train_split is not None or not self.validation_fraction:
             return super().get_split_datasets(X, y, **fit_params)
         groups = getattr(self, "_split_groups", None)
@@ -394,6 +453,15 @@ def _is_positive_int(value) -> bool:
     """Whether ``value`` is an int above 0 (not a bool): skorch builds the callbacks on
     ``set_params`` too, before ``fit`` checks the parameters."""
     return isinstance(value, Integral) and not isinstance(value, bool) and value > 0
+
+
+def _initialisation_states(random_state, n_init: int) -> list:
+    """The torch seeding of each of ``n_init`` initialisations: an int gives itself, then ints
+    derived from it; an instance or None is drawn from anew by each."""
+    if not isinstance(random_state, Integral):
+        return [random_state] * n_init
+    derived = np.random.SeedSequence(int(random_state)).generate_state(n_init - 1)
+    return [random_state, *(int(seed) for seed in derived)]
 
 
 def _check_targets(estimator, y) -> np.ndarray:
