@@ -65,14 +65,16 @@ def test_budgets_set_the_nets_training():
     assert zoo.make_model(1, "LSTM", fs=100.0, budget="tiny")[-1].max_epochs == 2
     paper = zoo.make_model(1, "LSTM", fs=100.0, budget="paper")[-1]
     assert paper.module__hidden_size == 500 and paper.max_epochs == 20
-    assert paper.warmup_epochs == 5 and paper.lr == 0.01
+    assert paper.warmup_epochs == 5 and paper.lr == 0.01 and paper.n_init == 2
     dcnn = zoo.make_model(2, "DCNN", fs=100.0, budget="paper")[-1]
     assert dcnn.batch_size == 20 and dcnn.batchnorm_statistics == "precise"
     assert (dcnn.module__growth_rate, dcnn.module__block_layers) == (12, (4, 4, 4))
     small = zoo.make_model(2, "DCNN", fs=100.0, budget="small")[-1]
     assert small.batchnorm_statistics == "running" and small.module__growth_rate == 8
-    assert zoo.make_model(1, "LSTM", fs=100.0, budget="small")[-1].warmup_epochs == 0
-    assert zoo.make_model(1, "RNN", fs=100.0, budget="paper")[-1].warmup_epochs == 0
+    small_lstm = zoo.make_model(1, "LSTM", fs=100.0, budget="small")[-1]
+    assert (small_lstm.warmup_epochs, small_lstm.n_init) == (0, 1)
+    rnn = zoo.make_model(1, "RNN", fs=100.0, budget="paper")[-1]
+    assert (rnn.warmup_epochs, rnn.n_init) == (0, 1)
 
 
 @pytest.mark.parametrize("args, match", [

@@ -57,10 +57,12 @@ From the small scale up the paper's LSTM and DCNN train with its settings (Table
 batches of 20); the LSTM reads the envelope of the aliased resonance band (10-45 Hz),
 decimated to 100 steps per window, where the paper fed it normalised raw samples (from which
 it does not learn on our plant: 0.21 on a fixed-condition SF task that WPT + SVM solves).
-Three things are ours (`gluondiag.experiments.zoo.PAPER_BUDGET_ADDITIONS`): the LSTM's
+Four things are ours (`gluondiag.experiments.zoo.PAPER_BUDGET_ADDITIONS`): the LSTM's
 learning rate rises to 0.01 over its first five epochs (without, half its fits on mf stayed
-at chance); the DCNN is a compact DenseNet of three blocks of four layers (the paper's
-DenseNet121 is Table 8's), whose BatchNorm statistics are recomputed after training.
+at chance), and it trains from two initialisations, keeping the one with the lower loss on
+its validation split (one fit in five or six was still thrown off at lr 0.01); the DCNN is
+a compact DenseNet of three blocks of four layers (the paper's DenseNet121 is Table 8's),
+whose BatchNorm statistics are recomputed after training.
 """
 
 

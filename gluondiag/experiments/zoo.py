@@ -58,7 +58,7 @@ PAPER_PAIR = {"locator": "LSTM", "typer": "DCNN"}
 #   0.583-1.000 (7 of 20 fits on jf-sf and jf-mf below 0.95), with recomputed ones
 #   0.958-1.000 in all 20.
 PAPER_BUDGET_ADDITIONS = {
-    LSTMClassifier: {"warmup_epochs": 5},
+    LSTMClassifier: {"warmup_epochs": 5, "n_init": 2},
     DCNNClassifier: {"module__growth_rate": 12, "module__block_layers": (4, 4, 4),
                      "batchnorm_statistics": "precise"},
 }
