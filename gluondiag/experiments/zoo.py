@@ -13,8 +13,9 @@ there); the paper fed them normalised raw samples.
 Budgets: ``tiny`` (2 epochs, to exercise the code), ``small`` (the nets' small defaults:
 32 recurrent units, a compact DenseNet, 10 epochs) and ``paper`` (the paper's settings,
 Tables 4 and 7: 500 LSTM units, 20 epochs, batch 50; DCNN 15 epochs, batch 20, Adam;
-with ``PAPER_BUDGET_ADDITIONS``: an LSTM warm-up, a larger compact DenseNet in place of
-the paper's DenseNet121, and its BatchNorm statistics recomputed).
+with ``PAPER_BUDGET_ADDITIONS``: an LSTM warm-up and the better of two LSTM
+initialisations, a larger compact DenseNet in place of the paper's DenseNet121, and its
+BatchNorm statistics recomputed).
 
 Windows that carry the joint angles (a ``channels`` layout with ``q[j]``): the catalogue's
 models read only their accelerometers, as the paper's did; :func:`make_diagnoser` picks the
@@ -46,10 +47,13 @@ PAPER_PAIR = {"locator": "LSTM", "typer": "DCNN"}
 #   the first batch a 500-unit LSTM left the useful range in its first epoch in 3 of 6 fits
 #   on mf (both motions, seeds 0-2): training loss at or above ln 7 throughout, chance on
 #   the test split (0.29-0.36). Warmed up over two epochs those three scored 0.971, 0.993
-#   and 0.636 (the last with loss spikes after the warm-up), over five the last 0.986.
-#   It does not end the lottery: over seeds 0-2 on sf and mf, both motions, 10 of 12 fits
-#   reached 0.95 (9 of 12 without), a fit that had begun to learn thrown back as the rate
-#   rose (sf motion 1, seed 2: 0.314);
+#   and 0.636 (the last with loss spikes after the warm-up), over five the last 0.986;
+# - and it trains from two initialisations (``n_init``), keeping the one with the lower
+#   loss on its validation split (the paper's 0.1). Warmed up, single fits still drew
+#   blanks: 5 of 20 (sf and mf, both motions, seeds 0-2 and their second initialisations;
+#   2026-12-18) scored 0.314-0.929, a fit that had begun to learn thrown back as the rate
+#   rose. Their validation losses (0.18-1.53, the others' 0.0003-0.13) gave each away: of
+#   the ten pairs, the kept fit scored 0.986-1.000 in all ten;
 # - the DCNN is a larger compact DenseNet (three blocks of four layers, growth 12: 31 s a
 #   fit here, where the paper's DenseNet121, Table 8's, takes 165 s) whose BatchNorm
 #   statistics are recomputed after training. The small typer's net (blocks of two, growth 8) still lost
