@@ -62,7 +62,7 @@ def register(commands) -> None:
         "conditions, 99 %% overlapping windows split at random), DenseNet-121, the same "
         "models under our protocol, and an ablation that changes one condition at a time.",
         epilog="example: gluondiag reproduce --scale small -o report   (30 min and 19 GB of "
-        "disk on 2 cores, measured; --protocol paper: about 26 min; --scale paper is the "
+        "disk on 2 cores, measured; --protocol paper: about 27 min; --scale paper is the "
         "paper's sizes, a GPU is advised)")
     _add_common(reproduce, REPRODUCE_SCALES, "gluondiag-report")
     reproduce.add_argument("--protocol", choices=PROTOCOLS, default=PROTOCOLS[0],

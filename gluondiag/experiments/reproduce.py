@@ -101,7 +101,7 @@ def reproduce(out, scale: str = "small", *, protocol: str = "ours", seed: int = 
     scale : {"tiny", "small", "paper"}, default="small"
         Dataset sizes (see :mod:`gluondiag.data.presets`) and the nets' training budget
         (:mod:`gluondiag.experiments.zoo`). At ``small``, ``ours`` took 30 min and
-        ``protocol="paper"`` about 26 min on 2 CPU cores (measured); ``paper`` is the paper's
+        ``protocol="paper"`` about 27 min on 2 CPU cores (measured); ``paper`` is the paper's
         sizes and settings (a GPU is advised).
     protocol : {"ours", "paper"}, default="ours"
         ``ours``: splits by run at varied conditions, and the sections beyond the paper.
