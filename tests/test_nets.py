@@ -613,7 +613,9 @@ def test_n_init_keeps_the_fit_with_the_lowest_validation_loss():
     X, y = training_data(LSTMClassifier)
     split = CountedSplit()
     settings = {"n_init": 3, "max_epochs": 3, "random_state": 1}
+    torch_state = torch.get_rng_state()
     clf = tiny(LSTMClassifier, train_split=split, **settings).fit(X, y)
+    assert torch.equal(torch.get_rng_state(), torch_state)  # torch's generator restored
     losses = clf.init_validation_losses_
     assert losses.shape == (3,) and len(set(losses)) == 3  # three different fits
     assert losses.argmin() == 1  # kept: not the last fit (seed 1 on these data)

@@ -260,16 +260,16 @@ class NetClassifier(NeuralNetClassifier):
         losses, kept = [], None
         for random_state in _initialisation_states(self.random_state, self.n_init):
             self.history_ = None  # a new History, so that the kept fit's is not cleared
-            with _seeded_torch(random_state, self.device):
+            with _seeded_torch(random_state, self.device):  # the loader draws a seed too
                 self.initialize()
                 super().partial_fit(X, y)
-            valid = self._split.get("datasets", (None, None))[1]
-            if valid is None:
-                if self.n_init > 1:
-                    raise ValueError(_N_INIT_NEEDS_VALIDATION)
-                self.init_validation_losses_ = None
-                return
-            losses.append(self._validation_loss(valid))
+                valid = self._split.get("datasets", (None, None))[1]
+                if valid is None:
+                    if self.n_init > 1:
+                        raise ValueError(_N_INIT_NEEDS_VALIDATION)
+                    self.init_validation_losses_ = None
+                    return
+                losses.append(self._validation_loss(valid))
             if kept is None or losses[-1] < min(losses[:-1]):
                 kept = {name: getattr(self, name) for name in _TRAINED_ATTRIBUTES}
         for name, value in kept.items():
