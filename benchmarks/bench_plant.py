@@ -16,10 +16,8 @@ acc and the max error of q against the reference solution over T seconds of each
 import argparse
 import ctypes
 import os
-import subprocess
 import tempfile
 import time
-import zipfile
 from pathlib import Path
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
@@ -28,7 +26,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 
 from gluondiag.plant import Scenario, build_fmu, simulate  # noqa: E402
-from gluondiag.plant.build import CFLAGS, default_paths  # noqa: E402
+from gluondiag.plant.build import default_paths, recompiled  # noqa: E402
 from gluondiag.plant.driver import Cosimulation  # noqa: E402
 
 BLOCKS = ("slow segments (RK4, cut values)", "fast force", "fast exponential step", "outputs")
@@ -44,26 +42,10 @@ def speed(scenario: Scenario, fmu: Path, repeats: int) -> float:
     return min(walls)
 
 
-def profiled_copy(fmu: Path, folder: Path) -> Path:
-    """The FMU with its binary rebuilt from its own sources with the wrapper's timers."""
-    unzipped = folder / "unzipped"
-    with zipfile.ZipFile(fmu) as archive:
-        archive.extractall(unzipped)
-    sources = unzipped / "sources"
-    library = next((unzipped / "binaries" / "linux64").glob("*.so"))
-    subprocess.run(["gcc", *CFLAGS, "-DGLUONDIAG_PROFILE", f"-I{sources}", "-o", str(library),
-                    str(sources / "fmi2_cosim.c"), str(sources / "model.c"), "-lm"], check=True)
-    copy = folder / fmu.name
-    with zipfile.ZipFile(copy, "w") as archive:
-        for path in sorted(unzipped.rglob("*")):
-            if path.is_file():
-                archive.write(path, path.relative_to(unzipped).as_posix())
-    return copy
-
-
 def profile(scenario: Scenario, fmu: Path) -> None:
     with tempfile.TemporaryDirectory() as tmp:
-        copy = profiled_copy(fmu, Path(tmp))
+        copy = recompiled(fmu, Path(tmp) / fmu.name, ("GLUONDIAG_PROFILE",))
+        simulate(Scenario(motion=1, duration=0.1), copy)  # extract it once, as speed() does
         n = int(round(scenario.total_duration() * scenario.fs))
         start = time.perf_counter()
         with Cosimulation(scenario, copy) as run:

@@ -253,7 +253,7 @@ static void rk4(Instance *c, double t, double h, const double *x, const double *
     for (i = 0; i < N_SLOW; i++) out[i] = x[i] + h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
 }
 
-static void slow_state_at(const Instance *c, double t, double *xs) {
+MODEL_WIDE static void slow_state_at(const Instance *c, double t, double *xs) {
     double H = c->t1 - c->t0, s, h00, h10, h01, h11;
     int i;
     if (H <= 0) {
@@ -364,7 +364,7 @@ static void fast_force_at(Instance *c, double t, double h, double *force) {
 /* x_f <- M z, z = [x_f; b_0; ...] (n_force forces). The matrix is stored by columns, so that
  * the product is a sum of scaled columns: independent lanes that vectorise without
  * reassociating sums. */
-static void exact_update(Instance *c, const double *columns, double *z, int n_force) {
+MODEL_WIDE static void exact_update(Instance *c, const double *columns, double *z, int n_force) {
     double next[N_FAST];
     int i, k;
     memcpy(z, c->xf, sizeof c->xf);
@@ -399,7 +399,7 @@ static void from_lane(double *v, const double *lanes, int n, int l) {
 /* b of MODEL_LANES full steps from the grid point k on, in one call of the lanes function
  * (the same bits as fast_force_at at each step). Steps past the segment's end are computed
  * too, but never used: the cache is dropped with the segment. */
-static void cache_forces(Instance *c, double k0) {
+MODEL_WIDE static void cache_forces(Instance *c, double k0) {
     double t[MODEL_LANES], xs[N_SLOW], xs_lanes[N_SLOW * MODEL_LANES], u[N_INPUTS];
     double u_lanes[N_INPUTS * MODEL_LANES];
     const double *arg[MODEL_ARG];
@@ -422,7 +422,7 @@ static void cache_forces(Instance *c, double k0) {
 }
 
 /* m full steps (m <= FAST_GROUP) from the grid point k, with b from the force cache. */
-static void fast_steps(Instance *c, double k, int m) {
+MODEL_WIDE static void fast_steps(Instance *c, double k, int m) {
     double z[N_FAST + FAST_GROUP * N_FAST_FORCE];
     int j;
     PROFILED(PROFILE_FORCE, {
@@ -483,7 +483,7 @@ static void pre_inputs_at(Instance *c, double time, double *t, double *xs, doubl
 
 /* The early part at the MODEL_LANES output instants start_time + (k0 + l) output_dt, in one call
  * of the lanes function; instants past the segment's end are computed too, never used. */
-static void cache_pre(Instance *c, double k0) {
+MODEL_WIDE static void cache_pre(Instance *c, double k0) {
     double t[MODEL_LANES], xs[N_SLOW], u[N_INPUTS], cut[N_CUT];
     double xs_lanes[N_SLOW * MODEL_LANES], u_lanes[N_INPUTS * MODEL_LANES], cut_lanes[N_CUT * MODEL_LANES];
     const double *arg[MODEL_ARG];

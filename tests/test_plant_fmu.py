@@ -4,6 +4,7 @@ import ctypes
 import shutil
 import subprocess
 import sys
+import zipfile
 
 import numpy as np
 import pytest
@@ -287,11 +288,26 @@ def test_an_input_set_at_a_communication_point_drives_the_whole_next_step(tmp_pa
     np.testing.assert_array_equal(samples[0], samples[1])
 
 
+def test_the_avx2_clones_give_the_bits_of_the_baseline_build(tmp_path):
+    """The per-step functions run as AVX2 clones where the processor has AVX2 (no fused
+    multiply-add: the same IEEE operations), so a baseline-only build gives the same samples."""
+    from gluondiag.plant import Scenario, simulate
+
+    sources = {name: zipfile.ZipFile(FMU_PATH).read(f"sources/{name}").decode()
+               for name in ("model.c", "fmi2_cosim.c")}
+    assert sources["model.c"].count("MODEL_WIDE int model_") == 8
+    assert sources["fmi2_cosim.c"].count("MODEL_WIDE static void") == 5
+    baseline = build.recompiled(FMU_PATH, tmp_path / "baseline.fmu", ("MODEL_WIDE=",))
+    scenario = Scenario(motion=2, duration=0.2, faults=(1, 3, 2, 4, 5, 1), seed=5)
+    wide, narrow = simulate(scenario), simulate(scenario, baseline)
+    assert wide.meta["fmu_sha256"] != narrow.meta["fmu_sha256"]
+    for group in ("acc", "q", "qd", "tau_motor"):
+        np.testing.assert_array_equal(getattr(narrow, group), getattr(wide, group))
+
+
 @pytest.mark.skipif(shutil.which("cmake") is None, reason="fmpy compile needs cmake")
 def test_fmpy_compile_rebuilds_the_binary_from_the_fmus_sources(tmp_path):
     """Another platform's user gets a binary from the FMU's own sources (fmpy's cmake route)."""
-    import zipfile
-
     from fmpy import simulate_fmu
 
     source_only = tmp_path / "fault_robot.fmu"

@@ -88,9 +88,9 @@ def _fmi_headers() -> Path:
     return Path(fmpy.__file__).parent / "c-code"
 
 
-def _compile(sources: Path, library: Path) -> None:
+def _compile(sources: Path, library: Path, defines: tuple[str, ...] = ()) -> None:
     compiler = os.environ.get("CC", "gcc")
-    command = [compiler, *CFLAGS, f"-I{sources}", "-o", str(library),
+    command = [compiler, *CFLAGS, *(f"-D{d}" for d in defines), f"-I{sources}", "-o", str(library),
                str(sources / "fmi2_cosim.c"), str(sources / "model.c"), "-lm"]
     result = subprocess.run(command, capture_output=True, text=True)
     if result.returncode != 0:
@@ -165,6 +165,21 @@ def _write_zip(path: Path, entries: dict[str, bytes]) -> None:
     except BaseException:
         os.unlink(tmp)
         raise
+
+
+def recompiled(fmu_path: Path, output: Path, defines: tuple[str, ...]) -> Path:
+    """A copy of an FMU at ``output`` whose binary is compiled again from the FMU's own sources
+    with the C macros ``defines`` (e.g. ``GLUONDIAG_PROFILE``: the wrapper's timers;
+    ``MODEL_WIDE=``: the baseline instruction set alone)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        with zipfile.ZipFile(fmu_path) as archive:
+            archive.extractall(tmp)
+            names = [name for name in archive.namelist() if not name.endswith("/")]
+        sources = Path(tmp) / "sources"
+        library = next(name for name in names if name.startswith("binaries/linux64/"))
+        _compile(sources, Path(tmp) / library, defines)
+        _write_zip(Path(output), {name: (Path(tmp) / name).read_bytes() for name in names})
+    return Path(output)
 
 
 def built_hash(fmu_path: Path) -> str | None:

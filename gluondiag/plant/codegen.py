@@ -18,6 +18,10 @@ The once-per-run functions are CasADi's code; the per-step ones are ``gated_c``'
 the work of switched-off impact terms (same operations, same results). The fast force and the
 outputs' early part also come as ``*_lanes`` functions that evaluate ``MODEL_LANES`` points at
 once (lane by lane the same bits), for the fast steps and output instants of a slow segment.
+The per-step functions are marked ``MODEL_WIDE`` (``WIDE_C``): built by gcc on x86-64 Linux, each
+is compiled twice, for the baseline and for AVX2, and the loader picks the one the processor
+runs. AVX2 does four doubles per instruction instead of two; it has no fused multiply-add, so
+both versions do the same IEEE operations and give the same bits.
 
 model.h holds the sizes and variable tables the wrapper needs.
 """
@@ -50,6 +54,16 @@ LANES = 10  # points per call of a *_lanes function: 2 x 5 fast steps, 10 output
 FORCE_LANE_INPUTS = {0, 1, 2}  # t, x_s and u vary by lane; p and pc are shared
 PRE_LANE_INPUTS = {0, 1, 3, CUT_INPUT}  # t, x_s, u and the interpolated cut values
 LANE_FUNCTIONS = ("model_fast_force_lanes", "model_outputs_pre_lanes")
+WIDE_C = """/* MODEL_WIDE: compiled for the baseline and for AVX2, picked at load time (the same bits);
+ * -DMODEL_WIDE= builds the baseline alone */
+#ifndef MODEL_WIDE
+#if defined(__GNUC__) && __GNUC__ >= 6 && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+#define MODEL_WIDE __attribute__((target_clones("avx2", "default")))
+#else
+#define MODEL_WIDE
+#endif
+#endif
+"""
 
 
 class OutputPrograms(NamedTuple):
@@ -134,7 +148,7 @@ def model_c(functions: list[ca.Function]) -> str:
     outputs = output_programs(functions)
     force = gated_c.instructions(next(f for f in functions if f.name() == "model_fast_force"))
     rhs_pre, rhs, _ = slow_rhs_programs(functions)
-    gated = [gated_c.program_c(rhs_pre, "model_slow_rhs_pre"),
+    per_step = [gated_c.program_c(rhs_pre, "model_slow_rhs_pre"),
              gated_c.program_c(rhs, "model_slow_rhs"),
              gated_c.program_c(force, "model_fast_force"),
              gated_c.program_c(outputs.slow, "model_outputs_slow"),
@@ -142,7 +156,7 @@ def model_c(functions: list[ca.Function]) -> str:
              gated_c.program_c(outputs.post, "model_outputs"),
              gated_c.lanes_c(force, LANE_FUNCTIONS[0], LANES, FORCE_LANE_INPUTS),
              gated_c.lanes_c(outputs.pre, LANE_FUNCTIONS[1], LANES, PRE_LANE_INPUTS)]
-    return generator.dump() + "\n" + "\n".join(gated)
+    return generator.dump() + "\n" + WIDE_C + "\n".join(f"MODEL_WIDE {code}" for code in per_step)
 
 
 def _c_string(text: str) -> str:
@@ -192,7 +206,7 @@ def model_h(model: ExplicitModel, functions: list[ca.Function], guid: str) -> st
         f"#define N_FAST_FORCE {len(rows)}\n#define N_JOINTS {N_JOINTS}\n"
         f"#define N_CUT {max(outputs.n_cut, 1)}\n#define N_PRE {max(outputs.n_pre, 1)}\n"
         f"#define N_RHS_PRE {max(slow_rhs_programs(functions)[2], 1)}\n"
-        f"#define MODEL_LANES {LANES}\n"
+        f"#define MODEL_LANES {LANES}\n" + WIDE_C +
         f"#define FAST_FORCE_USES_INPUTS {int(ca.depends_on(model.fast_force, model.u))}\n"
         f"#define N_MOTIONS {len(MOTION_IDS)}\n#define TABLE_COLS {4 * N_JOINTS}\n"
         f"#define VR_MOTION {refs.motion}\n#define VR_SLOW_STEP {refs.slow_step}\n"
