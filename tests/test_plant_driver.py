@@ -40,6 +40,19 @@ def test_blocks_into_a_given_buffer_continue_the_run(short_run):
     np.testing.assert_array_equal(acc, short_run.acc)  # the same samples as one block
 
 
+def test_simulate_takes_the_samples_of_one_block_in_blocks_of_its_own():
+    """simulate copies its groups out of blocks of SIMULATE_BLOCK samples; the last is short."""
+    from gluondiag.plant.driver import OUTPUT_GROUPS, SIMULATE_BLOCK
+
+    scenario = Scenario(motion=1, duration=(2 * SIMULATE_BLOCK + 37) / 10_000, faults="2=IF")
+    signals = simulate(scenario)
+    with Cosimulation(scenario) as run:
+        whole = np.vstack([run.initial, run.advance(2 * SIMULATE_BLOCK + 37)])
+        for group in OUTPUT_GROUPS:
+            assert getattr(signals, group).flags.c_contiguous
+            np.testing.assert_array_equal(getattr(signals, group), whole[:, run.columns(group)])
+
+
 def test_feedforward_from_casadi_keeps_tracking_error_tiny(short_run):
     """The FMU's Newton-Euler equations and the CasADi inverse dynamics agree."""
     reference = motion(2, fs=10_000.0)

@@ -29,6 +29,7 @@ from .codegen import DEFAULT_FAST_STEP_S
 
 N_JOINTS = GLUON_6L3.n_joints
 OUTPUT_GROUPS = ("acc", "q", "qd", "tau_motor")
+SIMULATE_BLOCK = 1000  # samples taken per call of the FMU by simulate
 
 
 @dataclass(frozen=True)
@@ -312,15 +313,21 @@ def simulate(scenario: Scenario, fmu_path: Path | None = None) -> Signals:
     duration = scenario.total_duration()
     with Cosimulation(scenario, fmu_path) as run:
         n_samples = int(round(duration * run.fs))
-        out = np.empty((n_samples + 1, len(run.outputs)))
-        out[0] = run.initial
-        run.advance(n_samples, out=out[1:])
-    group = lambda g: out[:, run.columns(g)]  # noqa: E731
+        columns = {g: run.columns(g) for g in OUTPUT_GROUPS}
+        groups = {g: np.empty((n_samples + 1, N_JOINTS)) for g in OUTPUT_GROUPS}
+        for g, c in columns.items():
+            groups[g][0] = run.initial[c]
+        # blocks small enough to stay in cache while their columns go to the groups
+        block = np.empty((min(SIMULATE_BLOCK, n_samples), len(run.outputs)))
+        for start in range(0, n_samples, SIMULATE_BLOCK):
+            m = min(SIMULATE_BLOCK, n_samples - start)
+            run.advance(m, out=block[:m])
+            for g, c in columns.items():
+                groups[g][1 + start:1 + start + m] = block[:m, c]
     meta = {"scenario": _describe(scenario), "fault_types": scenario.fault_vector().tolist(),
             "defect_width_m": scenario.widths().tolist(),
             "fault_onset_s": scenario.onsets().tolist(), "fmu_sha256": run.digest, "fs": run.fs}
-    return Signals(t=np.arange(n_samples + 1) / run.fs, acc=group("acc"), q=group("q"),
-                   qd=group("qd"), tau_motor=group("tau_motor"), fs=run.fs, meta=meta)
+    return Signals(t=np.arange(n_samples + 1) / run.fs, **groups, fs=run.fs, meta=meta)
 
 
 def _warn_if_off_grid(fs: float, parameters: dict) -> None:
