@@ -31,7 +31,10 @@ REPOSITORY_ROOT = PACKAGE_ROOT.parent
 MODEL_NAME = "GluonRobot.FaultRobot"
 TABLE_RATE_HZ = 1000.0
 # x86-64-v2 (SSE4.2, 2009 on) gives single-instruction floor(), which the model uses a lot.
-CFLAGS = ("-O3", "-march=x86-64-v2", "-fno-math-errno", "-shared", "-fPIC", "-fvisibility=hidden", "-std=c99")
+# -fno-math-errno and -fno-trapping-math let loops with sqrt() and guarded divisions vectorise
+# (the same values: the model reads neither errno nor floating-point exception flags).
+CFLAGS = ("-O3", "-march=x86-64-v2", "-fno-math-errno", "-fno-trapping-math", "-shared", "-fPIC",
+          "-fvisibility=hidden", "-std=c99")
 ZIP_DATE = (2026, 1, 1, 0, 0, 0)  # fixed, so that equal inputs give equal archives
 SOURCE_HASH_FILE = "resources/source_hash.txt"
 
