@@ -1,16 +1,17 @@
 """Plant speed (and optionally accuracy): the full FMU at 10 kHz output through the driver.
 
-    python benchmarks/bench_plant.py [--seconds 10] [--repeats 3] [--baseline OLD.fmu]
+    python benchmarks/bench_plant.py [--seconds 10] [--repeats 3] [--baseline OLD.fmu ...]
                                      [--profile] [--build] [--accuracy 1.0]
 
 Prints simulated seconds per wall second of ``gluondiag.plant.simulate`` (one core; target
->= 40x real time), for the repository's FMU and, with --baseline, for another FMU file in the
-same run (compare speeds within one run, never across machines). --profile rebuilds each FMU's
-own sources with -DGLUONDIAG_PROFILE and splits the time into the wrapper's blocks (slow
-segments, fast force, fast exponential step, outputs, the rest of the wrapper) and the Python
-driver; the timers cost a little, so the profiled total is slower than the plain one. --build
-times ``gluondiag build-fmu`` into a scratch file; --accuracy T gives the relative RMS error of
-acc and the max error of q against the reference solution over T seconds of each motion.
+>= 40x real time), for the repository's FMU and, with --baseline (may be repeated), for other
+FMU files in the same run (compare speeds within one run, never across machines). --profile
+rebuilds each FMU's own sources with -DGLUONDIAG_PROFILE (and today's compiler flags, so an old
+FMU's profile is of its code, not of its binary) and splits the time into the wrapper's blocks (slow segments, fast force, fast exponential step, outputs, the rest of the wrapper) and
+the Python driver; the timers cost a little, so the profiled total is slower than the plain
+one. --build times ``gluondiag build-fmu`` into a scratch file; --accuracy T gives the relative
+RMS error of acc and the max error of q against the reference solution over T seconds of each
+motion.
 """
 
 import argparse
@@ -74,7 +75,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=10.0)
     parser.add_argument("--repeats", type=int, default=3)
-    parser.add_argument("--baseline", type=Path, help="another FMU to time in the same run")
+    parser.add_argument("--baseline", type=Path, action="append", default=[],
+                        help="another FMU to time in the same run (may be repeated)")
     parser.add_argument("--profile", action="store_true")
     parser.add_argument("--build", action="store_true")
     parser.add_argument("--accuracy", type=float, default=0.0, metavar="T")
@@ -87,7 +89,7 @@ def main() -> None:
               f"states; instructions {report.instructions})")
 
     scenario = Scenario(motion=1, duration=args.seconds, faults="2=IF,3=OFY", seed=1)
-    fmus = [default_paths()[2]] + ([args.baseline] if args.baseline else [])
+    fmus = [default_paths()[2], *args.baseline]
     for fmu in fmus:
         best = speed(scenario, fmu, args.repeats)
         print(f"{fmu}: {args.seconds:g} s of motion 1 at 10 kHz output in {best:.3f} s "
