@@ -7,8 +7,9 @@ Prints simulated seconds per wall second of ``gluondiag.plant.simulate`` (one co
 >= 40x real time), for the repository's FMU and, with --baseline (may be repeated), for other
 FMU files in the same run (compare speeds within one run, never across machines). --profile
 rebuilds each FMU's own sources with -DGLUONDIAG_PROFILE (and today's compiler flags, so an old
-FMU's profile is of its code, not of its binary) and splits the time into the wrapper's blocks (slow segments, fast force, fast exponential step, outputs, the rest of the wrapper) and
-the Python driver; the timers cost a little, so the profiled total is slower than the plain
+FMU's profile is of its code, not of its binary) and splits the time into the wrapper's blocks
+(slow segments, fast force, fast exponential step, outputs, the rest of the wrapper) and the
+Python driver; the timers cost a little, so the profiled total is slower than the plain
 one. --build times ``gluondiag build-fmu`` into a scratch file; --accuracy T gives the relative
 RMS error of acc and the max error of q against the reference solution over T seconds of each
 motion.
