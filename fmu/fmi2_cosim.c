@@ -180,12 +180,21 @@ static int load_table(Instance *c, int k) {
     return 1;
 }
 
+/* Row k of a table, k possibly one before the first or one past the last: a periodic table
+ * wraps (its first and last rows are the same instant), another holds its end rows. */
+static const double *table_row(const Table *t, int k) {
+    if (k < 0) k = t->period > 0 ? t->rows - 2 : 0;
+    if (k > t->rows - 1) k = t->period > 0 ? 1 : t->rows - 1;
+    return t->data + (size_t)k * TABLE_COLS;
+}
+
 /* Reference, speed and feed-forward of a table at time t: cubic Hermite for q and qd (their
- * derivatives are in the table), linear for the torque. */
+ * derivatives are in the table), and for the torque with the slopes of the neighbouring rows
+ * (Catmull-Rom), which linear interpolation would make the arm's largest input error. */
 static void table_inputs(const Table *t, double time, double *u) {
     double end = (t->rows - 1) * t->dt, tm, s, h00, h10, h01, h11;
     int k, j;
-    const double *a, *b;
+    const double *a, *b, *before, *after;
     if (t->period > 0) {
         tm = fmod(time, t->period);
         if (tm < 0) tm += t->period;
@@ -195,8 +204,10 @@ static void table_inputs(const Table *t, double time, double *u) {
     k = (int)floor(tm / t->dt);
     if (k >= t->rows - 1) k = t->rows - 2;
     s = tm / t->dt - k;
-    a = t->data + (size_t)k * TABLE_COLS;
-    b = a + TABLE_COLS;
+    a = table_row(t, k);
+    b = table_row(t, k + 1);
+    before = table_row(t, k - 1);
+    after = table_row(t, k + 2);
     h00 = (1 + 2 * s) * (1 - s) * (1 - s);
     h10 = s * (1 - s) * (1 - s);
     h01 = s * s * (3 - 2 * s);
@@ -206,8 +217,10 @@ static void table_inputs(const Table *t, double time, double *u) {
         if (group == 0 || group == 1) { /* q (derivative qd) or qd (derivative qdd) */
             int dcol = col + N_JOINTS;
             u[j] = h00 * a[col] + h10 * t->dt * a[dcol] + h01 * b[col] + h11 * t->dt * b[dcol];
-        } else { /* tau_ff, stored after qdd */
-            u[j] = (1 - s) * a[col + N_JOINTS] + s * b[col + N_JOINTS];
+        } else { /* tau_ff, stored after qdd; slopes times dt from the rows around */
+            int tcol = col + N_JOINTS;
+            u[j] = h00 * a[tcol] + h10 * 0.5 * (b[tcol] - before[tcol]) + h01 * b[tcol]
+                   + h11 * 0.5 * (after[tcol] - a[tcol]);
         }
     }
 }

@@ -23,7 +23,8 @@ def test_fmu_matches_a_4x_finer_single_rate_solution():
     relative, q_error, signals = _compare(scenario)
     assert vibration_rms(signals.acc, signals.fs).max() > 0.02  # impacts did ring
     assert relative.max() <= 0.01
-    assert q_error <= 1e-6
+    # the motion tables' torque by Catmull-Rom (2.6e-10 rad here; linear interpolation: 1.6e-8)
+    assert q_error <= 2e-9
 
 
 @pytest.mark.slow
@@ -32,4 +33,4 @@ def test_fmu_matches_the_reference_over_three_seconds(motion_id):
     scenario = Scenario(motion=motion_id, duration=3.0, faults=(1, 3, 2, 4, 5, 1), seed=7)
     relative, q_error, _ = _compare(scenario)
     assert relative.max() <= 0.01
-    assert q_error <= 1e-6
+    assert q_error <= 2e-8
