@@ -180,21 +180,21 @@ static int load_table(Instance *c, int k) {
     return 1;
 }
 
-/* Row k of a table, k possibly one before the first or one past the last: a periodic table
- * wraps (its first and last rows are the same instant), another holds its end rows. */
-static const double *table_row(const Table *t, int k) {
-    if (k < 0) k = t->period > 0 ? t->rows - 2 : 0;
-    if (k > t->rows - 1) k = t->period > 0 ? 1 : t->rows - 1;
-    return t->data + (size_t)k * TABLE_COLS;
+/* Rows in the period of a table whose period is a whole number of its steps (rows 0 and n are
+ * then the same instant); 0 for any other table, whose rows are not continued past its ends. */
+static int period_rows(const Table *t) {
+    double n = t->period > 0 ? floor(t->period / t->dt + 0.5) : 0;
+    return n >= 1 && fabs(n * t->dt - t->period) <= 1e-9 * t->period ? (int)n : 0;
 }
 
 /* Reference, speed and feed-forward of a table at time t: cubic Hermite for q and qd (their
  * derivatives are in the table), and for the torque with the slopes of the neighbouring rows
- * (Catmull-Rom), which linear interpolation would make the arm's largest input error. */
+ * (Catmull-Rom: central differences; one-sided at the ends of a table that does not wrap),
+ * which linear interpolation would make the arm's largest input error. */
 static void table_inputs(const Table *t, double time, double *u) {
     double end = (t->rows - 1) * t->dt, tm, s, h00, h10, h01, h11;
-    int k, j;
-    const double *a, *b, *before, *after;
+    int k, j, n = period_rows(t);
+    const double *a, *b, *before = NULL, *after = NULL;
     if (t->period > 0) {
         tm = fmod(time, t->period);
         if (tm < 0) tm += t->period;
@@ -204,10 +204,12 @@ static void table_inputs(const Table *t, double time, double *u) {
     k = (int)floor(tm / t->dt);
     if (k >= t->rows - 1) k = t->rows - 2;
     s = tm / t->dt - k;
-    a = table_row(t, k);
-    b = table_row(t, k + 1);
-    before = table_row(t, k - 1);
-    after = table_row(t, k + 2);
+    a = t->data + (size_t)k * TABLE_COLS;
+    b = a + TABLE_COLS;
+    if (k >= 1) before = a - TABLE_COLS;
+    else if (n) before = t->data + (size_t)(k - 1 + n) * TABLE_COLS;
+    if (n && k + 2 > n) after = t->data + (size_t)(k + 2 - n) * TABLE_COLS;
+    else if (k + 2 <= t->rows - 1) after = b + TABLE_COLS;
     h00 = (1 + 2 * s) * (1 - s) * (1 - s);
     h10 = s * (1 - s) * (1 - s);
     h01 = s * s * (3 - 2 * s);
@@ -217,10 +219,12 @@ static void table_inputs(const Table *t, double time, double *u) {
         if (group == 0 || group == 1) { /* q (derivative qd) or qd (derivative qdd) */
             int dcol = col + N_JOINTS;
             u[j] = h00 * a[col] + h10 * t->dt * a[dcol] + h01 * b[col] + h11 * t->dt * b[dcol];
-        } else { /* tau_ff, stored after qdd; slopes times dt from the rows around */
+        } else { /* tau_ff, stored after qdd; its slopes times dt */
             int tcol = col + N_JOINTS;
-            u[j] = h00 * a[tcol] + h10 * 0.5 * (b[tcol] - before[tcol]) + h01 * b[tcol]
-                   + h11 * 0.5 * (after[tcol] - a[tcol]);
+            double chord = b[tcol] - a[tcol];
+            double slope_a = before ? 0.5 * (b[tcol] - before[tcol]) : chord;
+            double slope_b = after ? 0.5 * (after[tcol] - a[tcol]) : chord;
+            u[j] = h00 * a[tcol] + h10 * slope_a + h01 * b[tcol] + h11 * slope_b;
         }
     }
 }
@@ -1059,5 +1063,15 @@ FMI2_Export fmi2Status gluondiag_set_table(fmi2Component c, int rows, fmi2Real d
     t->period = period;
     inst->custom_table = 1;
     inst->rhs_cached = 0;
+    return fmi2OK;
+}
+
+/* Not part of FMI: the inputs (q_ref, qd_ref, tau_ff as in the input variables) that the model
+ * reads at `time`, from the motion table or the importer; for checking a table. */
+FMI2_Export fmi2Status gluondiag_inputs_at(fmi2Component c, fmi2Real time, fmi2Real *u) {
+    Instance *inst = (Instance *)c;
+    if (!allowed(inst, "gluondiag_inputs_at", M_STEP)) return fmi2Error;
+    if (!isfinite(time) || !u) return FAIL(inst, "gluondiag_inputs_at: need a finite time and a buffer");
+    inputs_at(inst, time, u);
     return fmi2OK;
 }

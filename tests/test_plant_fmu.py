@@ -180,6 +180,58 @@ def test_wrong_guid_is_refused(tmp_path):
         fmu.instantiate(callbacks=_collecting_callbacks([]))
 
 
+def _table_inputs(slave, table, dt, period, times):
+    """The inputs the FMU reads at ``times`` from a user table (rows x 24: q, qd, qdd, tau)."""
+    fmu, refs, messages = slave
+    set_table, inputs_at = fmu.dll.gluondiag_set_table, fmu.dll.gluondiag_inputs_at
+    set_table.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_double, ctypes.c_double,
+                          ctypes.c_void_p]
+    inputs_at.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_void_p]
+    u = np.zeros(18)
+    assert inputs_at(fmu.component, 0.0, u.ctypes.data) != 0  # not before initialisation
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.setInteger([refs["motion"]], [0])
+    table = np.ascontiguousarray(table)
+    assert set_table(fmu.component, len(table), dt, period, table.ctypes.data) == 0
+    fmu.exitInitializationMode()
+    rows = []
+    for t in times:
+        assert inputs_at(fmu.component, t, u.ctypes.data) == 0
+        rows.append(u.copy())
+    assert inputs_at(fmu.component, float("nan"), u.ctypes.data) != 0
+    assert "gluondiag_inputs_at: need a finite time" in messages[-1]
+    return np.array(rows)
+
+
+def test_table_torques_are_catmull_rom_one_sided_at_the_ends(slave):
+    """Linear torques come back exactly, a quadratic exactly between interior rows (linear
+    interpolation would miss it by c dt^2 / 4 at the midpoints)."""
+    dt, rows = 1e-3, 40
+    t = np.arange(rows) * dt
+    table = np.zeros((rows, 24))
+    table[:, 18] = 2.0 - 30.0 * t  # tau_ff[1]
+    table[:, 19] = 5e4 * (t - 0.01) ** 2  # tau_ff[2]
+    middles = (np.arange(rows - 1) + 0.5) * dt
+    tau = _table_inputs(slave, table, dt, 0.0, middles)[:, 12:14]
+    np.testing.assert_allclose(tau[:, 0], 2.0 - 30.0 * middles, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(tau[1:-1, 1], 5e4 * (middles[1:-1] - 0.01) ** 2, rtol=0, atol=1e-9)
+
+
+def test_a_periodic_table_wraps_within_its_period(slave):
+    """A table longer than its period repeats its first period: the slopes at the wrap come from
+    the rows at the other end of the period, never from the rows past it."""
+    dt, period, rows = 1e-3, 0.02, 50
+    t = np.arange(rows) * dt
+    table = np.zeros((rows, 24))
+    table[:, 18] = np.sin(2 * np.pi * t / period)
+    table[21:, 18] = 1e3  # past the period: never read
+    times = np.linspace(0.0, 3 * period, 241)[:-1]
+    tau = _table_inputs(slave, table, dt, period, times)[:, 12]
+    np.testing.assert_allclose(tau, np.sin(2 * np.pi * times / period), rtol=0, atol=2e-3)
+    np.testing.assert_allclose(tau[80:], np.concatenate([tau[:80], tau[:80]]), rtol=0, atol=1e-12)
+
+
 def test_fmu_state_can_be_saved_and_restored(slave):
     fmu, refs, _ = slave
     _initialise(fmu)
@@ -288,21 +340,51 @@ def test_an_input_set_at_a_communication_point_drives_the_whole_next_step(tmp_pa
     np.testing.assert_array_equal(samples[0], samples[1])
 
 
+def _copy_without(fmu, prefix: str, path):
+    """A copy of an FMU without its members under ``prefix`` (e.g. ``binaries/``)."""
+    with zipfile.ZipFile(fmu) as original, zipfile.ZipFile(path, "w") as copy:
+        for item in original.infolist():
+            if not item.filename.startswith(prefix):
+                copy.writestr(item, original.read(item))
+    return path
+
+
+def _has_avx2() -> bool:
+    try:
+        return " avx2 " in open("/proc/cpuinfo").read().replace("\n", " ")
+    except OSError:
+        return False
+
+
+@pytest.mark.slow  # two builds (35 s); test_fmpy_compile_... compares a baseline build in CI
+@pytest.mark.skipif(not _has_avx2(), reason="the AVX2 clones run only on a processor with AVX2")
 def test_the_avx2_clones_give_the_bits_of_the_baseline_build(tmp_path):
-    """The per-step functions run as AVX2 clones where the processor has AVX2 (no fused
-    multiply-add: the same IEEE operations), so a baseline-only build gives the same samples."""
+    """The per-step functions run as AVX2 clones (no fused multiply-add: the same IEEE
+    operations), built with -fno-trapping-math; a baseline-only build without it gives the same
+    samples. Both are compiled here, so the toolchain is the same."""
     from gluondiag.plant import Scenario, simulate
 
     sources = {name: zipfile.ZipFile(FMU_PATH).read(f"sources/{name}").decode()
                for name in ("model.c", "fmi2_cosim.c")}
     assert sources["model.c"].count("MODEL_WIDE int model_") == 8
     assert sources["fmi2_cosim.c"].count("MODEL_WIDE static void") == 5
-    baseline = build.recompiled(FMU_PATH, tmp_path / "baseline.fmu", ("MODEL_WIDE=",))
+    source_only = _copy_without(FMU_PATH, "binaries/", tmp_path / "source_only.fmu")
+    wide = build.recompiled(source_only, tmp_path / "wide.fmu")  # it gets a binary
+    plain_flags = tuple(f for f in build.CFLAGS if f != "-fno-trapping-math")
+    narrow = build.recompiled(FMU_PATH, tmp_path / "narrow.fmu", ("MODEL_WIDE=",), plain_flags)
+    with zipfile.ZipFile(wide) as archive:  # the clones' resolver is in the binary
+        assert b"avx2" in archive.read("binaries/linux64/fault_robot.so")
     scenario = Scenario(motion=2, duration=0.2, faults=(1, 3, 2, 4, 5, 1), seed=5)
-    wide, narrow = simulate(scenario), simulate(scenario, baseline)
-    assert wide.meta["fmu_sha256"] != narrow.meta["fmu_sha256"]
+    samples = [simulate(scenario, fmu) for fmu in (wide, narrow)]
     for group in ("acc", "q", "qd", "tau_motor"):
-        np.testing.assert_array_equal(getattr(narrow, group), getattr(wide, group))
+        np.testing.assert_array_equal(getattr(samples[1], group), getattr(samples[0], group))
+
+
+def test_recompiled_refuses_an_fmu_without_sources(tmp_path):
+    binary_only = _copy_without(FMU_PATH, "sources/", tmp_path / "binary_only.fmu")
+    with pytest.raises(ValueError, match="holds no C sources"):
+        build.recompiled(binary_only, tmp_path / "never.fmu")
+    assert not (tmp_path / "never.fmu").exists()
 
 
 @pytest.mark.skipif(shutil.which("cmake") is None, reason="fmpy compile needs cmake")
@@ -310,11 +392,7 @@ def test_fmpy_compile_rebuilds_the_binary_from_the_fmus_sources(tmp_path):
     """Another platform's user gets a binary from the FMU's own sources (fmpy's cmake route)."""
     from fmpy import simulate_fmu
 
-    source_only = tmp_path / "fault_robot.fmu"
-    with zipfile.ZipFile(FMU_PATH) as original, zipfile.ZipFile(source_only, "w") as copy:
-        for item in original.infolist():
-            if not item.filename.startswith("binaries/"):
-                copy.writestr(item, original.read(item))
+    source_only = _copy_without(FMU_PATH, "binaries/", tmp_path / "fault_robot.fmu")
     result = fmpy_cli("compile", str(source_only))
     assert result.returncode == 0, result.stderr[-2000:]
     with zipfile.ZipFile(source_only) as rebuilt:

@@ -32,7 +32,9 @@ MODEL_NAME = "GluonRobot.FaultRobot"
 TABLE_RATE_HZ = 1000.0
 # x86-64-v2 (SSE4.2, 2009 on) gives single-instruction floor(), which the model uses a lot.
 # -fno-math-errno and -fno-trapping-math let loops with sqrt() and guarded divisions vectorise
-# (the same values: the model reads neither errno nor floating-point exception flags).
+# (the same values: the model reads neither errno nor floating-point exception flags; a host
+# that enables floating-point traps would trip over it, as over the values that the lane
+# functions compute and discard in switched-off lanes).
 CFLAGS = ("-O3", "-march=x86-64-v2", "-fno-math-errno", "-fno-trapping-math", "-shared", "-fPIC",
           "-fvisibility=hidden", "-std=c99")
 ZIP_DATE = (2026, 1, 1, 0, 0, 0)  # fixed, so that equal inputs give equal archives
@@ -91,9 +93,10 @@ def _fmi_headers() -> Path:
     return Path(fmpy.__file__).parent / "c-code"
 
 
-def _compile(sources: Path, library: Path, defines: tuple[str, ...] = ()) -> None:
+def _compile(sources: Path, library: Path, defines: tuple[str, ...] = (),
+             cflags: tuple[str, ...] = CFLAGS) -> None:
     compiler = os.environ.get("CC", "gcc")
-    command = [compiler, *CFLAGS, *(f"-D{d}" for d in defines), f"-I{sources}", "-o", str(library),
+    command = [compiler, *cflags, *(f"-D{d}" for d in defines), f"-I{sources}", "-o", str(library),
                str(sources / "fmi2_cosim.c"), str(sources / "model.c"), "-lm"]
     result = subprocess.run(command, capture_output=True, text=True)
     if result.returncode != 0:
@@ -170,17 +173,22 @@ def _write_zip(path: Path, entries: dict[str, bytes]) -> None:
         raise
 
 
-def recompiled(fmu_path: Path, output: Path, defines: tuple[str, ...]) -> Path:
+def recompiled(fmu_path: Path, output: Path, defines: tuple[str, ...] = (),
+               cflags: tuple[str, ...] = CFLAGS) -> Path:
     """A copy of an FMU at ``output`` whose binary is compiled again from the FMU's own sources
     with the C macros ``defines`` (e.g. ``GLUONDIAG_PROFILE``: the wrapper's timers;
-    ``MODEL_WIDE=``: the baseline instruction set alone)."""
+    ``MODEL_WIDE=``: the baseline instruction set alone) and the compiler flags ``cflags``. An
+    FMU without a Linux binary gets one."""
     with tempfile.TemporaryDirectory() as tmp:
         with zipfile.ZipFile(fmu_path) as archive:
-            archive.extractall(tmp)
             names = [name for name in archive.namelist() if not name.endswith("/")]
-        sources = Path(tmp) / "sources"
-        library = next(name for name in names if name.startswith("binaries/linux64/"))
-        _compile(sources, Path(tmp) / library, defines)
+            if not any(name.startswith("sources/") for name in names):
+                raise ValueError(f"{fmu_path} holds no C sources to compile")
+            archive.extractall(tmp)
+        library = f"binaries/linux64/{model_description.MODEL_IDENTIFIER}.so"
+        (Path(tmp) / library).parent.mkdir(parents=True, exist_ok=True)
+        _compile(Path(tmp) / "sources", Path(tmp) / library, defines, cflags)
+        names = sorted(set(names) | {library})
         _write_zip(Path(output), {name: (Path(tmp) / name).read_bytes() for name in names})
     return Path(output)
 
