@@ -7,7 +7,7 @@ from fmpy.util import read_csv
 from gluondiag.cli import main
 from gluondiag.plant import FMUError, Scenario, build_fmu, simulate
 from gluondiag.plant.driver import Cosimulation
-from gluondiag.robot import constant_speed, motion
+from gluondiag.robot import actuator_torque, constant_speed, motion
 
 
 @pytest.fixture(scope="module")
@@ -51,6 +51,22 @@ def test_simulate_takes_the_samples_of_one_block_in_blocks_of_its_own():
         for group in OUTPUT_GROUPS:
             assert getattr(signals, group).flags.c_contiguous
             np.testing.assert_array_equal(getattr(signals, group), whole[:, run.columns(group)])
+
+
+def test_inputs_at_give_the_motion_at_its_table_rows_and_repeat_with_its_period():
+    reference = motion(1, fs=1000.0)
+    torque = actuator_torque(reference.q, reference.qd, reference.qdd)
+    with Cosimulation(Scenario(motion=1, duration=0.01)) as run:
+        for row in (0, 1234, 9999):
+            inputs = run.inputs_at(row / 1000.0)
+            np.testing.assert_allclose(inputs[:6], reference.q[row], rtol=0, atol=1e-12)
+            np.testing.assert_allclose(inputs[12:], torque[row], rtol=1e-9, atol=1e-12)
+            np.testing.assert_allclose(run.inputs_at(row / 1000.0 + reference.duration), inputs,
+                                       rtol=1e-9, atol=1e-12)
+        with pytest.raises(FMUError, match="finite time"):
+            run.inputs_at(float("nan"))
+    with pytest.raises(RuntimeError, match="closed"):
+        run.inputs_at(0.0)
 
 
 def test_feedforward_from_casadi_keeps_tracking_error_tiny(short_run):

@@ -277,6 +277,18 @@ class Cosimulation:
         self.n_samples += n
         return block
 
+    def inputs_at(self, time: float) -> np.ndarray:
+        """What the plant reads at ``time`` from its motion: the references and feed-forward
+        torques ``q_ref[1..6], qd_ref[1..6], tau_ff[1..6]`` (shape (18,)), interpolated from
+        its motion table as the integrator sees them; raises FMUError if refused."""
+        if not self._stepping:
+            raise RuntimeError("the co-simulation is closed or has failed")
+        inputs = np.zeros(3 * N_JOINTS)
+        inputs_at = self._slave.dll.gluondiag_inputs_at
+        inputs_at.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_void_p]
+        _status(inputs_at(self._slave.component, float(time), inputs.ctypes.data), self._messages)
+        return inputs
+
     def close(self) -> None:
         """Terminate (if it is still running well) and free the FMU instance."""
         if self._slave is None:
