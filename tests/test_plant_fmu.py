@@ -356,28 +356,29 @@ def _has_avx2() -> bool:
         return False
 
 
-@pytest.mark.slow  # two builds (35 s); test_fmpy_compile_... compares a baseline build in CI
 @pytest.mark.skipif(not _has_avx2(), reason="the AVX2 clones run only on a processor with AVX2")
 def test_the_avx2_clones_give_the_bits_of_the_baseline_build(tmp_path):
-    """The per-step functions run as AVX2 clones (no fused multiply-add: the same IEEE
-    operations), built with -fno-trapping-math; a baseline-only build without it gives the same
-    samples. Both are compiled here, so the toolchain is the same."""
+    """The committed FMU runs its per-step functions as AVX2 clones (no fused multiply-add: the
+    same IEEE operations), built with -fno-trapping-math; a baseline-only build of its sources
+    without that flag gives the same samples (C without contraction or fast-math fixes every
+    rounding, so any gcc gives these bits)."""
     from gluondiag.plant import Scenario, simulate
 
     sources = {name: zipfile.ZipFile(FMU_PATH).read(f"sources/{name}").decode()
                for name in ("model.c", "fmi2_cosim.c")}
     assert sources["model.c"].count("MODEL_WIDE int model_") == 8
     assert sources["fmi2_cosim.c"].count("MODEL_WIDE static void") == 5
-    source_only = _copy_without(FMU_PATH, "binaries/", tmp_path / "source_only.fmu")
-    wide = build.recompiled(source_only, tmp_path / "wide.fmu")  # it gets a binary
-    plain_flags = tuple(f for f in build.CFLAGS if f != "-fno-trapping-math")
-    narrow = build.recompiled(FMU_PATH, tmp_path / "narrow.fmu", ("MODEL_WIDE=",), plain_flags)
-    with zipfile.ZipFile(wide) as archive:  # the clones' resolver is in the binary
+    with zipfile.ZipFile(FMU_PATH) as archive:  # the clones are in the binary
         assert b"avx2" in archive.read("binaries/linux64/fault_robot.so")
+    source_only = _copy_without(FMU_PATH, "binaries/", tmp_path / "source_only.fmu")
+    plain_flags = tuple(f for f in build.CFLAGS if f != "-fno-trapping-math")
+    narrow = build.recompiled(source_only, tmp_path / "narrow.fmu", ("MODEL_WIDE=",), plain_flags)
+    with zipfile.ZipFile(narrow) as archive:  # a source-only FMU got a binary, without clones
+        assert b"avx2" not in archive.read("binaries/linux64/fault_robot.so")
     scenario = Scenario(motion=2, duration=0.2, faults=(1, 3, 2, 4, 5, 1), seed=5)
-    samples = [simulate(scenario, fmu) for fmu in (wide, narrow)]
+    wide, baseline = simulate(scenario), simulate(scenario, narrow)
     for group in ("acc", "q", "qd", "tau_motor"):
-        np.testing.assert_array_equal(getattr(samples[1], group), getattr(samples[0], group))
+        np.testing.assert_array_equal(getattr(baseline, group), getattr(wide, group))
 
 
 def test_recompiled_refuses_an_fmu_without_sources(tmp_path):
