@@ -152,13 +152,13 @@ def model_c(functions: list[ca.Function]) -> str:
     force = gated_c.instructions(next(f for f in functions if f.name() == "model_fast_force"))
     rhs_pre, rhs, _ = slow_rhs_programs(functions)
     per_step = [gated_c.program_c(rhs_pre, "model_slow_rhs_pre"),
-             gated_c.program_c(rhs, "model_slow_rhs"),
-             gated_c.program_c(force, "model_fast_force"),
-             gated_c.program_c(outputs.slow, "model_outputs_slow"),
-             gated_c.program_c(outputs.pre, "model_outputs_pre"),
-             gated_c.program_c(outputs.post, "model_outputs"),
-             gated_c.lanes_c(force, LANE_FUNCTIONS[0], LANES, FORCE_LANE_INPUTS),
-             gated_c.lanes_c(outputs.pre, LANE_FUNCTIONS[1], LANES, PRE_LANE_INPUTS)]
+                gated_c.program_c(rhs, "model_slow_rhs"),
+                gated_c.program_c(force, "model_fast_force"),
+                gated_c.program_c(outputs.slow, "model_outputs_slow"),
+                gated_c.program_c(outputs.pre, "model_outputs_pre"),
+                gated_c.program_c(outputs.post, "model_outputs"),
+                gated_c.lanes_c(force, LANE_FUNCTIONS[0], LANES, FORCE_LANE_INPUTS),
+                gated_c.lanes_c(outputs.pre, LANE_FUNCTIONS[1], LANES, PRE_LANE_INPUTS)]
     return generator.dump() + "\n" + WIDE_C + "\n".join(f"MODEL_WIDE {code}" for code in per_step)
 
 

@@ -255,6 +255,8 @@ class Cosimulation:
         self.n_samples = 0
         self._do_steps = self._slave.dll.gluondiag_do_steps
         self._do_steps.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_int, ctypes.c_void_p]
+        self._inputs_at = self._slave.dll.gluondiag_inputs_at
+        self._inputs_at.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_void_p]
 
     def columns(self, group: str) -> list[int]:
         """Output columns of ``group[1]`` ... ``group[6]`` (a name of ``OUTPUT_GROUPS``)."""
@@ -284,9 +286,8 @@ class Cosimulation:
         if not self._stepping:
             raise RuntimeError("the co-simulation is closed or has failed")
         inputs = np.zeros(3 * N_JOINTS)
-        inputs_at = self._slave.dll.gluondiag_inputs_at
-        inputs_at.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_void_p]
-        _status(inputs_at(self._slave.component, float(time), inputs.ctypes.data), self._messages)
+        _status(self._inputs_at(self._slave.component, float(time), inputs.ctypes.data),
+                self._messages)
         return inputs
 
     def close(self) -> None:
