@@ -18,7 +18,8 @@ Models: ``svm`` (WPT + SVM), ``lstm-raw`` (the paper's LSTM, 500 units, Adam lr 
 20 epochs, batches of 50, on per-channel standardised raw windows, as the paper fed it) and
 ``lstm-envelope`` (the same LSTM behind the catalogue's envelope front end: the 10-45 Hz band's
 envelope decimated to 100 steps). ``--init torch`` uses PyTorch's initialisation instead of
-Keras's. Accuracies and fit times are printed and written to ``--out/results.json``.
+Keras's. Accuracies, false-alarm rates (healthy test windows called faulty), epochs and fit
+times are printed and written to ``--out/results.json``.
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ from sklearn.pipeline import Pipeline
 
 from gluondiag.data import make_dataset
 from gluondiag.experiments import zoo
+from gluondiag.experiments.evaluation import false_alarm_rate
 from gluondiag.features import SequenceScaler
 from gluondiag.nets import LSTMClassifier
 from gluondiag.nets.classifiers import LSTM_PAPER_SETTINGS
@@ -85,6 +87,13 @@ def model(name: str, init: str, seed: int):
     raise ValueError(f"unknown model {name!r}")
 
 
+def epochs(estimator) -> int | None:
+    """Epochs the kept network trained for (None for a model without a net)."""
+    net = estimator.steps[-1][1] if hasattr(estimator, "steps") else estimator
+    history = getattr(net, "history_", None)
+    return None if history is None else len(history)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("bench-paper-lstm"))
@@ -110,11 +119,15 @@ def main() -> None:
             start = time.perf_counter()
             estimator.fit(X_train, y_train)
             fit_s = time.perf_counter() - start
-            scores = {"test": float(estimator.score(X_test, y_test)),
-                      "train": float(estimator.score(X_train, y_train)), "fit_s": fit_s}
+            predicted = estimator.predict(X_test)
+            scores = {"test": float(np.mean(predicted == y_test)),
+                      "false_alarms": false_alarm_rate(y_test, predicted),
+                      "train": float(estimator.score(X_train, y_train)), "fit_s": fit_s,
+                      "epochs": epochs(estimator)}
             results[f"{name} {split}"] = scores
-            print(f"{name:>14} {split:>8}: test {scores['test']:.3f}, train "
-                  f"{scores['train']:.3f}, fit {fit_s:.0f} s", flush=True)
+            print(f"{name:>14} {split:>8}: test {scores['test']:.3f}, false alarms "
+                  f"{scores['false_alarms']:.3f}, train {scores['train']:.3f}, fit {fit_s:.0f} s"
+                  f", epochs {scores['epochs']}", flush=True)
     (args.out / "results.json").write_text(json.dumps(results, indent=2))
 
 

@@ -168,6 +168,22 @@ def assert_seed_spread_rows(lines: list, n_seeds: int) -> list:
     return rows
 
 
+def assert_settings_alone_rows(lines: list, n_seeds: int) -> list:
+    """The rows of the paper's LSTM settings alone: Table 5's datasets, ``n_seeds`` mean
+    recalls each, their count at the tables' level and the most false alarms among them."""
+    start = lines.index("## The paper's LSTM settings alone") + 1
+    assert "`warmup_epochs=0`, `n_init=1`" in lines[start + 1]  # tiny: no additions
+    end = next(k for k in range(start, len(lines)) if lines[k].startswith("## "))
+    rows = [line.split("|")[1:-1] for line in lines[start:end] if re.match(r"\| [sm]f m", line)]
+    assert [r[0].strip() for r in rows] == ["sf m1", "sf m2", "mf m1", "mf m2"]
+    for row in rows:
+        recalls = [float(v) for v in row[1].split(",")]
+        assert len(recalls) == n_seeds and all(0 <= r <= 1 for r in recalls)
+        assert row[2].strip() == f"{sum(r >= 0.95 for r in recalls)} of {n_seeds}"
+        assert 0 <= float(row[3]) <= 1 and 0 <= float(row[5]) <= 1
+    return rows
+
+
 def test_one_model_seed_has_no_spread_section(tmp_path):
     ctx = _Context(tmp_path, "tiny", 0, 1, False, print, "paper", model_seeds=1)
     assert seed_spread_sections(ctx, Report(tmp_path, "T"), {}) == []
@@ -178,6 +194,7 @@ PAPER_PROTOCOL_SECTIONS = (
     "(DenseNet121Module)", "The same models under our protocol", "one condition at a time",
     "new runs, the same conditions", "paper protocol at 10 kHz", "Memoriser",
     "windows and runs per label and split", "accuracy against the overlap",
+    "The paper's LSTM settings alone",
 )
 
 
@@ -193,6 +210,8 @@ def test_reproduce_under_the_paper_protocol_at_tiny_scale(tmp_path):
     seed0 = np.mean([float(line.split("|")[recall_column]) for line in lines
                      if line.startswith("| motion 1 |")][:7])  # Table 5, sf, motion 1
     assert float(rows[0][2].split(",")[0]) == pytest.approx(seed0, abs=1e-3)
+    alone = assert_settings_alone_rows(lines, 3)
+    assert float(alone[0][4]) == pytest.approx(seed0, abs=1e-3)  # beside Table 5's fit
     assert "did not run" in text  # no weights file: the transfer row says why it is missing
     assert all((tmp_path / "paper" / "figures" / f"overlap_stage{k}.png").stat().st_size
                for k in (1, 2))

@@ -16,7 +16,7 @@ from . import figures
 from .leakage import train_overlap
 from .evaluation import rate_cell
 from .paper_results import TABLE8_BACKBONES, published_accuracy
-from .seed_spread import seed_spread_sections
+from .seed_spread import seed_spread_sections, settings_alone_section
 from .zoo import MEMORISER
 
 # The datasets and models the comparisons read: one per stage, motion 1 (under ours, mf and
@@ -75,6 +75,7 @@ def paper_sections(ctx, report, stage_section, densenet_weights=None) -> list:
         ("stage 1: Table 5, Fig. 11", lambda: stages.update({1: stage_section(ctx, report, 1)})),
         ("stage 2: Table 9, Fig. 12", lambda: stages.update({2: stage_section(ctx, report, 2)})),
         *seed_spread_sections(ctx, report, stages),
+        ("the paper's LSTM settings alone", lambda: settings_alone_section(ctx, report, stages)),
         ("Table 8: DenseNet-121", lambda: _densenet_section(ctx, report, densenet_weights)),
         ("our protocol", lambda: stages.update({"ours": _ours_section(ctx, report, stages)})),
         ("what makes the difference", lambda: _ablation_section(ctx, report, stages)),

@@ -4,7 +4,10 @@ Under the paper's LSTM settings (500 units, Adam at lr 0.01, 20 epochs) a fit's 
 on rounding: the same data and seed gave 0.307 and 1.000 on mf, motion 1, with two torch
 threads or one. A table of single fits then shows one draw of that lottery; this section
 refits each headline net on the same datasets with ``model_seeds - 1`` further seeds (the
-initial weights and the batch order change, the data do not) and reports the spread.
+initial weights and the batch order change, the data do not) and reports the spread. Under
+the paper's protocol a second section refits its LSTM with the paper's settings alone
+(without ``zoo.PAPER_BUDGET_ADDITIONS``' warm-up and second initialisation), so the report
+shows what those additions change.
 """
 
 from __future__ import annotations
@@ -18,6 +21,8 @@ from .paper_results import published_accuracy
 from .zoo import PAPER_PAIR
 
 HEADLINES = {1: PAPER_PAIR["locator"], 2: PAPER_PAIR["typer"]}
+PAPER_SETTINGS_ALONE = {"lstm__warmup_epochs": 0, "lstm__n_init": 1}
+"""What takes the paper budget's LSTM back to the paper's settings (Table 4) alone."""
 TABLE_LEVEL = 0.95
 """The level of the paper's Tables 5 and 9 that the spread is held against (mean recall)."""
 
@@ -41,14 +46,10 @@ def seed_spread_section(ctx, report, stages: dict) -> None:
             name, dataset = ctx.dataset(preset, motion)
             results = [models[headline]] + [ctx.fit(stage, headline, name, dataset, seed=seed)
                                             for seed in seeds[1:]]
-            recalls = np.array([float(np.mean(r.recall)) for r in results])
-            alarms = [r.false_alarm_rate for r in results]
-            rows.append((f"{preset} m{motion}", headline,
-                         ", ".join(f"{r:.3f}" for r in recalls), float(np.median(recalls)),
-                         float(recalls.min()), float(recalls.max()),
-                         f"{int(np.sum(recalls >= TABLE_LEVEL))} of {len(recalls)}",
-                         published_accuracy(stage, preset, headline, motion),
-                         rate_cell(float(np.max(alarms))) if stage == 1 else "-"))
+            recalls, count, alarms = _spread(results, stage)
+            rows.append((f"{preset} m{motion}", headline, recalls,
+                         *(float(f(_recalls(results))) for f in (np.median, np.min, np.max)),
+                         count, published_accuracy(stage, preset, headline, motion), alarms))
     report.table(["dataset", "model", "mean recall per seed", "median", "min", "max",
                   f"seeds ≥ {TABLE_LEVEL:g}", "paper", "most false alarms"], rows)
     report.text("Most false alarms: the highest share of healthy (Norm) test windows called "
@@ -57,8 +58,55 @@ def seed_spread_section(ctx, report, stages: dict) -> None:
         time.perf_counter() - start)
 
 
+def settings_alone_section(ctx, report, stages: dict) -> None:
+    """Refit Table 5's LSTM on each of its datasets with the paper's settings alone, once per
+    model seed, and write its scores beside those of the paper budget's fit."""
+    start = time.perf_counter()
+    seeds = [ctx.seed + k for k in range(ctx.model_seeds)]
+    headline = HEADLINES[1]
+    report.heading("The paper's LSTM settings alone")
+    report.text(
+        f"Table 5's LSTM refitted with the paper's settings alone (Table 4: Adam at lr 0.01 "
+        f"from the first batch, one initialisation; model seeds {', '.join(map(str, seeds))}), "
+        f"beside the fit of Table 5 ({_table5_settings(stages, headline)}; "
+        f"`gluondiag.experiments.zoo.PAPER_BUDGET_ADDITIONS`). Mean recall on the test split; "
+        f"fits at the level of the paper's tables (≥ {TABLE_LEVEL:g}).")
+    rows = []
+    for (preset, motion), models in stages[1].items():
+        name, dataset = ctx.dataset(preset, motion)
+        alone = [ctx.fit(1, headline, name, dataset, seed=seed, **PAPER_SETTINGS_ALONE)
+                 for seed in seeds]
+        added = models[headline]
+        rows.append((f"{preset} m{motion}", *_spread(alone, 1), float(np.mean(added.recall)),
+                     rate_cell(added.false_alarm_rate),
+                     published_accuracy(1, preset, headline, motion)))
+    report.table(["dataset", "settings alone: mean recall per seed", f"fits ≥ {TABLE_LEVEL:g}",
+                  "most false alarms", "Table 5's fit", "its false alarms", "paper"], rows)
+    ctx.timings["the paper's LSTM settings alone"] = time.perf_counter() - start
+
+
+def _spread(results: list, stage: int) -> tuple:
+    """(recalls as text, "k of n" at the tables' level, most false alarms) of some fits."""
+    recalls = _recalls(results)
+    alarms = max(r.false_alarm_rate for r in results)
+    return (", ".join(f"{r:.3f}" for r in recalls),
+            f"{int(np.sum(recalls >= TABLE_LEVEL))} of {len(recalls)}",
+            rate_cell(float(alarms)) if stage == 1 else "-")
+
+
+def _recalls(results: list) -> np.ndarray:
+    return np.array([float(np.mean(r.recall)) for r in results])
+
+
+def _table5_settings(stages: dict, model: str) -> str:
+    """The values Table 5's fit of ``model`` has for what ``PAPER_SETTINGS_ALONE`` sets."""
+    params = next(iter(stages[1].values()))[model].estimator.get_params()
+    return ", ".join(f"`{key.split('__', 1)[1]}={params[key]}`" for key in PAPER_SETTINGS_ALONE)
+
+
 def seed_spread_sections(ctx, report, stages: dict) -> list:
-    """The section as a (title, callable) list for the report's run: empty with one seed."""
+    """The spread section as a (title, callable) list for the report's run: empty with one
+    seed."""
     if ctx.model_seeds == 1:
         return []
     return [("headline nets over model seeds", lambda: seed_spread_section(ctx, report, stages))]
