@@ -1,6 +1,7 @@
 """Does the paper-settings LSTM learn the paper's fixed-condition task? (issue 12)
 
-Run by hand (about an hour on 2 cores for every model; datasets are kept in --out):
+Run by hand (datasets are kept in --out; ``svm lstm-envelope`` took 8.8 min on a 2-core AMD
+EPYC, 2026-12-18; ``lstm-raw`` reads 1000 recurrent steps, ten times as many):
 
     python benchmarks/bench_paper_lstm.py --out bench-paper-lstm --models svm lstm-envelope
 
@@ -17,9 +18,11 @@ The task: preset ``sf`` (Norm, SF1-SF6), motion 1, the paper's protocol at paper
 Models: ``svm`` (WPT + SVM), ``lstm-raw`` (the paper's LSTM, 500 units, Adam lr 0.01,
 20 epochs, batches of 50, on per-channel standardised raw windows, as the paper fed it) and
 ``lstm-envelope`` (the same LSTM behind the catalogue's envelope front end: the 10-45 Hz band's
-envelope decimated to 100 steps). ``--init torch`` uses PyTorch's initialisation instead of
-Keras's. Accuracies, false-alarm rates (healthy test windows called faulty), epochs and fit
-times are printed and written to ``--out/results.json``.
+envelope decimated to 100 steps, with the paper budget's warm-up and best of two
+initialisations, ``zoo.PAPER_BUDGET_ADDITIONS``; ``lstm-envelope-alone`` without them).
+``--init torch`` uses PyTorch's initialisation instead of Keras's. Accuracies, false-alarm
+rates (healthy test windows called faulty), epochs and fit times are printed and written to
+``--out/results.json``.
 """
 
 from __future__ import annotations
@@ -36,6 +39,7 @@ from sklearn.pipeline import Pipeline
 from gluondiag.data import make_dataset
 from gluondiag.experiments import zoo
 from gluondiag.experiments.evaluation import false_alarm_rate
+from gluondiag.experiments.seed_spread import PAPER_SETTINGS_ALONE
 from gluondiag.features import SequenceScaler
 from gluondiag.nets import LSTMClassifier
 from gluondiag.nets.classifiers import LSTM_PAPER_SETTINGS
@@ -81,9 +85,10 @@ def model(name: str, init: str, seed: int):
         return zoo.make_model(1, "SVM", fs=100.0, seed=seed)
     if name == "lstm-raw":
         return Pipeline([("scale", SequenceScaler()), ("lstm", LSTMClassifier(**settings))])
-    if name == "lstm-envelope":
+    if name in ("lstm-envelope", "lstm-envelope-alone"):
         net = zoo.make_model(1, "LSTM", fs=100.0, n_steps=1000, budget="paper", seed=seed)
-        return net.set_params(**{f"lstm__{key}": value for key, value in settings.items()})
+        net.set_params(**{f"lstm__{key}": value for key, value in settings.items()})
+        return net.set_params(**PAPER_SETTINGS_ALONE) if name.endswith("alone") else net
     raise ValueError(f"unknown model {name!r}")
 
 

@@ -9,6 +9,7 @@ import pytest
 
 from gluondiag import persist
 from gluondiag.cli import main
+from gluondiag.data import load as load_dataset
 from gluondiag.experiments import DEMO_SCALES, PROTOCOLS, REPRODUCE_SCALES, zoo
 from gluondiag.experiments.demo import run_demo
 from gluondiag.experiments.evaluation import add_noise, count_parameters, fit_and_score
@@ -228,6 +229,25 @@ def test_reproduce_under_the_paper_protocol_at_tiny_scale(tmp_path):
     assert float(row.split("|")[column]) == 0.0
     assert "false alarms, our protocol" in text
     assert sum("LSTM false alarms" in line for line in lines) == 2  # stage 1 and its ablation
+    assert_split_by_run_ladder(tmp_path / "paper", lines)
+
+
+def assert_split_by_run_ladder(out, lines: list) -> None:
+    """The ablation's steps under our split by run: rows in both stages' tables, on datasets
+    split by run at the paper's conditions, then with only the defect widths varied."""
+    for row in ("split by run, the paper's conditions", "split by run, defect widths varied"):
+        assert sum(line.startswith(f"| {row}") for line in lines) == 2, row
+    for preset in ("sf", "jf-sf"):
+        fixed, widths = (load_dataset(out / "data" / f"{preset}_m1_{tag}")
+                         for tag in ("byrun", "byrun_widths"))
+        for dataset in (fixed, widths):
+            train, test = dataset.train_test()
+            assert dataset.protocol == "ours" and not set(train.groups) & set(test.groups)
+            assert {run["noise_std"] for run in dataset.meta["runs"]} == {0.02}
+        faulty = fixed.defect_width[fixed.defect_width > 0]
+        assert faulty.size and np.all(faulty == 0.5e-3)
+        varied = widths.defect_width[widths.defect_width > 0]
+        assert varied.min() >= 0.3e-3 and varied.max() <= 0.7e-3 and np.ptp(varied) > 0
 
 
 def test_a_refit_with_another_model_seed_changes_the_model_seed_only(tmp_path):

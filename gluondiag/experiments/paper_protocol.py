@@ -12,6 +12,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..data import PAPER_CONDITIONS
+from ..data.scenarios import DEFECT_WIDTH_RANGE_M
 from . import figures
 from .leakage import train_overlap
 from .evaluation import rate_cell
@@ -31,6 +32,17 @@ ABLATION = (
     ("new runs, outer-race faults (OFY)", {"fault_type": 3}, (1,)),
 )
 TINY_ABLATION_ROWS = 2  # tiny only exercises the code
+_PAPER_CONDITIONS_BY_RUN = {
+    "defect_width_m": (PAPER_CONDITIONS.defect_width_m,) * 2,
+    "noise_std": (PAPER_CONDITIONS.noise_std,) * 2,
+    "fault_types": [PAPER_CONDITIONS.fault_type]}
+# Our protocol's split by run, from the paper's conditions towards ours one step at a time:
+# (row, dataset tag, make_dataset options); the last step, all of ours, is the report's row.
+SPLIT_BY_RUN = (
+    ("split by run, the paper's conditions", "byrun", _PAPER_CONDITIONS_BY_RUN),
+    ("split by run, defect widths varied (0.3-0.7 mm)", "byrun_widths",
+     {**_PAPER_CONDITIONS_BY_RUN, "defect_width_m": DEFECT_WIDTH_RANGE_M}),
+)
 OVERLAP_STRIDES = {"90 % overlap": 0.9}
 HEADLINE_BUDGETS = {"tiny": "tiny", "small": "paper", "paper": "paper"}
 """Training budget of the paper's headline nets (its LSTM and DCNN) at each scale: from small
@@ -143,8 +155,12 @@ def _ablation_section(ctx, report, stages) -> None:
                 "windows that differ from its own in one respect each: new runs (no shared "
                 "samples) at the same conditions, then with one condition changed; then "
                 "models trained and tested at 10 kHz (1 s windows) or with less overlap "
-                "under the paper's protocol; last, our protocol. Overlap: the mean share of a "
-                "test window's samples that a training window of its run holds.")
+                "under the paper's protocol; then models trained and tested under our split "
+                "by run (many runs per label, test runs apart from training runs), first at "
+                "the paper's fixed conditions, then with only the defect widths varied; "
+                "last, our protocol (widths, noise and fault types varied). Overlap: the "
+                "mean share of a test window's samples that a training window of its run "
+                "holds.")
     for stage, (preset, models) in PROBES.items():
         # (row, overlap, (accuracy, false-alarm rate) per model, at the paper's conditions?)
         rows = [("paper protocol (its test split)", _mean_overlap(ctx.dataset(preset, 1)[1]),
@@ -167,6 +183,10 @@ def _ablation_section(ctx, report, stages) -> None:
         rows.append(("paper protocol at 10 kHz (1 s windows)", _mean_overlap(dataset),
                      [_scores(ctx.fit(stage, m, name, dataset, **_steps(m, dataset)))
                       for m in models], False))
+        for row, tag, options in SPLIT_BY_RUN:
+            name, dataset = ctx.dataset(preset, 1, protocol="ours", tag=tag, **options)
+            rows.append((row, 0.0, [_scores(ctx.fit(stage, m, name, dataset)) for m in models],
+                         False))
         rows.append(("our protocol (split by run, varied conditions)", 0.0,
                      [_scores(stages["ours"][preset, m]) for m in models], False))
         report.text(f"**Stage {stage}: {preset}, motion 1**")
