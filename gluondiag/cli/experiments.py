@@ -60,9 +60,10 @@ def register(commands) -> None:
         "numbers, plus motion transfer, noise and sampling-rate studies. With --protocol "
         "paper: the same tables under the paper's protocol (one run per label at fixed "
         "conditions, 99 %% overlapping windows split at random), DenseNet-121, the same "
-        "models under our protocol, and an ablation that changes one condition at a time.",
-        epilog="example: gluondiag reproduce --scale small -o report   (30 min and 19 GB of "
-        "disk on 2 cores, measured; --protocol paper: about 27 min; --scale paper is the "
+        "models under our protocol, the paper's LSTM settings alone, and an ablation that "
+        "changes one condition at a time.",
+        epilog="example: gluondiag reproduce --scale small -o report   (19 min and 19 GB of "
+        "disk on a 2-core AMD EPYC, measured; --protocol paper: 36 min; --scale paper is the "
         "paper's sizes, a GPU is advised)")
     _add_common(reproduce, REPRODUCE_SCALES, "gluondiag-report")
     reproduce.add_argument("--protocol", choices=PROTOCOLS, default=PROTOCOLS[0],

@@ -1,8 +1,10 @@
 """``gluondiag reproduce --protocol paper``: the paper's numbers under its own protocol, then
 what leakage and fixed conditions buy.
 
-The sections after the paper's tables: DenseNet-121 (Table 8), the same models under our
-protocol, and an ablation that changes one condition at a time.
+The sections after the paper's tables: its LSTM with the paper's settings alone
+(:mod:`~gluondiag.experiments.seed_spread`), DenseNet-121 (Table 8), the same models under our
+protocol, and an ablation that changes one condition at a time, ending in steps under our
+split by run from the paper's conditions to ours.
 """
 
 from __future__ import annotations

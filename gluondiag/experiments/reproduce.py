@@ -100,9 +100,9 @@ def reproduce(out, scale: str = "small", *, protocol: str = "ours", seed: int = 
         (kept, so a second call reuses them).
     scale : {"tiny", "small", "paper"}, default="small"
         Dataset sizes (see :mod:`gluondiag.data.presets`) and the nets' training budget
-        (:mod:`gluondiag.experiments.zoo`). At ``small``, ``ours`` took 30 min and
-        ``protocol="paper"`` about 27 min on 2 CPU cores (measured); ``paper`` is the paper's
-        sizes and settings (a GPU is advised).
+        (:mod:`gluondiag.experiments.zoo`). At ``small``, ``ours`` took 19 min and
+        ``protocol="paper"`` 36 min on a 2-core AMD EPYC (measured 2026-12-18); ``paper`` is
+        the paper's sizes and settings (a GPU is advised).
     protocol : {"ours", "paper"}, default="ours"
         ``ours``: splits by run at varied conditions, and the sections beyond the paper.
         ``paper``: the paper's protocol (:mod:`gluondiag.data.protocols`), its tables beside

@@ -70,9 +70,10 @@ PHYSICS_PAIR = {"locator": "Profile", "typer": "Envelope"}
 SEQUENCE_STEPS = 1000  # the recurrent nets read the envelope decimated to about this many steps
 # At 100 Hz the envelope of the aliased band changes over tenths of a second: a 10 s window's
 # envelope is decimated to about this many steps: ten times fewer recurrent steps, from which
-# the paper's 500-unit LSTM learnt its fixed-condition task (sf, motion 1: 0.986 on a random
-# split by window, 0.971 on a time block, 0.986 on new runs), where from 1000 raw steps it
-# did not (0.21).
+# the paper's 500-unit LSTM learns its fixed-condition task (`benchmarks/bench_paper_lstm.py`,
+# sf, motion 1, 2026-12-18: 1.000 on a random split by window, 1.000 on a time block, 0.986 on
+# new runs at the paper budget; 1.000, 0.943, 0.993 with the paper's settings alone; WPT + SVM
+# 1.000, 1.000, 0.964), where from 1000 raw steps it did not (0.21).
 ALIASED_SEQUENCE_STEPS = 100
 
 
