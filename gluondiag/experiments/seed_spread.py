@@ -46,10 +46,11 @@ def seed_spread_section(ctx, report, stages: dict) -> None:
             name, dataset = ctx.dataset(preset, motion)
             results = [models[headline]] + [ctx.fit(stage, headline, name, dataset, seed=seed)
                                             for seed in seeds[1:]]
-            recalls, count, alarms = _spread(results, stage)
-            rows.append((f"{preset} m{motion}", headline, recalls,
-                         *(float(f(_recalls(results))) for f in (np.median, np.min, np.max)),
-                         count, published_accuracy(stage, preset, headline, motion), alarms))
+            recalls = _recalls(results)
+            rows.append((f"{preset} m{motion}", headline, _listed(recalls),
+                         float(np.median(recalls)), float(recalls.min()), float(recalls.max()),
+                         _at_level(recalls), published_accuracy(stage, preset, headline, motion),
+                         _most_alarms(results) if stage == 1 else "-"))
     report.table(["dataset", "model", "mean recall per seed", "median", "min", "max",
                   f"seeds ≥ {TABLE_LEVEL:g}", "paper", "most false alarms"], rows)
     report.text("Most false alarms: the highest share of healthy (Norm) test windows called "
@@ -76,8 +77,9 @@ def settings_alone_section(ctx, report, stages: dict) -> None:
         name, dataset = ctx.dataset(preset, motion)
         alone = [ctx.fit(1, headline, name, dataset, seed=seed, **PAPER_SETTINGS_ALONE)
                  for seed in seeds]
-        added = models[headline]
-        rows.append((f"{preset} m{motion}", *_spread(alone, 1), float(np.mean(added.recall)),
+        recalls, added = _recalls(alone), models[headline]
+        rows.append((f"{preset} m{motion}", _listed(recalls), _at_level(recalls),
+                     _most_alarms(alone), float(np.mean(added.recall)),
                      rate_cell(added.false_alarm_rate),
                      published_accuracy(1, preset, headline, motion)))
     report.table(["dataset", "settings alone: mean recall per seed", f"fits ≥ {TABLE_LEVEL:g}",
@@ -85,17 +87,23 @@ def settings_alone_section(ctx, report, stages: dict) -> None:
     ctx.timings["the paper's LSTM settings alone"] = time.perf_counter() - start
 
 
-def _spread(results: list, stage: int) -> tuple:
-    """(recalls as text, "k of n" at the tables' level, most false alarms) of some fits."""
-    recalls = _recalls(results)
-    alarms = max(r.false_alarm_rate for r in results)
-    return (", ".join(f"{r:.3f}" for r in recalls),
-            f"{int(np.sum(recalls >= TABLE_LEVEL))} of {len(recalls)}",
-            rate_cell(float(alarms)) if stage == 1 else "-")
-
-
 def _recalls(results: list) -> np.ndarray:
+    """The mean recall of each fit."""
     return np.array([float(np.mean(r.recall)) for r in results])
+
+
+def _listed(recalls: np.ndarray) -> str:
+    return ", ".join(f"{r:.3f}" for r in recalls)
+
+
+def _at_level(recalls: np.ndarray) -> str:
+    """How many of the fits reach the tables' level, as "k of n"."""
+    return f"{int(np.sum(recalls >= TABLE_LEVEL))} of {len(recalls)}"
+
+
+def _most_alarms(results: list):
+    """The highest false-alarm rate of some stage-1 fits, for a table."""
+    return rate_cell(float(np.max([r.false_alarm_rate for r in results])))
 
 
 def _table5_settings(stages: dict, model: str) -> str:
