@@ -21,7 +21,7 @@ Models: ``svm`` (WPT + SVM), ``lstm-raw`` (the paper's LSTM, 500 units, Adam lr 
 envelope decimated to 100 steps, with the paper budget's warm-up and best of two
 initialisations, ``zoo.PAPER_BUDGET_ADDITIONS``; ``lstm-envelope-alone`` without them).
 ``--init torch`` uses PyTorch's initialisation instead of Keras's. Accuracies, false-alarm
-rates (healthy test windows called faulty), epochs and fit times are printed and written to
+rates (healthy test windows called faulty), epochs and fit times are printed and added to
 ``--out/results.json``.
 """
 
@@ -39,7 +39,6 @@ from sklearn.pipeline import Pipeline
 from gluondiag.data import make_dataset
 from gluondiag.experiments import zoo
 from gluondiag.experiments.evaluation import false_alarm_rate
-from gluondiag.experiments.seed_spread import PAPER_SETTINGS_ALONE
 from gluondiag.features import SequenceScaler
 from gluondiag.nets import LSTMClassifier
 from gluondiag.nets.classifiers import LSTM_PAPER_SETTINGS
@@ -88,7 +87,7 @@ def model(name: str, init: str, seed: int):
     if name in ("lstm-envelope", "lstm-envelope-alone"):
         net = zoo.make_model(1, "LSTM", fs=100.0, n_steps=1000, budget="paper", seed=seed)
         net.set_params(**{f"lstm__{key}": value for key, value in settings.items()})
-        return net.set_params(**PAPER_SETTINGS_ALONE) if name.endswith("alone") else net
+        return net.set_params(**zoo.PAPER_SETTINGS_ALONE) if name.endswith("alone") else net
     raise ValueError(f"unknown model {name!r}")
 
 
@@ -130,10 +129,12 @@ def main() -> None:
                       "train": float(estimator.score(X_train, y_train)), "fit_s": fit_s,
                       "epochs": epochs(estimator)}
             results[f"{name} {split}"] = scores
-            print(f"{name:>14} {split:>8}: test {scores['test']:.3f}, false alarms "
+            print(f"{name:>19} {split:>8}: test {scores['test']:.3f}, false alarms "
                   f"{scores['false_alarms']:.3f}, train {scores['train']:.3f}, fit {fit_s:.0f} s"
                   f", epochs {scores['epochs']}", flush=True)
-    (args.out / "results.json").write_text(json.dumps(results, indent=2))
+    stored = args.out / "results.json"  # a run of other models adds to the stored results
+    earlier = json.loads(stored.read_text()) if stored.exists() else {}
+    stored.write_text(json.dumps(earlier | results, indent=2))
 
 
 if __name__ == "__main__":

@@ -6,16 +6,18 @@ import re
 
 import numpy as np
 import pytest
+from sklearn.base import clone
 
 from gluondiag import persist
 from gluondiag.cli import main
-from gluondiag.data import load as load_dataset
+from gluondiag.data import PAPER_CONDITIONS, load as load_dataset
 from gluondiag.experiments import DEMO_SCALES, PROTOCOLS, REPRODUCE_SCALES, zoo
 from gluondiag.experiments.demo import run_demo
 from gluondiag.experiments.evaluation import add_noise, count_parameters, fit_and_score
 from gluondiag.experiments.report import Report, markdown_table
 from gluondiag.experiments.reproduce import _Context, reproduce
 from gluondiag.experiments.seed_spread import seed_spread_sections
+from gluondiag.nets import LSTMClassifier
 
 REPORT_SECTIONS = (
     "Fig. 10 analogue", "Table 5 analogue", "Table 9 analogue", "Table 8 analogue",
@@ -76,6 +78,17 @@ def test_budgets_set_the_nets_training():
     assert (small_lstm.warmup_epochs, small_lstm.n_init) == (0, 1)
     rnn = zoo.make_model(1, "RNN", fs=100.0, budget="paper")[-1]
     assert (rnn.warmup_epochs, rnn.n_init) == (0, 1)
+
+
+def test_the_paper_settings_alone_undo_the_paper_budgets_lstm_additions_only():
+    paper = zoo.make_model(1, "LSTM", fs=100.0, budget="paper")
+    alone = clone(paper).set_params(**zoo.PAPER_SETTINGS_ALONE)[-1]
+    assert (alone.warmup_epochs, alone.n_init) == (0, 1)
+    assert (alone.module__hidden_size, alone.lr, alone.max_epochs) == (500, 0.01, 20)
+    before, after = paper[-1].get_params(), alone.get_params()
+    changed = {key for key in before.keys() & after.keys()
+               if "__" not in key and before[key] != after[key]}
+    assert changed == set(zoo.PAPER_BUDGET_ADDITIONS[LSTMClassifier])
 
 
 @pytest.mark.parametrize("args, match", [
@@ -174,14 +187,15 @@ def assert_settings_alone_rows(lines: list, n_seeds: int) -> list:
     recalls each, their count at the tables' level and the most false alarms among them."""
     start = lines.index("## The paper's LSTM settings alone") + 1
     assert "`warmup_epochs=0`, `n_init=1`" in lines[start + 1]  # tiny: no additions
-    end = next(k for k in range(start, len(lines)) if lines[k].startswith("## "))
+    end = next((k for k in range(start, len(lines)) if lines[k].startswith("## ")), len(lines))
     rows = [line.split("|")[1:-1] for line in lines[start:end] if re.match(r"\| [sm]f m", line)]
     assert [r[0].strip() for r in rows] == ["sf m1", "sf m2", "mf m1", "mf m2"]
     for row in rows:
-        recalls = [float(v) for v in row[1].split(",")]
-        assert len(recalls) == n_seeds and all(0 <= r <= 1 for r in recalls)
-        assert row[2].strip() == f"{sum(r >= 0.95 for r in recalls)} of {n_seeds}"
-        assert 0 <= float(row[3]) <= 1 and 0 <= float(row[5]) <= 1
+        for recalls_cell, count, alarms in (row[1:4], row[4:7]):
+            recalls = [float(v) for v in recalls_cell.split(",")]
+            assert len(recalls) == n_seeds and all(0 <= r <= 1 for r in recalls)
+            assert count.strip() == f"{sum(r >= 0.95 for r in recalls)} of {n_seeds}"
+            assert 0 <= float(alarms) <= 1
     return rows
 
 
@@ -212,7 +226,7 @@ def test_reproduce_under_the_paper_protocol_at_tiny_scale(tmp_path):
                      if line.startswith("| motion 1 |")][:7])  # Table 5, sf, motion 1
     assert float(rows[0][2].split(",")[0]) == pytest.approx(seed0, abs=1e-3)
     alone = assert_settings_alone_rows(lines, 3)
-    assert float(alone[0][4]) == pytest.approx(seed0, abs=1e-3)  # beside Table 5's fit
+    assert [row[4] for row in alone] == [row[2] for row in rows[:4]]  # beside the spread's fits
     assert "did not run" in text  # no weights file: the transfer row says why it is missing
     assert all((tmp_path / "paper" / "figures" / f"overlap_stage{k}.png").stat().st_size
                for k in (1, 2))
@@ -244,6 +258,9 @@ def assert_split_by_run_ladder(out, lines: list) -> None:
             train, test = dataset.train_test()
             assert dataset.protocol == "ours" and not set(train.groups) & set(test.groups)
             assert {run["noise_std"] for run in dataset.meta["runs"]} == {0.02}
+            if preset == "sf":  # the type of every faulty joint is the paper's (JF1)
+                assert {code for run in dataset.meta["runs"] for code in run["fault_types"]
+                        if code} == {PAPER_CONDITIONS.fault_type}
         faulty = fixed.defect_width[fixed.defect_width > 0]
         assert faulty.size and np.all(faulty == 0.5e-3)
         varied = widths.defect_width[widths.defect_width > 0]

@@ -37,7 +37,7 @@ TINY_ABLATION_ROWS = 2  # tiny only exercises the code
 _PAPER_CONDITIONS_BY_RUN = {
     "defect_width_m": (PAPER_CONDITIONS.defect_width_m,) * 2,
     "noise_std": (PAPER_CONDITIONS.noise_std,) * 2,
-    "fault_types": [PAPER_CONDITIONS.fault_type]}
+    "fault_types": (PAPER_CONDITIONS.fault_type,)}
 # Our protocol's split by run, from the paper's conditions towards ours one step at a time:
 # (row, dataset tag, make_dataset options); the last step, all of ours, is the report's row.
 SPLIT_BY_RUN = (
@@ -70,13 +70,14 @@ From the small scale up the paper's LSTM and DCNN train with its settings (Table
 500 LSTM units, Adam at lr 0.01, 20 epochs, batches of 50; DCNN Adam at lr 0.001, 15 epochs,
 batches of 20); the LSTM reads the envelope of the aliased resonance band (10-45 Hz),
 decimated to 100 steps per window, where the paper fed it normalised raw samples (from which
-it does not learn on our plant: 0.21 on a fixed-condition SF task that WPT + SVM solves).
+an LSTM did not learn on our plant: 0.21 on a fixed-condition SF task that WPT + SVM solves).
 Four things are ours (`gluondiag.experiments.zoo.PAPER_BUDGET_ADDITIONS`): the LSTM's
 learning rate rises to 0.01 over its first five epochs (without, half its fits on mf stayed
 at chance), and it trains from two initialisations, keeping the one with the lower loss on
 its validation split (one fit in five or six was still thrown off at lr 0.01); the DCNN is
 a compact DenseNet of three blocks of four layers (the paper's DenseNet121 is Table 8's),
-whose BatchNorm statistics are recomputed after training.
+whose BatchNorm statistics are recomputed after training. The section "The paper's LSTM
+settings alone" refits the LSTM without its two additions.
 """
 
 
@@ -164,7 +165,7 @@ def _ablation_section(ctx, report, stages) -> None:
                 "mean share of a test window's samples that a training window of its run "
                 "holds.")
     for stage, (preset, models) in PROBES.items():
-        # (row, overlap, (accuracy, false-alarm rate) per model, at the paper's conditions?)
+        # (row, overlap, (accuracy, false-alarm rate) per model, on the overlap figure?)
         rows = [("paper protocol (its test split)", _mean_overlap(ctx.dataset(preset, 1)[1]),
                  [_scores(stages[stage][preset, 1][m]) for m in models], True)]
         ablation = [a for a in ABLATION if stage in a[2]]
@@ -187,8 +188,8 @@ def _ablation_section(ctx, report, stages) -> None:
                       for m in models], False))
         for row, tag, options in SPLIT_BY_RUN:
             name, dataset = ctx.dataset(preset, 1, protocol="ours", tag=tag, **options)
-            rows.append((row, 0.0, [_scores(ctx.fit(stage, m, name, dataset)) for m in models],
-                         False))
+            rows.append((row, _mean_overlap(dataset),
+                         [_scores(ctx.fit(stage, m, name, dataset)) for m in models], False))
         rows.append(("our protocol (split by run, varied conditions)", 0.0,
                      [_scores(stages["ours"][preset, m]) for m in models], False))
         report.text(f"**Stage {stage}: {preset}, motion 1**")

@@ -106,8 +106,8 @@ def reproduce(out, scale: str = "small", *, protocol: str = "ours", seed: int = 
     protocol : {"ours", "paper"}, default="ours"
         ``ours``: splits by run at varied conditions, and the sections beyond the paper.
         ``paper``: the paper's protocol (:mod:`gluondiag.data.protocols`), its tables beside
-        the paper's, the leakage probe, the same models under ours, and the ablation
-        (:mod:`gluondiag.experiments.paper_protocol`).
+        the paper's, its LSTM with the paper's settings alone, the leakage probe, the same
+        models under ours, and the ablation (:mod:`gluondiag.experiments.paper_protocol`).
     seed : int, default=0
         Seed of the datasets and the models.
     n_jobs : int or None, default=None

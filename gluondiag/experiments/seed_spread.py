@@ -18,11 +18,11 @@ import numpy as np
 
 from .evaluation import rate_cell
 from .paper_results import published_accuracy
-from .zoo import PAPER_PAIR
+from .zoo import PAPER_PAIR, PAPER_SETTINGS_ALONE
 
 HEADLINES = {1: PAPER_PAIR["locator"], 2: PAPER_PAIR["typer"]}
-PAPER_SETTINGS_ALONE = {"lstm__warmup_epochs": 0, "lstm__n_init": 1}
-"""What takes the paper budget's LSTM back to the paper's settings (Table 4) alone."""
+SEEDS = "seeds"
+"""Key of ``stages`` under which the spread keeps its fits: (stage, preset, motion) -> list."""
 TABLE_LEVEL = 0.95
 """The level of the paper's Tables 5 and 9 that the spread is held against (mean recall)."""
 
@@ -46,6 +46,7 @@ def seed_spread_section(ctx, report, stages: dict) -> None:
             name, dataset = ctx.dataset(preset, motion)
             results = [models[headline]] + [ctx.fit(stage, headline, name, dataset, seed=seed)
                                             for seed in seeds[1:]]
+            stages.setdefault(SEEDS, {})[stage, preset, motion] = results
             recalls = _recalls(results)
             rows.append((f"{preset} m{motion}", headline, _listed(recalls),
                          float(np.median(recalls)), float(recalls.min()), float(recalls.max()),
@@ -61,7 +62,8 @@ def seed_spread_section(ctx, report, stages: dict) -> None:
 
 def settings_alone_section(ctx, report, stages: dict) -> None:
     """Refit Table 5's LSTM on each of its datasets with the paper's settings alone, once per
-    model seed, and write its scores beside those of the paper budget's fit."""
+    model seed, and write its scores beside those of the paper budget's fits with the same
+    seeds (Table 5's, and the spread's where it ran before)."""
     start = time.perf_counter()
     seeds = [ctx.seed + k for k in range(ctx.model_seeds)]
     headline = HEADLINES[1]
@@ -69,21 +71,25 @@ def settings_alone_section(ctx, report, stages: dict) -> None:
     report.text(
         f"Table 5's LSTM refitted with the paper's settings alone (Table 4: Adam at lr 0.01 "
         f"from the first batch, one initialisation; model seeds {', '.join(map(str, seeds))}), "
-        f"beside the fit of Table 5 ({_table5_settings(stages, headline)}; "
-        f"`gluondiag.experiments.zoo.PAPER_BUDGET_ADDITIONS`). Mean recall on the test split; "
-        f"fits at the level of the paper's tables (≥ {TABLE_LEVEL:g}).")
+        f"beside its fits with the paper budget's additions (here "
+        f"{_table5_settings(stages, headline)}; "
+        f"`gluondiag.experiments.zoo.PAPER_BUDGET_ADDITIONS`) and the same seeds: Table 5's "
+        f"fit, and the spread's above where it ran. Mean recall on the test split; "
+        f"fits at the level of the paper's tables (≥ {TABLE_LEVEL:g}); the most false alarms "
+        f"over the fits.")
     rows = []
     for (preset, motion), models in stages[1].items():
         name, dataset = ctx.dataset(preset, motion)
         alone = [ctx.fit(1, headline, name, dataset, seed=seed, **PAPER_SETTINGS_ALONE)
                  for seed in seeds]
-        recalls, added = _recalls(alone), models[headline]
-        rows.append((f"{preset} m{motion}", _listed(recalls), _at_level(recalls),
-                     _most_alarms(alone), float(np.mean(added.recall)),
-                     rate_cell(added.false_alarm_rate),
+        added = stages.get(SEEDS, {}).get((1, preset, motion), [models[headline]])
+        rows.append((f"{preset} m{motion}",
+                     *(cell for fits in (alone, added) for cell in (
+                         _listed(_recalls(fits)), _at_level(_recalls(fits)), _most_alarms(fits))),
                      published_accuracy(1, preset, headline, motion)))
     report.table(["dataset", "settings alone: mean recall per seed", f"fits ≥ {TABLE_LEVEL:g}",
-                  "most false alarms", "Table 5's fit", "its false alarms", "paper"], rows)
+                  "most false alarms", "with the additions: mean recall per seed",
+                  f"fits ≥ {TABLE_LEVEL:g}", "most false alarms", "paper"], rows)
     ctx.timings["the paper's LSTM settings alone"] = time.perf_counter() - start
 
 
@@ -93,6 +99,7 @@ def _recalls(results: list) -> np.ndarray:
 
 
 def _listed(recalls: np.ndarray) -> str:
+    """The recalls as text, in seed order."""
     return ", ".join(f"{r:.3f}" for r in recalls)
 
 

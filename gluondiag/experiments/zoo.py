@@ -66,6 +66,10 @@ PAPER_BUDGET_ADDITIONS = {
     DCNNClassifier: {"module__growth_rate": 12, "module__block_layers": (4, 4, 4),
                      "batchnorm_statistics": "precise"},
 }
+PAPER_SETTINGS_ALONE = {f"lstm__{name}": LSTMClassifier().get_params()[name]
+                        for name in PAPER_BUDGET_ADDITIONS[LSTMClassifier]}
+"""``set_params`` of the paper budget's LSTM that take it back to the paper's settings alone:
+the defaults of what ``PAPER_BUDGET_ADDITIONS`` adds (no warm-up, one initialisation)."""
 PHYSICS_PAIR = {"locator": "Profile", "typer": "Envelope"}
 SEQUENCE_STEPS = 1000  # the recurrent nets read the envelope decimated to about this many steps
 # At 100 Hz the envelope of the aliased band changes over tenths of a second: a 10 s window's
@@ -73,7 +77,8 @@ SEQUENCE_STEPS = 1000  # the recurrent nets read the envelope decimated to about
 # the paper's 500-unit LSTM learns its fixed-condition task (`benchmarks/bench_paper_lstm.py`,
 # sf, motion 1, 2026-12-18: 1.000 on a random split by window, 1.000 on a time block, 0.986 on
 # new runs at the paper budget; 1.000, 0.943, 0.993 with the paper's settings alone; WPT + SVM
-# 1.000, 1.000, 0.964), where from 1000 raw steps it did not (0.21).
+# 1.000, 1.000, 0.964), where from 1000 standardised raw steps an LSTM of 64 units did not
+# (0.21 on the random split, training 0.80; 2026-12-16).
 ALIASED_SEQUENCE_STEPS = 100
 
 
