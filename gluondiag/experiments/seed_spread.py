@@ -31,7 +31,7 @@ def seed_spread_section(ctx, report, stages: dict) -> None:
     """Refit the headline nets of ``stages`` (stage -> {(preset, motion): {model: Result}})
     with the seeds after ``ctx.seed`` up to ``ctx.model_seeds`` in all, and write the table."""
     start = time.perf_counter()
-    seeds = [ctx.seed + k for k in range(ctx.model_seeds)]
+    seeds = _seeds(ctx)
     report.heading("The headline nets over model seeds")
     report.text(
         f"Each of the paper's headline nets refitted on the same datasets with model seeds "
@@ -65,7 +65,7 @@ def settings_alone_section(ctx, report, stages: dict) -> None:
     model seed, and write its scores beside those of the paper budget's fits with the same
     seeds (Table 5's, and the spread's where it ran before)."""
     start = time.perf_counter()
-    seeds = [ctx.seed + k for k in range(ctx.model_seeds)]
+    seeds = _seeds(ctx)
     headline = HEADLINES[1]
     report.heading("The paper's LSTM settings alone")
     report.text(
@@ -83,14 +83,23 @@ def settings_alone_section(ctx, report, stages: dict) -> None:
         alone = [ctx.fit(1, headline, name, dataset, seed=seed, **PAPER_SETTINGS_ALONE)
                  for seed in seeds]
         added = stages.get(SEEDS, {}).get((1, preset, motion), [models[headline]])
-        rows.append((f"{preset} m{motion}",
-                     *(cell for fits in (alone, added) for cell in (
-                         _listed(_recalls(fits)), _at_level(_recalls(fits)), _most_alarms(fits))),
+        rows.append((f"{preset} m{motion}", *_fits_cells(alone), *_fits_cells(added),
                      published_accuracy(1, preset, headline, motion)))
     report.table(["dataset", "settings alone: mean recall per seed", f"fits ≥ {TABLE_LEVEL:g}",
                   "most false alarms", "with the additions: mean recall per seed",
                   f"fits ≥ {TABLE_LEVEL:g}", "most false alarms", "paper"], rows)
     ctx.timings["the paper's LSTM settings alone"] = time.perf_counter() - start
+
+
+def _seeds(ctx) -> list:
+    """The model seeds of the run: ``ctx.seed`` and the ``ctx.model_seeds - 1`` after it."""
+    return [ctx.seed + k for k in range(ctx.model_seeds)]
+
+
+def _fits_cells(results: list) -> tuple:
+    """(recalls, count at the tables' level, most false alarms) of some stage-1 fits."""
+    recalls = _recalls(results)
+    return _listed(recalls), _at_level(recalls), _most_alarms(results)
 
 
 def _recalls(results: list) -> np.ndarray:

@@ -78,7 +78,7 @@ SEQUENCE_STEPS = 1000  # the recurrent nets read the envelope decimated to about
 # sf, motion 1, 2026-12-18: 1.000 on a random split by window, 1.000 on a time block, 0.986 on
 # new runs at the paper budget; 1.000, 0.943, 0.993 with the paper's settings alone; WPT + SVM
 # 1.000, 1.000, 0.964), where from 1000 standardised raw steps an LSTM of 64 units did not
-# (0.21 on the random split, training 0.80; 2026-12-16).
+# (0.21 on the random split, training 0.80; an earlier session, 2-core Xeon).
 ALIASED_SEQUENCE_STEPS = 100
 
 
