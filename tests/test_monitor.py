@@ -85,9 +85,11 @@ def test_updates_come_every_hop_with_six_states_and_the_latency(artifact):
         assert set(update.names) <= {fault.short for fault in labels.FAULT_TYPES}
         assert 0 < update.latency_ms < 1000 and update.step_ms > 0
         assert update.truth.tolist() == list(joint_faults(3 if update.time >= ONSET_S else 0))
-    # the model is tiny but the fault is plain: healthy before the onset, found after it
-    assert all(u.names[JOINT - 1] == "Norm" for u in updates if u.time < ONSET_S)
-    assert all(u.names[JOINT - 1] == "OFY" for u in updates if u.time >= ONSET_S + 0.1)
+    # the model is tiny but the fault is plain: every joint healthy before the onset, the
+    # faulty one found with its type after it (once a window holds the fault), no other
+    faulty = ["OFY" if j == JOINT else "Norm" for j in range(1, 7)]
+    assert [u.names for u in updates if u.time < ONSET_S] == [["Norm"] * 6] * 4
+    assert [u.names for u in updates if u.time >= ONSET_S + 0.1] == [faulty] * 5
 
 
 def test_realtime_paces_each_diagnosis_at_its_simulated_time(model):

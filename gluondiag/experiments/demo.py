@@ -115,8 +115,7 @@ def run_demo(out="gluondiag-demo", *, scale: str = "small", seed: int = 0,
                   groups=train.groups)
     predicted = diagnoser.predict(test.X)
     scores = _scores(diagnoser, predicted, test)
-    log("   held-out runs, each window alone: " + ", ".join(
-        f"{name} {value:.3f}" for name, value in scores.items() if name != "width_mae_mm"))
+    log("   held-out runs, each window alone: " + _scores_text(scores))
     if scores.get("width_mae_mm") is not None:
         log(f"   defect width: mean absolute error {scores['width_mae_mm']:.3f} mm")
     model_path = out / "model.zip"
@@ -158,10 +157,19 @@ def _scores(diagnoser, predicted, test) -> dict:
     width, _ = diagnoser.predict_width(test.X)
     found = (predicted > 0) & (test.y > 0)
     error = 1e3 * np.abs(width[found] - test.defect_width[found])
-    return {"per_joint_accuracy": scores["joint"], "exact_match": scores["exact_match"],
-            "false_alarm_rate": scores["false_alarm_rate"],
-            "detection_rate": scores["detection_rate"], "type_right": scores["stage2"],
-            "width_mae_mm": float(error.mean()) if error.size else None}
+    named = {"per_joint_accuracy": scores["joint"], "exact_match": scores["exact_match"],
+             "false_alarm_rate": scores["false_alarm_rate"],
+             "detection_rate": scores["detection_rate"], "type_right": scores["stage2"],
+             "width_mae_mm": float(error.mean()) if error.size else None}
+    # undefined (no healthy or no detected faulty joint): None, saved as null
+    return {name: None if value is None or np.isnan(value) else value
+            for name, value in named.items()}
+
+
+def _scores_text(scores: dict) -> str:
+    """The held-out scores but the width error, ``n/a`` where undefined."""
+    return ", ".join(f"{name} {'n/a' if value is None else f'{value:.3f}'}"
+                     for name, value in scores.items() if name != "width_mae_mm")
 
 
 def _held_out_scenario(meta: dict, seed: int, cycles: int, faults: str, taken=()):
