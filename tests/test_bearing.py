@@ -2,6 +2,7 @@
 
 import math
 
+import hertz_helpers
 import numpy as np
 import pytest
 
@@ -64,20 +65,29 @@ def test_contact_angle_enters_through_cos():
     assert angled.bpfi_ratio == pytest.approx(4.5 * (1 + gamma))
 
 
+WIDTHS_M = (0.2e-3, 0.5e-3, 1.0e-3)  # where Eq. 12's arc and chord readings agree to 0.7 %
+
+
 def test_defect_deformation_at_half_a_millimetre():
     # Sagitta form of Eq. 12: δ = (d_b/2)(1 − cos(w/d_b)) ± (d/2)(1 − cos(w/d)).
     assert defect_deformation("inner") == pytest.approx(9.8785e-6, rel=1e-4)
     assert defect_deformation("outer") == pytest.approx(6.5386e-6, rel=1e-4)
+    for race in ("inner", "outer"):  # the chord sagittas of the geometry
+        assert defect_deformation(race, WIDTHS_M) == pytest.approx(
+            hertz_helpers.deformation(race, np.array(WIDTHS_M)), rel=7e-3)
 
 
 def test_si_impact_forces():
-    # Consistent SI: P = K δ^1.5 with Hamrock–Brewe curvature sums (concave outer race).
+    # Consistent SI, concave outer race: the exact Hertz ellipse gives 449.0 N and 786.3 N;
+    # the Hamrock–Brewe approximations used here 446.98 N and 795.01 N.
+    assert hertz_helpers.hertz_force("outer", hertz_helpers.deformation("outer", 0.5e-3)) == \
+        pytest.approx(449.0, abs=0.1)
     assert defect_impact_force("outer") == pytest.approx(446.98, abs=0.01)
     assert defect_impact_force("inner") == pytest.approx(795.01, abs=0.01)
     for race in ("inner", "outer"):
-        assert defect_impact_force(race) == pytest.approx(
-            contact_stiffness(race) * defect_deformation(race) ** 1.5
-        )
+        exact = [hertz_helpers.hertz_force(race, hertz_helpers.deformation(race, w))
+                 for w in WIDTHS_M]
+        assert defect_impact_force(race, WIDTHS_M) == pytest.approx(exact, rel=0.015)
 
 
 def test_paper_convention_reproduces_the_papers_forces():
@@ -85,9 +95,10 @@ def test_paper_convention_reproduces_the_papers_forces():
     # lengths in mm (so kN, printed as N) and with the outer raceway given a convex curvature.
     assert defect_impact_force("outer", convention="paper") == pytest.approx(0.4311, abs=5e-5)
     assert defect_impact_force("inner", convention="paper") == pytest.approx(0.7950, abs=5e-5)
-    assert defect_impact_force("inner", convention="paper") == pytest.approx(
-        1e-3 * defect_impact_force("inner")
-    )
+    for race, paper in (("outer", 0.4311), ("inner", 0.7950)):  # the exact ellipse, same slips
+        assert hertz_helpers.paper_force(race, 0.5e-3) == pytest.approx(paper, rel=0.015)
+        assert defect_impact_force(race, WIDTHS_M, convention="paper") == pytest.approx(
+            [hertz_helpers.paper_force(race, w) for w in WIDTHS_M], rel=0.015)
 
 
 def test_impact_force_is_vectorised_and_grows_with_width():

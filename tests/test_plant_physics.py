@@ -1,30 +1,32 @@
 """The plant's physics, on constant-speed runs of joint 3 (paper Section 3, DESIGN §3)."""
 
+import re
+
+import hertz_helpers
 import numpy as np
 import pytest
+from fmpy import read_model_description
+from scipy.integrate import solve_ivp
+from scipy.linalg import solve_continuous_lyapunov
 
 from gluondiag import bearing
 from gluondiag.features import squared_envelope_spectrum
 from gluondiag.plant import Scenario, simulate
-from gluondiag.plant.modelica_data import bearing_constants
 from gluondiag.robot import GLUON_6L3, constant_speed, from_waypoints
-from plant_helpers import HOUSING_BAND_HZ, vibration_rms
+from plant_helpers import FMU_PATH, HOUSING_BAND_HZ, MODELICA_DIR, vibration_rms
 
 JOINT, SPEED = 3, 1.5  # rad/s: shaft frequency 23.9 Hz
 POSE = np.deg2rad([0.0, 30.0, -60.0, 0.0, 30.0, 0.0])
-SHAFT_HZ = GLUON_6L3.links[JOINT - 1].gear_ratio * SPEED / (2 * np.pi)
+GEAR = GLUON_6L3.links[JOINT - 1].gear_ratio
+SHAFT_HZ = GEAR * SPEED / (2 * np.pi)
 SETTLE = 2000  # samples dropped at the start (first impacts, filter transients)
 
 
 @pytest.fixture(scope="module")
 def runs():
     trajectory = constant_speed(JOINT, SPEED, 2.0, fs=1000.0, pose=POSE)
-    out = {}
-    for fault in (0, 1, 3):
-        faults = [0] * 6
-        faults[JOINT - 1] = fault
-        out[fault] = simulate(Scenario(motion=trajectory, faults=tuple(faults), seed=4))
-    return out
+    return {fault: simulate(Scenario(motion=trajectory, faults=_faults(fault), seed=4))
+            for fault in (0, 1, 3)}
 
 
 def _spectrum(signals):
@@ -79,22 +81,106 @@ def test_impacts_stop_when_the_joint_stops():
     end = POSE.copy()
     end[JOINT - 1] += 1.5
     trajectory = from_waypoints([0.0, 1.2, 2.4], [start, end, end], fs=1000.0)
-    faults = [0] * 6
-    faults[JOINT - 1] = 3
-    signals = simulate(Scenario(motion=trajectory, faults=tuple(faults), seed=5, noise_std=0.0,
+    signals = simulate(Scenario(motion=trajectory, faults=_faults(3), seed=5, noise_std=0.0,
                                 parameters={"bearings.background": 0.0}))
     moving = vibration_rms(signals.acc[3000:11000], signals.fs)[JOINT - 1]
     stopped = vibration_rms(signals.acc[14000:], signals.fs)[JOINT - 1]
     assert moving > 0.01 and stopped < 1e-3 * moving
 
 
-def test_impact_forces_are_the_papers_hertz_values():
-    """The plant's impact amplitude K δ(w)^1.5 reproduces P_o = 0.4311 N, P_i = 0.7950 N."""
-    constants = {name: value for name, value, _, _ in bearing_constants()}
+def test_the_modelica_constants_give_the_papers_hertz_forces():
+    """The plant's impact amplitude K δ(w)^1.5, its constants read from the Modelica source and δ
+    from the geometry, is the paper's P_o = 0.4311 N, P_i = 0.7950 N (its convention)."""
+    source = (MODELICA_DIR / "GluonRobot" / "Gluon6L3Data.mo").read_text()
+
+    def constant(name):
+        return float(re.search(rf"Real {name}\(.*?\) = ([^ ]+) ", source)[1])
+
+    assert constant("ball_radius") == pytest.approx(hertz_helpers.BALL_DIAMETER / 2)
     for race, paper in (("outer", 0.4311), ("inner", 0.7950)):
-        stiffness = constants[f"{race}_contact_stiffness"]
-        delta = bearing.defect_deformation(race, 0.5e-3)
-        assert stiffness * delta**1.5 == pytest.approx(paper, abs=5e-5)
-        for width in (0.2e-3, 1e-3, 2e-3):
-            expected = bearing.defect_impact_force(race, width, convention="paper")
-            assert stiffness * bearing.defect_deformation(race, width) ** 1.5 == pytest.approx(expected)
+        assert constant(f"{race}_race_radius") == pytest.approx(hertz_helpers.raceway_radius(race))
+        widths = np.array([0.2e-3, 0.5e-3, 1e-3])
+        force = constant(f"{race}_contact_stiffness") * hertz_helpers.deformation(race, widths)**1.5
+        assert force[1] == pytest.approx(paper, rel=5e-3)
+        assert force == pytest.approx(hertz_helpers.paper_force(race, widths), rel=0.015)
+
+
+# One housing alone with its sensor axis a principal axis: a one-mass oscillator driven by the
+# bearing's Y force only, every impact of the same size and the impacts periodic.
+HOUSING_ALONE = {"housings.coupling": 0.0, "housings.axis_angle": 0.0, "housings.f2_ratio": 1.0,
+                 "bearings.spread": 0.0, "bearings.slip": 0.0, "bearings.background": 0.0}
+IMPACT_FS = 50_000.0  # the FMU's fast step
+SLOW = 0.7  # rad/s: impacts 17 ms (IF) or 25 ms (OF) apart, each ringing down in ~10 ms
+
+
+def unit_impact_energy() -> float:
+    """∫ a² dt [m²/s³] of the FMU's joint-3 housing (its own parameters) after an impact of
+    1 N: m ÿ + c ẏ + k y = 16 s² (1 − s)², s = t/τ < 1, from rest."""
+    start = {v.name: float(v.start) for v in read_model_description(str(FMU_PATH)).modelVariables
+             if v.causality == "parameter"}
+    mass, tau = start[f"housings.mass[{JOINT}]"], start["bearings.impact_duration"]
+    omega = 2 * np.pi * start[f"housings.f1[{JOINT}]"]
+    k, c = mass * omega**2, 2 * start["housings.zeta"] * mass * omega
+    system = np.array([[0.0, 1.0], [-k / mass, -c / mass]])
+
+    def during_pulse(t, state):  # y, v and the running integral of a²
+        s = t / tau
+        a = (16 * s**2 * (1 - s) ** 2 - k * state[0] - c * state[1]) / mass
+        return [state[1], a, a * a]
+
+    pulse = solve_ivp(during_pulse, (0.0, tau), [0.0, 0.0, 0.0], method="DOP853", rtol=1e-11,
+                      atol=1e-30).y[:, -1]
+    # the free ringing after it: ∫ (C x)² dt = x' W x with A'W + WA = −C'C
+    output = system[1:]
+    gramian = solve_continuous_lyapunov(system.T, -output.T @ output)
+    return pulse[2] + pulse[:2] @ gramian @ pulse[:2]
+
+
+def measured_impact_force(code: int, width: float) -> float:
+    """Joint 3's impact force [N] read off the FMU's accelerometer: each impact's vibration
+    energy over that of a 1 N impact. An inner-race impact is weighted by the load zone and
+    turned with the shaft, ½(1 + cos θ) cos θ on Y, θ the shaft angle up to a fitted phase."""
+    trajectory = constant_speed(JOINT, SLOW, 1.0, fs=1000.0, pose=POSE)
+    faulty, healthy = (simulate(Scenario(motion=trajectory, faults=_faults(c), defect_width=width,
+                                         noise_std=0.0, seed=4, fs=IMPACT_FS,
+                                         parameters=HOUSING_ALONE)) for c in (code, 0))
+    vibration = faulty.acc[:, JOINT - 1] - healthy.acc[:, JOINT - 1]  # less the rigid body's
+    rate = (bearing.bpfi if code == 1 else bearing.bpfo)(GEAR * SLOW / (2 * np.pi))  # [Hz]
+    starts = _impact_starts(vibration, IMPACT_FS / rate)
+    energy = np.add.reduceat(vibration**2, starts)[:-1] / IMPACT_FS  # whole impacts only
+    amplitude = np.sqrt(energy / unit_impact_energy())[:, None]
+    if code == 1:
+        theta = GEAR * faulty.q[starts[:-1], JOINT - 1][:, None] + np.linspace(0, 2 * np.pi, 3600)
+        weight = np.abs(0.5 * (1 + np.cos(theta)) * np.cos(theta))
+    else:
+        weight = np.ones_like(amplitude)
+    scale = (amplitude * weight).sum(0) / (weight**2).sum(0)  # least squares at each phase
+    return float(scale[np.argmin(((amplitude - scale * weight) ** 2).sum(0))])
+
+
+def _impact_starts(vibration, nominal_period: float) -> np.ndarray:
+    """Sample indices just before every impact, quiet ones too: the loud impacts' onsets
+    fitted by a period and a phase."""
+    loud = np.abs(vibration) > 0.05 * np.abs(vibration).max()
+    rises = np.flatnonzero(loud & ~np.roll(loud, 1))
+    onsets = rises[np.diff(rises, prepend=-len(vibration)) > nominal_period / 3]
+    period, first = np.polyfit(np.round((onsets - onsets[0]) / nominal_period), onsets, 1)
+    starts = np.round(first % period + period * np.arange(len(vibration) // period) - 5)
+    return starts[(starts >= 0) & (starts < len(vibration))].astype(int)
+
+
+@pytest.mark.parametrize("code, width, paper", [(3, 0.5e-3, 0.4311), (1, 0.5e-3, 0.7950),
+                                                (3, 1e-3, None)])
+def test_the_fmus_impacts_carry_the_hertz_force(code, width, paper):
+    """The FMU's own output: the impact force its accelerometer shows is the paper's at
+    0.5 mm, and the independent Hertz solution's (paper convention) at 1 mm."""
+    race = "inner" if code == 1 else "outer"
+    expected = paper or hertz_helpers.paper_force(race, width)
+    assert measured_impact_force(code, width) == pytest.approx(expected,
+                                                               rel=0.01 if paper else 0.015)
+
+
+def _faults(code: int) -> tuple:
+    faults = [0] * 6
+    faults[JOINT - 1] = code
+    return tuple(faults)
