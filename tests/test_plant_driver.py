@@ -6,8 +6,9 @@ from fmpy.util import read_csv
 
 from gluondiag.cli import main
 from gluondiag.plant import FMUError, Scenario, build_fmu, simulate
-from gluondiag.plant.driver import Cosimulation
+from gluondiag.plant.driver import OUTPUT_GROUPS, Cosimulation
 from gluondiag.robot import actuator_torque, constant_speed, motion
+from plant_helpers import vibration_rms
 
 
 @pytest.fixture(scope="module")
@@ -42,7 +43,7 @@ def test_blocks_into_a_given_buffer_continue_the_run(short_run):
 
 def test_simulate_takes_the_samples_of_one_block_in_blocks_of_its_own():
     """simulate copies its groups out of blocks of SIMULATE_BLOCK samples; the last is short."""
-    from gluondiag.plant.driver import OUTPUT_GROUPS, SIMULATE_BLOCK
+    from gluondiag.plant.driver import SIMULATE_BLOCK
 
     scenario = Scenario(motion=1, duration=(2 * SIMULATE_BLOCK + 37) / 10_000, faults="2=IF")
     signals = simulate(scenario)
@@ -149,8 +150,14 @@ def test_cli_build_fmu_writes_a_valid_fmu(tmp_path, capsys):
     assert steps[0].startswith("  generating the Modelica constants (") and len(steps) == 6
     assert steps[-1].startswith(f"built {out} in ")
     assert validate_fmu(str(out)) == []
-    signals = simulate(Scenario(duration=0.2), fmu_path=out)
-    assert np.all(np.isfinite(signals.acc))
+    # the samples of the committed FMU: a change of the physics in modelica/ or of the
+    # generator that still compiles fails here until the FMU is rebuilt
+    scenario = Scenario(motion=2, duration=0.2, faults=(1, 2, 3, 4, 5, 0), seed=3)
+    rebuilt, committed = simulate(scenario, fmu_path=out), simulate(scenario)
+    assert vibration_rms(committed.acc, committed.fs).min() > 0.01
+    for group in OUTPUT_GROUPS:
+        np.testing.assert_allclose(getattr(rebuilt, group), getattr(committed, group),
+                                   rtol=1e-9, atol=1e-12, err_msg=group)
     again = build_fmu(output=tmp_path / "again" / "rebuilt.fmu")  # reproducible: the same bytes
     assert again.path.read_bytes() == out.read_bytes()
     assert capsys.readouterr().out == ""  # the API logs only when given log=
