@@ -18,8 +18,12 @@ def _compare(scenario):
     return relative, np.abs(signals.q - q).max(), signals
 
 
-def test_fmu_matches_a_4x_finer_single_rate_solution():
-    scenario = Scenario(motion=2, duration=0.4, faults=(1, 3, 2, 4, 5, 1), seed=2)
+@pytest.mark.parametrize("motion_id, duration", [
+    (2, 0.4),
+    (1, 0.8),  # joints 1 and 2 start from rest: impacts at near-zero shaft speed
+])
+def test_fmu_matches_a_4x_finer_single_rate_solution(motion_id, duration):
+    scenario = Scenario(motion=motion_id, duration=duration, faults=(1, 3, 2, 4, 5, 1), seed=2)
     relative, q_error, signals = _compare(scenario)
     assert vibration_rms(signals.acc, signals.fs).max() > 0.02  # impacts did ring
     assert relative.max() <= 0.01
