@@ -138,8 +138,16 @@ def make_dataset(preset: str, *, out, motion: int = 1, scale: str = "small", see
 
     Examples
     --------
-    >>> ds = make_dataset("sf", out="data/sf_m1", scale="tiny", progress=False)  # doctest: +SKIP
-    >>> train, test = ds.train_test()                                             # doctest: +SKIP
+    >>> import tempfile
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> ds = make_dataset("sf", out=folder.name, scale="tiny", sampling="paper", window=200,
+    ...                   stride=50, progress=False)  # 2 s windows of the paper's 100 Hz
+    >>> train, test = ds.train_test()  # split by simulated run
+    >>> len(train), len(test), train.X.shape[1:], ds.channels[:2]
+    (14, 7, (200, 12), ('acc[1]', 'acc[2]'))
+    >>> sorted(set(test.y_label)) == list(ds.meta["labels"])  # every label held out
+    True
+    >>> folder.cleanup()
     """
     spec = get_preset(preset)
     label_names = spec.select_labels(labels)

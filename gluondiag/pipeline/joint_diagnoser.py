@@ -136,11 +136,20 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
 
     Examples
     --------
-    >>> from gluondiag.data import load                                 # doctest: +SKIP
-    >>> train, test = load("data/sf_m1").train_test()                   # doctest: +SKIP
-    >>> model = JointDiagnoser(fs=10_000.0).fit(                        # doctest: +SKIP
+    >>> import tempfile
+    >>> from gluondiag.data import make_dataset
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> data = make_dataset("sf", out=folder.name, scale="tiny", sampling="cycle",
+    ...                     window=40_000, stride=10_000, progress=False, seed=1)
+    >>> train, test = data.train_test()  # 4 s windows at 10 kHz, accelerometers and angles
+    >>> model = JointDiagnoser(fs=10_000.0).fit(
     ...     train.X, train.y, defect_width=train.defect_width, groups=train.groups)
-    >>> model.predict(test.X[:1]), model.predict_width(test.X[:1])      # doctest: +SKIP
+    >>> model.predict(test.X).shape, model.predict_width(test.X)[0].shape  # per window, joint
+    ((7, 6), (7, 6))
+    >>> scores = model.stage_scores(test.X, test.y)  # held-out runs, each window alone
+    >>> scores["detection_rate"] > 0.8, scores["false_alarm_rate"] < 0.05
+    (True, True)
+    >>> folder.cleanup()
     """
 
     def __init__(self, fs, *, channels=layouts.WITH_ANGLES, false_alarm_rate=0.01,
