@@ -365,9 +365,12 @@ def diagnose_run(model, acc, fs: float, stride: int | None = None, *, q=None) ->
 
     Examples
     --------
-    >>> from gluondiag.plant import Scenario, simulate
-    >>> run = simulate(Scenario(motion=1, cycles=6, faults="3=IF"))  # doctest: +SKIP
-    >>> print(diagnose_run("model.zip", run.acc, run.fs, q=run.q).describe(truth="3=IF"))  # doctest: +SKIP
+    With ``model.zip`` from ``gluondiag train`` (``tests/test_cli_models.py`` diagnoses runs
+    so with tiny models), six cycles of motion 1 with an inner-race defect at joint 3::
+
+        from gluondiag.plant import Scenario, simulate
+        run = simulate(Scenario(motion=1, cycles=6, faults="3=IF"))
+        print(diagnose_run("model.zip", run.acc, run.fs, q=run.q).describe(truth="3=IF"))
     """
     spec = input_spec(model)
     _check_all_joints(spec)

@@ -132,10 +132,13 @@ def monitor(model, scenario: Scenario, *, hop: float = DEFAULT_HOP_S, realtime: 
 
     Examples
     --------
-    >>> from gluondiag.plant import Scenario
-    >>> run = Scenario(motion=1, duration=4.0, faults="3=IF", fault_onset=2.0)
-    >>> for update in monitor("model.zip", run):  # doctest: +SKIP
-    ...     print(f"{update.time:5.2f} s", *update.names, f"{update.latency_ms:.1f} ms")
+    With ``model.zip`` from ``gluondiag train`` (``tests/test_monitor.py`` monitors runs so
+    with a tiny model), a defect at joint 3 that appears after 2 s::
+
+        from gluondiag.plant import Scenario
+        run = Scenario(motion=1, duration=4.0, faults="3=IF", fault_onset=2.0)
+        for update in monitor("model.zip", run):
+            print(f"{update.time:5.2f} s", *update.names, f"{update.latency_ms:.1f} ms")
     """
     expected = model_input(model)
     duration, fs = scenario.total_duration(), float(scenario.fs)

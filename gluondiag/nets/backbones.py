@@ -45,11 +45,11 @@ class TorchvisionBackbone(nn.Module):
 
     Examples
     --------
-    >>> import torch
-    >>> from gluondiag.nets import TorchvisionBackbone
-    >>> net = TorchvisionBackbone(1, 6, name="resnet18")  # doctest: +SKIP
-    >>> net(torch.zeros(2, 1, 64, 64)).shape  # doctest: +SKIP
-    torch.Size([2, 6])
+    With torchvision installed (``tests/test_nets.py`` runs this where it is), a ResNet-18 for
+    one-channel images and six classes::
+
+        net = TorchvisionBackbone(1, 6, name="resnet18")
+        net(torch.zeros(2, 1, 64, 64)).shape  # torch.Size([2, 6])
     """
 
     def __init__(self, n_channels, n_classes, name, weights_path=None):
