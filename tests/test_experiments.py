@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import itertools
 import re
 
 import numpy as np
@@ -59,12 +60,21 @@ def test_scales_are_the_datasets_scales():
     assert PROTOCOLS == data_protocols
 
 
-@pytest.mark.parametrize("stage, names", [(1, zoo.STAGE1_MODELS), (2, zoo.STAGE2_MODELS)])
-@pytest.mark.parametrize("fs", [100.0, 10_000.0])
-def test_every_model_of_the_catalogue_is_built(stage, names, fs):
+@pytest.mark.parametrize("stage, names, labels", [
+    (1, zoo.STAGE1_MODELS, ("SF1", "Norm", "SF3")), (2, zoo.STAGE2_MODELS, ("JF5", "JF0", "JF2"))])
+@pytest.mark.parametrize("fs, n_steps", [(100.0, 200), (10_000.0, 2000)])
+def test_every_model_of_the_catalogue_fits_and_predicts_its_labels(stage, names, labels, fs,
+                                                                   n_steps):
+    """Each model fitted at the tiny budget on 12 windows (6 channels, or one joint's), and its
+    paper-budget twin a valid estimator."""
+    X = np.random.default_rng(stage).normal(size=(12, n_steps, 6 if stage == 1 else 1))
+    X, y = X.astype(np.float32), np.array(labels * 4)
     for name in names:
-        model = zoo.make_model(stage, name, fs=fs, budget="paper", seed=3)
-        assert hasattr(model, "fit") and hasattr(model, "predict")
+        clone(zoo.make_model(stage, name, fs=fs, budget="paper", seed=3))
+        model = zoo.make_model(stage, name, fs=fs, n_steps=n_steps, budget="tiny").fit(X, y)
+        predicted = model.predict(X[:5])
+        assert predicted.shape == (5,) and set(predicted) <= set(labels), name
+        assert list(model.classes_) == sorted(labels), name
 
 
 def test_budgets_set_the_nets_training():
@@ -206,6 +216,32 @@ def test_reproduce_writes_every_section_at_tiny_scale(tmp_path):
     assert len(re.findall(r"\]\(figures/", text)) >= 10
     assert any(line.startswith("wrote") for line in lines)
     assert_seed_spread_rows(text.splitlines(), 2)
+    assert assert_cells_finite_and_in_range(text) >= 15
+
+
+LABEL_COLUMNS = {"dataset", "dataset (motion 1)", "model", "motion", "label", "stages",
+                 "sampling", "evidence", "faults", "step", "train → test", "test windows"}
+UNBOUNDED_COLUMN = re.compile(r"\[s\]|seconds|parameters|\[mm\]|runs|windows|labels|joints|≥")
+NUMBER = re.compile(r"\d[\d,]*(?:\.\d+)?(?:e[-+]?\d+)?|\bnan\b|\binf\b", re.IGNORECASE)
+
+
+def assert_cells_finite_and_in_range(text: str) -> int:
+    """Every number of every table finite and at least 0, scores (not counts, times, widths
+    or sizes) at most 1; the number of tables."""
+    lines = text.splitlines()
+    starts = [k for k in range(len(lines) - 1)
+              if lines[k].startswith("|") and lines[k + 1].startswith("|---")]
+    for k in starts:
+        header = [cell.strip() for cell in lines[k].split("|")[1:-1]]
+        for row in itertools.takewhile(lambda line: line.startswith("|"), lines[k + 2:]):
+            for name, cell in zip(header, row.split("|")[1:-1]):
+                if name in LABEL_COLUMNS:
+                    continue
+                top = np.inf if UNBOUNDED_COLUMN.search(name) else 1.0
+                for number in NUMBER.findall(cell):
+                    value = float(number.replace(",", ""))
+                    assert np.isfinite(value) and 0 <= value <= top, (name, row)
+    return len(starts)
 
 
 def assert_seed_spread_rows(lines: list, n_seeds: int) -> list:
@@ -265,6 +301,7 @@ def test_reproduce_under_the_paper_protocol_at_tiny_scale(tmp_path):
     text = path.read_text()
     for section in PAPER_PROTOCOL_SECTIONS:
         assert section in text, section
+    assert assert_cells_finite_and_in_range(text) >= 15
     lines = text.splitlines()
     rows = assert_seed_spread_rows(lines, 3)
     recall_column = lines[lines.index("**sf**") + 2].split("|").index(" recall ")
