@@ -275,25 +275,7 @@ def test_simulation_options_are_refused_with_a_signals_csv(two_stage, run_csv, c
     assert "--seed describe a simulated run, not --signals" in capsys.readouterr().err
 
 
-# --- the per-joint diagnoser --------------------------------------------------------------------
-
-@pytest.fixture(scope="module")
-def joint_data(tmp_path_factory):
-    """sf at tiny scale, 4 s windows at 10 kHz with the joint angles: 21 runs of one window.
-
-    Seed 1: with two training runs per label the typer is a lottery; at this seed it types a
-    joint-3 IF right (seed 0 calls it IF+OF). Detection holds at every seed tried (0-5)."""
-    return make_dataset("sf", out=tmp_path_factory.mktemp("joint") / "ds", scale="tiny",
-                        sampling="cycle", window=40_000, stride=10_000, progress=False,
-                        n_jobs=2, seed=1).path
-
-
-@pytest.fixture(scope="module")
-def joint_model(joint_data, models):
-    path = models / "joint.zip"
-    assert cli.main(["train", str(joint_data), "-o", str(path), "-q", "--false-alarm",
-                     "0.02"]) == 0
-    return path
+# --- the per-joint diagnoser (joint_data, joint_model: conftest.py) ----------------------------
 
 
 def test_train_defaults_to_the_per_joint_diagnoser_where_windows_carry_angles(

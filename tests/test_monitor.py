@@ -92,6 +92,17 @@ def test_updates_come_every_hop_with_six_states_and_the_latency(artifact):
     assert [u.names for u in updates if u.time >= ONSET_S + 0.1] == [faulty] * 5
 
 
+@pytest.mark.parametrize("faults, expected", [
+    ("3=IF", ["Norm", "Norm", "IF", "Norm", "Norm", "Norm"]), ("Norm", ["Norm"] * 6)])
+def test_a_per_joint_diagnoser_combines_the_cycles_it_has_seen(joint_model, faults, expected):
+    """The order-tracking diagnoser (4 s windows with the angles) judges each hop from every
+    whole window so far: the faulty joint with its type, no false alarm."""
+    run = Scenario(motion=1, duration=12.0, faults=faults, seed=5)
+    updates = list(monitor(joint_model, run, hop=4.0))
+    assert [u.verdict.n_windows.max() for u in updates] == [1, 2, 3]
+    assert [u.names for u in updates] == [expected] * 3
+
+
 def test_realtime_paces_each_diagnosis_at_its_simulated_time(model):
     run = Scenario(motion=turning_joint(0.5), duration=0.5, seed=1)
     updates = list(monitor(model, run, hop=0.25, realtime=True))
