@@ -13,6 +13,7 @@ from .dynamics import (
 from .kinematics import forward_kinematics, kinematics_functions, sensor_positions
 from .motions import MOTIONS, Motion, Move, Trajectory, constant_speed, from_waypoints, motion
 from .params import GLUON_6L3, Link, Robot, Sensor
+from .programs import from_log, random_program, read_program, write_program
 from .torque_table import feedforward_table, input_names
 
 __all__ = [
@@ -22,4 +23,5 @@ __all__ = [
     "forward_dynamics", "actuator_torque", "motor_torque",
     "MOTIONS", "Motion", "Move", "Trajectory", "motion", "constant_speed", "from_waypoints",
     "feedforward_table", "input_names",
+    "random_program", "read_program", "from_log", "write_program",
 ]

@@ -95,6 +95,13 @@ class Trajectory:
         parts = [np.vstack([a[body]] * cycles + [a[-1:]]) for a in (self.q, self.qd, self.qdd)]
         return Trajectory(t, *parts)
 
+    def at_speed(self, override: float) -> "Trajectory":
+        """The same path played at a speed override in (0, 1] (a controller's override: 0.5
+        takes twice as long, at half the speed and a quarter of the acceleration)."""
+        override = _check_override(override)
+        return Trajectory(self.t[0] + (self.t - self.t[0]) / override, self.q,
+                          self.qd * override, self.qdd * override**2)
+
     def check_limits(self, robot: Robot = GLUON_6L3, margin: float = 1e-9) -> None:
         """Raise ``ValueError`` naming the first joint that leaves its range, speed or acceleration."""
         for name, values, low, high, unit in (
@@ -152,6 +159,31 @@ class Motion:
         if unknown:
             raise ValueError(f"moves name joints {unknown}, but the motion has joints 1..{n}")
 
+    def at_speed(self, override: float) -> "Motion":
+        """The motion at a speed override in (0, 1]: every move and the period take
+        1 / ``override`` times as long (the path is the same)."""
+        override = _check_override(override)
+        if override == 1.0:
+            return self
+        moves = tuple(Move(m.joint, m.start / override, m.end / override, m.target)
+                      for m in self.moves)
+        return Motion(f"{self.name} at {100 * override:g} %", self.home, moves,
+                      self.period / override, self.cyclic)
+
+    def describe(self) -> dict:
+        """JSON-ready description (name, period [s], start pose [rad], moves)."""
+        return {"name": self.name, "period_s": self.period, "cyclic": self.cyclic,
+                "home_rad": list(self.home),
+                "moves": [[m.joint, m.start, m.end, m.target] for m in self.moves]}
+
+    @classmethod
+    def from_description(cls, description: dict) -> "Motion":
+        """The motion that :meth:`describe` described."""
+        return cls(description["name"], tuple(description["home_rad"]),
+                   tuple(Move(int(j), float(s), float(e), float(a))
+                         for j, s, e, a in description["moves"]),
+                   float(description["period_s"]), bool(description["cyclic"]))
+
     def _moves_of(self, joint: int) -> list[Move]:
         return sorted((m for m in self.moves if m.joint == joint), key=lambda m: m.start)
 
@@ -199,6 +231,13 @@ class Motion:
                 accel[j] = max(accel[j], QUINTIC_PEAK_ACCEL * delta / duration**2)
                 previous = move.target
         return speed, accel
+
+
+def _check_override(override) -> float:
+    if isinstance(override, bool) or not isinstance(override, (int, float, np.floating)) \
+            or not 0.0 < override <= 1.0:
+        raise ValueError(f"a speed override must be in (0, 1], got {override!r}")
+    return float(override)
 
 
 def _check_rate(fs: float) -> None:
