@@ -162,8 +162,8 @@ def demo(tmp_path_factory):
 def demo_verdicts(printed: str) -> list:
     """(verdicts, truths) of each per-joint table the demo printed, in order."""
     tables = re.split(r"^4/4 diagnosing", printed, flags=re.MULTILINE)[1:]
-    rows = [[line.split() for line in table.splitlines() if re.match(r"[1-6] +\S+ +\d+%", line)]
-            for table in tables]
+    rows = [[line.removesuffix("  <- differs").split() for line in table.splitlines()
+             if re.match(r"[1-6] +\S+ +\d+%", line)] for table in tables]
     return [([row[1] for row in table], [row[-1] for row in table]) for table in rows]
 
 
