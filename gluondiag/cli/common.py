@@ -1,3 +1,65 @@
-"""What every ``gluondiag`` command shares: exit codes."""
+"""What every ``gluondiag`` command shares: exit codes and the robot-program options."""
+
+from __future__ import annotations
+
+import argparse
 
 EXIT_OK, EXIT_ERROR = 0, 1
+
+MOTION_HELP = ("the robot program: 1 or 2 (the paper's motions), random (a random program "
+               "inside the limits), or FILE, a controller log: CSV of time, q[1..6] [rad]")
+
+
+def add_program_options(parser: argparse.ArgumentParser, *, dataset: bool = False) -> None:
+    """``--motion 1|2|FILE|random`` and ``--speed-override`` (and, for one run,
+    ``--program-seed``)."""
+    parser.add_argument("--motion", default="1", metavar="1|2|random|FILE",
+                        help=MOTION_HELP + (" (random: a new program per run)" if dataset
+                                            else ""))
+    if dataset:
+        parser.add_argument("--speed-override", type=_override_range, metavar="LOW[,HIGH]",
+                            help="each run's speed override, drawn from LOW-HIGH in (0, 1] "
+                            "(e.g. 0.3,1: 30-100 %%; default: full speed)")
+    else:
+        parser.add_argument("--speed-override", type=float, default=1.0, metavar="SHARE",
+                            help="play the program at this share of its speed, in (0, 1] "
+                            "(default 1)")
+        parser.add_argument("--program-seed", type=int, default=0,
+                            help="seed of --motion random (default 0)")
+
+
+def dataset_motion(text: str):
+    """``make_dataset``'s ``motion`` from ``--motion``: 1, 2, "random" or a path."""
+    return int(text) if text in ("1", "2") else text
+
+
+def run_program(args):
+    """The ``Scenario.motion`` of a one-run command's ``--motion`` and ``--program-seed``."""
+    from ..robot import random_program, read_program
+
+    if args.motion in ("1", "2"):
+        return int(args.motion)
+    if args.motion == "random":
+        return random_program(args.program_seed)
+    return read_program(args.motion)
+
+
+def program_name(args) -> str:
+    """How a one-run command names its program in its output."""
+    name = {"1": "motion 1", "2": "motion 2",
+            "random": f"random program {getattr(args, 'program_seed', 0)}"}.get(
+        args.motion, f"program {args.motion}")
+    override = getattr(args, "speed_override", 1.0)
+    return name if override in (None, 1.0) else f"{name} at {100 * override:g} % speed"
+
+
+def _override_range(text: str):
+    try:
+        values = [float(part) for part in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a share or a range LOW,HIGH: {text!r}") from None
+    if len(values) not in (1, 2) or not all(0.0 < v <= 1.0 for v in values) \
+            or values[0] > values[-1]:
+        raise argparse.ArgumentTypeError(f"need a share in (0, 1] or LOW,HIGH with LOW <= HIGH "
+                                         f"in (0, 1], got {text!r}")
+    return values[0] if len(values) == 1 else tuple(values)

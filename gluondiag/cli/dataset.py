@@ -6,7 +6,7 @@ import argparse
 import time
 
 from ..experiments import PROTOCOLS
-from .common import EXIT_OK
+from .common import EXIT_OK, add_program_options, dataset_motion
 
 
 def _dataset_make(args) -> int:
@@ -18,7 +18,8 @@ def _dataset_make(args) -> int:
         args.usage_error(f"the following arguments are required: {', '.join(missing)}")
     start = time.perf_counter()
     dataset = make_dataset(
-        args.preset, out=args.output, motion=args.motion, scale=args.scale, seed=args.seed,
+        args.preset, out=args.output, motion=dataset_motion(args.motion), scale=args.scale,
+        seed=args.seed, speed_override=args.speed_override,
         n_jobs=args.jobs, sampling=args.sampling, progress=not args.quiet,
         labels=args.labels.split(",") if args.labels else None, window=args.window,
         stride=args.stride, overwrite=args.overwrite, scheduler=args.scheduler,
@@ -45,7 +46,7 @@ def _add_dataset_options(parser: argparse.ArgumentParser, required: bool) -> Non
                         help="label set: sf, mf, all (stage 1: Norm with single, multiple or "
                         "both kinds of faulty joints), jf-sf, jf-mf (stage 2, joint 2)")
     parser.add_argument("-o", "--output", required=required, help="dataset directory")
-    parser.add_argument("--motion", type=int, choices=(1, 2), default=1, help="planned motion")
+    add_program_options(parser, dataset=True)
     parser.add_argument("--scale", default="small",
                         help="windows per label: tiny (tests), small (default), paper")
     parser.add_argument("--sampling", default="physical",
@@ -83,7 +84,9 @@ def register(commands) -> None:
         "--protocol paper). An interrupted generation resumes when run again. `gluondiag "
         "dataset make` takes the same options.",
         epilog="examples: gluondiag dataset --preset sf --motion 1 --scale small "
-        "-o data/sf_m1 -j 2; gluondiag dataset --preset sf -o data/sf_m1 --scheduler "
+        "-o data/sf_m1 -j 2; gluondiag dataset --preset all --motion random --speed-override "
+        "0.3,1 --sampling cycle -o data/all_random; gluondiag dataset --preset sf --motion "
+        "cell7.csv -o data/sf_cell7; gluondiag dataset --preset sf -o data/sf_m1 --scheduler "
         "tcp://10.0.0.5:8786; gluondiag dataset info data/sf_m1")
     _add_dataset_options(dataset, required=False)
     actions = dataset.add_subparsers(dest="dataset_command", metavar="{make,info}")

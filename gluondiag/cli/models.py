@@ -6,7 +6,7 @@ import json
 import time
 from pathlib import Path
 
-from .common import EXIT_OK
+from .common import EXIT_OK, add_program_options, program_name, run_program
 
 TWO_STAGE = "two-stage"
 JOINT = "joint"  # the per-joint order-tracking diagnoser (gluondiag.experiments.zoo.JOINT)
@@ -343,7 +343,7 @@ def _diagnose(args) -> int:
         source = args.signals
     else:
         signals, truth = _simulated(args, spec)
-        source = f"simulated motion {args.motion}, faults {args.fault}"
+        source = f"simulated {program_name(args)}, faults {args.fault}"
     angles = None if "q" in signals.meta.get("missing", ()) else signals.q
     diagnosis = diagnose_run(args.model, signals.acc, signals.fs, stride=args.stride, q=angles)
     print(f"{args.model} ({spec.describe()}) on {source}: "
@@ -370,7 +370,7 @@ def _simulated(args, spec):
     # Six consecutive windows (the evidence a per-joint diagnoser combines), a cycle at least.
     default_s = max(DIAGNOSE_WINDOWS * spec.n_steps / spec.fs, MOTION_CYCLE_S)
     scenario = Scenario(
-        motion=args.motion, faults=args.fault,
+        motion=run_program(args), speed_override=args.speed_override, faults=args.fault,
         duration=default_s - 1.0 / spec.fs if args.duration is None else args.duration,
         defect_width=0.5e-3 if args.width is None else args.width,
         noise_std=0.02 if args.noise is None else args.noise,
@@ -449,6 +449,8 @@ def register(commands) -> None:
         "(gluondiag simulate -o) or is simulated at the model's rate, then printed beside "
         "the truth.",
         epilog="examples: gluondiag diagnose --model sf.zip --motion 1 --fault 3=IF; "
+        "gluondiag diagnose --model sf.zip --motion cell7.csv --speed-override 0.6 --fault "
+        "2=OFY; "
         "gluondiag diagnose --model sf.zip --signals run.csv")
     diagnose.add_argument("--model", required=True, help="artifact file (gluondiag train)")
     run = diagnose.add_mutually_exclusive_group(required=True)
@@ -456,8 +458,7 @@ def register(commands) -> None:
                      "-o or fmpy simulate --output-file, or an .npz (time, acc[1..6], ...)")
     run.add_argument("--fault", help="simulate a run with these faults, e.g. 3=IF or "
                      "2=OFY,3=JF4 (Norm: healthy)")
-    diagnose.add_argument("--motion", type=int, choices=(1, 2), default=1,
-                          help="planned motion of the simulated run")
+    add_program_options(diagnose)
     diagnose.add_argument("--duration", type=float,
                           help="simulated time [s] (default: six windows, at least one motion "
                           "cycle)")

@@ -7,7 +7,7 @@ import sys
 
 import numpy as np
 
-from .common import EXIT_OK
+from .common import EXIT_OK, add_program_options, program_name, run_program
 
 DEFAULT_FS_HZ = 10_000.0
 COLUMN = 7  # width of one joint's state: the longest name, "IF+OF", plus a margin
@@ -38,7 +38,8 @@ def _monitor(args) -> int:
     expected = model_input(args.model)
     if args.fault_at is not None and not parse_fault_spec(args.fault).any():
         raise ValueError("--fault-at needs a faulty joint in --fault (e.g. --fault 3=IF)")
-    scenario = Scenario(motion=args.motion, duration=args.duration, faults=args.fault,
+    scenario = Scenario(motion=run_program(args), speed_override=args.speed_override,
+                        duration=args.duration, faults=args.fault,
                         defect_width=args.width, fault_onset=args.fault_at or 0.0,
                         noise_std=args.noise, seed=args.seed,
                         fs=args.fs or expected.fs or DEFAULT_FS_HZ)
@@ -48,7 +49,7 @@ def _monitor(args) -> int:
               f"of the run ({scenario.total_duration():g} s): no fault will appear",
               file=sys.stderr)
     onset = f" from {args.fault_at:g} s" if args.fault_at else ""
-    print(f"monitoring motion {args.motion} for {scenario.total_duration():g} s, faults "
+    print(f"monitoring {program_name(args)} for {scenario.total_duration():g} s, faults "
           f"{args.fault}{onset}: {expected.n_steps}-sample windows at {scenario.fs:g} Hz "
           f"every {args.hop:g} s (* = differs from the truth)")
     print(_header(N_JOINTS), flush=True)
@@ -83,11 +84,12 @@ def register(commands) -> None:
         "--fault-at switches the faults on mid-run.",
         epilog="examples:\n"
         "  gluondiag monitor --model model.zip --fault 3=IF --fault-at 2 --duration 6\n"
-        "  gluondiag monitor --model model.zip --motion 2 --fault 2=OFY,3=IF --realtime",
+        "  gluondiag monitor --model model.zip --motion 2 --fault 2=OFY,3=IF --realtime\n"
+        "  gluondiag monitor --model model.zip --motion random --program-seed 3 --fault 5=IF",
         formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--model", required=True,
                         help="artifact of a fitted per-joint diagnoser (gluondiag.persist.save)")
-    parser.add_argument("--motion", type=int, choices=(1, 2), default=1, help="planned motion")
+    add_program_options(parser)
     parser.add_argument("--fault", default="Norm",
                         help="faults per joint, e.g. 3=IF or 2=OFY,3=JF4 (types: Norm, IF, OFZ, "
                         "OFY, IF+OF, OF+OF or JF0-JF5; default Norm)")

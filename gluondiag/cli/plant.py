@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .common import EXIT_OK
+from .common import EXIT_OK, add_program_options, run_program
 
 
 def _torques(args) -> int:
@@ -32,7 +32,8 @@ def _simulate(args) -> int:
     from ..plant import Scenario, simulate
     from ..plant.signals_io import plot_signals, write_signals
 
-    scenario = Scenario(motion=args.motion, duration=args.duration, cycles=args.cycles,
+    scenario = Scenario(motion=run_program(args), speed_override=args.speed_override,
+                        duration=args.duration, cycles=args.cycles,
                         faults=args.fault, defect_width=args.width, noise_std=args.noise,
                         seed=args.seed, fs=args.fs)
     signals = simulate(scenario)
@@ -74,14 +75,16 @@ def register(commands) -> None:
     sim = commands.add_parser(
         "simulate", help="simulate the faulty robot with the FMU",
         description="Run the FMU (fmpy) for one scenario and write its signals.",
-        epilog="example: gluondiag simulate --motion 1 --fault 3=IF -o run.csv --plot run.png")
-    sim.add_argument("--motion", type=int, choices=(1, 2), default=1, help="planned motion")
+        epilog="examples: gluondiag simulate --motion 1 --fault 3=IF -o run.csv --plot run.png; "
+        "gluondiag simulate --motion random --program-seed 4 --speed-override 0.5 -o slow.csv")
+    add_program_options(sim)
     sim.add_argument("--fault", default="Norm",
                      help="faults per joint, e.g. 3=IF or 2=OFY,3=JF4 (types: Norm, IF, OFZ, OFY, "
                      "IF+OF, OF+OF or JF0-JF5)")
     sim.add_argument("--width", type=float, default=0.5e-3, help="defect width [m]")
     sim.add_argument("--duration", type=float, default=None, help="simulated time [s]")
-    sim.add_argument("--cycles", type=int, default=1, help="10 s cycles (without --duration)")
+    sim.add_argument("--cycles", type=int, default=1,
+                     help="cycles of the program (without --duration)")
     sim.add_argument("--fs", type=float, default=10_000.0, help="output rate [Hz]")
     sim.add_argument("--noise", type=float, default=0.02, help="accelerometer noise rms [m/s²]")
     sim.add_argument("--seed", type=int, default=0, help="random seed")

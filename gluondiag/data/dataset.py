@@ -11,6 +11,7 @@ from .. import channels as layouts
 from . import store
 from .augment import Augmentation
 from .presets import MIXED_SPLIT, SPLITS
+from .programs import source_name
 from .protocols import DEFAULT_PROTOCOL
 
 
@@ -100,6 +101,23 @@ class Dataset:
         by_run[[run["run"] for run in runs]] = [run["defect_width_m"] for run in runs]
         return by_run[self.groups]
 
+    @property
+    def program(self) -> np.ndarray:
+        """The robot program of each window's run (str, n,): ``"motion 1"``, ``"random
+        <seed>"`` or a user program's name and hash; a grouping for splits that hold out whole
+        programs (with ``motion="random"`` every run has its own)."""
+        return self._by_run(lambda run: run.get("program", f"motion {run['motion']}"), str)
+
+    @property
+    def speed_override(self) -> np.ndarray:
+        """The speed override of each window's run (n,), 1 at full speed."""
+        return self._by_run(lambda run: run.get("speed_override", 1.0), float)
+
+    def _by_run(self, value, dtype) -> np.ndarray:
+        runs = self.meta["runs"]
+        by_run = {run["run"]: value(run) for run in runs}
+        return np.asarray([by_run[group] for group in self.groups.tolist()], dtype=dtype)
+
     def subset(self, selection) -> "Dataset":
         """The windows picked by a boolean mask (n,) or indices; a view if they are contiguous."""
         index = np.arange(len(self))[selection]
@@ -156,7 +174,7 @@ class Dataset:
         present = set(self.groups.tolist())
         runs = {run["run"]: run["split"] for run in meta["runs"] if run["run"] in present}
         lines = [
-            f"preset {meta['preset']} ({meta['description']}), motion {meta['motion']}, "
+            f"preset {meta['preset']} ({meta['description']}), {source_name(meta['motion'])}, "
             f"scale {meta['scale']}, seed {meta['seed']}, protocol {self.protocol}",
             f"X {n} x {steps} x {channels} {self.X.dtype} ({self.X.nbytes / 1e6:.1f} MB), "
             f"channels {', '.join(meta['channels'])}",

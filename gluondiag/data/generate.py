@@ -29,11 +29,11 @@ from ..labels import fault_code
 from ..plant import simulate
 from ..plant.build import default_paths
 from ..channels import signal_columns
-from ..robot.motions import MOTIONS
 from . import store
 from .cluster import dask_backend
 from .dataset import Dataset, load, window_arrays
 from .presets import SPLITS, Sampling, get_preset, get_sampling
+from .programs import program_source, source_name
 from .protocols import DEFAULT_PROTOCOL, PAPER_CONDITIONS, PaperConditions, check_protocol
 from .scenarios import (DEFECT_WIDTH_RANGE_M, NOISE_STD_RANGE, RunPlan, plan_paper_runs,
                         plan_runs)
@@ -63,14 +63,15 @@ def _run_job(plan: RunPlan, sampling: Sampling, channels,
     return plan.run, simulate_windows(plan, sampling, channels)
 
 
-def make_dataset(preset: str, *, out, motion: int = 1, scale: str = "small", seed: int = 0,
+def make_dataset(preset: str, *, out, motion=1, scale: str = "small", seed: int = 0,
                  n_jobs: int | None = None, sampling: str = "physical", progress: bool = True,
                  labels=None, window: int | None = None, stride: int | None = None,
                  max_run_s: float | None = None, defect_width_m=DEFECT_WIDTH_RANGE_M,
                  noise_std=NOISE_STD_RANGE, overwrite: bool = False,
                  scheduler: str | None = None, angles: bool = True,
                  protocol: str = DEFAULT_PROTOCOL, fault_types=None,
-                 conditions: PaperConditions = PAPER_CONDITIONS) -> Dataset:
+                 conditions: PaperConditions = PAPER_CONDITIONS,
+                 speed_override=None) -> Dataset:
     """Simulate a preset's scenario set and store it as a dataset in ``out``.
 
     Parameters
@@ -80,8 +81,12 @@ def make_dataset(preset: str, *, out, motion: int = 1, scale: str = "small", see
     out : str or Path
         Dataset directory: missing, empty, an unfinished generation (which is resumed) or a
         dataset (returned as it is if it has this configuration).
-    motion : int
-        Planned motion, 1 or 2.
+    motion : int, "random", Motion, Trajectory or path
+        The robot program (:mod:`gluondiag.data.programs`): planned motion 1 or 2;
+        ``"random"``, a new random program per run (:func:`gluondiag.robot.random_program`,
+        its seed and moves in each run's meta, its id in :attr:`Dataset.program`); or one
+        program for every run: a ``Motion``, a ``Trajectory`` or the path of a controller log
+        (CSV of ``time, q[1..6]``, :func:`gluondiag.robot.read_program`).
     scale : str
         ``"tiny"``, ``"small"`` or ``"paper"``: windows and runs per label (see ``presets``).
     seed : int
@@ -122,6 +127,10 @@ def make_dataset(preset: str, *, out, motion: int = 1, scale: str = "small", see
         type the label does not name; all of JF1-JF5 by default.
     conditions : PaperConditions
         ``paper``: the fixed width, fault type, noise and overlap of every run.
+    speed_override : float, (float, float) or None
+        ``ours``: each run's speed override, drawn uniformly from the range (e.g. (0.3, 1.0):
+        the program at 30-100 % of its speed, ``gluondiag.data.programs.SPEED_OVERRIDE_RANGE``);
+        None: full speed.
 
     Returns
     -------
@@ -153,26 +162,28 @@ def make_dataset(preset: str, *, out, motion: int = 1, scale: str = "small", see
     label_names = spec.select_labels(labels)
     windows_per_label = spec.windows_per_label(scale)
     layout = spec.layout(angles)
-    if isinstance(motion, bool) or motion not in tuple(MOTIONS):
-        raise ValueError(f"unknown motion {motion!r}: use one of {tuple(MOTIONS)}")
+    source = program_source(motion)
     if check_protocol(protocol) == "paper":
         cut = _paper_sampling(sampling, window, stride, sum(windows_per_label), conditions)
-        plans = plan_paper_runs(spec, label_names, motion, windows_per_label, cut, seed,
+        plans = plan_paper_runs(spec, label_names, source, windows_per_label, cut, seed,
                                 conditions)
         settings = {"protocol": protocol, "conditions": asdict(conditions)}
     else:
         cut = get_sampling(sampling, window=window, stride=stride, max_run_s=max_run_s)
         types = None if fault_types is None else _fault_codes(fault_types)
-        plans = plan_runs(spec, label_names, motion, windows_per_label, cut, seed,
+        plans = plan_runs(spec, label_names, source, windows_per_label, cut, seed,
                           defect_width_m=defect_width_m, noise_std=noise_std,
-                          runs_per_label=spec.runs_per_label(scale), fault_types=types)
+                          runs_per_label=spec.runs_per_label(scale), fault_types=types,
+                          speed_override=speed_override)
         # no "protocol" key: datasets stored before protocols existed keep their configuration
         settings = {"defect_width_m": tuple(defect_width_m), "noise_std": tuple(noise_std)}
         if types is not None:
             settings["fault_types"] = types
+        if speed_override is not None:
+            settings["speed_override"] = speed_override
     fmu_sha256 = fmu_digest()
     config = json.loads(json.dumps({
-        "preset": spec.name, "labels": label_names, "motion": motion, "scale": scale,
+        "preset": spec.name, "labels": label_names, "motion": source.config, "scale": scale,
         "windows_per_label": dict(zip(SPLITS, windows_per_label)),
         "sampling": cut.as_dict(), "channels": layout, "seed": seed, **settings,
         "fmu_sha256": fmu_sha256,
@@ -191,7 +202,7 @@ def make_dataset(preset: str, *, out, motion: int = 1, scale: str = "small", see
     todo = [plan for plan in plans if not store.has_run(out, plan.run, fingerprints[plan.run])]
     todo.sort(key=lambda plan: -plan.n_windows)  # longest first: workers finish together
     with tqdm(total=len(plans), initial=len(plans) - len(todo), unit="run", disable=not progress,
-              desc=f"{spec.name} motion {motion}") as bar:
+              desc=f"{spec.name} {source_name(source.config)}") as bar:
         if todo:
             with dask_backend(scheduler) if scheduler else nullcontext():
                 parallel = Parallel(n_jobs=n_jobs, return_as="generator_unordered")
@@ -203,7 +214,8 @@ def make_dataset(preset: str, *, out, motion: int = 1, scale: str = "small", see
     meta = {
         "format": store.FORMAT, "format_version": store.FORMAT_VERSION,
         "preset": spec.name, "description": spec.description, "stage": spec.stage,
-        "protocol": protocol, "labels": list(label_names), "motion": motion, "scale": scale,
+        "protocol": protocol, "labels": list(label_names), "motion": config["motion"],
+        "scale": scale,
         "seed": seed,
         "sampling": cut.name, "fs": cut.fs, "window": cut.window, "stride": cut.stride,
         "channels": list(layout), "shape": list(shape),

@@ -16,7 +16,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..plant import Scenario
+from ..robot import Motion, read_program
 from .presets import MIXED_SPLIT, SPLITS, Preset, Sampling
+from .programs import ProgramSource, draw_speed_override, program_source
 from .protocols import PAPER_CONDITIONS, PaperConditions
 from .windows import samples_for, split_counts
 
@@ -32,7 +34,9 @@ class RunPlan:
 
     ``n_windows`` windows are cut from it; ``scenario.duration`` holds exactly those. A run of
     split ``MIXED_SPLIT`` sends the windows ``test_windows`` (indices within the run) to the
-    test split and the others to training.
+    test split and the others to training. ``program`` names the run's robot program and
+    ``motion`` describes it (JSON-ready); both None for an embedded motion at full speed
+    in a dataset that draws no speed overrides (whose meta keeps the older form).
     """
 
     run: int
@@ -41,26 +45,36 @@ class RunPlan:
     n_windows: int
     scenario: Scenario
     test_windows: tuple[int, ...] = ()
+    program: str | None = None
+    motion: object = None
 
     def describe(self) -> dict:
         """JSON-ready description (the dataset's meta lists one per run)."""
         s = self.scenario
         mixed = {"test_windows": list(self.test_windows)} if self.split == MIXED_SPLIT else {}
+        program = {} if self.program is None else {"program": self.program,
+                                                   "speed_override": s.speed_override}
         return {"run": self.run, "label": self.label, "split": self.split,
-                "n_windows": self.n_windows, "motion": s.motion, "duration_s": s.duration,
+                "n_windows": self.n_windows,
+                "motion": s.motion if self.program is None else self.motion,
+                "duration_s": s.duration,
                 "fault_types": list(s.faults), "defect_width_m": list(s.defect_width),
                 "noise_std": s.noise_std, "seed": s.seed, "fs": s.fs,
-                "parameters": dict(s.parameters)} | mixed
+                "parameters": dict(s.parameters)} | program | mixed
 
 
-def run_scenario(run: dict) -> Scenario:
+def run_scenario(run: dict, program=None) -> Scenario:
     """The plant scenario of a run described in a dataset's meta (an entry of ``meta["runs"]``).
 
     ``simulate(run_scenario(dataset.meta["runs"][i]))`` simulates run ``i`` again, e.g. with
-    ``dataclasses.replace(..., duration=60.0)`` for a longer stretch of it.
+    ``dataclasses.replace(..., duration=60.0)`` for a longer stretch of it. Embedded motions,
+    random programs and Motions are described in the meta; a program log is read again from
+    its file (and must be unchanged); a Trajectory given in Python must be given again as
+    ``program``.
     """
     try:
-        return Scenario(motion=run["motion"], duration=run["duration_s"],
+        return Scenario(motion=_run_motion(run["motion"], program), duration=run["duration_s"],
+                        speed_override=run.get("speed_override", 1.0),
                         faults=tuple(run["fault_types"]),
                         defect_width=tuple(run["defect_width_m"]), noise_std=run["noise_std"],
                         seed=run["seed"], fs=run["fs"], parameters=dict(run["parameters"]))
@@ -69,10 +83,29 @@ def run_scenario(run: dict) -> Scenario:
                          f"{exc!r}") from None
 
 
-def plan_runs(preset: Preset, label_names, motion: int, windows_per_label: tuple[int, int],
+def _run_motion(description, program):
+    """The motion of a run from its meta description (see :func:`run_scenario`)."""
+    if not isinstance(description, dict):
+        return description
+    if "moves" in description:
+        return Motion.from_description(description)
+    if "motion" in description:
+        return Motion.from_description(description["motion"])
+    if program is None and "file" in description:
+        program = read_program(description["file"])
+    if program is None:
+        raise ValueError(f"run_scenario needs the program {description['program']!r} "
+                         "(program=the Trajectory the dataset was made with)")
+    if program_source(program).config["sha256"] != description["sha256"]:
+        raise ValueError(f"the program given is not {description['program']!r}: its content "
+                         "differs")
+    return program
+
+
+def plan_runs(preset: Preset, label_names, motion, windows_per_label: tuple[int, int],
               sampling: Sampling, seed: int, defect_width_m=DEFECT_WIDTH_RANGE_M,
               noise_std=NOISE_STD_RANGE, runs_per_label: tuple[int, int] = (1, 1),
-              fault_types=None) -> list[RunPlan]:
+              fault_types=None, speed_override=None) -> list[RunPlan]:
     """The runs of a dataset, train runs first.
 
     Parameters
@@ -80,8 +113,9 @@ def plan_runs(preset: Preset, label_names, motion: int, windows_per_label: tuple
     preset : Preset
     label_names : sequence of str
         Labels of ``preset`` to include.
-    motion : int
-        Planned motion, 1 or 2.
+    motion : int, "random", Motion, Trajectory, path or ProgramSource
+        The robot program (see :mod:`gluondiag.data.programs`): planned motion 1 or 2, a new
+        random program per run, or one program for every run.
     windows_per_label : (int, int)
         Training and test windows per label.
     sampling : Sampling
@@ -96,6 +130,8 @@ def plan_runs(preset: Preset, label_names, motion: int, windows_per_label: tuple
     fault_types : sequence of int, optional
         Codes drawn for the faulty joints whose type the label does not name; JF1-JF5 if
         None.
+    speed_override : float, (float, float) or None
+        Each run's speed override, drawn uniformly from a range; None: full speed.
 
     Returns
     -------
@@ -113,18 +149,32 @@ def plan_runs(preset: Preset, label_names, motion: int, windows_per_label: tuple
     ]
     if len(layout) > FMU_SEED_PERIOD:
         raise ValueError(f"{len(layout)} runs exceed the FMU's {FMU_SEED_PERIOD} distinct seeds")
+    source = motion if isinstance(motion, ProgramSource) else program_source(motion)
     plans = []
     for run, ((split, label, count), rng, fmu_seed) in enumerate(zip(layout,
                                                                     *_run_seeds(seed, layout))):
         faults = preset.fault_vector(label, rng, fault_types)
         widths = np.where(faults != 0, rng.uniform(low_width, high_width, faults.size), 0.0)
-        scenario = _scenario(motion, faults, widths, rng.uniform(low_noise, high_noise),
-                             fmu_seed, count, sampling)
-        plans.append(RunPlan(run, label, split, count, scenario))
+        noise = rng.uniform(low_noise, high_noise)
+        plans.append(_plan(run, label, split, count, source, rng, speed_override, faults,
+                           widths, noise, fmu_seed, sampling))
     return plans
 
 
-def plan_paper_runs(preset: Preset, label_names, motion: int, windows_per_label: tuple[int, int],
+def _plan(run, label, split, count, source: ProgramSource, rng, speed_override, faults, widths,
+          noise_std, fmu_seed, sampling, test_windows=()) -> RunPlan:
+    """One run's plan: its program and speed override drawn after its faults and noise."""
+    program, program_id, description = source.draw(rng)
+    override = draw_speed_override(rng, speed_override)
+    scenario = _scenario(program, faults, widths, noise_std, fmu_seed, count, sampling,
+                         override)
+    source.check_run(scenario.duration, override)
+    plain = isinstance(description, int) and speed_override is None
+    return RunPlan(run, label, split, count, scenario, test_windows,
+                   None if plain else program_id, None if plain else description)
+
+
+def plan_paper_runs(preset: Preset, label_names, motion, windows_per_label: tuple[int, int],
                     sampling: Sampling, seed: int,
                     conditions: PaperConditions = PAPER_CONDITIONS) -> list[RunPlan]:
     """The runs of a dataset under the paper's protocol: one per label, at fixed conditions.
@@ -147,16 +197,16 @@ def plan_paper_runs(preset: Preset, label_names, motion: int, windows_per_label:
     _check_seed(seed)
     n_train, n_test = windows_per_label
     layout = list(label_names)
+    source = motion if isinstance(motion, ProgramSource) else program_source(motion)
     plans = []
     for run, (label, rng, fmu_seed) in enumerate(zip(layout, *_run_seeds(seed, layout))):
         faults = preset.fault_vector(label, rng, types=(conditions.fault_type,))
         widths = np.where(faults != 0, conditions.defect_width_m, 0.0)
         count = n_train + n_test
         test = np.sort(rng.choice(count, size=n_test, replace=False))
-        scenario = _scenario(motion, faults, widths, conditions.noise_std, fmu_seed, count,
-                             sampling)
-        plans.append(RunPlan(run, label, MIXED_SPLIT, count, scenario,
-                             tuple(int(k) for k in test)))
+        plans.append(_plan(run, label, MIXED_SPLIT, count, source, rng, None, faults, widths,
+                           conditions.noise_std, fmu_seed, sampling,
+                           tuple(int(k) for k in test)))
     return plans
 
 
@@ -169,12 +219,12 @@ def _run_seeds(seed: int, layout: list) -> tuple[list, list]:
             [(offset + run) % FMU_SEED_PERIOD for run in range(len(layout))])
 
 
-def _scenario(motion: int, faults, widths, noise_std: float, fmu_seed: int, n_windows: int,
-              sampling: Sampling) -> Scenario:
+def _scenario(motion, faults, widths, noise_std: float, fmu_seed: int, n_windows: int,
+              sampling: Sampling, speed_override: float = 1.0) -> Scenario:
     """The scenario of a run just long enough for ``n_windows`` windows of ``sampling``."""
     n_samples = samples_for(n_windows, sampling.window, sampling.stride)
     return Scenario(
-        motion=motion, duration=(n_samples - 1) / sampling.fs,
+        motion=motion, duration=(n_samples - 1) / sampling.fs, speed_override=speed_override,
         faults=tuple(int(code) for code in faults),
         defect_width=tuple(float(width) for width in widths), noise_std=float(noise_std),
         seed=fmu_seed, **sampling.simulation_settings(),

@@ -30,6 +30,8 @@ PACKAGE_ROOT = Path(__file__).resolve().parents[1]
 REPOSITORY_ROOT = PACKAGE_ROOT.parent
 MODEL_NAME = "GluonRobot.FaultRobot"
 TABLE_RATE_HZ = 1000.0
+ROBOT_MODULES_OUTSIDE_FMU = ("programs.py",)
+"""Modules of ``gluondiag.robot`` that nothing in the FMU's build reads (user programs)."""
 # x86-64-v2 (SSE4.2, 2009 on) gives single-instruction floor(), which the model uses a lot.
 # -fno-math-errno and -fno-trapping-math let loops with sqrt() and guarded divisions vectorise
 # (the same values: the model reads neither errno nor floating-point exception flags; a host
@@ -64,7 +66,8 @@ EXPORTER_MODULES = ("build", "codegen", "explicit_ode", "gated_c", "model_descri
 def source_files(modelica_dir: Path, fmu_dir: Path) -> list[Path]:
     """Every file the FMU is built from: the Modelica package, the C wrapper, the exporter and
     the Python sources of the robot, bearing and fault-table constants and the motion tables."""
-    python = [*sorted((PACKAGE_ROOT / "robot").glob("*.py")),
+    python = [*sorted(path for path in (PACKAGE_ROOT / "robot").glob("*.py")
+                      if path.name not in ROBOT_MODULES_OUTSIDE_FMU),
               *(PACKAGE_ROOT / "plant" / f"{name}.py" for name in EXPORTER_MODULES),
               PACKAGE_ROOT / "bearing.py", PACKAGE_ROOT / "labels.py"]
     return [*sorted(Path(modelica_dir).rglob("*.mo")), *sorted(Path(fmu_dir).glob("*.c")), *python]

@@ -14,7 +14,7 @@ import os
 import shutil
 import tempfile
 import warnings
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field, fields
 from functools import lru_cache
 from pathlib import Path
 
@@ -23,13 +23,14 @@ import numpy as np
 from .. import labels
 from ..robot import GLUON_6L3, Trajectory, actuator_torque
 from ..robot.compiled import cache_dir
-from ..robot.motions import MOTIONS
+from ..robot.motions import MOTIONS, Motion
 from .build import default_paths
 from .codegen import DEFAULT_FAST_STEP_S
 
 N_JOINTS = GLUON_6L3.n_joints
 OUTPUT_GROUPS = ("acc", "q", "qd", "tau_motor")
 SIMULATE_BLOCK = 1000  # samples taken per call of the FMU by simulate
+TABLE_RATE_HZ = 1000.0  # rate of the motion table a Motion is handed over as (as the embedded ones)
 
 
 @dataclass(frozen=True)
@@ -38,13 +39,18 @@ class Scenario:
 
     Parameters
     ----------
-    motion : int or Trajectory
-        1 or 2 (the embedded 10 s cycles, repeated) or your own ``Trajectory`` (feed-forward
-        torques are computed for it by CasADi inverse dynamics).
+    motion : int, Motion or Trajectory
+        1 or 2 (the embedded 10 s cycles, repeated), a program ``Motion`` (e.g.
+        ``gluondiag.robot.random_program(seed)``; a cyclic one repeats) or your own
+        ``Trajectory`` (a periodic one repeats, another holds its last pose); feed-forward
+        torques are computed for it by CasADi inverse dynamics.
     duration : float, optional
         Simulated time [s]; default: ``cycles`` periods of the motion.
     cycles : int
         Cycles of the motion when ``duration`` is not given.
+    speed_override : float
+        The controller's speed override in (0, 1]: the motion played at this share of its
+        programmed speed (its cycle takes 1 / ``speed_override`` times as long).
     faults : sequence of 6 ints or str
         Fault type per joint (0 Norm, 1 IF, 2 OF-Z, 3 OF-Y, 4 IF+OF, 5 OF+OF), or a spec such as
         ``"3=IF"`` or ``"2=OFY,3=JF1"``.
@@ -65,9 +71,10 @@ class Scenario:
         Further FMU parameters by name, e.g. ``{"housings.zeta": 0.05}``.
     """
 
-    motion: int | Trajectory = 1
+    motion: int | Motion | Trajectory = 1
     duration: float | None = None
     cycles: int = 1
+    speed_override: float = 1.0
     faults: tuple | str = (0,) * N_JOINTS
     defect_width: float | tuple = 0.5e-3
     fault_onset: float | tuple = 0.0
@@ -97,12 +104,30 @@ class Scenario:
             raise ValueError(f"fault onsets must be finite and >= 0 s, got {onsets}")
         return onsets
 
+    def program(self) -> Motion | Trajectory | int:
+        """What the plant plays: the embedded motion's id (at full speed), or the Motion or
+        Trajectory at the speed override."""
+        motion = self.motion
+        if isinstance(motion, (Motion, Trajectory)):
+            return motion.at_speed(self.speed_override)
+        if isinstance(motion, bool) or not isinstance(motion, (int, np.integer)):
+            raise ValueError(f"unknown motion {motion!r}: use 1, 2, a Motion or a Trajectory")
+        if self.speed_override == 1.0:
+            return int(motion)  # the FMU checks its motion parameter itself
+        return self._embedded(motion).at_speed(self.speed_override)
+
     def period(self) -> float:
-        if isinstance(self.motion, Trajectory):
-            return self.motion.duration
-        if self.motion not in MOTIONS or isinstance(self.motion, bool):
-            raise ValueError(f"unknown motion {self.motion!r}: use 1, 2 or a Trajectory")
-        return MOTIONS[self.motion].period
+        """Length [s] of one cycle as played (at the speed override)."""
+        program = self.program()
+        if isinstance(program, Trajectory):
+            return program.duration
+        return (program if isinstance(program, Motion) else self._embedded(program)).period
+
+    @staticmethod
+    def _embedded(motion: int) -> Motion:
+        if motion not in MOTIONS:
+            raise ValueError(f"unknown motion {motion!r}: use 1, 2, a Motion or a Trajectory")
+        return MOTIONS[motion]
 
     def total_duration(self) -> float:
         duration = self.duration if self.duration is not None else self.cycles * self.period()
@@ -165,6 +190,15 @@ def _description(unzipdir: str):
     from fmpy import read_model_description
 
     return read_model_description(unzipdir)
+
+
+def _as_trajectory(program: Motion | Trajectory) -> Trajectory:
+    """A program as the table the FMU reads: a Motion sampled over one period at close to
+    ``TABLE_RATE_HZ``, a whole number of steps per period (so that a cyclic one wraps)."""
+    if isinstance(program, Trajectory):
+        return program
+    steps = max(2, round(program.period * TABLE_RATE_HZ))
+    return program.sample(fs=steps / program.period)
 
 
 def _trajectory_table(trajectory: Trajectory) -> tuple[np.ndarray, float]:
@@ -230,8 +264,8 @@ class Cosimulation:
             values |= {f"fault_onset[{j + 1}]": float(onsets[j]) for j in range(N_JOINTS)}
             values |= {"noise_std": float(scenario.noise_std), "seed": int(scenario.seed),
                        "sensors.noise_rate": self.fs, **scenario.parameters}
-            user_motion = isinstance(scenario.motion, Trajectory)
-            values["motion"] = 0 if user_motion else int(scenario.motion)
+            program = scenario.program()
+            values["motion"] = program if isinstance(program, int) else 0
             self._call(self._slave.setupExperiment, startTime=0.0)
             self._call(self._slave.enterInitializationMode)
             for name, value in values.items():
@@ -242,8 +276,8 @@ class Cosimulation:
                     self._call(self._slave.setInteger, [variable.valueReference], [int(value)])
                 else:
                     self._call(self._slave.setReal, [variable.valueReference], [float(value)])
-            if user_motion:
-                self._set_table(scenario.motion)
+            if not isinstance(program, int):
+                self._set_table(_as_trajectory(program))
             self._call(self._slave.exitInitializationMode)
             outputs = [v for v in description.modelVariables if v.causality == "output"]
             self.outputs = [v.name for v in outputs]
@@ -353,8 +387,11 @@ def _warn_if_off_grid(fs: float, parameters: dict) -> None:
 
 
 def _describe(scenario: Scenario) -> dict:
-    described = asdict(scenario) if not isinstance(scenario.motion, Trajectory) else {
-        **{k: v for k, v in asdict(scenario).items() if k != "motion"}, "motion": "user trajectory"}
+    described = {f.name: getattr(scenario, f.name) for f in fields(scenario)
+                 if f.name != "motion"}
+    motion = scenario.motion
+    described["motion"] = (motion.describe() if isinstance(motion, Motion)
+                           else "user trajectory" if isinstance(motion, Trajectory) else motion)
     described["faults"] = scenario.fault_vector().tolist()
     return described
 

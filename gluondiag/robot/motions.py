@@ -172,9 +172,10 @@ class Motion:
 
     def describe(self) -> dict:
         """JSON-ready description (name, period [s], start pose [rad], moves)."""
-        return {"name": self.name, "period_s": self.period, "cyclic": self.cyclic,
-                "home_rad": list(self.home),
-                "moves": [[m.joint, m.start, m.end, m.target] for m in self.moves]}
+        return {"name": self.name, "period_s": float(self.period), "cyclic": bool(self.cyclic),
+                "home_rad": [float(a) for a in self.home],
+                "moves": [[int(m.joint), float(m.start), float(m.end), float(m.target)]
+                          for m in self.moves]}
 
     @classmethod
     def from_description(cls, description: dict) -> "Motion":

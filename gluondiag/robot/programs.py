@@ -113,7 +113,7 @@ def random_program(seed: int, *, period: float | None = None,
     if not moving.any():
         moving[rng.integers(n)] = True
     moves = []
-    for j in np.flatnonzero(moving):
+    for j in np.flatnonzero(moving).tolist():
         moves += _joint_moves(rng, j, home[j], low[j], high[j], period, max_moves,
                               (low_speed, high_speed), robot)
     return Motion(name=f"random program {seed}", home=tuple(float(a) for a in home),

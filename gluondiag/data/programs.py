@@ -1,0 +1,133 @@
+"""The robot program of a dataset's runs: an embedded motion, the user's own, or one per run.
+
+``make_dataset(motion=...)`` takes
+
+- ``1`` or ``2``: the paper's embedded 10 s cycles;
+- a program: a :class:`~gluondiag.robot.Motion` (e.g. :func:`~gluondiag.robot.random_program`),
+  a :class:`~gluondiag.robot.Trajectory`, or the path of a controller log
+  (:func:`~gluondiag.robot.read_program`); every run plays it;
+- ``"random"``: every run draws a new random program from its own seed, so that runs, and
+  therefore splits by run, never share a program.
+
+:func:`program_source` resolves that argument once per dataset; :meth:`ProgramSource.draw`
+gives each run its program. A run's speed override is drawn beside it
+(:data:`SPEED_OVERRIDE_RANGE` when asked for). Each run's meta names its program (``program``,
+the grouping id of :attr:`~gluondiag.data.Dataset.program`) and describes it: a random
+program by its seed and moves, so that :func:`~gluondiag.data.run_scenario` plays it again.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..robot import Motion, Trajectory, random_program, read_program
+from ..robot.motions import MOTIONS
+
+RANDOM = "random"
+SPEED_OVERRIDE_RANGE = (0.3, 1.0)
+"""Speed overrides a dataset draws from when ``speed_override=True``: 30-100 %."""
+PROGRAM_SEEDS = 2**31
+
+
+@dataclass(frozen=True)
+class ProgramSource:
+    """What a dataset's runs play.
+
+    Attributes
+    ----------
+    config : int, str or dict
+        JSON-ready description of the source (``meta["motion"]``): the motion id, ``"random"``,
+        or the program's name and content hash.
+    program : int, Motion, Trajectory or None
+        The program every run plays (None for ``"random"``).
+    """
+
+    config: object
+    program: object = None
+
+    @property
+    def is_random(self) -> bool:
+        return self.config == RANDOM
+
+    def draw(self, rng: np.random.Generator) -> tuple[object, str, object]:
+        """One run's program, its id and its JSON-ready description (a new random program
+        from ``rng`` for ``"random"``)."""
+        if self.is_random:
+            seed = int(rng.integers(PROGRAM_SEEDS))
+            program = random_program(seed)
+            return program, f"random {seed}", {"random_program": seed, **program.describe()}
+        if isinstance(self.program, int):
+            return self.program, f"motion {self.program}", self.program
+        return self.program, self.config["program"], self.config
+
+    def check_run(self, duration_s: float, speed_override: float) -> None:
+        """A program that does not repeat must last a whole run (else the robot stands)."""
+        program = self.program
+        if isinstance(program, Trajectory) and not program.is_periodic() \
+                and program.duration / speed_override < duration_s:
+            raise ValueError(
+                f"the program {self.config['program']!r} lasts "
+                f"{program.duration / speed_override:.4g} s at {100 * speed_override:g} % "
+                f"speed and is not a cycle (its ends differ), but a run takes {duration_s:.4g} "
+                "s: give a whole cycle (last pose = first) or a longer log")
+
+
+def program_source(motion) -> ProgramSource:
+    """The :class:`ProgramSource` of ``make_dataset``'s ``motion`` argument."""
+    if isinstance(motion, (int, np.integer)) and not isinstance(motion, bool):
+        if int(motion) not in MOTIONS:
+            raise ValueError(f"unknown motion {motion!r}: use one of {tuple(MOTIONS)}, "
+                             f"{RANDOM!r}, a program (Motion, Trajectory) or a CSV log")
+        return ProgramSource(int(motion), int(motion))
+    if isinstance(motion, str) and motion == RANDOM:
+        return ProgramSource(RANDOM)
+    if isinstance(motion, Motion):
+        return ProgramSource({"program": f"{motion.name} {_digest(motion.describe())}",
+                              "motion": motion.describe()}, motion)
+    if isinstance(motion, Trajectory):
+        digest = _trajectory_digest(motion)
+        return ProgramSource({"program": f"trajectory {digest}", "sha256": digest}, motion)
+    if isinstance(motion, (str, Path)):
+        path = Path(motion)
+        if not path.is_file():
+            raise ValueError(f"motion {str(motion)!r} is neither 1, 2, {RANDOM!r} nor a "
+                             "program log (CSV file) that exists")
+        trajectory = read_program(path)
+        digest = _trajectory_digest(trajectory)
+        return ProgramSource({"program": f"{path.name} {digest}", "file": str(path),
+                              "sha256": digest}, trajectory)
+    raise ValueError(f"motion must be 1, 2, {RANDOM!r}, a Motion, a Trajectory or the path of "
+                     f"a program log, got {motion!r}")
+
+
+def source_name(config) -> str:
+    """Short name of a dataset's program source (its ``meta["motion"]``)."""
+    if isinstance(config, int):
+        return f"motion {config}"
+    return "random programs" if config == RANDOM else f"program {config['program']}"
+
+
+def draw_speed_override(rng: np.random.Generator, speed_override) -> float:
+    """A run's speed override: 1 (None), a fixed value, or drawn uniformly from a range."""
+    if speed_override is None:
+        return 1.0
+    low, high = np.broadcast_to(np.asarray(speed_override, dtype=float), (2,))
+    if not (0.0 < low <= high <= 1.0):
+        raise ValueError(f"speed_override must be in (0, 1] or a range within it, got "
+                         f"{speed_override!r}")
+    return float(rng.uniform(low, high)) if high > low else float(low)
+
+
+def _digest(description) -> str:
+    return hashlib.sha256(repr(description).encode()).hexdigest()[:12]
+
+
+def _trajectory_digest(trajectory: Trajectory) -> str:
+    content = hashlib.sha256()
+    for values in (trajectory.t, trajectory.q, trajectory.qd, trajectory.qdd):
+        content.update(np.ascontiguousarray(values, dtype=np.float64).tobytes())
+    return content.hexdigest()[:12]
