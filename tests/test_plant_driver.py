@@ -7,7 +7,7 @@ from fmpy.util import read_csv
 from gluondiag.cli import main
 from gluondiag.plant import FMUError, Scenario, build_fmu, simulate
 from gluondiag.plant.driver import OUTPUT_GROUPS, Cosimulation
-from gluondiag.robot import actuator_torque, constant_speed, motion
+from gluondiag.robot import actuator_torque, constant_speed, from_waypoints, motion
 from plant_helpers import vibration_rms
 
 
@@ -151,13 +151,16 @@ def test_cli_build_fmu_writes_a_valid_fmu(tmp_path, capsys):
     assert steps[-1].startswith(f"built {out} in ")
     assert validate_fmu(str(out)) == []
     # the samples of the committed FMU: a change of the physics in modelica/ or of the
-    # generator that still compiles fails here until the FMU is rebuilt
-    scenario = Scenario(motion=2, duration=0.2, faults=(1, 2, 3, 4, 5, 0), seed=3)
-    rebuilt, committed = simulate(scenario, fmu_path=out), simulate(scenario)
-    assert vibration_rms(committed.acc, committed.fs).min() > 0.01
-    for group in OUTPUT_GROUPS:
-        np.testing.assert_allclose(getattr(rebuilt, group), getattr(committed, group),
-                                   rtol=1e-9, atol=1e-12, err_msg=group)
+    # generator that still compiles fails here until the FMU is rebuilt. Every joint turns
+    # (a user motion) with every fault type; and an embedded motion.
+    every_joint = from_waypoints([0.0, 0.3], [np.zeros(6), np.full(6, 0.3)], fs=1000.0)
+    for scenario in (Scenario(motion=every_joint, faults=(1, 2, 3, 4, 5, 1), seed=3),
+                     Scenario(motion=1, duration=1.0, faults=(1, 4, 0, 0, 0, 0), seed=3)):
+        rebuilt, committed = simulate(scenario, fmu_path=out), simulate(scenario)
+        assert vibration_rms(committed.acc, committed.fs).max() > 0.02  # impacts rang
+        for group in OUTPUT_GROUPS:
+            np.testing.assert_allclose(getattr(rebuilt, group), getattr(committed, group),
+                                       rtol=1e-9, atol=1e-12, err_msg=group)
     again = build_fmu(output=tmp_path / "again" / "rebuilt.fmu")  # reproducible: the same bytes
     assert again.path.read_bytes() == out.read_bytes()
     assert capsys.readouterr().out == ""  # the API logs only when given log=
