@@ -80,14 +80,14 @@ def test_defect_deformation_at_half_a_millimetre():
 def test_si_impact_forces():
     # Consistent SI, concave outer race: the exact Hertz ellipse gives 449.0 N and 786.3 N;
     # the Hamrock–Brewe approximations used here 446.98 N and 795.01 N.
-    assert hertz_helpers.hertz_force("outer", hertz_helpers.deformation("outer", 0.5e-3)) == \
-        pytest.approx(449.0, abs=0.1)
-    assert defect_impact_force("outer") == pytest.approx(446.98, abs=0.01)
-    assert defect_impact_force("inner") == pytest.approx(795.01, abs=0.01)
     for race in ("inner", "outer"):
         exact = [hertz_helpers.hertz_force(race, hertz_helpers.deformation(race, w))
                  for w in WIDTHS_M]
         assert defect_impact_force(race, WIDTHS_M) == pytest.approx(exact, rel=0.015)
+    assert hertz_helpers.hertz_force("outer", hertz_helpers.deformation("outer", 0.5e-3)) == \
+        pytest.approx(449.0, abs=0.1)
+    assert defect_impact_force("outer") == pytest.approx(446.98, abs=0.01)
+    assert defect_impact_force("inner") == pytest.approx(795.01, abs=0.01)
 
 
 def test_paper_convention_reproduces_the_papers_forces():
