@@ -20,8 +20,9 @@ def random_states():
 def joint_data(tmp_path_factory):
     """sf at tiny scale, 4 s windows at 10 kHz with the joint angles: 21 runs of one window.
 
-    Seed 1: with two training runs per label the typer is a lottery; at this seed it types a
-    joint-3 IF right (seed 0 calls it IF+OF). Detection holds at every seed tried (0-5)."""
+    Seed 1: with two training runs per label the typer is a lottery. Of seeds 0-5 the model
+    finds a joint-3 IF at each, types it IF at 1, 2 and 5 (IF+OF or OFZ at the others) and
+    flags a healthy joint beside it at 3."""
     from gluondiag.data import make_dataset
 
     return make_dataset("sf", out=tmp_path_factory.mktemp("joint") / "ds", scale="tiny",
