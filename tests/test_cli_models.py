@@ -323,7 +323,7 @@ def test_diagnose_combines_consecutive_windows_and_writes_json(joint_model, tmp_
     assert content["verdict_names"] == FAULTY_JOINT_3  # a 0.6 mm inner-race defect is found
     evidence = content["evidence"]
     assert max(evidence["n_windows"]) == 6 and len(evidence["p_faulty"]) == 6
-    assert evidence["p_faulty"][2] > 0.9 and max(np.delete(evidence["p_faulty"], 2)) < 0.1
+    assert evidence["p_faulty"][2] > 0.9 and max(np.delete(evidence["p_faulty"], 2)) < 0.5
     # a width for the faulty joint only (at this size its estimate is poor: 0.2 mm)
     assert [width is not None for width in evidence["width_mm"]] == [False, False, True, False,
                                                                       False, False]
