@@ -22,8 +22,8 @@ def joint_data(tmp_path_factory):
 
     Seed 5: with two training runs per label the typer is a lottery. Of seeds 0-5 the model
     finds a joint-3 IF at each, types it IF at 1, 2 and 5 (IF+OF or OFZ at the others) and
-    flags a healthy joint beside it at 3. (At seeds 1 and 2 `evaluate`'s detection curves take
-    25 s under pytest's warning capture, 1 s without.)"""
+    flags a healthy joint beside it at 3. (At seed 1 the `evaluate` of the joint model took
+    15-21 s under pytest, in its detection curves' logistic fits; at seed 5 under 1 s.)"""
     from gluondiag.data import make_dataset
 
     return make_dataset("sf", out=tmp_path_factory.mktemp("joint") / "ds", scale="tiny",
