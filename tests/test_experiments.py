@@ -151,7 +151,7 @@ def demo(tmp_path_factory):
     """``gluondiag demo --scale tiny --seed 1``: its folder and what it printed.
 
     Seed 1: with two training runs per label the typer is a lottery; at this seed it types the
-    held-out joint-3 IF right (seed 0 calls it IF+OF, seed 2 also gets it right)."""
+    held-out joint-3 IF right (seed 0 too, seeds 2 and 3 call it IF+OF)."""
     out = tmp_path_factory.mktemp("demo") / "demo"
     with contextlib.redirect_stdout(io.StringIO()) as printed:
         assert main(["demo", "--scale", "tiny", "-o", str(out), "-q", "-j", "1",
@@ -169,18 +169,24 @@ def demo_verdicts(printed: str) -> list:
 
 def test_demo_runs_end_to_end_at_tiny_scale(demo):
     out, printed = demo
-    assert re.search(r"windows of 14 runs for training, 7 windows of 7 runs held out", printed)
+    assert re.search(r"26 windows of 26 runs for training, 13 windows of 13 runs held out "
+                     r"\(each run its own program\)", printed)
     assert "test faults by type: IF" in printed
+    new = re.findall(r"of (random program \d+), never seen in training", printed)
+    assert len(new) == 2 and new[0] == new[1]
+    assert f"{new[0]} (a " in printed.splitlines()[1]        # the runs simulated at the start
     faulty = ["Norm", "Norm", "IF", "Norm", "Norm", "Norm"]
     # the new faulty run: joint 3 found with its type, no other; the healthy run: no alarm
     assert demo_verdicts(printed) == [(faulty, faulty), (["Norm"] * 6, ["Norm"] * 6)], printed
     assert "differs" not in printed
-    line = next(line for line in printed.splitlines() if "each window alone:" in line)
+    line = next(line for line in printed.splitlines() if "each window alone" in line)
     shown = {name: float(value) for name, value in re.findall(r"(\w+) (\d\.\d+)", line)}
     scores = persist.read_manifest(out / "model.zip")["metadata"]["scores"]
     assert shown == pytest.approx({name: scores[name] for name in shown}, abs=5e-4)
-    assert shown["detection_rate"] >= 0.8 and shown["false_alarm_rate"] <= 0.1
-    assert shown["per_joint_accuracy"] >= 0.8
+    # two training runs of random programs per label: few held-out faults are found from one
+    # window, but a model that calls everything faulty, or nothing, fails here
+    assert shown["detection_rate"] >= 0.3 and shown["false_alarm_rate"] <= 0.1
+    assert shown["per_joint_accuracy"] >= 0.8 and 0.1 <= shown["not_observable"] <= 0.5
     model = persist.load(out / "model.zip")
     assert model.predict(np.zeros((1, model.n_features_in_, 12), np.float32)).shape == (1, 6)
     pngs = sorted(p.name for p in (out / "figures").glob("*.png"))
@@ -193,7 +199,7 @@ def test_demo_saves_an_undefined_score_as_null_and_prints_n_a(demo, tmp_path):
     error to give."""
     out, _ = demo
     model = persist.load(out / "model.zip")
-    test = load_dataset(out / "data" / "sf_m1").train_test()[1]
+    test = load_dataset(out / "data" / "all_random").train_test()[1]
     healthy = test.subset(np.all(test.y == 0, axis=1))
     for predicted, part in ((model.predict(healthy.X), healthy), (np.zeros_like(test.y), test)):
         scores = demo_module._scores(model, predicted, part)

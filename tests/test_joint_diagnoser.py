@@ -11,7 +11,7 @@ from sklearn.base import clone
 from gluondiag import labels, persist
 from gluondiag.channels import ACCELEROMETERS
 from gluondiag.pipeline import JointDiagnoser, JointVerdict
-from gluondiag.pipeline.joint_diagnoser import joint_scores
+from gluondiag.pipeline.joint_diagnoser import DEFAULT_CYCLE_CORRELATION, joint_scores
 from gluondiag.plant import Scenario, simulate
 from joint_helpers import FS, impact_windows
 
@@ -59,7 +59,8 @@ def test_thresholds_hold_the_false_alarm_rate_on_out_of_fold_healthy_scores(mode
     z = model._standardised(oof["score"][healthy], oof["joint"][healthy])
     assert np.mean(z > model.thresholds_[0]) <= model.false_alarm_rate + 1.0 / healthy.sum()
     assert model.thresholds_.shape == (model.max_windows,)
-    assert np.all(np.diff(model.thresholds_) < 0)  # more windows: lower threshold
+    assert np.all(np.diff(model.thresholds_) <= 0)  # more windows: no higher threshold
+    assert model.thresholds_[-1] < 0.7 * model.thresholds_[0]
 
 
 def test_with_a_confidence_the_rate_holds_for_most_training_sets_not_on_average():
@@ -113,7 +114,7 @@ def test_a_joint_that_never_turns_is_not_observable_never_healthy(model):
 def test_evidence_of_consecutive_windows_finds_what_one_window_misses(model):
     faults = np.zeros((8, 6), dtype=int)
     faults[:, 2] = 3
-    X = impact_windows(faults, widths_mm=np.full((8, 6), 0.22), seed=9)
+    X = impact_windows(faults, widths_mm=np.full((8, 6), 0.24), seed=9)
     evidence = model.evidence(X)
     single = model.predict(X)[:, 2]
     verdict = model.verdict(evidence)
@@ -125,6 +126,50 @@ def test_evidence_of_consecutive_windows_finds_what_one_window_misses(model):
     assert verdict.as_dict()["names"][2] == labels.code_name(verdict.codes[2])
     last = model.verdict(evidence.last(1))
     assert last.n_windows.tolist() == [1] * 6
+
+
+def test_the_cycle_correlation_is_measured_on_windows_of_a_run_that_share_no_samples(data):
+    X, Y, W, *_ = data
+    runs = np.arange(len(X)) // 3          # 20 runs of three windows, one window length apart
+    starts = (np.arange(len(X)) % 3) * X.shape[1]
+    measured = JointDiagnoser(fs=FS).fit(X, Y, defect_width=W, groups=runs,
+                                         window_start=starts)
+    assert measured.cycle_correlation_slots_ >= 20
+    assert 0.0 <= measured.cycle_correlation_ < 1.0
+    # overlapping windows (or none given) cannot tell it: the documented default
+    overlapping = JointDiagnoser(fs=FS).fit(X, Y, groups=runs, window_start=starts // 10)
+    unknown = JointDiagnoser(fs=FS).fit(X, Y, groups=runs)
+    for model in (overlapping, unknown):
+        assert model.cycle_correlation_slots_ == 0
+        assert model.cycle_correlation_ == DEFAULT_CYCLE_CORRELATION
+    fixed = JointDiagnoser(fs=FS, cycle_correlation=0.6).fit(X, Y, groups=runs,
+                                                             window_start=starts)
+    assert fixed.cycle_correlation_ == 0.6 and fixed.cycle_correlation_slots_ == 0
+    # a higher correlation keeps the threshold of many windows higher
+    assert fixed.thresholds_[-1] > unknown.thresholds_[-1]
+
+
+def test_the_width_interval_follows_whether_a_neighbour_is_found_faulty(model, data):
+    *_, X, Y, W = data
+    assert model.width_halfwidth_m_.shape == (2,) and np.all(model.width_halfwidth_m_ > 0)
+    predicted = model.predict(X)
+    width, interval = model.predict_width(X)
+    padded = np.pad(predicted > 0, ((0, 0), (1, 1)))
+    beside = (padded[:, :-2] | padded[:, 2:]) & (predicted > 0)
+    alone = ~beside & (predicted > 0)
+    halfwidth = (interval[..., 1] - width)
+    np.testing.assert_allclose(halfwidth[beside], model.width_halfwidth_m_[1])
+    np.testing.assert_allclose(halfwidth[alone], model.width_halfwidth_m_[0])
+
+
+def test_scores_over_the_observable_slots_leave_out_joints_that_did_not_turn():
+    truth = np.array([[0, 3, 0, 0, 0, 0], [1, 0, 0, 0, 0, 0]])
+    predicted = np.array([[0, 3, labels.NOT_OBSERVABLE, 0, 0, 0], [1, 0, 0, 0, 0, 2]])
+    scores = joint_scores(predicted, truth)
+    assert scores["joint"] == pytest.approx(10 / 12) and scores["exact_match"] == 0.0
+    assert scores["joint_observed"] == pytest.approx(10 / 11)
+    assert scores["exact_observed"] == pytest.approx(0.5)
+    assert scores["not_observable"] == pytest.approx(1 / 12)
 
 
 def test_clone_and_artifact_round_trip(model, data, tmp_path):
@@ -155,6 +200,10 @@ def test_bad_input_gets_one_clear_error(model, data):
         JointDiagnoser(fs=FS, false_alarm_rate=0.0).fit(X, Y)
     with pytest.raises(ValueError, match="false_alarm_confidence must be in"):
         JointDiagnoser(fs=FS, false_alarm_confidence=1.5).fit(X, Y)
+    with pytest.raises(ValueError, match="cycle_correlation must be 'auto' or in"):
+        JointDiagnoser(fs=FS, cycle_correlation=1.0).fit(X, Y)
+    with pytest.raises(ValueError, match="inconsistent numbers of samples"):
+        JointDiagnoser(fs=FS).fit(X, Y, window_start=np.zeros(3))
     with pytest.raises(ValueError, match="no width model"):
         JointDiagnoser(fs=FS).fit(X, Y).predict_width(X_test)
     with pytest.raises(ValueError, match="at least one window"):

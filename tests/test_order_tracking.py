@@ -16,8 +16,10 @@ from gluondiag.features.order_tracking import (
     angle_domain,
     band_power,
     bearing_orders,
+    line_excess,
     line_levels,
     motor_revolutions,
+    order_bands,
     order_spectrum,
 )
 from joint_helpers import FS, impact_windows
@@ -88,6 +90,46 @@ def test_line_levels_search_at_least_one_bin_and_read_the_local_floor():
     np.testing.assert_allclose(peak / floor, [[30.0, 1.0], [1.0, 1.0]])
 
 
+def _bpfo_statistics(revolutions: int, seed: int, line: float = 0.0):
+    """Raw peak over floor, and the line excess of fixed-width bands, at BPFO of a noise
+    envelope (plus a line of amplitude ``line``) over ``revolutions`` turns."""
+    rng = np.random.default_rng(seed)
+    angle = np.arange(32 * revolutions) / 32
+    envelope = rng.normal(size=(angle.size, 1)) + line * np.cos(2 * np.pi * 3.5848 * angle)[:, None]
+    orders, spectrum = order_spectrum(envelope, 32)
+    raw = np.divide(*line_levels(orders, spectrum, [3.5848], floor_halfwidth=1.0))[0, 0]
+    centres, bands, per_band = order_bands(orders, spectrum, 0.1, highest=6.0)
+    excess = line_excess(*line_levels(centres, bands, [3.5848], floor_halfwidth=1.0), per_band)
+    return raw, excess[0, 0]
+
+
+def test_a_healthy_line_excess_does_not_grow_with_the_revolutions_but_a_defect_does():
+    # The largest raw bin within the slip tolerance is the largest of more noise bins the
+    # further the shaft turned: a healthy joint of a faster program looked faultier. Bands of
+    # a fixed width in orders keep the healthy statistic's distribution.
+    short = np.array([_bpfo_statistics(10, seed) for seed in range(300)])
+    long = np.array([_bpfo_statistics(80, seed) for seed in range(300)])
+    assert np.mean(long[:, 0]) > 1.3 * np.mean(short[:, 0])
+    assert np.mean(long[:, 1]) == pytest.approx(np.mean(short[:, 1]), abs=0.15)
+    assert np.std(long[:, 1]) == pytest.approx(np.std(short[:, 1]), rel=0.25)
+    # a line of fixed amplitude gains excess as the square root of the revolutions (evidence)
+    weak = np.median([_bpfo_statistics(10, seed, line=0.5)[1] for seed in range(50)])
+    strong = np.median([_bpfo_statistics(80, seed, line=0.5)[1] for seed in range(50)])
+    assert strong / weak == pytest.approx(np.sqrt(8.0), rel=0.3)
+
+
+def test_order_bands_average_bins_and_fill_bands_coarser_than_the_resolution():
+    orders = np.arange(11) * 0.25               # 4 revolutions: bins 0.25 orders apart
+    spectrum = np.arange(11.0)[:, None]
+    centres, bands, per_band = order_bands(orders, spectrum, 0.1)
+    assert per_band == 1.0 and bands.shape == (26, 1)
+    np.testing.assert_allclose(np.interp(orders, centres, bands[:, 0])[1:-1], spectrum[1:-1, 0],
+                               atol=0.2)
+    fine = np.arange(101) * 0.01
+    centres, bands, per_band = order_bands(fine, np.ones((101, 2)), 0.1, highest=0.5)
+    assert per_band == pytest.approx(10.0) and bands.shape == (6, 2) and np.all(bands == 1.0)
+
+
 @pytest.fixture(scope="module")
 def windows():
     """OFY at joint 2, IF at joint 5, and a healthy window."""
@@ -100,17 +142,21 @@ def test_the_defect_lines_stand_at_the_faulty_joint_only(windows):
     features = OrderTrackingFeatures(fs=FS).fit(X)
     F = features.joint_features(X)
     names = features.feature_names_
-    bpfo, bpfi = F[..., names.index("bpfo_db")], F[..., names.index("bpfi_db")]
-    assert bpfo[0, 1] > 12.0 and bpfi[1, 4] > 10.0
+    bpfo, bpfi = F[..., names.index("bpfo_z")], F[..., names.index("bpfi_z")]
+    assert bpfo[0, 1] > 10.0 and bpfi[1, 4] > 15.0
     others = np.ones((3, 6), bool)
     others[0, 1] = others[1, 4] = False
-    assert bpfo[others].max() < 9.0 and bpfi[others].max() < 9.0
+    assert bpfo[others].max() < 4.0 and bpfi[others].max() < 4.0
+    # every joint turns in step here, so the OFY lines of joint 2 stand at joints 1 and 3's
+    # orders too, but loudest in joint 2's own channel: their neighbour feature says so
+    beside = F[0, :, names.index("bpfo_neighbour_z")]
+    assert beside[0] > 10.0 and beside[2] > 10.0 and beside[1] < bpfo[0, 1] / 2
     shares = F[..., [i for i, n in enumerate(names) if n.startswith("bpfo_share")]]
     np.testing.assert_allclose(shares.sum(axis=-1), 1.0)
     ring_bin = np.argmin(np.abs(features.frequencies_ - 2_000.0))  # joint 2 rings at 2 kHz
     assert abs(np.argmax(shares[0, 1]) - ring_bin) <= 1
-    profile = F[0, 1, [i for i, n in enumerate(names) if n.startswith("bpfo_bin_db")]]
-    assert abs(np.argmax(profile) - ring_bin) <= 1 and profile.max() > 12.0
+    profile = F[0, 1, [i for i, n in enumerate(names) if n.startswith("bpfo_bin_z")]]
+    assert abs(np.argmax(profile) - ring_bin) <= 1 and profile.max() > 30.0
     np.testing.assert_allclose(F[..., names.index("revolutions")], 15.0, atol=0.2)
 
 
@@ -119,7 +165,7 @@ def test_a_joint_that_does_not_turn_gets_neutral_features(windows):
     features = OrderTrackingFeatures(fs=FS).fit(X)
     F = features.joint_features(X)[0, 1]
     names = features.feature_names_
-    assert F[names.index("revolutions")] == 0.0 and F[names.index("bpfo_db")] == 0.0
+    assert F[names.index("revolutions")] == 0.0 and F[names.index("bpfo_z")] == 0.0
 
 
 def test_transform_flattens_joint_by_joint_and_names_every_feature(windows):
@@ -129,13 +175,13 @@ def test_transform_flattens_joint_by_joint_and_names_every_feature(windows):
     assert flat.shape == (3, 6 * features.n_joint_features_) and flat.dtype == np.float64
     np.testing.assert_array_equal(flat, per_joint.reshape(3, -1))
     names = features.get_feature_names_out()
-    assert len(names) == flat.shape[1] and names[0] == "j1_bpfo_db" and names[-1] == \
+    assert len(names) == flat.shape[1] and names[0] == "j1_bpfo_z" and names[-1] == \
         "j6_floor_level"
 
 
 def test_estimator_contract(windows):
     X, _ = windows
-    estimator = OrderTrackingFeatures(fs=FS, samples_per_rev=24)
+    estimator = OrderTrackingFeatures(fs=FS, samples_per_rev=28)
     params = estimator.get_params()
     fitted = clone(estimator).fit(X)
     assert fitted.get_params() == params and clone(fitted).get_params() == params
@@ -203,5 +249,5 @@ def test_short_turns_give_finite_features_neutral_below_a_floor(revolutions):
     assert np.all(np.isfinite(F))
     turned = F[:, names.index("revolutions")]  # the frames above min_speed: a bit less
     assert np.all(turned < revolutions) and np.all(turned > revolutions - 0.3)
-    neutral = F[:, names.index("bpfo_db")] == 0.0
+    neutral = F[:, names.index("bpfo_z")] == 0.0
     np.testing.assert_array_equal(neutral, turned < 2.1 / features.floor_halfwidth)

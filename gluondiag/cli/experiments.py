@@ -40,14 +40,17 @@ def register(commands) -> None:
     """Add the commands to the ``gluondiag`` subparsers."""
     demo = commands.add_parser(
         "demo", help="simulate a faulty robot, train the per-joint diagnoser, diagnose new runs",
-        description="The whole story in minutes: check the FMU, simulate and plot a healthy "
-        "and a faulty run, generate a stage-1 dataset (sf, motion 1, windows of a whole 10 s "
-        "cycle at 10 kHz with the joint angles; 20 training and 20 test runs per label), "
-        "train the per-joint order-tracking diagnoser (1 %% false alarms), score it on the "
-        "held-out runs (accuracy beside the false-alarm rate), and diagnose two new runs of "
-        "six cycles, an inner-race defect at joint 3 and a healthy robot, joint by joint. "
-        "Writes model.zip and figures/*.png to the output folder.",
-        epilog="example: gluondiag demo -o demo   (4 min 31 s on 2 cores, measured)")
+        description="The whole story in minutes: check the FMU; draw a robot program the "
+        "diagnoser will not see in training, simulate and plot a healthy and a faulty run of "
+        "it; generate a stage-1 dataset of single- and multi-joint faults (all: Norm, SF1-SF6, "
+        "MF1-MF6) in which every run plays a random program of its own at 30-100 % speed "
+        "(10 s windows at 10 kHz with the joint angles; 20 training and 20 test runs per "
+        "label); train the per-joint order-tracking diagnoser (1 % false alarms), score it on "
+        "the held-out runs of other programs (accuracy beside the false-alarm rate), and "
+        "diagnose two new runs of the new program, one minute each, an inner-race defect at "
+        "joint 3 and a healthy robot, joint by joint. Writes model.zip and figures/*.png to "
+        "the output folder.",
+        epilog="example: gluondiag demo -o demo")
     _add_common(demo, DEMO_SCALES, "gluondiag-demo")
     demo.set_defaults(run=_demo)
 

@@ -113,6 +113,12 @@ class Dataset:
         """The speed override of each window's run (n,), 1 at full speed."""
         return self._by_run(lambda run: run.get("speed_override", 1.0), float)
 
+    @property
+    def window_start(self) -> np.ndarray:
+        """Start of each window within its run [samples] (``position`` × stride): windows of a
+        run whose starts differ by at least the window length share no samples."""
+        return self.position * int(self.meta["stride"])
+
     def _by_run(self, value, dtype) -> np.ndarray:
         runs = self.meta["runs"]
         by_run = {run["run"]: value(run) for run in runs}

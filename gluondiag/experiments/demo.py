@@ -1,13 +1,15 @@
 """``gluondiag demo``: simulate a faulty robot, learn to diagnose it, diagnose new runs.
 
 The whole story in one call, on embedded defaults: the FMU is checked (rebuilt when its
-sources changed), two runs are simulated and plotted, a stage-1 dataset (``sf``, motion 1,
-``cycle`` sampling: windows of a whole 10 s motion cycle at 10 kHz, with the joint angles) is
-generated, the per-joint order-tracking diagnoser (:class:`~gluondiag.pipeline.JointDiagnoser`,
-1 % false alarms) is trained on its training runs and scored on its held-out test runs (many
-runs per label, every fault type, healthy runs; the false-alarm rate beside the accuracy), and
-two runs it has never seen, an inner-race defect at joint 3 and a healthy robot (fresh seeds),
-are diagnosed from their consecutive cycles.
+sources changed); a robot program the diagnoser will never see is drawn, and a healthy and a
+faulty run of it are simulated and plotted; a stage-1 dataset of single- and multi-joint faults
+(``all``: Norm, SF1-SF6, MF1-MF6) is generated in which every run plays a random program of its
+own at a speed override of 30-100 % (``cycle`` sampling: 10 s windows at 10 kHz with the joint
+angles, 5 s apart); the per-joint order-tracking diagnoser
+(:class:`~gluondiag.pipeline.JointDiagnoser`, 1 % false alarms) is trained on its training runs
+and scored on its held-out test runs (other programs, every fault type, healthy runs; the
+false-alarm rate beside the accuracy); and two runs of the new program, an inner-race defect at
+joint 3 and a healthy robot, are diagnosed from their consecutive windows.
 """
 
 from __future__ import annotations
@@ -22,13 +24,19 @@ from sklearn.metrics import confusion_matrix
 from .. import labels, persist
 from ..data import make_dataset
 from ..data.presets import get_sampling
+from ..data.programs import PROGRAM_SEEDS, SPEED_OVERRIDE_RANGE
 from ..data.scenarios import FMU_SEED_PERIOD
+from ..robot import GLUON_6L3, random_program
 from . import DEMO_SCALES, figures, zoo
 from .detection import detection_curves
 
 HELD_OUT_RUNS = {"faulty": "3=IF", "healthy": "Norm"}
 HELD_OUT_CYCLES = {"tiny": 1, "small": 6}
+"""Windows of 10 s (cycles of the paper's motions) each new run of the new program lasts."""
+HELD_OUT_SPEED = 0.8  # the new program's speed override
 SAMPLING = "cycle"
+TRAIN_STRIDE = 50_000  # 5 s: windows 10 s apart share no samples and measure the cycles' link
+PRESET = "all"
 
 
 @dataclass
@@ -90,32 +98,44 @@ def run_demo(out="gluondiag-demo", *, scale: str = "small", seed: int = 0,
     start = time.perf_counter()
     ensure_fmu(log)
 
-    log("1/4 simulating a healthy and a faulty run (motion 1, 10 kHz)")
+    program = new_program(seed)
+    log(f"1/4 simulating a healthy and a faulty run of {program.name} (a {program.period:g} s "
+        f"cycle at {100 * HELD_OUT_SPEED:g} % speed, 10 kHz), a program the diagnoser will "
+        "not see in training")
     made = []
     for name, faults in (("healthy", "Norm"), ("faulty", HELD_OUT_RUNS["faulty"])):
-        signals = simulate(Scenario(motion=1, duration=2.0 if scale == "tiny" else 10.0,
-                                    faults=faults, seed=seed))
+        signals = simulate(Scenario(motion=program, speed_override=HELD_OUT_SPEED,
+                                    duration=2.0 if scale == "tiny" else 10.0, faults=faults,
+                                    seed=seed))
         made.append(plot_signals(out / "figures" / f"signals_{name}.png", signals))
 
-    log(f"2/4 generating the training data (preset sf, motion 1, {SAMPLING} sampling: "
-        f"accelerometers and joint angles)")
-    data_path = out / "data" / "sf_m1"
-    dataset = make_dataset("sf", out=data_path, motion=1, scale=scale, seed=seed,
-                           sampling=SAMPLING, n_jobs=n_jobs, progress=progress)
+    log(f"2/4 generating the training data (preset {PRESET}: single- and multi-joint faults; "
+        f"a random program per run at {100 * SPEED_OVERRIDE_RANGE[0]:g}-"
+        f"{100 * SPEED_OVERRIDE_RANGE[1]:g} % speed; {SAMPLING} sampling: accelerometers and "
+        "joint angles)")
+    data_path = out / "data" / f"{PRESET}_random"
+    dataset = make_dataset(PRESET, out=data_path, motion="random", scale=scale, seed=seed,
+                           sampling=SAMPLING, stride=TRAIN_STRIDE,
+                           speed_override=SPEED_OVERRIDE_RANGE, n_jobs=n_jobs,
+                           progress=progress)
+    trained_on = {run["program"] for run in dataset.meta["runs"]}
+    if f"random {program.name.split()[-1]}" in trained_on:
+        raise RuntimeError(f"{program.name} is among the training programs: use another seed")
     train, test = dataset.train_test()
     fs = dataset.meta["fs"]
-    log(f"   {_runs_text(train)} for training, {_runs_text(test)} held out; test faults by "
-        f"type: " + ", ".join(f"{labels.FAULT_TYPES[c].short} {n}" for c, n in
-                              _type_counts(test).items()))
+    log(f"   {_runs_text(train)} for training, {_runs_text(test)} held out (each run its own "
+        f"program); test faults by type: " + ", ".join(
+            f"{labels.FAULT_TYPES[c].short} {n}" for c, n in _type_counts(test).items()))
 
     log(f"3/4 training the per-joint diagnoser on {len(train)} windows")
     diagnoser = zoo.make_diagnoser(fs=fs, channels=dataset.channels).set_params(
         n_jobs=n_jobs, verbose=int(progress))
     diagnoser.fit(np.asarray(train.X), train.y, defect_width=train.defect_width,
-                  groups=train.groups)
+                  groups=train.groups, window_start=train.window_start)
     predicted = diagnoser.predict(test.X)
     scores = _scores(diagnoser, predicted, test)
-    log("   held-out runs, each window alone: " + _scores_text(scores))
+    log("   held-out runs of other programs, each window alone (accuracies over the joints "
+        "that turned enough to be judged): " + _scores_text(scores))
     if scores.get("width_mae_mm") is not None:
         log(f"   defect width: mean absolute error {scores['width_mae_mm']:.3f} mm")
     model_path = out / "model.zip"
@@ -127,8 +147,10 @@ def run_demo(out="gluondiag-demo", *, scale: str = "small", seed: int = 0,
     cycles = HELD_OUT_CYCLES[scale]
     diagnoses, truths, seeds = {}, {}, []
     for name, faults in HELD_OUT_RUNS.items():
-        log(f"4/4 diagnosing a new {name} run: {faults}, motion 1, {cycles} cycle(s)")
-        scenario = _held_out_scenario(dataset.meta, seed, cycles, faults, taken=seeds)
+        log(f"4/4 diagnosing a new {name} run of {program.name}, never seen in training: "
+            f"{faults}, {cycles} window(s) of 10 s")
+        scenario = _held_out_scenario(dataset.meta, seed, cycles, faults, program,
+                                      taken=seeds)
         seeds.append(scenario.seed)
         signals = simulate(scenario)
         diagnoses[name] = diagnose_run(diagnoser, signals.acc, signals.fs, q=signals.q)
@@ -157,9 +179,13 @@ def _scores(diagnoser, predicted, test) -> dict:
     width, _ = diagnoser.predict_width(test.X)
     found = (predicted > 0) & (test.y > 0)
     error = 1e3 * np.abs(width[found] - test.defect_width[found])
-    named = {"per_joint_accuracy": scores["joint"], "exact_match": scores["exact_match"],
+    # a joint that did not turn enough in its window is not observable by any method: the
+    # accuracies are over the observable joints, and their share is given beside them
+    named = {"per_joint_accuracy": scores["joint_observed"],
+             "exact_match": scores["exact_observed"],
              "false_alarm_rate": scores["false_alarm_rate"],
              "detection_rate": scores["detection_rate"], "type_right": scores["stage2"],
+             "not_observable": scores["not_observable"],
              "width_mae_mm": float(error.mean()) if error.size else None}
     # undefined (no healthy or no detected faulty joint): None, saved as null
     return {name: None if value is None or np.isnan(value) else value
@@ -172,15 +198,34 @@ def _scores_text(scores: dict) -> str:
                      for name, value in scores.items() if name != "width_mae_mm")
 
 
-def _held_out_scenario(meta: dict, seed: int, cycles: int, faults: str, taken=()):
-    """A fresh run: same sampling as the dataset, a seed none of its runs (nor ``taken``) used."""
+def _held_out_scenario(meta: dict, seed: int, cycles: int, faults: str, program, taken=()):
+    """A fresh run of ``program``: same sampling as the dataset, a seed none of its runs (nor
+    ``taken``) used."""
     from ..plant import Scenario
 
     sampling = get_sampling(meta["sampling"])
     used = {run["seed"] for run in meta["runs"]} | set(taken)
     fresh = next(s for s in range(seed + 1, FMU_SEED_PERIOD) if s not in used)
-    return Scenario(motion=1, duration=cycles * 10.0 - 1.0 / sampling.simulation_fs,
-                    faults=faults, noise_std=0.03, seed=fresh, **sampling.simulation_settings())
+    return Scenario(motion=program, speed_override=HELD_OUT_SPEED,
+                    duration=cycles * 10.0 - 1.0 / sampling.simulation_fs, faults=faults,
+                    noise_std=0.03, seed=fresh, **sampling.simulation_settings())
+
+
+def new_program(seed: int, min_revolutions: float = 20.0):
+    """The demo's new program: the first random program from a seed of its own (far from the
+    datasets' draws) in which every joint turns ``min_revolutions`` motor revolutions in every
+    10 s stretch at the demo's speed, so that every joint can be judged."""
+    for program_seed in range(PROGRAM_SEEDS - 1 - 1000 * seed, 0, -1):
+        program = random_program(program_seed)
+        played = program.at_speed(HELD_OUT_SPEED)
+        cycles = int(np.ceil(20.0 / played.period)) + 1
+        trajectory = played.sample(fs=100.0, cycles=cycles)
+        turned = np.cumsum(np.abs(np.diff(trajectory.q, axis=0)), axis=0) \
+            * GLUON_6L3.gear_ratio / (2 * np.pi)
+        stretch = turned[1000:] - turned[:-1000]      # every 10 s stretch (100 Hz)
+        if stretch.min() >= min_revolutions:
+            return program
+    raise RuntimeError("no random program turns every joint enough")
 
 
 def _figures(out: Path, predicted, test) -> list:

@@ -125,14 +125,16 @@ JOINT_SCORES = ("joint", "exact_match", "false_alarm_rate", "detection_rate", "s
 (:func:`~gluondiag.pipeline.joint_diagnoser.joint_scores`)."""
 
 
-def interval_scores(predicted, truth, groups, *, resamples: int = 500, seed: int = 0) -> dict:
+def interval_scores(predicted, truth, groups, *, resamples: int = 500, seed: int = 0,
+                    names=JOINT_SCORES) -> dict:
     """Per-joint scores of verdicts (n, 6) against the truth (n, 6), each with its 5-95 % range
     over the runs (``groups``, the unit of independence) resampled with replacement.
 
     Returns
     -------
     dict
-        ``{name: {"value": float, "interval": [low, high]}}`` for ``JOINT_SCORES``.
+        ``{name: {"value": float, "interval": [low, high]}}`` for the scores ``names`` (of
+        :func:`~gluondiag.pipeline.joint_diagnoser.joint_scores`).
     """
     from ..pipeline.joint_diagnoser import joint_scores
 
@@ -140,15 +142,15 @@ def interval_scores(predicted, truth, groups, *, resamples: int = 500, seed: int
     scores = joint_scores(predicted, truth)
     runs = [np.flatnonzero(groups == run) for run in np.unique(groups)]
     rng = np.random.default_rng(seed)
-    draws = {name: [] for name in JOINT_SCORES}
+    draws = {name: [] for name in names}
     for _ in range(resamples):
         chosen = np.concatenate([runs[k] for k in rng.integers(len(runs), size=len(runs))])
         drawn = joint_scores(predicted[chosen], truth[chosen])
-        for name in JOINT_SCORES:
+        for name in names:
             draws[name].append(drawn[name])
     return {name: {"value": scores[name], "interval": np.nanquantile(draws[name],
                                                                      INTERVAL).tolist()}
-            for name in JOINT_SCORES}
+            for name in names}
 
 
 def format_interval_scores(scores: dict) -> str:

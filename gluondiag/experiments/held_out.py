@@ -14,7 +14,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 
 import numpy as np
@@ -22,44 +22,59 @@ from joblib import Parallel, delayed
 
 from .. import labels
 from ..data.generate import fmu_digest
+from ..data.programs import draw_speed_override, program_source
 from ..data.scenarios import FMU_SEED_PERIOD, NOISE_STD_RANGE
 
+WINDOW_S = 10.0  # one window of the cycle sampling: a cycle of the paper's motions
 DETECTION_WIDTHS_M = (0.15e-3, 0.7e-3)
 """Widths of the detection-curve runs: from well below the training range (0.3-0.7 mm)."""
 
 
-def held_out_scenarios(n_runs_per_label: int, *, motion: int, cycles: int, seed: int,
+def held_out_scenarios(n_runs_per_label: int, *, motion, cycles: int, seed: int,
                        label_names=labels.ALL_LABELS, width_m=DETECTION_WIDTHS_M,
-                       noise_std=NOISE_STD_RANGE, exclude_seeds=(), fs: float = 10_000.0):
-    """Scenarios of ``n_runs_per_label`` runs of each label, ``cycles`` motion cycles long.
+                       noise_std=NOISE_STD_RANGE, exclude_seeds=(), fs: float = 10_000.0,
+                       speed_override=None, cycle_s: float = WINDOW_S):
+    """Scenarios of ``n_runs_per_label`` runs of each label, ``cycles`` windows long.
 
     Each faulty joint draws its type from JF1-JF5 and its width uniformly from ``width_m``;
-    each run its noise level from ``noise_std``. FMU seeds skip ``exclude_seeds`` (e.g. the
-    training dataset's, ``{run["seed"] for run in meta["runs"]}``).
+    each run its noise level from ``noise_std``, its speed override from ``speed_override``
+    (None: full speed) and, with ``motion="random"``, a random program of its own. FMU seeds
+    skip ``exclude_seeds`` (e.g. the training dataset's, ``{run["seed"] for run in
+    meta["runs"]}``).
+
+    Parameters
+    ----------
+    motion : int, "random", Motion, Trajectory or path
+        The robot program, as for :func:`gluondiag.data.make_dataset`.
+    cycles : int
+        Windows of ``cycle_s`` each run lasts (one 10 s cycle of the paper's motions each).
 
     Returns
     -------
     list of Scenario
     """
     from ..plant import Scenario
-    from ..robot.motions import MOTIONS
 
     rng = np.random.default_rng(seed)
+    source = program_source(motion)
     excluded = set(exclude_seeds)
     free = (s for s in range(int(rng.integers(FMU_SEED_PERIOD)), 10 * FMU_SEED_PERIOD)
             if s % FMU_SEED_PERIOD not in excluded)
-    period = MOTIONS[motion].period
     scenarios = []
     for label in label_names:
         for _ in range(n_runs_per_label):
             faults = np.where(labels.label_to_mask(label),
                               rng.integers(1, labels.N_FAULT_TYPES, labels.N_JOINTS), 0)
             widths = np.where(faults > 0, rng.uniform(*width_m, labels.N_JOINTS), 0.0)
-            scenarios.append(Scenario(
-                motion=motion, duration=cycles * period - 1.0 / fs,
+            noise = float(rng.uniform(*noise_std))
+            program = source.draw(rng)[0]
+            override = draw_speed_override(rng, speed_override)
+            scenario = Scenario(
+                motion=program, duration=cycles * cycle_s - 1.0 / fs, speed_override=override,
                 faults=tuple(int(f) for f in faults), defect_width=tuple(float(w) for w in widths),
-                noise_std=float(rng.uniform(*noise_std)), seed=next(free) % FMU_SEED_PERIOD,
-                fs=fs))
+                noise_std=noise, seed=next(free) % FMU_SEED_PERIOD, fs=fs)
+            source.check_run(scenario.duration, override)
+            scenarios.append(scenario)
     return scenarios
 
 
@@ -97,8 +112,10 @@ def _judge(model, scenario, cache):
     spec = input_spec(model)
     if cache is None:
         return model.evidence(_windows(scenario, spec))
-    key = json.dumps({"scenario": asdict(scenario), "fmu": fmu_digest(),
-                      "spec": asdict(spec)}, sort_keys=True, default=str)
+    described = asdict(replace(scenario, motion=None)) | {
+        "motion": program_source(scenario.motion).config}
+    key = json.dumps({"scenario": described, "fmu": fmu_digest(), "spec": asdict(spec)},
+                     sort_keys=True, default=str)
     path = Path(cache) / f"run_{hashlib.sha256(key.encode()).hexdigest()[:24]}.npy"
     if not path.is_file():
         path.parent.mkdir(parents=True, exist_ok=True)

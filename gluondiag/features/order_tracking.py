@@ -14,16 +14,30 @@ The functional core, usable without ``fit``:
   directions (a ball passes whichever way the shaft turns).
 - :func:`angle_domain`: frames averaged into bins of 1/``samples_per_rev`` revolution, using only
   the frames where the shaft turns.
-- :func:`order_spectrum` and :func:`line_levels`: the power spectrum over orders, and the level
-  of each bearing order (its largest bin within a tolerance) against the local floor (the median
-  of the bins around it).
+- :func:`order_spectrum`, :func:`order_bands` and :func:`line_levels`: the power spectral
+  density over orders, averaged into bands of a fixed width in orders, and the level of each
+  bearing order (its largest band within a tolerance) against the local floor (the median of
+  the bands around it).
+- :func:`line_excess`: a line's level over its floor in units of the floor's own spread, which
+  a healthy shaft gives the same distribution however far it turned.
+
+Why bands of a fixed width: the order resolution of a window is one over the revolutions its
+shaft turned. Read in bins of that resolution, the largest of the bins within a line's slip
+tolerance is the largest of more noise bins the further the shaft turned, so a healthy line
+rose with the revolutions (by about 3 dB from 10 to 80 revolutions) and a model learned on one
+program raised false alarms on a faster one. Averaged over bands of a fixed width, a line is
+read in the same number of bands whatever the revolutions, and its noise shrinks as more bins
+are averaged; :func:`line_excess` scales it by that, so the healthy statistic keeps its
+distribution and a defect's grows with the square root of the revolutions (the evidence).
+
 
 :class:`OrderTrackingFeatures` turns windows of accelerometers and joint angles into per-joint
-features: line levels of the bearing orders (:func:`bearing_orders`) in the joint's own channel,
-sub-band by sub-band and for the whole band, in its neighbours' channels, how the line power
-spreads over the sub-bands (which carries the direction of the defect force: the housing's
-modes answer a force along the sensor axis and one across it differently), the revolutions the
-shaft turned, and the absolute line levels (which grow with the defect width).
+features: line excesses of the bearing orders (:func:`bearing_orders`) in the joint's own
+channel, sub-band by sub-band and for the whole band, in its neighbours' channels, how the line
+power spreads over the sub-bands (which carries the direction of the defect force: the
+housing's modes answer a force along the sensor axis and one across it differently), the
+revolutions the shaft turned and its speed, and the absolute line levels (which grow with the
+defect width).
 """
 
 from __future__ import annotations
@@ -216,10 +230,11 @@ def angle_domain(power, revolutions, moving, samples_per_rev: int) -> np.ndarray
 
 
 def order_spectrum(envelope, samples_per_rev: int):
-    """Power spectrum over orders of angle-domain envelopes (mean removed, Hann taper).
+    """Power spectral density over orders of angle-domain envelopes (mean removed, Hann taper).
 
     The tapered envelope is zero-padded to the next length with small prime factors (a length
-    with a large prime factor would make the FFT several times slower).
+    with a large prime factor would make the FFT several times slower). Scaled as a density
+    (by the taper's energy and the rate), its level does not depend on the envelope's length.
 
     Parameters
     ----------
@@ -233,13 +248,78 @@ def order_spectrum(envelope, samples_per_rev: int):
         Events per revolution of each spectral bin (``samples_per_rev`` / n_fft apart, n_fft
         the padded length).
     spectrum : ndarray of shape (n_fft // 2 + 1, n_columns)
+        [unit of the envelope squared per order]
+
+    Examples
+    --------
+    >>> envelope = np.cos(2 * np.pi * 3.5 * np.arange(640) / 32)[:, None]  # 20 revolutions
+    >>> orders, spectrum = order_spectrum(envelope, 32)
+    >>> float(orders[np.argmax(spectrum[:, 0])])
+    3.5
     """
     envelope = np.asarray(envelope, dtype=np.float64)
     centred = envelope - envelope.mean(axis=0)
     n_fft = fft.next_fast_len(len(envelope), real=True)
-    transform = fft.rfft(centred * np.hanning(len(envelope))[:, None], n=n_fft, axis=0)
-    spectrum = transform.real ** 2 + transform.imag ** 2
+    taper = np.hanning(len(envelope))
+    transform = fft.rfft(centred * taper[:, None], n=n_fft, axis=0)
+    spectrum = (transform.real ** 2 + transform.imag ** 2) / (samples_per_rev * np.sum(taper**2))
     return np.fft.rfftfreq(n_fft, 1.0 / samples_per_rev), spectrum
+
+
+def order_bands(orders, spectrum, width: float, highest: float | None = None):
+    """The spectrum averaged over bands of ``width`` orders (band k: [k, k + 1) × ``width``).
+
+    Parameters
+    ----------
+    orders : ndarray of shape (n_orders,)
+        Equally spaced, from 0 (see :func:`order_spectrum`).
+    spectrum : ndarray of shape (n_orders, n_columns)
+    width : float
+        Band width [orders].
+    highest : float, optional
+        Highest order needed (the bands above it are left out); default: all.
+
+    Returns
+    -------
+    centres : ndarray of shape (n_bands,)
+        Each band's centre [orders].
+    bands : ndarray of shape (n_bands, n_columns)
+        Mean of the bins in each band; a band that holds no bin (the resolution is coarser
+        than ``width``) is interpolated from its neighbours.
+    bins_per_band : float
+        How many bins of the spectrum a band averages (``width`` / resolution, at least 1).
+
+    Examples
+    --------
+    >>> orders = np.arange(41) * 0.05                # 20 revolutions: bins 0.05 apart
+    >>> centres, bands, m = order_bands(orders, np.ones((41, 1)), 0.2)
+    >>> centres[:3].round(2).tolist(), bands[:3, 0].tolist(), m
+    ([0.1, 0.3, 0.5], [1.0, 1.0, 1.0], 4.0)
+    """
+    resolution = orders[1] - orders[0]
+    top = orders[-1] if highest is None else min(highest, orders[-1])
+    n_bands = int(np.floor(top / width)) + 1
+    index = np.floor(orders / width + 1e-9).astype(np.intp)
+    keep = index < n_bands
+    index, values = index[keep], np.asarray(spectrum)[keep]
+    counts = np.bincount(index, minlength=n_bands)
+    starts = np.flatnonzero(np.r_[True, np.diff(index) > 0])
+    filled = index[starts]
+    bands = np.empty((n_bands, values.shape[1]))
+    bands[filled] = np.add.reduceat(values, starts, axis=0) / counts[filled][:, None]
+    centres = (np.arange(n_bands) + 0.5) * width
+    if filled.size < n_bands:
+        for column in range(bands.shape[1]):
+            bands[:, column] = np.interp(centres, centres[filled], bands[filled, column])
+    return centres, bands, float(max(width / resolution, 1.0))
+
+
+def line_excess(peak, floor, bins_per_band: float) -> np.ndarray:
+    """A line's level over its floor in units of the noise of one band: (peak / floor - 1)
+    × sqrt(bins averaged per band). A band of m periodogram bins of noise spreads as about
+    1 / sqrt(m) of its level, so a healthy line gives the same excess whatever the revolutions
+    the spectrum spans, while a defect's grows with their square root."""
+    return (np.asarray(peak) / np.maximum(floor, LEVEL_FLOOR) - 1.0) * np.sqrt(bins_per_band)
 
 
 def line_levels(orders, spectrum, targets, tolerance: float = 0.02,
@@ -289,33 +369,38 @@ class OrderTrackingFeatures(WindowTransformer):
     column per frequency bin) of its own accelerometer and of its neighbours' (j - 1, j + 1) is
     resampled in joint j's motor-shaft angle (:func:`motor_revolutions` of ``q[j]`` and the
     gear ratio), over the frames where the shaft turns faster than ``min_speed``, and the order
-    spectra (:func:`order_spectrum`) of its logarithm (the lines, robust to a
-    louder neighbour's impacts) and of itself (the absolute levels) are read at the bearing
-    orders (:func:`bearing_orders`) against the local floor (:func:`line_levels`). The features
-    of each joint, in this order:
+    spectra (:func:`order_spectrum`, in bands of ``line_bandwidth`` orders, :func:`order_bands`)
+    of its logarithm (the lines, robust to a louder neighbour's impacts) and of itself (the
+    absolute levels) are read at the bearing orders (:func:`bearing_orders`) against the local
+    floor (:func:`line_levels`). The features of each joint, in this order:
 
-    - ``{order}_db`` (9): the line's level over the floor [dB] in the log envelope, averaged
-      over the sub-bands as power ratios (each sub-band weighs by its own floor, so the bins
-      where the impacts ring count most);
-    - ``{order}_full_db`` (9): the same on the whole band's power;
-    - ``prev_bpfo_db``, ``prev_bpfi_db``, ``next_bpfo_db``, ``next_bpfi_db``: the BPFO and BPFI
-      lines (sub-band average) of joint j's orders in the neighbours' channels, 0 dB where there
-      is no neighbour: a defect rings strongest at its own sensor;
+    - ``{order}_z`` (9): the line's excess over the floor in the log envelope
+      (:func:`line_excess`), averaged over the sub-bands (each sub-band weighs by its own floor,
+      so the bins where the impacts ring count most); a healthy joint's excess has the same
+      distribution whatever the program, its speed and its revolutions;
+    - ``{order}_full_z`` (9): the same on the whole band's power;
+    - ``{order}_neighbour_z`` (9): the strongest excess of each of joint j's lines (sub-band
+      average, in j's angle) in the neighbours' channels: a defect rings strongest at its own
+      sensor, a neighbour's defect whose shaft turns in step with j's (its lines then stand
+      at fixed orders of j's angle too) at the neighbour's;
     - ``bpfo_share_{k}``, ``bpfi_share_{k}`` (one per frequency bin): how the line power above
       the floor of the outer- and inner-race family (``LINE_FAMILIES``) spreads over the
       frequency bins, summing to 1 (uniform where there is none);
-    - ``bpfo_bin_db_{k}``, ``bpfi_bin_db_{k}`` (one per frequency bin): each family's mean line
-      level over the floor [dB] in the log envelope of that bin alone (the same profile over
-      the band, less noisy where the lines are weak);
+    - ``bpfo_bin_z_{k}``, ``bpfi_bin_z_{k}`` (one per frequency bin): each family's mean line
+      excess in the log envelope of that bin alone (the same profile over the band, less noisy
+      where the lines are weak; a defect's lines stand in the bins of its own housing's
+      modes, a neighbour's in the neighbour's);
     - ``revolutions``: the shaft's turns over the frames used;
-    - ``bpfo_level``, ``bpfi_level``: log10 of each family's line power above the floor, and
-      ``floor_level``: log10 of the floor at BPFO, summed over the bins (absolute levels, which
-      grow with the defect width).
+    - ``log_speed``: log10 of its mean speed [rev/s] over those frames (the impacts' rate and
+      the healthy background both follow it);
+    - ``bpfo_level``, ``bpfi_level``: log10 of each family's line power density above the
+      floor, and ``floor_level``: log10 of the floor at BPFO, summed over the bins (absolute
+      levels, which grow with the defect width).
 
     A joint that turned too little in the window for an order spectrum with a floor around each
-    line (``2.1 / floor_halfwidth`` revolutions, 3.5 by default) gets neutral features (0 dB
-    lines, uniform shares, 0 dB profiles, levels at the log floor) with its true ``revolutions``: the diagnoser
-    calls it not observable.
+    line (``2.1 / floor_halfwidth`` revolutions, 2.1 by default) gets neutral features (0
+    excess, uniform shares, 0 dB profiles, levels at the log floor) with its true
+    ``revolutions`` and speed: the diagnoser calls it not observable.
 
     Parameters
     ----------
@@ -334,8 +419,12 @@ class OrderTrackingFeatures(WindowTransformer):
         Slowest shaft speed [rev/s] whose frames are used.
     tolerance : float, default=0.02
         Relative half-width of the search for a line (slip jitters the ball passes by 1-2 %).
-    floor_halfwidth : float, default=0.6
+    floor_halfwidth : float, default=1.0
         Half-width [orders] of the neighbourhood whose median is a line's floor.
+    line_bandwidth : float, default=0.1
+        Width [orders] of the bands the order spectrum is averaged into (:func:`order_bands`):
+        as wide as a slipping line (1-2 % of BPFI), so that a line is read in a band of the
+        same width whatever the revolutions.
     gear_ratio : array-like of shape (6,) or None, default=None
         Motor turns per joint turn; None: ``gluondiag.robot.GLUON_6L3.gear_ratio``.
     bearing : BallBearing or None, default=None
@@ -372,14 +461,15 @@ class OrderTrackingFeatures(WindowTransformer):
     >>> X[0, :, 6:] = np.linspace(0, 1.0, 20_000)[:, None]         # every joint turns 1 rad
     >>> features = OrderTrackingFeatures(fs=10_000.0).fit(X)
     >>> features.joint_features(X).shape, features.n_joint_features_
-    ((1, 6, 102), 102)
+    ((1, 6, 108), 108)
     """
 
     _output_dtype = "float64"
 
     def __init__(self, fs, *, channels=layouts.WITH_ANGLES, band=RESONANCE_BAND_HZ, frame=64,
                  hop=10, samples_per_rev=32, min_speed=1.0, tolerance=0.02,
-                 floor_halfwidth=0.6, gear_ratio=None, bearing=None, n_jobs=None):
+                 floor_halfwidth=1.0, line_bandwidth=0.1, gear_ratio=None, bearing=None,
+                 n_jobs=None):
         self.fs = fs
         self.channels = channels
         self.band = band
@@ -389,6 +479,7 @@ class OrderTrackingFeatures(WindowTransformer):
         self.min_speed = min_speed
         self.tolerance = tolerance
         self.floor_halfwidth = floor_halfwidth
+        self.line_bandwidth = line_bandwidth
         self.gear_ratio = gear_ratio
         self.bearing = bearing
         self.n_jobs = n_jobs
@@ -411,7 +502,7 @@ class OrderTrackingFeatures(WindowTransformer):
         frame = check_positive_int("frame", self.frame, minimum=2)
         check_positive_int("hop", self.hop)
         check_positive_int("samples_per_rev", self.samples_per_rev, minimum=4)
-        for name in ("min_speed", "tolerance", "floor_halfwidth"):
+        for name in ("min_speed", "tolerance", "floor_halfwidth", "line_bandwidth"):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be positive, got {value!r}")
@@ -422,7 +513,7 @@ class OrderTrackingFeatures(WindowTransformer):
         self.angles_ = np.asarray(layouts.require(layout, layouts.ANGLES, "order tracking"))
         self.gear_ratio_ = _gear_ratio(self.gear_ratio)
         self.orders_ = bearing_orders(BEARING_6205_2RS if self.bearing is None else self.bearing)
-        highest = max(self.orders_.values()) * (1 + self.tolerance) + self.floor_halfwidth
+        highest = self._highest_order()
         if self.samples_per_rev / 2 <= highest:
             raise ValueError(f"samples_per_rev={self.samples_per_rev} resolves orders up to "
                              f"{self.samples_per_rev / 2:g}; the bearing lines and their floor "
@@ -484,19 +575,24 @@ class OrderTrackingFeatures(WindowTransformer):
                           for joint in range(N_JOINTS)] for k in range(len(batch))])
 
     def get_feature_names_out(self, input_features=None):
-        """``j1_bpfo_db`` … ``j6_floor_level``: joint by joint, ``feature_names_`` each."""
+        """``j1_bpfo_z`` … ``j6_floor_level``: joint by joint, ``feature_names_`` each."""
         check_is_fitted(self)
         return np.asarray([f"j{joint}_{name}" for joint in range(1, N_JOINTS + 1)
                            for name in self.feature_names_], dtype=object)
 
     def _names(self) -> tuple[str, ...]:
         orders = tuple(bearing_orders())
-        by_bin = tuple(f"{family}_{kind}_{k}" for kind in ("share", "bin_db")
+        by_bin = tuple(f"{family}_{kind}_{k}" for kind in ("share", "bin_z")
                        for family in LINE_FAMILIES for k in range(len(self.frequencies_)))
-        return (tuple(f"{order}_db" for order in orders)
-                + tuple(f"{order}_full_db" for order in orders)
-                + ("prev_bpfo_db", "prev_bpfi_db", "next_bpfo_db", "next_bpfi_db")
-                + by_bin + ("revolutions", "bpfo_level", "bpfi_level", "floor_level"))
+        return (tuple(f"{order}_z" for order in orders)
+                + tuple(f"{order}_full_z" for order in orders)
+                + tuple(f"{order}_neighbour_z" for order in orders)
+                + by_bin + ("revolutions", "log_speed", "bpfo_level", "bpfi_level",
+                            "floor_level"))
+
+    def _highest_order(self) -> float:
+        """The highest order a line or its floor reaches."""
+        return max(self.orders_.values()) * (1 + self.tolerance) + self.floor_halfwidth
 
     def _joint(self, power: np.ndarray, revolutions: np.ndarray, joint: int) -> np.ndarray:
         """One joint's features from the window's band power (n_frames, 6, n_bins) and the
@@ -505,8 +601,9 @@ class OrderTrackingFeatures(WindowTransformer):
         speed = np.gradient(revolutions) * self.fs / self.hop
         moving = speed > self.min_speed
         turned = float(np.ptp(revolutions[moving])) if moving.any() else 0.0
+        log_speed = float(np.log10(speed[moving].mean())) if moving.any() else 0.0
         if turned < FLOOR_BINS / self.floor_halfwidth:
-            return self._neutral(turned, n_bins)
+            return self._neutral(turned, log_speed, n_bins)
         neighbours = [c for c in (joint - 1, joint + 1) if 0 <= c < N_JOINTS]
         sensors = [joint] + neighbours
         envelopes = angle_domain(power[:, sensors].reshape(len(power), -1), revolutions, moving,
@@ -518,8 +615,10 @@ class OrderTrackingFeatures(WindowTransformer):
         logs = np.hstack([envelopes, own.sum(axis=1, keepdims=True)])
         logs = np.log(np.maximum(logs, LEVEL_FLOOR))  # (order_spectrum removes the mean)
         orders, spectrum = order_spectrum(np.hstack([logs, own]), self.samples_per_rev)
+        centres, bands, per_band = order_bands(orders, spectrum, self.line_bandwidth,
+                                               self._highest_order())
         targets = list(self.orders_.values())
-        peak, floor = line_levels(orders, spectrum, targets, self.tolerance,
+        peak, floor = line_levels(centres, bands, targets, self.tolerance,
                                   self.floor_halfwidth)
         floor = np.maximum(floor, LEVEL_FLOOR)
         n_logs = logs.shape[1]
@@ -527,37 +626,31 @@ class OrderTrackingFeatures(WindowTransformer):
         power_peak, power_floor = peak[:, n_logs:], floor[:, n_logs:]
         per_sensor = ratio[:, :-1].reshape(len(targets), len(sensors), n_bins).mean(axis=2)
         names = list(self.orders_)
-        neighbour_db = []
-        for side in (joint - 1, joint + 1):
-            if side in neighbours:
-                column = per_sensor[:, sensors.index(side)]
-                neighbour_db += [column[names.index("bpfo")], column[names.index("bpfi")]]
-            else:
-                neighbour_db += [1.0, 1.0]
+        # the strongest of each line in the neighbours' channels: a defect here rings loudest
+        # at this sensor, while a neighbour's defect whose shaft turns in step with this one
+        # (its lines then fall at fixed orders of this angle too) rings loudest at its own
+        neighbour_ratio = per_sensor[:, 1:].max(axis=1) if neighbours else np.ones(len(targets))
         excess = np.maximum(power_peak - power_floor, 0.0)
-        own_db = _db(ratio[:, :n_bins])
+        own_excess = line_excess(ratio[:, :n_bins], 1.0, per_band)
         shares, profiles, levels = [], [], []
         for family in LINE_FAMILIES.values():
             rows = [names.index(name) for name in family]
             power_by_bin = excess[rows].sum(axis=0)
             total = power_by_bin.sum()
             shares.append(power_by_bin / total if total > 0 else np.full(n_bins, 1.0 / n_bins))
-            profiles.append(own_db[rows].mean(axis=0))
+            profiles.append(own_excess[rows].mean(axis=0))
             levels.append(np.log10(max(total, LEVEL_FLOOR)))
         floor_level = np.log10(power_floor[names.index("bpfo")].sum())
+        lines = np.concatenate([per_sensor[:, 0], ratio[:, -1], neighbour_ratio])
         return np.concatenate([
-            _db(per_sensor[:, 0]), _db(ratio[:, -1]), _db(np.asarray(neighbour_db)),
-            *shares, *profiles, [turned], levels, [floor_level]])
+            line_excess(lines, 1.0, per_band), *shares, *profiles, [turned, log_speed], levels,
+            [floor_level]])
 
-    def _neutral(self, turned: float, n_bins: int) -> np.ndarray:
-        n_lines = 2 * len(self.orders_) + 4
+    def _neutral(self, turned: float, log_speed: float, n_bins: int) -> np.ndarray:
+        n_lines = 3 * len(self.orders_)
         level = np.log10(LEVEL_FLOOR)
         return np.concatenate([np.zeros(n_lines), np.full(2 * n_bins, 1.0 / n_bins),
-                               np.zeros(2 * n_bins), [turned, level, level, level]])
-
-
-def _db(ratio) -> np.ndarray:
-    return 10.0 * np.log10(np.maximum(ratio, LEVEL_FLOOR))
+                               np.zeros(2 * n_bins), [turned, log_speed, level, level, level]])
 
 
 def _gear_ratio(gear_ratio) -> np.ndarray:

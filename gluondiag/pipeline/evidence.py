@@ -56,8 +56,9 @@ def false_alarm_thresholds(healthy_scores, rate: float, max_windows: int,
     Returns
     -------
     thresholds : ndarray of shape (max_windows,)
-        Entry ``k - 1``: the threshold of the mean of ``k`` windows. ``k = 1`` takes the
-        conformal order statistic (the ``ceil((n + 1)(1 - rate))``-th smallest score, the
+        Entry ``k - 1``: the threshold of the mean of ``k`` windows (never below that of a
+        longer record, whatever the Monte Carlo noise). ``k = 1`` takes the conformal order
+        statistic (the ``ceil((n + 1)(1 - rate))``-th smallest score, the
         largest where that exceeds ``n``), which a new healthy score exceeds with probability at
         most ``rate``; ``k > 1`` the ``1 - rate`` quantile of ``sqrt(c) u + sqrt(1 - c) m_k``,
         ``u`` one healthy score and ``m_k`` the mean of ``k`` (all drawn from the healthy
@@ -97,7 +98,84 @@ def false_alarm_thresholds(healthy_scores, rate: float, max_windows: int,
     for k in range(2, max_windows + 1):
         statistic = np.sqrt(correlation) * shared + np.sqrt(1.0 - correlation) * means[:, k - 1]
         thresholds.append(np.quantile(statistic, 1.0 - rate))
-    return np.asarray(thresholds)
+    # where the Monte Carlo quantiles of two lengths cross by their noise, the longer keeps
+    # the higher one: more windows never lower the bar below what a longer record needs
+    return np.maximum.accumulate(np.asarray(thresholds)[::-1])[::-1]
+
+
+def cycle_correlation(scores, runs, starts, min_gap: float, *, confidence: float | None = None,
+                      resamples: int = 1000, random_state=0) -> tuple[float, int]:
+    """Correlation of one unit's scores in two windows of a run that share no samples.
+
+    What a run repeats from cycle to cycle (its program, its noise level, its background)
+    keeps a healthy joint's score from averaging out over windows; this measures how much, from
+    the pairs of windows of each run whose starts lie at least ``min_gap`` apart.
+
+    Parameters
+    ----------
+    scores : array-like of shape (n,)
+        Standardised scores of healthy slots of one kind (e.g. one joint each).
+    runs : array-like of shape (n,)
+        The run (and unit) of each score: pairs are formed within a run only.
+    starts : array-like of shape (n,)
+        Start of each score's window within its run [samples].
+    min_gap : float
+        Least distance of two starts whose windows share no samples (the window length).
+    confidence : float or None
+        None: the estimate. A probability in (0, 1): its upper bound at that confidence over
+        runs resampled with replacement (the conservative value for a threshold).
+    resamples : int
+    random_state : int or numpy.random.Generator
+
+    Returns
+    -------
+    correlation : float
+        Pearson correlation over the pairs, clipped to [0, 0.99]; NaN without pairs.
+    n_runs : int
+        Runs that gave at least one pair.
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(0)
+    >>> offset = np.repeat(rng.normal(size=300), 4)           # shared by a run's 4 windows
+    >>> scores = np.sqrt(0.3) * offset + np.sqrt(0.7) * rng.normal(size=1200)
+    >>> runs, starts = np.repeat(np.arange(300), 4), np.tile([0, 10, 20, 30], 300)
+    >>> value, n_runs = cycle_correlation(scores, runs, starts, min_gap=10)
+    >>> round(value, 1), n_runs
+    (0.3, 300)
+    """
+    scores, starts = np.asarray(scores, dtype=float), np.asarray(starts, dtype=float)
+    runs = np.unique(np.asarray(runs), return_inverse=True)[1]
+    first, second, owner = [], [], []
+    order = np.lexsort((starts, runs))
+    bounds = np.flatnonzero(np.diff(runs[order])) + 1
+    for members in np.split(order, bounds):
+        i, k = np.triu_indices(members.size, 1)
+        apart = np.abs(starts[members[i]] - starts[members[k]]) >= min_gap
+        first.append(scores[members[i[apart]]])
+        second.append(scores[members[k[apart]]])
+        owner.append(np.full(int(apart.sum()), runs[members[0]]))
+    owner = np.concatenate(owner) if owner else np.empty(0, dtype=int)
+    if owner.size < 2:
+        return float("nan"), 0
+    a, b = np.concatenate(first), np.concatenate(second)
+    pair_runs, pair_index = np.unique(owner, return_inverse=True)
+
+    def correlation(weights) -> float:
+        x, y = np.r_[a, b], np.r_[b, a]          # both orders: a symmetric estimate
+        w = np.r_[weights, weights]
+        mean = np.average(x, weights=w)
+        spread = np.average((x - mean) ** 2, weights=w)
+        return float(np.average((x - mean) * (y - mean), weights=w) / max(spread, 1e-12))
+
+    value = correlation(np.ones(a.size))
+    if confidence is not None:
+        rng = np.random.default_rng(random_state)
+        draws = [correlation(np.bincount(rng.integers(pair_runs.size, size=pair_runs.size),
+                                         minlength=pair_runs.size)[pair_index].astype(float))
+                 for _ in range(resamples)]
+        value = float(np.quantile(draws, confidence))
+    return float(np.clip(value, 0.0, 0.99)), int(pair_runs.size)
 
 
 def _tolerance_rate(rate: float, confidence: float, n: int) -> float:

@@ -15,10 +15,13 @@ from .. import channels as layouts
 from .. import labels
 from ..features import OrderTrackingFeatures
 from ..validation import check_sampling_rate, validate_windows
-from .evidence import JointEvidence, JointVerdict, false_alarm_thresholds
+from .evidence import JointEvidence, JointVerdict, cycle_correlation, false_alarm_thresholds
 from .per_joint import PerJointClassifierMixin, check_fault_codes
 
 N_TYPES = labels.N_FAULT_TYPES - 1  # fault codes 1-5
+DEFAULT_CYCLE_CORRELATION = 0.25
+"""``cycle_correlation="auto"`` where the training windows give too few runs to measure it."""
+MIN_CORRELATION_SLOTS = 20  # (run, joint) slots with two windows apart to measure it
 
 
 class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
@@ -53,8 +56,12 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
     (:meth:`verdict`): the mean standardised score of the ``k`` windows is tested against the
     threshold of ``k`` windows, the same false-alarm rate with less spread, so smaller defects
     are found from a minute of running than from one cycle. The scores of one healthy joint in
-    one run are not independent from cycle to cycle (``cycle_correlation``): their mean keeps
-    that share of one score's spread, which sets how far the threshold comes down.
+    one run are not independent from cycle to cycle (``cycle_correlation``: what a run repeats,
+    its program above all): their mean keeps that share of one score's spread, which sets how
+    far the threshold comes down. By default it is measured on the training runs, from the
+    out-of-fold scores of windows of one run that share no samples (``fit``'s
+    ``window_start``), as an upper bound at ``false_alarm_confidence``, so that six cycles
+    never raise the false-alarm rate above one cycle's.
 
     Parameters
     ----------
@@ -75,10 +82,13 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         passes).
     max_windows : int, default=12
         Longest evidence :meth:`verdict` combines, in windows (the latest ones).
-    cycle_correlation : float, default=0.25
-        Correlation of a healthy joint's scores in two cycles of one run, in [0, 1) (0.10-0.22
-        per joint on the plant's six-cycle runs, ``benchmarks/bench_diagnosis.py``; training
-        windows that overlap cannot tell it).
+    cycle_correlation : float or "auto", default="auto"
+        Correlation of a healthy joint's scores in two cycles of one run, in [0, 1). "auto":
+        measured in ``fit`` (:func:`~gluondiag.pipeline.evidence.cycle_correlation`) from the
+        training windows of a run that share no samples (``window_start``), its upper bound
+        at ``false_alarm_confidence``; ``DEFAULT_CYCLE_CORRELATION`` (0.25) where fewer than
+        ``MIN_CORRELATION_SLOTS`` healthy (run, joint) slots have two such windows
+        (overlapping windows cannot tell it).
     width_coverage : float, default=0.9
         Coverage of the defect-width interval, in (0, 1).
     C : float, default=1.0
@@ -108,6 +118,11 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         standardise its scores.
     thresholds_ : ndarray of shape (max_windows,)
         Threshold of the mean standardised score of 1 … ``max_windows`` windows.
+    cycle_correlation_ : float
+        The correlation the thresholds of several windows assume.
+    cycle_correlation_slots_ : int
+        Healthy (run, joint) slots of the training runs it was measured on (0: the parameter or
+        the default).
     calibration_ : (float, float)
         Slope and intercept turning a standardised score into the log-odds of a defect (Platt
         scaling of the out-of-fold scores).
@@ -119,9 +134,11 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         Mean band profile (``*_share_*`` features) of each fault type 1-5 at each joint over
         the faulty training joints (zeros where the type never occurred there).
     profile_templates_ : ndarray of shape (6, 5, n_profiles)
-        The same for the line-level profiles (``*_bin_db_*``, less their mean over the band).
-    width_halfwidth_m_ : float
-        Half-width [m] of the width interval (NaN without a width model).
+        The same for the line-excess profiles (``*_bin_z_*``, less their mean over the band).
+    width_halfwidth_m_ : ndarray of shape (2,)
+        Half-width [m] of the width interval of a joint without and with a faulty neighbour
+        (whose impacts add to its levels; found faulty at prediction), NaN without a width
+        model.
     stage1_classes_ : ndarray
         The joint numbers 1-6 (one detection each).
     stage2_classes_ : ndarray of int
@@ -153,7 +170,8 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
     """
 
     def __init__(self, fs, *, channels=layouts.WITH_ANGLES, false_alarm_rate=0.01,
-                 false_alarm_confidence=0.9, min_revolutions=5.0, max_windows=12, cycle_correlation=0.25,
+                 false_alarm_confidence=0.9, min_revolutions=5.0, max_windows=12,
+                 cycle_correlation="auto",
                  width_coverage=0.9, C=1.0, cv=5, features=None, random_state=0,
                  n_jobs=None, verbose=0):
         self.fs = fs
@@ -173,7 +191,7 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
 
     # --- training -------------------------------------------------------------------------
 
-    def fit(self, X, Y, defect_width=None, groups=None):
+    def fit(self, X, Y, defect_width=None, groups=None, window_start=None):
         """Learn detection, fault type and (with ``defect_width``) defect width.
 
         Parameters
@@ -187,6 +205,10 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         groups : array-like of shape (n_windows,) or None
             Run of each window. The out-of-fold scores are split by run, so that overlapping
             windows of a run never straddle a fold; None: each window is its own run.
+        window_start : array-like of shape (n_windows,) or None
+            Start of each window within its run [samples] (``Dataset.window_start``): with
+            ``cycle_correlation="auto"``, windows of a run that share no samples measure the
+            correlation of a run's cycles.
 
         Returns
         -------
@@ -198,6 +220,9 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         check_consistent_length(X, Y)
         groups = np.arange(len(X)) if groups is None else np.asarray(groups)
         check_consistent_length(X, groups)
+        starts = None if window_start is None else np.asarray(window_start, dtype=float)
+        if starts is not None:
+            check_consistent_length(X, starts)
         widths = None if defect_width is None else _check_widths(defect_width, Y)
         front = OrderTrackingFeatures(self.fs, channels=self.channels, n_jobs=self.n_jobs) \
             if self.features is None else self.features
@@ -208,8 +233,9 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         if not (faulty[observable].any() and (~faulty[observable]).any()):
             raise ValueError("fit needs healthy and faulty joints that turned at least "
                              f"min_revolutions={self.min_revolutions} in their windows")
+        slot_starts = None if starts is None else np.repeat(starts, labels.N_JOINTS)[observable]
         self._fit_detector(self._detection_design(rows, joint)[observable], faulty[observable],
-                           slot_groups[observable], joint[observable])
+                           slot_groups[observable], joint[observable], slot_starts)
         typed = observable & faulty
         codes = Y.ravel()[typed]
         self.band_templates_ = _band_templates(rows[typed][:, self._columns("shares")],
@@ -221,7 +247,8 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
                        else DummyClassifier(strategy="most_frequent").fit(type_design, codes))
         self.stage2_classes_ = np.asarray(self.typer_.classes_)
         self.type_prior_ = np.bincount(codes - 1, minlength=N_TYPES) / codes.size
-        self._fit_sizer(rows, joint, typed, codes, widths, slot_groups)
+        self._fit_sizer(rows, joint, typed, codes, widths, slot_groups,
+                        _beside_faulty(Y != 0).ravel())
         self.stage1_classes_ = np.arange(1, labels.N_JOINTS + 1)
         self.classes_ = np.arange(labels.N_FAULT_TYPES)
         return self
@@ -235,9 +262,10 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
                 continue
             if not (isinstance(value, (int, float)) and 0.0 < value < 1.0):
                 raise ValueError(f"{name} must be in (0, 1), got {value!r}")
-        if not (isinstance(self.cycle_correlation, (int, float))
-                and 0.0 <= self.cycle_correlation < 1.0):
-            raise ValueError(f"cycle_correlation must be in [0, 1), got "
+        if not (self.cycle_correlation == "auto"
+                or (isinstance(self.cycle_correlation, (int, float))
+                    and 0.0 <= self.cycle_correlation < 1.0)):
+            raise ValueError(f"cycle_correlation must be 'auto' or in [0, 1), got "
                              f"{self.cycle_correlation!r}")
         if not (np.isfinite(self.min_revolutions) and self.min_revolutions >= 0):
             raise ValueError(f"min_revolutions must be >= 0, got {self.min_revolutions!r}")
@@ -249,7 +277,7 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         if not (np.isfinite(self.C) and self.C > 0):
             raise ValueError(f"C must be positive, got {self.C!r}")
 
-    def _fit_detector(self, design, faulty, groups, joint) -> None:
+    def _fit_detector(self, design, faulty, groups, joint, starts) -> None:
         n_folds = min(self.cv, np.unique(groups).size)
         if n_folds < 2:
             raise ValueError("fit needs windows of at least 2 runs (groups) to set the "
@@ -263,28 +291,52 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         # the windows of one run overlap: the independent healthy scores are (run, joint) slots
         slots = np.unique(np.column_stack([np.unique(groups, return_inverse=True)[1],
                                            joint])[healthy], axis=0)
+        standardised = self._standardised(scores[healthy], joint[healthy])
+        self._fit_cycle_correlation(standardised, groups[healthy], joint[healthy],
+                                    None if starts is None else starts[healthy])
         self.thresholds_ = false_alarm_thresholds(
-            self._standardised(scores[healthy], joint[healthy]), self.false_alarm_rate,
-            self.max_windows, self.cycle_correlation, self.random_state,
-            confidence=self.false_alarm_confidence, n_independent=len(slots))
+            standardised, self.false_alarm_rate, self.max_windows, self.cycle_correlation_,
+            self.random_state, confidence=self.false_alarm_confidence,
+            n_independent=len(slots))
         platt = LogisticRegression(C=1e6).fit(self._standardised(scores, joint)[:, None], faulty)
         self.calibration_ = (float(platt.coef_[0, 0]), float(platt.intercept_[0]))
         self.prior_log_odds_ = float(np.log(faulty.mean() / (1.0 - faulty.mean())))
         self.oof_scores_ = {"score": scores, "faulty": faulty, "joint": joint}
 
-    def _fit_sizer(self, rows, joint, typed, codes, widths, slot_groups) -> None:
-        self.sizer_, self.width_halfwidth_m_ = None, float("nan")
+    def _fit_cycle_correlation(self, z, groups, joint, starts) -> None:
+        """``cycle_correlation_`` (and the runs it was measured on) from healthy slots."""
+        self.cycle_correlation_slots_ = 0
+        if self.cycle_correlation != "auto":
+            self.cycle_correlation_ = float(self.cycle_correlation)
+            return
+        self.cycle_correlation_ = DEFAULT_CYCLE_CORRELATION
+        if starts is None:
+            return
+        units = np.unique(np.column_stack([np.unique(groups, return_inverse=True)[1], joint]),
+                          axis=0, return_inverse=True)[1].ravel()
+        value, n_slots = cycle_correlation(z, units, starts, self.n_features_in_,
+                                          confidence=self.false_alarm_confidence,
+                                          random_state=self.random_state)
+        if n_slots >= MIN_CORRELATION_SLOTS:
+            self.cycle_correlation_, self.cycle_correlation_slots_ = value, n_slots
+
+    def _fit_sizer(self, rows, joint, typed, codes, widths, slot_groups, beside) -> None:
+        self.sizer_, self.width_halfwidth_m_ = None, np.full(2, np.nan)
         if widths is None:
             return
         target = 1e3 * widths.ravel()[typed]
-        design = self._size_design(rows[typed], joint[typed], codes)
+        design = self._size_design(rows[typed], joint[typed], codes,
+                                   self._neighbour_lines(rows)[typed])
         sizer = make_pipeline(StandardScaler(), Ridge(alpha=1.0))
         n_folds = min(self.cv, np.unique(slot_groups[typed]).size)
         if n_folds >= 2:
             estimate = cross_val_predict(sizer, design, target, groups=slot_groups[typed],
                                          cv=GroupKFold(n_folds))
-            self.width_halfwidth_m_ = 1e-3 * float(np.quantile(np.abs(estimate - target),
-                                                               self.width_coverage))
+            error, beside = np.abs(estimate - target), beside[typed]
+            pooled = np.quantile(error, self.width_coverage)
+            self.width_halfwidth_m_ = 1e-3 * np.array([
+                np.quantile(error[part], self.width_coverage)
+                if part.sum() >= MIN_INTERVAL_SLOTS else pooled for part in (~beside, beside)])
         self.sizer_ = sizer.fit(design, target)
 
     # --- evidence and verdicts ------------------------------------------------------------
@@ -314,7 +366,7 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         if self.sizer_ is not None:  # every slot sized as each type, in one call
             codes = np.repeat(np.arange(1, N_TYPES + 1), len(rows))
             design = self._size_design(np.tile(rows, (N_TYPES, 1)), np.tile(joint, N_TYPES),
-                                       codes)
+                                       codes, np.tile(self._neighbour_lines(rows), (N_TYPES, 1)))
             width = 1e-3 * np.maximum(self.sizer_.predict(design), 0.0).reshape(N_TYPES, -1).T
         z = self._standardised(score, joint)
         return JointEvidence(score=score.reshape(shape), z=z.reshape(shape),
@@ -362,8 +414,8 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         width_of_type = np.take_along_axis(recent.width_m, (likeliest - 1)[None, :, None],
                                            axis=2)[..., 0]
         width = np.where(detected, _mean_over(observed, width_of_type), np.nan)
-        interval = np.column_stack([np.maximum(width - self.width_halfwidth_m_, 0.0),
-                                    width + self.width_halfwidth_m_])
+        halfwidth = self.width_halfwidth_m_[_beside_faulty(detected[None])[0].astype(int)]
+        interval = np.column_stack([np.maximum(width - halfwidth, 0.0), width + halfwidth])
         return JointVerdict(codes=codes, p_faulty=p_faulty, proba=proba, width_m=width,
                             width_interval_m=interval, statistic=mean_score,
                             threshold=threshold, n_windows=counts)
@@ -433,7 +485,10 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
             ``"stage2"``: share of the detected faulty joints typed right; ``"joint"``: share
             of (window, joint) slots right; ``"exact_match"``; ``"false_alarm_rate"``: share of
             healthy slots called faulty; ``"detection_rate"``: share of faulty slots detected;
-            ``"not_observable"``: share of slots not observable (counted wrong above).
+            ``"not_observable"``: share of slots not observable (counted wrong above);
+            ``"joint_observed"`` and ``"exact_observed"``: the same as ``"joint"`` and
+            ``"exact_match"`` over the observable slots only (a joint that did not turn
+            cannot be judged by any method; the encoders tell which).
         """
         Y = check_fault_codes(Y)
         predicted = self.predict(X)
@@ -455,8 +510,21 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         return [i for i, name in enumerate(self.features_.feature_names_) if select(name)]
 
     def _detection_design(self, rows, joint):
+        """Each line's excess in the joint's channel where it is louder there than in the
+        neighbours' channels (0 elsewhere: a neighbour's defect whose shaft turns in step with
+        this one rings loudest at its own sensor) and as it is, beside the neighbours' (each
+        compressed by a signed square root, so that a few very strong lines cannot swamp the
+        linear score); each joint's own weights on the excess profile over the band's bins
+        (its housing's modes: a neighbour's impacts ring in the neighbour's); the revolutions
+        (the evidence grows with them) and the joint."""
+        band, full, beside = (rows[:, self._columns(kind)]
+                              for kind in ("band lines", "full lines", "neighbour lines"))
+        louder_here = band > beside
+        profiles = np.sqrt(np.maximum(rows[:, self._columns("profiles")], 0.0))
         turned = np.log1p(rows[:, self._columns("revolutions")])
-        return np.hstack([rows[:, self._columns("lines")], turned, _one_hot(joint)])
+        return np.hstack([_compressed(band * louder_here), _compressed(full * louder_here),
+                          _compressed(band), _compressed(beside), _per_joint(profiles, joint),
+                          turned, _one_hot(joint)])
 
     def _type_design(self, rows, joint):
         """Own order lines (outer or inner race), and how alike the band profiles (line power
@@ -476,22 +544,40 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         return np.hstack([part - part.mean(axis=1, keepdims=True)
                           for part in (profiles[:, :half], profiles[:, half:])])
 
-    def _size_design(self, rows, joint, codes):
-        """Absolute line levels with per-joint and per-type weights: the impact force of a
-        width reaches each sensor through its own housing, and each type excites it its way."""
+    def _size_design(self, rows, joint, codes, neighbour_lines):
+        """Absolute line levels with per-joint and per-type weights (the impact force of a
+        width reaches each sensor through its own housing, and each type excites it its way),
+        the shaft's speed and revolutions (the envelope's lines follow the impact rate) and
+        the neighbours' own line levels (a faulty neighbour's impacts add to this sensor's)."""
         levels = rows[:, self._columns("levels")]
+        conditions = np.column_stack([rows[:, self._columns("speed")],
+                                      np.log1p(rows[:, self._columns("revolutions")])])
         types = np.eye(N_TYPES)[np.asarray(codes) - 1]
         by_type = (levels[:, None, :] * types[:, :, None]).reshape(len(levels), -1)
-        return np.hstack([_per_joint(levels, joint), by_type, _one_hot(joint), types])
+        return np.hstack([_per_joint(levels, joint), _per_joint(conditions, joint), by_type,
+                          neighbour_lines, _one_hot(joint), types])
+
+    def _neighbour_lines(self, rows):
+        """The strongest BPFO and BPFI excess (``bpfo_z``, ``bpfi_z``) of each slot's
+        neighbouring joints (j - 1, j + 1) in their own channels and angles, (n * 6, 2): how
+        loud a neighbour's own defect is (0 where it did not turn)."""
+        own = rows[:, self._columns("race lines")].reshape(-1, labels.N_JOINTS, 2)
+        padded = np.pad(own, ((0, 0), (1, 1), (0, 0)), constant_values=-np.inf)
+        return np.maximum(padded[:, :-2], padded[:, 2:]).reshape(-1, 2)
 
 
 _FEATURE_KINDS = {
-    "lines": lambda name: name.endswith("_db"),
-    "own lines": lambda name: name.endswith("_db") and not name.startswith(("prev_", "next_")),
+    "band lines": lambda name: name.endswith("_z") and not name.endswith(("_full_z",
+                                                                          "_neighbour_z")),
+    "full lines": lambda name: name.endswith("_full_z"),
+    "neighbour lines": lambda name: name.endswith("_neighbour_z"),
+    "own lines": lambda name: name.endswith("_z") and not name.endswith("_neighbour_z"),
     "shares": lambda name: "_share_" in name,
-    "profiles": lambda name: "_bin_db_" in name,
+    "profiles": lambda name: "_bin_z_" in name,
     "levels": lambda name: name.endswith("_level"),
+    "race lines": lambda name: name in ("bpfo_z", "bpfi_z"),
     "revolutions": lambda name: name == "revolutions",
+    "speed": lambda name: name == "log_speed",
 }
 """Which :class:`~gluondiag.features.OrderTrackingFeatures` columns feed which head."""
 
@@ -503,7 +589,13 @@ def joint_scores(predicted, Y) -> dict[str, float]:
     faulty, called = Y != 0, predicted > 0
     observable = predicted != labels.NOT_OBSERVABLE
     detected_faulty = faulty & called
+    judged = observable.any(axis=1)
     return {
+        "joint_observed": float(np.mean(predicted[observable] == Y[observable]))
+        if observable.any() else float("nan"),
+        "exact_observed": float(np.mean(np.all((predicted == Y) | ~observable,
+                                               axis=1)[judged])) if judged.any()
+        else float("nan"),
         "stage1": float(np.mean(np.all(called == faulty, axis=1))),
         "stage2": float(np.mean(predicted[detected_faulty] == Y[detected_faulty]))
         if detected_faulty.any() else float("nan"),
@@ -517,6 +609,17 @@ def joint_scores(predicted, Y) -> dict[str, float]:
 
 def _logistic(C: float):
     return make_pipeline(StandardScaler(), LogisticRegression(C=C, max_iter=5000))
+
+
+def _beside_faulty(faulty) -> np.ndarray:
+    """Whether a neighbouring joint (j - 1 or j + 1) is faulty, from ``faulty`` (n, 6)."""
+    padded = np.pad(np.asarray(faulty, dtype=bool), ((0, 0), (1, 1)))
+    return padded[:, :-2] | padded[:, 2:]
+
+
+def _compressed(values) -> np.ndarray:
+    """Signed square root."""
+    return np.sign(values) * np.sqrt(np.abs(values))
 
 
 def _one_hot(joint) -> np.ndarray:
@@ -563,6 +666,7 @@ def _check_widths(defect_width, Y) -> np.ndarray:
     return widths
 
 
+MIN_INTERVAL_SLOTS = 20  # fewer faulty slots of a kind: the pooled width interval
 MIN_HEALTHY_PER_JOINT = 20  # with fewer healthy scores a joint takes the pooled location, scale
 
 

@@ -198,15 +198,22 @@ class Motion:
         q = np.tile(np.asarray(self.home, dtype=float), (t.size, 1))
         qd, qdd = np.zeros_like(q), np.zeros_like(q)
         for j in range(n):
-            previous = self.home[j]
-            for move in self._moves_of(j + 1):
-                duration, delta = move.end - move.start, move.target - previous
-                s = np.clip((local - move.start) / duration, 0.0, 1.0)
-                active = (local > move.start) & (local < move.end)
-                q[:, j] = np.where(local >= move.start, previous + delta * _blend(s), q[:, j])
-                qd[:, j] += np.where(active, delta / duration * _blend_rate(s), 0.0)
-                qdd[:, j] += np.where(active, delta / duration**2 * _blend_accel(s), 0.0)
-                previous = move.target
+            moves = self._moves_of(j + 1)
+            if not moves:
+                continue
+            start, end, target = (np.array([getattr(m, name) for m in moves])
+                                  for name in ("start", "end", "target"))
+            previous = np.concatenate([[self.home[j]], target[:-1]])
+            # the last move begun at each instant: it moves the joint, or holds its target
+            k = np.searchsorted(start, local, side="right") - 1
+            begun = k >= 0
+            k = np.maximum(k, 0)
+            duration, delta = end[k] - start[k], target[k] - previous[k]
+            s = np.clip((local - start[k]) / duration, 0.0, 1.0)
+            active = begun & (local > start[k]) & (local < end[k])
+            q[:, j] = np.where(begun, previous[k] + delta * _blend(s), q[:, j])
+            qd[:, j] = np.where(active, delta / duration * _blend_rate(s), 0.0)
+            qdd[:, j] = np.where(active, delta / duration**2 * _blend_accel(s), 0.0)
         return q, qd, qdd
 
     def sample(self, fs: float = 1000.0, cycles: int = 1) -> Trajectory:

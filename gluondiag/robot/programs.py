@@ -33,6 +33,7 @@ PERIOD_RANGE_S = (4.0, 60.0)
 SPEED_FRACTION_RANGE = (0.1, 1.0)
 """Peak speed of a move as a share of the joint's planning limit, drawn per move."""
 MIN_MOVE_S = 0.3
+SECONDS_PER_MOVE = 2.5  # random_program's default: at most one move of a joint per 2.5 s
 LIMIT_USE = 0.999  # moves plan to just inside the limits, so that rounding never crosses them
 FILL = 0.9  # the moves of a joint take at most this share of the cycle
 MIN_LOG_ROWS = 8
@@ -43,15 +44,24 @@ CYCLE_CLOSURE_RAD = 1e-3  # a log whose ends meet this closely is one cycle of a
 
 def random_program(seed: int, *, period: float | None = None,
                    period_range=PERIOD_RANGE_S, speed_fraction=SPEED_FRACTION_RANGE,
-                   rest_probability: float = 0.2, max_moves: int = 4, margin: float = 0.1,
+                   rest_probability: float = 0.1, max_moves: int | None = None,
+                   synchronized: float = 0.5, margin: float = 0.1,
                    robot: Robot = GLUON_6L3) -> Motion:
     """A seeded random program: one cycle of rest-to-rest joint moves inside the limits.
 
     Each joint rests the whole cycle with probability ``rest_probability`` (at least one joint
-    moves), or makes 1 to ``max_moves`` moves to random targets and one back to its start
-    pose, with random rests between them, each joint on its own schedule, so several joints
-    often move at once. Each move peaks at a share drawn from ``speed_fraction`` of the
-    joint's speed limit (or less, where the acceleration limit keeps a short move slower);
+    moves). The others move in one of two styles, drawn per program:
+
+    - synchronized (probability ``synchronized``), as a controller plays point-to-point
+      moves: 1 to ``max_moves`` segments to random waypoints and one back to the start pose,
+      in each of which a random subset of the joints moves, all of them starting and stopping
+      together (so their speeds stay in proportion), with random dwells between segments;
+    - independent: each joint makes 1 to ``max_moves`` moves to random targets and one back,
+      with random rests between them, on its own schedule, so several joints often move at
+      once at unrelated speeds.
+
+    Each move (or segment) peaks at a share drawn from ``speed_fraction`` of the speed limit
+    of its slowest joint (or less, where the acceleration limit keeps a short move slower);
     where the moves would not fit in the cycle their targets come closer to the start pose.
     No target comes closer than ``margin`` × the joint's range to its ends.
 
@@ -67,8 +77,12 @@ def random_program(seed: int, *, period: float | None = None,
         Range of each move's peak speed, as a share of the joint's speed limit, in (0, 1].
     rest_probability : float
         Probability that a joint rests the whole cycle, in [0, 1).
-    max_moves : int
-        Most moves of a joint away from its start pose per cycle (then one back).
+    max_moves : int or None
+        Most moves (segments) away from the start pose per cycle (then one back); None: one
+        per ``SECONDS_PER_MOVE`` of the cycle, at least 2 (a long program does more, it does
+        not rest longer).
+    synchronized : float
+        Probability, in [0, 1], that the program's joints move in synchronized segments.
     margin : float
         Share of each joint's range kept free at both ends, in [0, 0.5).
     robot : Robot
@@ -96,15 +110,20 @@ def random_program(seed: int, *, period: float | None = None,
         raise ValueError(f"speed_fraction must lie in (0, 1], got {speed_fraction}")
     if not 0.0 <= rest_probability < 1.0:
         raise ValueError(f"rest_probability must be in [0, 1), got {rest_probability!r}")
-    if isinstance(max_moves, bool) or not isinstance(max_moves, (int, np.integer)) \
-            or max_moves < 1:
-        raise ValueError(f"max_moves must be a positive integer, got {max_moves!r}")
+    if max_moves is not None and (isinstance(max_moves, bool)
+                                  or not isinstance(max_moves, (int, np.integer))
+                                  or max_moves < 1):
+        raise ValueError(f"max_moves must be a positive integer or None, got {max_moves!r}")
     if not 0.0 <= margin < 0.5:
         raise ValueError(f"margin must be in [0, 0.5), got {margin!r}")
+    if not 0.0 <= synchronized <= 1.0:
+        raise ValueError(f"synchronized must be in [0, 1], got {synchronized!r}")
     period = rng.uniform(low_period, high_period) if period is None else float(period)
     period = round(period, 3)
     if not (np.isfinite(period) and period >= 2 * MIN_MOVE_S):
         raise ValueError(f"period must be at least {2 * MIN_MOVE_S:g} s, got {period!r}")
+    if max_moves is None:
+        max_moves = max(2, int(np.ceil(period / SECONDS_PER_MOVE)))
     n = robot.n_joints
     low = robot.q_min + margin * (robot.q_max - robot.q_min)
     high = robot.q_max - margin * (robot.q_max - robot.q_min)
@@ -112,33 +131,71 @@ def random_program(seed: int, *, period: float | None = None,
     moving = rng.random(n) >= rest_probability
     if not moving.any():
         moving[rng.integers(n)] = True
-    moves = []
-    for j in np.flatnonzero(moving).tolist():
-        moves += _joint_moves(rng, j, home[j], low[j], high[j], period, max_moves,
-                              (low_speed, high_speed), robot)
+    limits = (robot.qd_max * LIMIT_USE, robot.qdd_max * LIMIT_USE)
+    if rng.random() < synchronized:
+        moves = _segment_moves(rng, moving, home, low, high, period, max_moves,
+                               (low_speed, high_speed), limits)
+    else:
+        moves = []
+        for j in np.flatnonzero(moving).tolist():
+            moves += _joint_moves(rng, j, home[j], low[j], high[j], period, max_moves,
+                                  (low_speed, high_speed), (limits[0][j], limits[1][j]))
     return Motion(name=f"random program {seed}", home=tuple(float(a) for a in home),
                   moves=tuple(moves), period=period)
 
 
 def _joint_moves(rng, j: int, home: float, low: float, high: float, period: float,
-                 max_moves: int, speed_fraction, robot: Robot) -> list[Move]:
+                 max_moves: int, speed_fraction, limits) -> list[Move]:
     """Moves of joint ``j`` (0-based): a few to random targets, one back home, each as fast
     as its drawn share of the speed limit allows, with random rests between them."""
     count = int(rng.integers(1, max_moves + 1))
     targets = np.append(rng.uniform(low, high, count), home)
     shares = rng.uniform(*speed_fraction, count + 1)
-    limits = (robot.qd_max[j] * LIMIT_USE, robot.qdd_max[j] * LIMIT_USE)
-    scale = 1.0
-    while True:  # bring the targets towards home until the moves fit in the cycle
-        path = home + scale * (targets - home)
-        durations = _durations(np.abs(np.diff(np.concatenate([[home], path]))), shares, *limits)
-        if durations.sum() <= FILL * period:
-            break
-        scale *= 0.8
-    rests = rng.dirichlet(np.ones(count + 2))[:-1] * (period - durations.sum())
-    starts = np.cumsum(rests) + np.concatenate([[0.0], np.cumsum(durations)[:-1]])
+    path, durations = _fitted(targets[:, None], np.array([home]), shares, limits, period)
+    starts = _starts(rng, durations, period)
     return [Move(j + 1, float(begin), float(begin + duration), float(target))
-            for begin, duration, target in zip(starts, durations, path)]
+            for begin, duration, target in zip(starts, durations, path[:, 0])]
+
+
+def _segment_moves(rng, moving, home, low, high, period: float, max_moves: int,
+                   speed_fraction, limits) -> list[Move]:
+    """Synchronized segments: in each, some joints go to a random waypoint together (one
+    start, one end); the last takes every joint home."""
+    count = int(rng.integers(1, max_moves + 1))
+    taking_part = (rng.random((count, len(home))) < rng.uniform(0.5, 1.0)) & moving
+    for j in np.flatnonzero(moving & ~taking_part.any(axis=0)):  # every moving joint moves
+        taking_part[rng.integers(count), j] = True
+    targets = np.vstack([home, rng.uniform(low, high, (count, len(home))), home])
+    for k in range(1, count + 1):  # a joint that sits out a segment holds its angle
+        targets[k] = np.where(taking_part[k - 1], targets[k], targets[k - 1])
+    shares = rng.uniform(*speed_fraction, count + 1)
+    path, durations = _fitted(targets[1:], home, shares, limits, period)
+    starts = _starts(rng, durations, period)
+    previous = np.vstack([home, path[:-1]])
+    return [Move(j + 1, float(begin), float(begin + duration), float(path[k, j]))
+            for k, (begin, duration) in enumerate(zip(starts, durations))
+            for j in range(len(home)) if path[k, j] != previous[k, j]]
+
+
+def _fitted(targets, home, shares, limits, period: float):
+    """The waypoints (segments, joints), brought towards ``home`` until their moves fit in
+    ``FILL`` of the cycle, and each segment's duration (set by its slowest joint)."""
+    speed_limit, accel_limit = (np.broadcast_to(limit, home.shape) for limit in limits)
+    scale = 1.0
+    while True:
+        path = home + scale * (targets - home)
+        travel = np.abs(np.diff(np.vstack([home, path]), axis=0))
+        durations = np.max([_durations(travel[:, j], shares, speed_limit[j], accel_limit[j])
+                            for j in range(home.size)], axis=0)
+        if durations.sum() <= FILL * period:
+            return path, durations
+        scale *= 0.8
+
+
+def _starts(rng, durations, period: float) -> np.ndarray:
+    """Start times of consecutive moves with random rests before, between and after them."""
+    rests = rng.dirichlet(np.ones(durations.size + 1))[:-1] * (period - durations.sum())
+    return np.cumsum(rests) + np.concatenate([[0.0], np.cumsum(durations)[:-1]])
 
 
 def _durations(travel, shares, speed_limit: float, accel_limit: float) -> np.ndarray:
