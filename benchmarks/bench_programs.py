@@ -9,12 +9,14 @@ kept in --out and reused):
    (``motion="random"``), ``cycle`` sampling (10 s windows at 10 kHz with the joint angles),
    scale ``small``, windows 5 s apart (so that a run's windows 10 s or more apart share no
    samples and measure the correlation of its cycles), widths 0.3-0.7 mm, noise 0.01-0.05
-   m/s², fault types drawn per faulty joint, speed override 30-100 %.
+   m/s², fault types drawn per faulty joint, speed override 30-100 %, payload from none to
+   the rated 0.5 kg.
 2. Fit time of :class:`~gluondiag.pipeline.JointDiagnoser` (``-j`` workers) and the latency of
    one 10 s window (one core).
 3. Held-out runs of six windows (one minute) of every label on programs no training run used:
-   new random programs, motion 1 and motion 2, each at speed overrides of 30-100 % and the
-   same width and noise ranges; judged from the first window (one cycle) and from all six.
+   new random programs, motion 1 and motion 2, each at speed overrides of 30-100 %, payloads
+   of 0-0.5 kg and the same width and noise ranges; judged from the first window (one cycle)
+   and from all six.
    Scores over the observable slots (a joint that did not turn 5 motor revolutions in the
    window is "not observable" by any method; the share is reported), false alarms per joint,
    the type on the detected faults, and the coverage of the 90 % width interval on single- and
@@ -23,7 +25,8 @@ kept in --out and reused):
    per joint and fault type from six windows (the observable faulty joints).
 5. The per-motion model beside it: the same diagnoser trained on motion 1 alone (``all``,
    ``cycle``, ``small``, full speed, the dataset of ``bench_diagnosis.py``), on the same
-   held-out runs.
+   held-out runs, and both on that dataset's own test split (motion 1 at full speed without a
+   payload, one window each: the conditions the motion-1 model was made for).
 
 The results are printed and written to ``--out/results.json``.
 """
@@ -41,7 +44,7 @@ from bench_diagnosis import latency_ms
 
 from gluondiag import labels
 from gluondiag.data import make_dataset
-from gluondiag.data.programs import SPEED_OVERRIDE_RANGE
+from gluondiag.data.programs import PAYLOAD_RANGE_KG, SPEED_OVERRIDE_RANGE
 from gluondiag.experiments import held_out
 from gluondiag.experiments.detection import detection_curves
 from gluondiag.experiments.evaluation import interval_scores
@@ -70,7 +73,7 @@ def main() -> None:
     train_data = make_dataset("all", out=args.out / "all_random_cycle", motion="random",
                               scale=args.scale, sampling="cycle", seed=args.seed + 11,
                               stride=TRAIN_STRIDE, speed_override=SPEED_OVERRIDE_RANGE,
-                              n_jobs=args.jobs)
+                              payload_kg=PAYLOAD_RANGE_KG, n_jobs=args.jobs)
     motion_data = make_dataset("all", out=args.out / "all_m1_cycle", motion=1, scale=args.scale,
                                sampling="cycle", seed=args.seed + 1, n_jobs=args.jobs)
     results["datasets_s"] = time.perf_counter() - start
@@ -81,6 +84,16 @@ def main() -> None:
     print(f"predict one 10 s window, one core: {results['latency_ms']:.1f} ms (median of 20)",
           flush=True)
 
+    _, motion_test = motion_data.train_test()
+    results["motion 1 test split"] = {}
+    for model_name, model in models.items():
+        codes = model.predict(motion_test.X)
+        scores = interval_scores(codes, motion_test.y, motion_test.groups, names=SCORES)
+        results["motion 1 test split"][f"{model_name} model"] = scores
+        print(f"{model_name} model on the motion-1 test split (full speed, no payload, "
+              f"{np.unique(motion_test.groups).size} runs, one window each): "
+              + ", ".join(f"{key} {scores[key]['value']:.3f}" for key in SCORES), flush=True)
+
     used = {run["seed"] for data in (train_data, motion_data) for run in data.meta["runs"]}
     for name, widths, n_runs in (("held_out", (0.3e-3, 0.7e-3), args.runs),
                                  ("curves", (0.15e-3, 0.7e-3), args.curve_runs)):
@@ -88,7 +101,8 @@ def main() -> None:
         for k, (source, motion) in enumerate(SOURCES.items()):
             scenarios = held_out.held_out_scenarios(
                 n_runs, motion=motion, cycles=6, seed=args.seed + 100 + 10 * k + len(name),
-                width_m=widths, exclude_seeds=used, speed_override=SPEED_OVERRIDE_RANGE)
+                width_m=widths, exclude_seeds=used, speed_override=SPEED_OVERRIDE_RANGE,
+                payload_kg=PAYLOAD_RANGE_KG)
             used |= {s.seed for s in scenarios}
             for model_name, model in models.items():
                 started = time.perf_counter()

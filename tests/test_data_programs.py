@@ -77,7 +77,8 @@ def test_embedded_motions_keep_their_datasets_and_play_at_an_override(tmp_path):
     assert set(plain.program) == {"motion 1"} and np.all(plain.speed_override == 1.0)
     slow = make_dataset("sf", out=tmp_path / "slow", motion=1, speed_override=0.5, **TINY)
     run = slow.meta["runs"][0]
-    assert run["program"] == "motion 1" and run["speed_override"] == 0.5
+    assert "program" not in run and run["speed_override"] == 0.5 and "payload_kg" not in run
+    assert set(slow.program) == {"motion 1"}
     np.testing.assert_array_equal(_replayed_window(slow, 0), slow.X[0])
     assert not np.array_equal(slow.X[0], plain.X[0])
 
@@ -90,9 +91,13 @@ def test_bad_programs_are_refused_before_anything_is_simulated(tmp_path):
                           (tmp_path / "missing.csv", "neither 1, 2"), (2.5, "motion must be")):
         with pytest.raises(ValueError, match=match):
             make_dataset("sf", out=tmp_path / "bad", motion=motion, **TINY)
-    with pytest.raises(ValueError, match="speed_override"):
+    with pytest.raises(ValueError, match=r"speed_override must lie in \(0, 1\]"):
         make_dataset("sf", out=tmp_path / "bad", motion="random", speed_override=(0.5, 1.5),
                      **TINY)
+    with pytest.raises(ValueError, match=r"payload_kg must lie in \[0, 5\] kg"):
+        make_dataset("sf", out=tmp_path / "bad", motion=1, payload_kg=-0.1, **TINY)
+    with pytest.raises(ValueError, match="payload_kg must be a number or a range"):
+        make_dataset("sf", out=tmp_path / "bad", motion=1, payload_kg="heavy", **TINY)
     assert not (tmp_path / "bad").exists() and not (tmp_path / "short").exists()
 
 
@@ -120,5 +125,19 @@ def test_commands_take_a_random_program_or_a_log(tmp_path, capsys):
                  "--fs", "1000"]) == 0
     assert main(["simulate", "--motion", str(tmp_path / "nothere.csv")]) == 1
     assert "cannot read the program log" in capsys.readouterr().err
+    assert main(["dataset", "--preset", "sf", "--speed-override", "1.5", "-o", str(out)]) == 1
+    assert "speed_override must lie in (0, 1]" in capsys.readouterr().err
     with pytest.raises(SystemExit):
-        main(["dataset", "--preset", "sf", "--speed-override", "1.5", "-o", str(out)])
+        main(["dataset", "--preset", "sf", "--payload", "light", "-o", str(out)])
+
+
+def test_payloads_are_drawn_per_run_recorded_and_played_again(tmp_path):
+    dataset = make_dataset("sf", out=tmp_path / "loaded", motion=1, payload_kg=(0.0, 0.5),
+                           **TINY)
+    payloads = [run["payload_kg"] for run in dataset.meta["runs"]]
+    assert all(0.0 <= m <= 0.5 for m in payloads) and len(set(payloads)) == len(payloads)
+    assert dataset.meta["config"]["payload_kg"] == [0.0, 0.5]
+    np.testing.assert_array_equal(np.unique(dataset.payload_kg), np.sort(payloads))
+    np.testing.assert_array_equal(_replayed_window(dataset, 3), dataset.X[3])
+    plain = make_dataset("sf", out=tmp_path / "plain", motion=1, **TINY)
+    assert np.all(plain.payload_kg == 0.0) and "payload_kg" not in plain.meta["config"]

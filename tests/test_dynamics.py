@@ -115,3 +115,36 @@ def test_functions_are_casadi_functions_for_symbolic_use():
         assert isinstance(functions[name], ca.Function)
     q = ca.SX.sym("q", 6)
     assert functions["gravity"](q).shape == (6, 1)
+
+
+def _carrying(robot, mass: float):
+    """The robot with its last link carrying a point mass at the tool centre (parallel axes)."""
+    last = robot.links[-1]
+    point = np.asarray(robot.tool_centre, dtype=float)
+    total = last.mass + mass
+    com = (last.mass * last.com + mass * point) / total
+
+    def shifted(m, r):
+        return m * (r @ r * np.eye(3) - np.outer(r, r))
+
+    inertia = last.inertia + shifted(last.mass, last.com - com) + shifted(mass, point - com)
+    links = robot.links[:-1] + (dataclasses.replace(last, mass=total, com=com, inertia=inertia),)
+    return dataclasses.replace(robot, links=links)
+
+
+def test_a_payload_is_a_point_mass_at_the_tool_centre(random_states):
+    q, qd, qdd = (states[:50] for states in random_states)
+    heavy = _carrying(GLUON_6L3, 0.7)
+    np.testing.assert_allclose(inverse_dynamics(q, qd, qdd, payload_kg=0.7),
+                               inverse_dynamics(q, qd, qdd, robot=heavy), rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(mass_matrix(q, payload_kg=0.7), mass_matrix(q, robot=heavy),
+                               rtol=1e-9, atol=1e-12)
+    tau = actuator_torque(q, qd, qdd, payload_kg=0.7)
+    np.testing.assert_allclose(forward_dynamics(q, qd, tau - actuator_torque(q, qd, qdd) +
+                                                inverse_dynamics(q, qd, qdd), payload_kg=0.7),
+                               qdd, rtol=1e-6, atol=1e-8)
+    np.testing.assert_allclose(motor_torque(q, qd, qdd, payload_kg=0.7), tau / GLUON_6L3.gear_ratio)
+    assert np.all(gravity(q, payload_kg=0.0) == gravity(q))
+    for bad in (-0.1, float("nan"), "1 kg", True):
+        with pytest.raises(ValueError, match="payload_kg must be a finite mass"):
+            inverse_dynamics(q, qd, qdd, payload_kg=bad)

@@ -11,7 +11,7 @@ from scipy.linalg import solve_continuous_lyapunov
 
 from gluondiag import bearing
 from gluondiag.features import squared_envelope_spectrum
-from gluondiag.plant import Scenario, simulate
+from gluondiag.plant import FMUError, Scenario, simulate
 from gluondiag.robot import GLUON_6L3, constant_speed, from_waypoints
 from plant_helpers import FMU_PATH, HOUSING_BAND_HZ, MODELICA_DIR, vibration_rms
 
@@ -184,3 +184,35 @@ def _faults(code: int) -> tuple:
     faults = [0] * 6
     faults[JOINT - 1] = code
     return tuple(faults)
+
+
+def test_a_payload_loads_the_motors_and_their_bearings_impacts():
+    """The FMU's payload: the motor torques carry its share (the feed-forward knows it, so the
+    arm tracks as well), and a defect's impacts grow by the bearing's load over the bare arm's
+    reference load, 1 + |payload share of the motor torque| / reference (the plant's model,
+    computed here from gluondiag.robot and the generated constants)."""
+    from gluondiag.plant.modelica_data import reference_motor_torque
+    from gluondiag.robot.dynamics import payload_torque
+
+    joint, mass = 2, 0.5
+    trajectory = constant_speed(joint, 0.6, 1.5, fs=1000.0, pose=np.zeros(6))
+    faults = [0] * 6
+    faults[joint - 1] = 3
+    runs = {(m, f): simulate(Scenario(motion=trajectory, payload_kg=m, seed=7,
+                                      faults=tuple(faults) if f else (0,) * 6))
+            for m in (0.0, mass) for f in (False, True)}
+    bare, loaded = runs[0.0, False], runs[mass, False]
+    q, qd = loaded.q[::10], loaded.qd[::10]
+    share = mass * payload_torque(q, qd, np.zeros_like(q)) / GLUON_6L3.gear_ratio
+    np.testing.assert_allclose((loaded.tau_motor - bare.tau_motor)[::10][200:, joint - 1],
+                               share[200:, joint - 1], rtol=0.05, atol=2e-4)
+    assert np.abs(loaded.q - bare.q).max() < 1e-4
+    impacts = {m: runs[m, True].acc[:, joint - 1] - runs[m, False].acc[:, joint - 1]
+               for m in (0.0, mass)}
+    measured = vibration_rms(impacts[mass][2000:, None], loaded.fs)[0] / \
+        vibration_rms(impacts[0.0][2000:, None], bare.fs)[0]
+    factor = 1 + np.abs(share[200:, joint - 1]) / reference_motor_torque()[joint - 1]
+    assert factor.mean() > 1.2                     # the payload loads this bearing markedly
+    assert measured == pytest.approx(np.sqrt(np.mean(factor**2)), rel=0.03)
+    with pytest.raises(FMUError, match="payload"):
+        simulate(Scenario(motion=trajectory, payload_kg=9.0, duration=0.1))

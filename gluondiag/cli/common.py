@@ -11,19 +11,24 @@ MOTION_HELP = ("the robot program: 1 or 2 (the paper's motions), random (a rando
 
 
 def add_program_options(parser: argparse.ArgumentParser, *, dataset: bool = False) -> None:
-    """``--motion 1|2|FILE|random`` and ``--speed-override`` (and, for one run,
+    """``--motion 1|2|FILE|random``, ``--speed-override`` and ``--payload`` (and, for one run,
     ``--program-seed``)."""
     parser.add_argument("--motion", default="1", metavar="1|2|random|FILE",
                         help=MOTION_HELP + (" (random: a new program per run)" if dataset
                                             else ""))
     if dataset:
-        parser.add_argument("--speed-override", type=_override_range, metavar="LOW[,HIGH]",
+        parser.add_argument("--speed-override", type=_range, metavar="LOW[,HIGH]",
                             help="each run's speed override, drawn from LOW-HIGH in (0, 1] "
                             "(e.g. 0.3,1: 30-100 %%; default: full speed)")
+        parser.add_argument("--payload", type=_range, metavar="LOW[,HIGH]",
+                            help="each run's payload at the tool centre [kg], drawn from "
+                            "LOW-HIGH (e.g. 0,0.5: none to the rated load; default: none)")
     else:
         parser.add_argument("--speed-override", type=float, default=1.0, metavar="SHARE",
                             help="play the program at this share of its speed, in (0, 1] "
                             "(default 1)")
+        parser.add_argument("--payload", type=float, default=0.0, metavar="KG",
+                            help="payload at the tool centre [kg] (default 0)")
         parser.add_argument("--program-seed", type=int, default=0,
                             help="seed of --motion random (default 0)")
 
@@ -49,17 +54,19 @@ def program_name(args) -> str:
     name = {"1": "motion 1", "2": "motion 2",
             "random": f"random program {getattr(args, 'program_seed', 0)}"}.get(
         args.motion, f"program {args.motion}")
-    override = getattr(args, "speed_override", 1.0)
-    return name if override in (None, 1.0) else f"{name} at {100 * override:g} % speed"
+    if getattr(args, "speed_override", 1.0) not in (None, 1.0):
+        name += f" at {100 * args.speed_override:g} % speed"
+    if getattr(args, "payload", 0.0):
+        name += f" with {args.payload:g} kg"
+    return name
 
 
-def _override_range(text: str):
+def _range(text: str):
+    """A value or a range ``LOW,HIGH`` (checked by gluondiag.data)."""
     try:
         values = [float(part) for part in text.split(",")]
     except ValueError:
-        raise argparse.ArgumentTypeError(f"not a share or a range LOW,HIGH: {text!r}") from None
-    if len(values) not in (1, 2) or not all(0.0 < v <= 1.0 for v in values) \
-            or values[0] > values[-1]:
-        raise argparse.ArgumentTypeError(f"need a share in (0, 1] or LOW,HIGH with LOW <= HIGH "
-                                         f"in (0, 1], got {text!r}")
+        raise argparse.ArgumentTypeError(f"not a number or a range LOW,HIGH: {text!r}") from None
+    if len(values) not in (1, 2):
+        raise argparse.ArgumentTypeError(f"need a number or LOW,HIGH, got {text!r}")
     return values[0] if len(values) == 1 else tuple(values)

@@ -19,7 +19,7 @@ def _dataset_make(args) -> int:
     start = time.perf_counter()
     dataset = make_dataset(
         args.preset, out=args.output, motion=dataset_motion(args.motion), scale=args.scale,
-        seed=args.seed, speed_override=args.speed_override,
+        seed=args.seed, speed_override=args.speed_override, payload_kg=args.payload,
         n_jobs=args.jobs, sampling=args.sampling, progress=not args.quiet,
         labels=args.labels.split(",") if args.labels else None, window=args.window,
         stride=args.stride, overwrite=args.overwrite, scheduler=args.scheduler,

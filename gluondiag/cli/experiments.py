@@ -44,6 +44,7 @@ def register(commands) -> None:
         "diagnoser will not see in training, simulate and plot a healthy and a faulty run of "
         "it; generate a stage-1 dataset of single- and multi-joint faults (all: Norm, SF1-SF6, "
         "MF1-MF6) in which every run plays a random program of its own at 30-100 % speed "
+        "with a payload of up to 0.5 kg "
         "(10 s windows at 10 kHz with the joint angles; 20 training and 20 test runs per "
         "label); train the per-joint order-tracking diagnoser (1 % false alarms), score it on "
         "the held-out runs of other programs (accuracy beside the false-alarm rate), and "

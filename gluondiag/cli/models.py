@@ -370,7 +370,8 @@ def _simulated(args, spec):
     # Six consecutive windows (the evidence a per-joint diagnoser combines), a cycle at least.
     default_s = max(DIAGNOSE_WINDOWS * spec.n_steps / spec.fs, MOTION_CYCLE_S)
     scenario = Scenario(
-        motion=run_program(args), speed_override=args.speed_override, faults=args.fault,
+        motion=run_program(args), speed_override=args.speed_override,
+        payload_kg=args.payload, faults=args.fault,
         duration=default_s - 1.0 / spec.fs if args.duration is None else args.duration,
         defect_width=0.5e-3 if args.width is None else args.width,
         noise_std=0.02 if args.noise is None else args.noise,

@@ -39,6 +39,7 @@ def _monitor(args) -> int:
     if args.fault_at is not None and not parse_fault_spec(args.fault).any():
         raise ValueError("--fault-at needs a faulty joint in --fault (e.g. --fault 3=IF)")
     scenario = Scenario(motion=run_program(args), speed_override=args.speed_override,
+                        payload_kg=args.payload,
                         duration=args.duration, faults=args.fault,
                         defect_width=args.width, fault_onset=args.fault_at or 0.0,
                         noise_std=args.noise, seed=args.seed,

@@ -33,6 +33,7 @@ def _simulate(args) -> int:
     from ..plant.signals_io import plot_signals, write_signals
 
     scenario = Scenario(motion=run_program(args), speed_override=args.speed_override,
+                        payload_kg=args.payload,
                         duration=args.duration, cycles=args.cycles,
                         faults=args.fault, defect_width=args.width, noise_std=args.noise,
                         seed=args.seed, fs=args.fs)

@@ -114,6 +114,11 @@ class Dataset:
         return self._by_run(lambda run: run.get("speed_override", 1.0), float)
 
     @property
+    def payload_kg(self) -> np.ndarray:
+        """The payload [kg] of each window's run (n,), 0 without one."""
+        return self._by_run(lambda run: run.get("payload_kg", 0.0), float)
+
+    @property
     def window_start(self) -> np.ndarray:
         """Start of each window within its run [samples] (``position`` × stride): windows of a
         run whose starts differ by at least the window length share no samples."""

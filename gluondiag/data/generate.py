@@ -33,7 +33,7 @@ from . import store
 from .cluster import dask_backend
 from .dataset import Dataset, load, window_arrays
 from .presets import SPLITS, Sampling, get_preset, get_sampling
-from .programs import program_source, source_name
+from .programs import Conditions, program_source, source_name
 from .protocols import DEFAULT_PROTOCOL, PAPER_CONDITIONS, PaperConditions, check_protocol
 from .scenarios import (DEFECT_WIDTH_RANGE_M, NOISE_STD_RANGE, RunPlan, plan_paper_runs,
                         plan_runs)
@@ -71,7 +71,7 @@ def make_dataset(preset: str, *, out, motion=1, scale: str = "small", seed: int 
                  scheduler: str | None = None, angles: bool = True,
                  protocol: str = DEFAULT_PROTOCOL, fault_types=None,
                  conditions: PaperConditions = PAPER_CONDITIONS,
-                 speed_override=None) -> Dataset:
+                 speed_override=None, payload_kg=None) -> Dataset:
     """Simulate a preset's scenario set and store it as a dataset in ``out``.
 
     Parameters
@@ -131,6 +131,10 @@ def make_dataset(preset: str, *, out, motion=1, scale: str = "small", seed: int 
         ``ours``: each run's speed override, drawn uniformly from the range (e.g. (0.3, 1.0):
         the program at 30-100 % of its speed, ``gluondiag.data.programs.SPEED_OVERRIDE_RANGE``);
         None: full speed.
+    payload_kg : float, (float, float) or None
+        ``ours``: each run's payload at the tool centre [kg], drawn uniformly from the range
+        (e.g. ``gluondiag.data.programs.PAYLOAD_RANGE_KG``, none to the rated load); None: no
+        payload.
 
     Returns
     -------
@@ -163,6 +167,7 @@ def make_dataset(preset: str, *, out, motion=1, scale: str = "small", seed: int 
     windows_per_label = spec.windows_per_label(scale)
     layout = spec.layout(angles)
     source = program_source(motion)
+    drawn = Conditions(speed_override=speed_override, payload_kg=payload_kg)
     if check_protocol(protocol) == "paper":
         cut = _paper_sampling(sampling, window, stride, sum(windows_per_label), conditions)
         plans = plan_paper_runs(spec, label_names, source, windows_per_label, cut, seed,
@@ -174,13 +179,12 @@ def make_dataset(preset: str, *, out, motion=1, scale: str = "small", seed: int 
         plans = plan_runs(spec, label_names, source, windows_per_label, cut, seed,
                           defect_width_m=defect_width_m, noise_std=noise_std,
                           runs_per_label=spec.runs_per_label(scale), fault_types=types,
-                          speed_override=speed_override)
+                          conditions=drawn)
         # no "protocol" key: datasets stored before protocols existed keep their configuration
         settings = {"defect_width_m": tuple(defect_width_m), "noise_std": tuple(noise_std)}
         if types is not None:
             settings["fault_types"] = types
-        if speed_override is not None:
-            settings["speed_override"] = speed_override
+        settings |= drawn.describe()
     fmu_sha256 = fmu_digest()
     config = json.loads(json.dumps({
         "preset": spec.name, "labels": label_names, "motion": source.config, "scale": scale,

@@ -11,9 +11,10 @@
 
 :func:`program_source` resolves that argument once per dataset; :meth:`ProgramSource.draw`
 gives each run its program. A run's speed override is drawn beside it
-(:data:`SPEED_OVERRIDE_RANGE` when asked for). Each run's meta names its program (``program``,
-the grouping id of :attr:`~gluondiag.data.Dataset.program`) and describes it: a random
-program by its seed and moves, so that :func:`~gluondiag.data.run_scenario` plays it again.
+(:data:`SPEED_OVERRIDE_RANGE` when asked for), and its payload (:data:`PAYLOAD_RANGE_KG`), by
+:class:`Conditions`. Each run's meta names its program (``program``, the grouping id of
+:attr:`~gluondiag.data.Dataset.program`) and describes it: a random program by its seed and
+moves, so that :func:`~gluondiag.data.run_scenario` plays it again.
 """
 
 from __future__ import annotations
@@ -24,13 +25,16 @@ from pathlib import Path
 
 import numpy as np
 
-from ..robot import Motion, Trajectory, random_program, read_program
+from ..robot import GLUON_6L3, Motion, Trajectory, random_program, read_program
 from ..robot.motions import MOTIONS
 
 RANDOM = "random"
 SPEED_OVERRIDE_RANGE = (0.3, 1.0)
-"""Speed overrides a dataset draws from when ``speed_override=True``: 30-100 %."""
+"""Speed overrides of our benchmarks and the demo: 30-100 %."""
+PAYLOAD_RANGE_KG = (0.0, GLUON_6L3.rated_payload)
+"""Payloads of our benchmarks and the demo: none to the rated load [kg]."""
 PROGRAM_SEEDS = 2**31
+MAX_PAYLOAD_KG = 5.0  # the FMU's largest payload parameter
 
 
 @dataclass(frozen=True)
@@ -111,15 +115,49 @@ def source_name(config) -> str:
     return "random programs" if config == RANDOM else f"program {config['program']}"
 
 
-def draw_speed_override(rng: np.random.Generator, speed_override) -> float:
-    """A run's speed override: 1 (None), a fixed value, or drawn uniformly from a range."""
-    if speed_override is None:
-        return 1.0
-    low, high = np.broadcast_to(np.asarray(speed_override, dtype=float), (2,))
-    if not (0.0 < low <= high <= 1.0):
-        raise ValueError(f"speed_override must be in (0, 1] or a range within it, got "
-                         f"{speed_override!r}")
-    return float(rng.uniform(low, high)) if high > low else float(low)
+@dataclass(frozen=True)
+class Conditions:
+    """The operating conditions each run of a dataset draws: a value, a range (low, high) drawn
+    uniformly, or None (full speed, no payload; not drawn, not recorded).
+
+    Attributes
+    ----------
+    speed_override : float, (float, float) or None
+        The controller's speed override, in (0, 1].
+    payload_kg : float, (float, float) or None
+        The mass at the tool centre [kg], at least 0.
+    """
+
+    speed_override: object = None
+    payload_kg: object = None
+
+    def draw(self, rng: np.random.Generator) -> dict:
+        """The conditions given, drawn for one run (``Scenario`` fields), in a fixed order."""
+        limits = {"speed_override": (lambda v: 0.0 < v <= 1.0, "(0, 1]"),
+                  "payload_kg": (lambda v: 0.0 <= v <= MAX_PAYLOAD_KG,
+                                 f"[0, {MAX_PAYLOAD_KG:g}] kg")}
+        drawn = {}
+        for name, (valid, interval) in limits.items():
+            spec = getattr(self, name)
+            if spec is None:
+                continue
+            try:
+                low, high = (float(v) for v in np.broadcast_to(np.asarray(spec, dtype=float),
+                                                                (2,)))
+            except (TypeError, ValueError):
+                raise ValueError(f"{name} must be a number or a range (low, high), got "
+                                 f"{spec!r}") from None
+            if not (valid(low) and valid(high) and low <= high):
+                raise ValueError(f"{name} must lie in {interval} (a value or a range (low, "
+                                 f"high) within it), got {spec!r}")
+            drawn[name] = float(rng.uniform(low, high)) if high > low else low
+        return drawn
+
+    def describe(self) -> dict:
+        """The conditions given, JSON-ready (for a dataset's configuration)."""
+        return {name: value for name, value in (("speed_override", self.speed_override),
+                                                ("payload_kg", self.payload_kg))
+                if value is not None}
 
 
 def _digest(description) -> str:

@@ -18,7 +18,7 @@ import numpy as np
 from ..plant import Scenario
 from ..robot import Motion, read_program
 from .presets import MIXED_SPLIT, SPLITS, Preset, Sampling
-from .programs import ProgramSource, draw_speed_override, program_source
+from .programs import Conditions, ProgramSource, program_source
 from .protocols import PAPER_CONDITIONS, PaperConditions
 from .windows import samples_for, split_counts
 
@@ -35,8 +35,9 @@ class RunPlan:
     ``n_windows`` windows are cut from it; ``scenario.duration`` holds exactly those. A run of
     split ``MIXED_SPLIT`` sends the windows ``test_windows`` (indices within the run) to the
     test split and the others to training. ``program`` names the run's robot program and
-    ``motion`` describes it (JSON-ready); both None for an embedded motion at full speed
-    in a dataset that draws no speed overrides (whose meta keeps the older form).
+    ``motion`` describes it (JSON-ready), both None for an embedded motion (whose meta keeps
+    the older form); ``conditions`` names the operating conditions the dataset draws
+    (``speed_override``, ``payload_kg``), which the meta records.
     """
 
     run: int
@@ -47,20 +48,21 @@ class RunPlan:
     test_windows: tuple[int, ...] = ()
     program: str | None = None
     motion: object = None
+    conditions: tuple[str, ...] = ()
 
     def describe(self) -> dict:
         """JSON-ready description (the dataset's meta lists one per run)."""
         s = self.scenario
         mixed = {"test_windows": list(self.test_windows)} if self.split == MIXED_SPLIT else {}
-        program = {} if self.program is None else {"program": self.program,
-                                                   "speed_override": s.speed_override}
+        program = {} if self.program is None else {"program": self.program}
+        conditions = {name: getattr(s, name) for name in self.conditions}
         return {"run": self.run, "label": self.label, "split": self.split,
                 "n_windows": self.n_windows,
                 "motion": s.motion if self.program is None else self.motion,
                 "duration_s": s.duration,
                 "fault_types": list(s.faults), "defect_width_m": list(s.defect_width),
                 "noise_std": s.noise_std, "seed": s.seed, "fs": s.fs,
-                "parameters": dict(s.parameters)} | program | mixed
+                "parameters": dict(s.parameters)} | program | conditions | mixed
 
 
 def run_scenario(run: dict, program=None) -> Scenario:
@@ -75,6 +77,7 @@ def run_scenario(run: dict, program=None) -> Scenario:
     try:
         return Scenario(motion=_run_motion(run["motion"], program), duration=run["duration_s"],
                         speed_override=run.get("speed_override", 1.0),
+                        payload_kg=run.get("payload_kg", 0.0),
                         faults=tuple(run["fault_types"]),
                         defect_width=tuple(run["defect_width_m"]), noise_std=run["noise_std"],
                         seed=run["seed"], fs=run["fs"], parameters=dict(run["parameters"]))
@@ -105,7 +108,7 @@ def _run_motion(description, program):
 def plan_runs(preset: Preset, label_names, motion, windows_per_label: tuple[int, int],
               sampling: Sampling, seed: int, defect_width_m=DEFECT_WIDTH_RANGE_M,
               noise_std=NOISE_STD_RANGE, runs_per_label: tuple[int, int] = (1, 1),
-              fault_types=None, speed_override=None) -> list[RunPlan]:
+              fault_types=None, conditions: Conditions = Conditions()) -> list[RunPlan]:
     """The runs of a dataset, train runs first.
 
     Parameters
@@ -130,8 +133,9 @@ def plan_runs(preset: Preset, label_names, motion, windows_per_label: tuple[int,
     fault_types : sequence of int, optional
         Codes drawn for the faulty joints whose type the label does not name; JF1-JF5 if
         None.
-    speed_override : float, (float, float) or None
-        Each run's speed override, drawn uniformly from a range; None: full speed.
+    conditions : Conditions
+        Each run's speed override and payload, drawn from their ranges (none by default: full
+        speed, no payload).
 
     Returns
     -------
@@ -156,22 +160,23 @@ def plan_runs(preset: Preset, label_names, motion, windows_per_label: tuple[int,
         faults = preset.fault_vector(label, rng, fault_types)
         widths = np.where(faults != 0, rng.uniform(low_width, high_width, faults.size), 0.0)
         noise = rng.uniform(low_noise, high_noise)
-        plans.append(_plan(run, label, split, count, source, rng, speed_override, faults,
+        plans.append(_plan(run, label, split, count, source, rng, conditions, faults,
                            widths, noise, fmu_seed, sampling))
     return plans
 
 
-def _plan(run, label, split, count, source: ProgramSource, rng, speed_override, faults, widths,
-          noise_std, fmu_seed, sampling, test_windows=()) -> RunPlan:
-    """One run's plan: its program and speed override drawn after its faults and noise."""
+def _plan(run, label, split, count, source: ProgramSource, rng, conditions: Conditions, faults,
+          widths, noise_std, fmu_seed, sampling, test_windows=()) -> RunPlan:
+    """One run's plan: its program and operating conditions drawn after its faults and
+    noise."""
     program, program_id, description = source.draw(rng)
-    override = draw_speed_override(rng, speed_override)
-    scenario = _scenario(program, faults, widths, noise_std, fmu_seed, count, sampling,
-                         override)
-    source.check_run(scenario.duration, override)
-    plain = isinstance(description, int) and speed_override is None
+    drawn = conditions.draw(rng)
+    scenario = _scenario(program, faults, widths, noise_std, fmu_seed, count, sampling, drawn)
+    source.check_run(scenario.duration, scenario.speed_override)
+    embedded = isinstance(description, int)
     return RunPlan(run, label, split, count, scenario, test_windows,
-                   None if plain else program_id, None if plain else description)
+                   None if embedded else program_id, None if embedded else description,
+                   tuple(drawn))
 
 
 def plan_paper_runs(preset: Preset, label_names, motion, windows_per_label: tuple[int, int],
@@ -204,8 +209,8 @@ def plan_paper_runs(preset: Preset, label_names, motion, windows_per_label: tupl
         widths = np.where(faults != 0, conditions.defect_width_m, 0.0)
         count = n_train + n_test
         test = np.sort(rng.choice(count, size=n_test, replace=False))
-        plans.append(_plan(run, label, MIXED_SPLIT, count, source, rng, None, faults, widths,
-                           conditions.noise_std, fmu_seed, sampling,
+        plans.append(_plan(run, label, MIXED_SPLIT, count, source, rng, Conditions(), faults,
+                           widths, conditions.noise_std, fmu_seed, sampling,
                            tuple(int(k) for k in test)))
     return plans
 
@@ -220,11 +225,11 @@ def _run_seeds(seed: int, layout: list) -> tuple[list, list]:
 
 
 def _scenario(motion, faults, widths, noise_std: float, fmu_seed: int, n_windows: int,
-              sampling: Sampling, speed_override: float = 1.0) -> Scenario:
+              sampling: Sampling, conditions: dict) -> Scenario:
     """The scenario of a run just long enough for ``n_windows`` windows of ``sampling``."""
     n_samples = samples_for(n_windows, sampling.window, sampling.stride)
     return Scenario(
-        motion=motion, duration=(n_samples - 1) / sampling.fs, speed_override=speed_override,
+        motion=motion, duration=(n_samples - 1) / sampling.fs, **conditions,
         faults=tuple(int(code) for code in faults),
         defect_width=tuple(float(width) for width in widths), noise_std=float(noise_std),
         seed=fmu_seed, **sampling.simulation_settings(),

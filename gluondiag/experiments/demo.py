@@ -4,12 +4,13 @@ The whole story in one call, on embedded defaults: the FMU is checked (rebuilt w
 sources changed); a robot program the diagnoser will never see is drawn, and a healthy and a
 faulty run of it are simulated and plotted; a stage-1 dataset of single- and multi-joint faults
 (``all``: Norm, SF1-SF6, MF1-MF6) is generated in which every run plays a random program of its
-own at a speed override of 30-100 % (``cycle`` sampling: 10 s windows at 10 kHz with the joint
-angles, 5 s apart); the per-joint order-tracking diagnoser
-(:class:`~gluondiag.pipeline.JointDiagnoser`, 1 % false alarms) is trained on its training runs
-and scored on its held-out test runs (other programs, every fault type, healthy runs; the
-false-alarm rate beside the accuracy); and two runs of the new program, an inner-race defect at
-joint 3 and a healthy robot, are diagnosed from their consecutive windows.
+own at a speed override of 30-100 % with a payload of up to the rated 0.5 kg (``cycle``
+sampling: 10 s windows at 10 kHz with the joint angles, 5 s apart); the per-joint
+order-tracking diagnoser (:class:`~gluondiag.pipeline.JointDiagnoser`, 1 % false alarms) is
+trained on its training runs and scored on its held-out test runs (other programs, every fault
+type, healthy runs; the false-alarm rate beside the accuracy); and two runs of the new program,
+an inner-race defect at joint 3 and a healthy robot, are diagnosed from their consecutive
+windows.
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from sklearn.metrics import confusion_matrix
 from .. import labels, persist
 from ..data import make_dataset
 from ..data.presets import get_sampling
-from ..data.programs import PROGRAM_SEEDS, SPEED_OVERRIDE_RANGE
+from ..data.programs import PAYLOAD_RANGE_KG, PROGRAM_SEEDS, SPEED_OVERRIDE_RANGE
 from ..data.scenarios import FMU_SEED_PERIOD
 from ..robot import GLUON_6L3, random_program
 from . import DEMO_SCALES, figures, zoo
@@ -34,6 +35,7 @@ HELD_OUT_RUNS = {"faulty": "3=IF", "healthy": "Norm"}
 HELD_OUT_CYCLES = {"tiny": 1, "small": 6}
 """Windows of 10 s (cycles of the paper's motions) each new run of the new program lasts."""
 HELD_OUT_SPEED = 0.8  # the new program's speed override
+HELD_OUT_PAYLOAD_KG = 0.3  # and the payload it carries
 SAMPLING = "cycle"
 TRAIN_STRIDE = 50_000  # 5 s: windows 10 s apart share no samples and measure the cycles' link
 PRESET = "all"
@@ -100,24 +102,25 @@ def run_demo(out="gluondiag-demo", *, scale: str = "small", seed: int = 0,
 
     program = new_program(seed)
     log(f"1/4 simulating a healthy and a faulty run of {program.name} (a {program.period:g} s "
-        f"cycle at {100 * HELD_OUT_SPEED:g} % speed, 10 kHz), a program the diagnoser will "
-        "not see in training")
+        f"cycle at {100 * HELD_OUT_SPEED:g} % speed with {HELD_OUT_PAYLOAD_KG:g} kg, 10 kHz), "
+        "a program the diagnoser will not see in training")
     made = []
     for name, faults in (("healthy", "Norm"), ("faulty", HELD_OUT_RUNS["faulty"])):
         signals = simulate(Scenario(motion=program, speed_override=HELD_OUT_SPEED,
+                                    payload_kg=HELD_OUT_PAYLOAD_KG,
                                     duration=2.0 if scale == "tiny" else 10.0, faults=faults,
                                     seed=seed))
         made.append(plot_signals(out / "figures" / f"signals_{name}.png", signals))
 
     log(f"2/4 generating the training data (preset {PRESET}: single- and multi-joint faults; "
         f"a random program per run at {100 * SPEED_OVERRIDE_RANGE[0]:g}-"
-        f"{100 * SPEED_OVERRIDE_RANGE[1]:g} % speed; {SAMPLING} sampling: accelerometers and "
-        "joint angles)")
+        f"{100 * SPEED_OVERRIDE_RANGE[1]:g} % speed with {PAYLOAD_RANGE_KG[0]:g}-"
+        f"{PAYLOAD_RANGE_KG[1]:g} kg; {SAMPLING} sampling: accelerometers and joint angles)")
     data_path = out / "data" / f"{PRESET}_random"
     dataset = make_dataset(PRESET, out=data_path, motion="random", scale=scale, seed=seed,
                            sampling=SAMPLING, stride=TRAIN_STRIDE,
-                           speed_override=SPEED_OVERRIDE_RANGE, n_jobs=n_jobs,
-                           progress=progress)
+                           speed_override=SPEED_OVERRIDE_RANGE, payload_kg=PAYLOAD_RANGE_KG,
+                           n_jobs=n_jobs, progress=progress)
     trained_on = {run["program"] for run in dataset.meta["runs"]}
     if f"random {program.name.split()[-1]}" in trained_on:
         raise RuntimeError(f"{program.name} is among the training programs: use another seed")
@@ -207,6 +210,7 @@ def _held_out_scenario(meta: dict, seed: int, cycles: int, faults: str, program,
     used = {run["seed"] for run in meta["runs"]} | set(taken)
     fresh = next(s for s in range(seed + 1, FMU_SEED_PERIOD) if s not in used)
     return Scenario(motion=program, speed_override=HELD_OUT_SPEED,
+                    payload_kg=HELD_OUT_PAYLOAD_KG,
                     duration=cycles * 10.0 - 1.0 / sampling.simulation_fs, faults=faults,
                     noise_std=0.03, seed=fresh, **sampling.simulation_settings())
 

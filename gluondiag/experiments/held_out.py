@@ -22,7 +22,7 @@ from joblib import Parallel, delayed
 
 from .. import labels
 from ..data.generate import fmu_digest
-from ..data.programs import draw_speed_override, program_source
+from ..data.programs import Conditions, program_source
 from ..data.scenarios import FMU_SEED_PERIOD, NOISE_STD_RANGE
 
 WINDOW_S = 10.0  # one window of the cycle sampling: a cycle of the paper's motions
@@ -33,12 +33,13 @@ DETECTION_WIDTHS_M = (0.15e-3, 0.7e-3)
 def held_out_scenarios(n_runs_per_label: int, *, motion, cycles: int, seed: int,
                        label_names=labels.ALL_LABELS, width_m=DETECTION_WIDTHS_M,
                        noise_std=NOISE_STD_RANGE, exclude_seeds=(), fs: float = 10_000.0,
-                       speed_override=None, cycle_s: float = WINDOW_S):
+                       speed_override=None, payload_kg=None, cycle_s: float = WINDOW_S):
     """Scenarios of ``n_runs_per_label`` runs of each label, ``cycles`` windows long.
 
     Each faulty joint draws its type from JF1-JF5 and its width uniformly from ``width_m``;
     each run its noise level from ``noise_std``, its speed override from ``speed_override``
-    (None: full speed) and, with ``motion="random"``, a random program of its own. FMU seeds
+    (None: full speed), its payload [kg] from ``payload_kg`` (None: none) and, with
+    ``motion="random"``, a random program of its own. FMU seeds
     skip ``exclude_seeds`` (e.g. the training dataset's, ``{run["seed"] for run in
     meta["runs"]}``).
 
@@ -57,6 +58,7 @@ def held_out_scenarios(n_runs_per_label: int, *, motion, cycles: int, seed: int,
 
     rng = np.random.default_rng(seed)
     source = program_source(motion)
+    conditions = Conditions(speed_override=speed_override, payload_kg=payload_kg)
     excluded = set(exclude_seeds)
     free = (s for s in range(int(rng.integers(FMU_SEED_PERIOD)), 10 * FMU_SEED_PERIOD)
             if s % FMU_SEED_PERIOD not in excluded)
@@ -68,12 +70,11 @@ def held_out_scenarios(n_runs_per_label: int, *, motion, cycles: int, seed: int,
             widths = np.where(faults > 0, rng.uniform(*width_m, labels.N_JOINTS), 0.0)
             noise = float(rng.uniform(*noise_std))
             program = source.draw(rng)[0]
-            override = draw_speed_override(rng, speed_override)
             scenario = Scenario(
-                motion=program, duration=cycles * cycle_s - 1.0 / fs, speed_override=override,
+                motion=program, duration=cycles * cycle_s - 1.0 / fs, **conditions.draw(rng),
                 faults=tuple(int(f) for f in faults), defect_width=tuple(float(w) for w in widths),
                 noise_std=noise, seed=next(free) % FMU_SEED_PERIOD, fs=fs)
-            source.check_run(scenario.duration, override)
+            source.check_run(scenario.duration, scenario.speed_override)
             scenarios.append(scenario)
     return scenarios
 

@@ -51,6 +51,10 @@ class Scenario:
     speed_override : float
         The controller's speed override in (0, 1]: the motion played at this share of its
         programmed speed (its cycle takes 1 / ``speed_override`` times as long).
+    payload_kg : float
+        Mass [kg] carried at the tool centre (``GLUON_6L3.tool_centre``; rated
+        ``GLUON_6L3.rated_payload``), the FMU's ``payload``: it loads the arm and the motor
+        bearings, and the feed-forward torques carry it (the controller knows its payload).
     faults : sequence of 6 ints or str
         Fault type per joint (0 Norm, 1 IF, 2 OF-Z, 3 OF-Y, 4 IF+OF, 5 OF+OF), or a spec such as
         ``"3=IF"`` or ``"2=OFY,3=JF1"``.
@@ -75,6 +79,7 @@ class Scenario:
     duration: float | None = None
     cycles: int = 1
     speed_override: float = 1.0
+    payload_kg: float = 0.0
     faults: tuple | str = (0,) * N_JOINTS
     defect_width: float | tuple = 0.5e-3
     fault_onset: float | tuple = 0.0
@@ -105,14 +110,14 @@ class Scenario:
         return onsets
 
     def program(self) -> Motion | Trajectory | int:
-        """What the plant plays: the embedded motion's id (at full speed), or the Motion or
-        Trajectory at the speed override."""
+        """What the plant plays: the embedded motion's id (at full speed without a payload,
+        whose tables the FMU holds), or the Motion or Trajectory at the speed override."""
         motion = self.motion
         if isinstance(motion, (Motion, Trajectory)):
             return motion.at_speed(self.speed_override)
         if isinstance(motion, bool) or not isinstance(motion, (int, np.integer)):
             raise ValueError(f"unknown motion {motion!r}: use 1, 2, a Motion or a Trajectory")
-        if self.speed_override == 1.0:
+        if self.speed_override == 1.0 and self.payload_kg == 0.0:
             return int(motion)  # the FMU checks its motion parameter itself
         return self._embedded(motion).at_speed(self.speed_override)
 
@@ -201,8 +206,8 @@ def _as_trajectory(program: Motion | Trajectory) -> Trajectory:
     return program.sample(fs=steps / program.period)
 
 
-def _trajectory_table(trajectory: Trajectory) -> tuple[np.ndarray, float]:
-    tau = actuator_torque(trajectory.q, trajectory.qd, trajectory.qdd)
+def _trajectory_table(trajectory: Trajectory, payload_kg: float = 0.0) -> tuple[np.ndarray, float]:
+    tau = actuator_torque(trajectory.q, trajectory.qd, trajectory.qdd, payload_kg=payload_kg)
     table = np.ascontiguousarray(np.hstack([trajectory.q, trajectory.qd, trajectory.qdd, tau]))
     return table, 1.0 / trajectory.fs
 
@@ -263,7 +268,8 @@ class Cosimulation:
             values |= {f"defect_width[{j + 1}]": float(widths[j]) for j in range(N_JOINTS)}
             values |= {f"fault_onset[{j + 1}]": float(onsets[j]) for j in range(N_JOINTS)}
             values |= {"noise_std": float(scenario.noise_std), "seed": int(scenario.seed),
-                       "sensors.noise_rate": self.fs, **scenario.parameters}
+                       "payload": float(scenario.payload_kg), "sensors.noise_rate": self.fs,
+                       **scenario.parameters}
             program = scenario.program()
             values["motion"] = program if isinstance(program, int) else 0
             self._call(self._slave.setupExperiment, startTime=0.0)
@@ -277,7 +283,7 @@ class Cosimulation:
                 else:
                     self._call(self._slave.setReal, [variable.valueReference], [float(value)])
             if not isinstance(program, int):
-                self._set_table(_as_trajectory(program))
+                self._set_table(_as_trajectory(program), scenario.payload_kg)
             self._call(self._slave.exitInitializationMode)
             outputs = [v for v in description.modelVariables if v.causality == "output"]
             self.outputs = [v.name for v in outputs]
@@ -342,8 +348,8 @@ class Cosimulation:
     def __exit__(self, *exc_info) -> None:
         self.close()
 
-    def _set_table(self, trajectory: Trajectory) -> None:
-        table, dt = _trajectory_table(trajectory)
+    def _set_table(self, trajectory: Trajectory, payload_kg: float) -> None:
+        table, dt = _trajectory_table(trajectory, payload_kg)
         set_table = self._slave.dll.gluondiag_set_table
         set_table.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_double, ctypes.c_double,
                               ctypes.c_void_p]

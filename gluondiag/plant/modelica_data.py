@@ -82,7 +82,22 @@ def robot_constants(robot: Robot = GLUON_6L3) -> list[tuple[str, object, str, st
         ("sensor_ex", sensors_e[:, 0], "", "sensor axis in frame j-1, x"),
         ("sensor_ey", sensors_e[:, 1], "", "sensor axis in frame j-1, y"),
         ("sensor_ez", sensors_e[:, 2], "", "sensor axis in frame j-1, z"),
+        ("tool_px", robot.tool_centre[0], "m", "tool centre (where a payload sits) in frame 6, x"),
+        ("tool_py", robot.tool_centre[1], "m", "tool centre in frame 6, y"),
+        ("tool_pz", robot.tool_centre[2], "m", "tool centre in frame 6, z"),
+        ("reference_motor_torque", reference_motor_torque(robot), "N.m",
+         "rms motor torque of the bare arm over motion 1: the bearing load at which the "
+         "impacts have the Hertz amplitude of their width"),
     ]
+
+
+def reference_motor_torque(robot: Robot = GLUON_6L3) -> np.ndarray:
+    """Each motor's rms torque [N·m] over one cycle of motion 1 without a payload, at 1 kHz."""
+    from ..robot import motion, motor_torque
+
+    trajectory = motion(1, fs=1000.0)
+    torque = motor_torque(trajectory.q, trajectory.qd, trajectory.qdd, robot)
+    return np.sqrt(np.mean(torque**2, axis=0))
 
 
 def bearing_constants(b: bearing.BallBearing = bearing.BEARING_6205_2RS):

@@ -24,6 +24,8 @@ ALUMINIUM_DENSITY_KG_M3 = 2700.0
 TUBE_OUTER_RADIUS_M = 0.030
 TUBE_WALL_M = 0.003
 GRAVITY_M_S2 = (0.0, 0.0, -9.81)
+TOOL_CENTRE_M = (0.0, 0.0, 0.03)  # where a payload sits: 30 mm out along the flange axis, frame 6
+RATED_PAYLOAD_KG = 0.5  # the paper gives none: a desktop arm of this size, 3.8 kg moving mass
 
 
 @dataclass(frozen=True)
@@ -90,12 +92,18 @@ class Link:
 
 @dataclass(frozen=True, eq=False)
 class Robot:
-    """A serial arm: its links (base to tool), gravity [m/s²] and one sensor per joint."""
+    """A serial arm: its links (base to tool), gravity [m/s²] and one sensor per joint.
+
+    A payload is a point mass at ``tool_centre`` [m] in the last link's frame, up to
+    ``rated_payload`` [kg]; the dynamics take its mass as an argument (``payload_kg``).
+    """
 
     name: str
     links: tuple[Link, ...]
     sensors: tuple[Sensor, ...]
     gravity: tuple[float, float, float] = field(default=GRAVITY_M_S2)
+    tool_centre: tuple[float, float, float] = field(default=TOOL_CENTRE_M)
+    rated_payload: float = RATED_PAYLOAD_KG
 
     @property
     def n_joints(self) -> int:

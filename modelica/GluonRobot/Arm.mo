@@ -1,21 +1,24 @@
 within GluonRobot;
 model Arm "Rigid six-joint arm with geared drives: (M(q) + N^2 J_m) qdd = tau - h(q, qd) - friction"
   extends GluonRobot.Gluon6L3Data;
+  parameter Real carried(unit = "kg", min = 0) = 0 "payload at the tool centre";
   input Real tau[6](each unit = "N.m") "joint-side drive torques";
+  output Real payload_torque[6](each unit = "N.m") "the payload's share of each motor's torque (motor side)";
   Real q[6](each unit = "rad") "joint angles";
   Real qd[6](each unit = "rad/s") "joint speeds";
   Real qdd[6](each unit = "rad/s2") "joint accelerations";
   Real M[6, 6](each unit = "kg.m2") "mass matrix of the rigid links";
   Real friction[6](each unit = "N.m") "viscous and smooth Coulomb friction, joint side";
   Real specific_force[6](each unit = "m/s2") "rigid-body specific force at each sensor along its axis";
-  GluonRobot.NewtonEuler bias "Coriolis, centrifugal and gravity torques h(q, qd)";
-  GluonRobot.NewtonEuler col1 "column 1 of M(q)";
-  GluonRobot.NewtonEuler col2 "column 2 of M(q)";
-  GluonRobot.NewtonEuler col3 "column 3 of M(q)";
-  GluonRobot.NewtonEuler col4 "column 4 of M(q)";
-  GluonRobot.NewtonEuler col5 "column 5 of M(q)";
-  GluonRobot.NewtonEuler col6 "column 6 of M(q)";
-  GluonRobot.NewtonEuler motion "the actual motion, for the accelerations at the sensors";
+  GluonRobot.NewtonEuler bias(payload = carried) "Coriolis, centrifugal and gravity torques h(q, qd)";
+  GluonRobot.NewtonEuler col1(payload = carried) "column 1 of M(q)";
+  GluonRobot.NewtonEuler col2(payload = carried) "column 2 of M(q)";
+  GluonRobot.NewtonEuler col3(payload = carried) "column 3 of M(q)";
+  GluonRobot.NewtonEuler col4(payload = carried) "column 4 of M(q)";
+  GluonRobot.NewtonEuler col5(payload = carried) "column 5 of M(q)";
+  GluonRobot.NewtonEuler col6(payload = carried) "column 6 of M(q)";
+  GluonRobot.NewtonEuler motion(payload = carried) "the actual motion, for the accelerations at the sensors";
+  GluonRobot.NewtonEuler bare "the actual motion without the payload, for its share of the torques";
 equation
   der(q) = qd;
   der(qd) = qdd;
@@ -51,7 +54,12 @@ equation
   motion.qd = qd;
   motion.qdd = qdd;
   motion.g = gravity;
+  bare.q = q;
+  bare.qd = qd;
+  bare.qdd = qdd;
+  bare.g = gravity;
   for i in 1:6 loop
+    payload_torque[i] = (motion.tau[i] - bare.tau[i]) / gear_ratio[i];
     M[i, 1] = col1.tau[i];
     M[i, 2] = col2.tau[i];
     M[i, 3] = col3.tau[i];
@@ -69,5 +77,6 @@ equation
 evaluations with unit accelerations and no velocity or gravity; h(q, qd) from one evaluation with
 qdd = 0. <code>reflected_inertia</code> is diag(N<sup>2</sup> J<sub>m</sub>), the motor rotors
 seen through the gears. A further evaluation with the actual qdd gives each frame's acceleration,
-from which the specific force at each accelerometer follows.</p></html>"));
+from which the specific force at each accelerometer follows, and, less one without the payload
+(<code>carried</code>, a point mass at the tool centre), the payload's share of the torques.</p></html>"));
 end Arm;

@@ -4,6 +4,7 @@ model FaultRobot "Gluon-6L3 with motor-bearing faults: servo-driven arm, bearing
   parameter Real defect_width[6](each unit = "m", each min = 0, each max = 0.004) = fill(0.0005, 6) "defect width per joint";
   parameter Real fault_onset[6](each unit = "s", each min = 0) = fill(0, 6) "time from which each joint's defect is present (0: from the start)";
   parameter Real noise_std(unit = "m/s2", min = 0) = 0.02 "rms accelerometer noise";
+  parameter Real payload(unit = "kg", min = 0, max = 5) = 0 "mass carried at the flange's tool centre; the feed-forward torques of a motion that carries it come with the motion (gluondiag computes them)";
   parameter Integer seed(min = 0, max = 131071) = 1 "seed of slip, impact amplitudes, background vibration and noise (0 to 2^17 - 1)";
   input Real q_ref[6](each unit = "rad") "reference joint angles";
   input Real qd_ref[6](each unit = "rad/s") "reference joint speeds";
@@ -12,7 +13,7 @@ model FaultRobot "Gluon-6L3 with motor-bearing faults: servo-driven arm, bearing
   output Real q[6](each unit = "rad") "joint angles";
   output Real qd[6](each unit = "rad/s") "joint speeds";
   output Real tau_motor[6](each unit = "N.m") "motor torques";
-  GluonRobot.Arm arm "rigid arm and drives";
+  GluonRobot.Arm arm(carried = payload) "rigid arm and drives";
   GluonRobot.Servo servo "joint servos";
   GluonRobot.MotorBearings bearings(types = fault_type, widths = defect_width, onsets = fault_onset, key = seed) "motor bearings";
   GluonRobot.HousingChain housings "motor housings";
@@ -29,6 +30,7 @@ equation
   arm.tau = servo.tau;
   bearings.q = arm.q;
   bearings.qd = arm.qd;
+  bearings.payload_torque = arm.payload_torque;
   housings.Fy = bearings.Fy;
   housings.Fz = bearings.Fz;
   sensors.vibration = housings.acc_y;

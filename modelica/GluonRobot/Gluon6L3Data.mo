@@ -31,6 +31,10 @@ model Gluon6L3Data "Constants of the Gluon-6L3 robot and its 6205-2RS motor bear
   constant Real sensor_ex[6] = {1, 1, 1, 1, 1, 1} "sensor axis in frame j-1, x";
   constant Real sensor_ey[6] = {0, 0, 0, 0, 0, 0} "sensor axis in frame j-1, y";
   constant Real sensor_ez[6] = {0, 0, 0, 0, 0, 0} "sensor axis in frame j-1, z";
+  constant Real tool_px(unit = "m") = 0 "tool centre (where a payload sits) in frame 6, x";
+  constant Real tool_py(unit = "m") = 0 "tool centre in frame 6, y";
+  constant Real tool_pz(unit = "m") = 0.029999999999999999 "tool centre in frame 6, z";
+  constant Real reference_motor_torque[6](each unit = "N.m") = {0.005501878508131294, 0.053793029335414355, 0.024034109040338019, 0.0038583166482247348, 0.0019083660298159788, 0.0029512854828357121} "rms motor torque of the bare arm over motion 1: the bearing load at which the impacts have the Hertz amplitude of their width";
   constant Real bpfo_ratio = 3.5847848360655741 "BPFO / shaft frequency";
   constant Real bpfi_ratio = 5.4152151639344268 "BPFI / shaft frequency";
   constant Real ball_radius(unit = "m") = 0.0039699999999999996 "ball radius";

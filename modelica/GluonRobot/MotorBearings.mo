@@ -12,8 +12,10 @@ model MotorBearings "6205-2RS motor bearings of the six joints: defect impact tr
   parameter Real background(unit = "N", min = 0) = 0.01 "rms healthy broadband force at the reference shaft frequency";
   parameter Real background_rate(unit = "Hz", min = 1) = 50000 "rate of independent background samples";
   parameter Real reference_frequency(unit = "Hz", min = 1e-3) = 20 "shaft frequency at which the background has its rms value";
+  parameter Real load_time(unit = "s", min = 1e-4) = 0.01 "time constant with which the impacts follow the payload's load";
   input Real q[6](each unit = "rad") "joint angles";
   input Real qd[6](each unit = "rad/s") "joint speeds";
+  input Real payload_torque[6](each unit = "N.m") "the payload's share of each motor's torque";
   output Real Fy[6](each unit = "N") "radial force on each housing along its Y (sensor) axis";
   output Real Fz[6](each unit = "N") "radial force on each housing along its Z axis";
   Real phase_o[6](each unit = "1") "outer-race ball-pass count (an impact at every integer)";
@@ -31,10 +33,13 @@ model MotorBearings "6205-2RS motor bearings of the six joints: defect impact tr
   Real draw[6](each unit = "1") "background random draw of the current sample, in [0, 4096)";
   Real noise_y[6](each unit = "N") "healthy background force, Y";
   Real noise_z[6](each unit = "N") "healthy background force, Z";
+  Real load[6](each unit = "N.m") "the payload's share of the motor torque, followed with load_time (0 at the start)";
+  Real load_factor[6](each unit = "1") "bearing load over the bare arm's reference load: it scales the impacts";
 initial equation
   for j in 1:6 loop
     phase_o[j] = GluonRobot.hash01(128 * key + j);
     phase_i[j] = GluonRobot.hash01(128 * key + 8 + j);
+    load[j] = 0;
   end for;
 equation
   for j in 1:6 loop
@@ -43,11 +48,15 @@ equation
     rate_i[j] = bpfi_ratio * fr[j] * (1 + slip * GluonRobot.jitter(time, GluonRobot.hash01(128 * key + 40 + j), GluonRobot.hash01(128 * key + 48 + j), GluonRobot.hash01(128 * key + 56 + j)));
     der(phase_o[j]) = rate_o[j];
     der(phase_i[j]) = rate_i[j];
+    der(load[j]) = (payload_torque[j] - load[j]) / load_time;
+    // the gear mesh force the motor bearing carries follows the torque it transmits, and the
+    // impact of a ball on the defect its load; the Hertz amplitude holds at the bare arm's
+    load_factor[j] = 1 + sqrt(load[j] ^ 2) / reference_motor_torque[j];
     // time since the last impact, from the nominal pass rate (slip changes it by ~1 %)
     since_o[j] = if fr[j] > 1e-3 then (phase_o[j] - floor(phase_o[j])) / (bpfo_ratio * fr[j]) else 1e3;
     since_i[j] = if fr[j] > 1e-3 then (phase_i[j] - floor(phase_i[j])) / (bpfi_ratio * fr[j]) else 1e3;
-    Po[j] = impact_gain * outer_contact_stiffness * GluonRobot.defectDeformation(widths[j], ball_radius, -outer_race_radius) ^ 1.5;
-    Pi[j] = impact_gain * inner_contact_stiffness * GluonRobot.defectDeformation(widths[j], ball_radius, inner_race_radius) ^ 1.5;
+    Po[j] = load_factor[j] * impact_gain * outer_contact_stiffness * GluonRobot.defectDeformation(widths[j], ball_radius, -outer_race_radius) ^ 1.5;
+    Pi[j] = load_factor[j] * impact_gain * inner_contact_stiffness * GluonRobot.defectDeformation(widths[j], ball_radius, inner_race_radius) ^ 1.5;
     of[j] = Po[j] * (1 + spread * (2 * GluonRobot.hash01(floor(phase_o[j]) + 16777216 * GluonRobot.hash01(128 * key + 64 + j)) - 1)) * GluonRobot.bump(since_o[j] / impact_duration) * (if time - since_o[j] >= onsets[j] then 1 else 0);
     // an inner-race defect passes through the load zone once per turn: raised-cosine weighting
     ir[j] = Pi[j] * (1 + spread * (2 * GluonRobot.hash01(floor(phase_i[j]) + 16777216 * GluonRobot.hash01(128 * key + 72 + j)) - 1)) * 0.5 * (1 + cos(theta[j])) * GluonRobot.bump(since_i[j] / impact_duration) * (if time - since_i[j] >= onsets[j] then 1 else 0);
@@ -67,7 +76,10 @@ is the Hertz force of the defect width (paper Eqs. 11-12) with a per-impact spre
 when the shaft stops, and begin at the defect's onset time (<code>onsets</code>, 0: present from
 the start). An outer-race defect acts along a fixed housing axis; an inner-race defect
 turns with the shaft: its force splits into Excitation_C1 = P cos(theta) on Y and Excitation_C2 =
-P sin(theta) on Z (paper Table 2), weighted by the load zone once per turn. The fault type picks
+P sin(theta) on Z (paper Table 2), weighted by the load zone once per turn. A payload raises
+the bearing's load: the impacts grow by the payload's share of the motor torque over the bare
+arm's rms motor torque on motion 1 (<code>reference_motor_torque</code>), followed with
+<code>load_time</code>; without a payload they are the Hertz force of the width. The fault type picks
 the components on each axis (paper Table 6, <code>excitationGain</code>). Healthy bearings and
 gears add a speed-proportional broadband force.</p></html>"));
 end MotorBearings;

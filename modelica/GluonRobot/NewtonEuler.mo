@@ -5,6 +5,7 @@ model NewtonEuler "Recursive Newton-Euler inverse dynamics of the arm (standard 
   input Real qd[6](each unit = "rad/s") "joint speeds";
   input Real qdd[6](each unit = "rad/s2") "joint accelerations";
   input Real g[3](each unit = "m/s2") "gravity in the base frame";
+  parameter Real payload(unit = "kg", min = 0) = 0 "point mass carried at the tool centre (tool_px, tool_py, tool_pz in frame 6)";
   output Real tau[6](each unit = "N.m") "joint torques of the rigid links";
   Real ct[6] "cos of the joint angles";
   Real st[6] "sin of the joint angles";
@@ -38,6 +39,7 @@ model NewtonEuler "Recursive Newton-Euler inverse dynamics of the arm (standard 
   Real gnx[6](each unit = "N.m") "moment of link i+1 on link i, x in frame i";
   Real gny[6](each unit = "N.m") "moment of link i+1, y";
   Real gnz[6](each unit = "N.m") "moment of link i+1, z";
+  Real wt(unit = "m/s") "w . tool centre of link 6";
 equation
   wx[1] = 0;
   wy[1] = 0;
@@ -89,16 +91,19 @@ equation
     gny[i] = st[i + 1] * nx[i + 1] + ct[i + 1] * (ca[i + 1] * ny[i + 1] - sa[i + 1] * nz[i + 1]);
     gnz[i] = sa[i + 1] * ny[i + 1] + ca[i + 1] * nz[i + 1];
   end for;
-  gfx[6] = 0;
-  gfy[6] = 0;
-  gfz[6] = 0;
-  gnx[6] = 0;
-  gny[6] = 0;
-  gnz[6] = 0;
+  // the payload on link 6: its inertial force and its moment about the origin of frame 6
+  wt = wx[7] * tool_px + wy[7] * tool_py + wz[7] * tool_pz;
+  gfx[6] = payload * (ey[7] * tool_pz - ez[7] * tool_py + wx[7] * wt - tool_px * ww[6] + ax[7]);
+  gfy[6] = payload * (ez[7] * tool_px - ex[7] * tool_pz + wy[7] * wt - tool_py * ww[6] + ay[7]);
+  gfz[6] = payload * (ex[7] * tool_py - ey[7] * tool_px + wz[7] * wt - tool_pz * ww[6] + az[7]);
+  gnx[6] = tool_py * gfz[6] - tool_pz * gfy[6];
+  gny[6] = tool_pz * gfx[6] - tool_px * gfz[6];
+  gnz[6] = tool_px * gfy[6] - tool_py * gfx[6];
   annotation(Documentation(info="<html><p>Link frames as in standard DH: frame i sits at the
 distal end of link i. Forward recursion of angular velocity, angular acceleration and linear
 acceleration (gravity enters as a base acceleration -g, so <code>ax, ay, az</code> are specific
 forces, what an accelerometer reads), then backward recursion of forces and moments; tau is the
 moment about each joint axis z<sub>i-1</sub>. With qd = 0, g = 0 and qdd a unit vector, tau is a
-column of the mass matrix.</p></html>"));
+column of the mass matrix. A payload is a point mass at the tool centre of link 6, whose force and
+moment enter the backward recursion as those of a further body.</p></html>"));
 end NewtonEuler;
