@@ -28,6 +28,7 @@ REPORT_SECTIONS = (
     "train on motion 1, test on motion 2", "accuracy against added noise",
     "100 Hz cycle windows against 10 kHz windows", "Both stages together",
     "the per-joint diagnoser (computed order tracking)", "**Detection curves**",
+    "**Any robot program**", "random programs → motion 1",
     "windows and runs per label and split", "Run time",
 )
 

@@ -4,7 +4,9 @@ Beyond the paper: :class:`~gluondiag.pipeline.JointDiagnoser` on whole-cycle 10 
 with the joint angles (preset ``all``: Norm, SF1-SF6 and MF1-MF6), scored on held-out runs with
 the false-alarm rate beside the accuracy and intervals over runs, from one cycle and from six
 (fresh runs of six cycles), across motions, with the probability of detection against defect
-width per joint and fault type.
+width per joint and fault type; and trained on random programs (a new one per run, at varied
+speed overrides and payloads), tested on held-out programs and on motions 1 and 2 beside the
+per-motion models.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ import time
 import numpy as np
 
 from .. import labels
+from ..data.programs import PAYLOAD_RANGE_KG, SPEED_OVERRIDE_RANGE
 from . import figures
 from .detection import detection_curves
 from .evaluation import JOINT_SCORES, interval_scores, score_diagnoser
@@ -28,6 +31,12 @@ SCORE_NAMES = {"joint": "per-joint", "exact_match": "exact match",
                "false_alarm_rate": "false alarms", "detection_rate": "detected",
                "stage2": "type right"}
 WIDTH_SETS_M = {"scores": (0.3e-3, 0.7e-3), "curves": (0.15e-3, 0.5e-3)}
+PROGRAM_SCORES = ("joint_observed", "exact_observed", "false_alarm_rate", "detection_rate",
+                  "stage2", "not_observable")
+PROGRAM_SCORE_NAMES = {"joint_observed": "per-joint", "exact_observed": "exact match",
+                       "false_alarm_rate": "false alarms", "detection_rate": "detected",
+                       "stage2": "type right", "not_observable": "not observable"}
+PROGRAM_STRIDE = 50_000  # 5 s: a run's windows 10 s apart share no samples
 
 
 def joint_diagnosis_section(ctx, report) -> None:
@@ -67,6 +76,44 @@ def joint_diagnosis_section(ctx, report) -> None:
     report.table(["train → test", "test runs", *SCORE_NAMES.values(), "width MAE [mm]"], rows)
     for path, caption in _six_cycle_part(ctx, report, models[1], datasets[1]):
         report.figure(path, caption)
+    _programs_part(ctx, report, models, datasets)
+
+
+def _programs_part(ctx, report, models, datasets) -> None:
+    """Trained on random programs, tested on held-out programs and on motions 1 and 2, beside
+    the per-motion models (each test window alone; scores over the observable joints)."""
+    from ..pipeline import JointDiagnoser
+
+    name, programs = ctx.dataset("all", "random", sampling="cycle", stride=PROGRAM_STRIDE,
+                                 speed_override=SPEED_OVERRIDE_RANGE,
+                                 payload_kg=PAYLOAD_RANGE_KG)
+    train, _ = programs.train_test()
+    start = time.perf_counter()
+    models["programs"] = JointDiagnoser(fs=programs.meta["fs"], channels=programs.channels,
+                                        n_jobs=ctx.n_jobs).fit(
+        train.X, train.y, defect_width=train.defect_width, groups=train.groups,
+        window_start=train.window_start)
+    ctx.timings[f"fit per-joint diagnoser on {name}"] = time.perf_counter() - start
+    datasets["programs"] = programs
+    rows = []
+    for trained, tested in (("programs", "programs"), ("programs", 1), ("programs", 2),
+                            (1, 1), (2, 2), (1, "programs"), (1, 2)):
+        _, test = datasets[tested].train_test()
+        scores = interval_scores(models[trained].predict(test.X), test.y, test.groups,
+                                 names=PROGRAM_SCORES)
+        rows.append((f"{_source(trained)} → {_source(tested)}", len(set(test.groups.tolist())),
+                     *(_cell(scores[key]) for key in PROGRAM_SCORES)))
+    report.text(f"**Any robot program**: trained on random programs (a new one per run, at "
+                f"{100 * SPEED_OVERRIDE_RANGE[0]:g}-{100 * SPEED_OVERRIDE_RANGE[1]:g} % speed "
+                f"with {PAYLOAD_RANGE_KG[0]:g}-{PAYLOAD_RANGE_KG[1]:g} kg), tested on the "
+                "held-out runs of other random programs and on motions 1 and 2 (never trained "
+                "on), beside the per-motion models; each test window alone, the accuracies over "
+                "the joints that turned enough to be judged, their share beside them.")
+    report.table(["train → test", "test runs", *PROGRAM_SCORE_NAMES.values()], rows)
+
+
+def _source(key) -> str:
+    return "random programs" if key == "programs" else f"motion {key}"
 
 
 def _six_cycle_part(ctx, report, model, dataset) -> list:
@@ -123,5 +170,8 @@ def _six_cycle_part(ctx, report, model, dataset) -> list:
 
 
 def _cell(score: dict) -> str:
+    """A score and its range, ``n/a`` where it is undefined (e.g. no fault was detected)."""
+    if not np.isfinite(score["value"]):
+        return "n/a"
     low, high = score["interval"]
     return f"{score['value']:.3f} [{low:.3f}, {high:.3f}]"

@@ -54,13 +54,14 @@ class _Context:
     timings: dict = field(default_factory=dict)
     datasets: dict = field(default_factory=dict)
 
-    def dataset(self, preset: str, motion: int, sampling: str = "paper", *,
+    def dataset(self, preset: str, motion, sampling: str = "paper", *,
                 protocol: str | None = None, tag: str = "", **options):
         """The dataset, made (or, stored by an earlier call with the same settings, reused by
         ``make_dataset``) on its first use in this run; under the run's protocol unless
         ``protocol`` is given. ``options`` go to ``make_dataset``; ``tag`` names them."""
         protocol = protocol or self.protocol
-        name = (f"{preset}_m{motion}" + ("" if sampling == "paper" else f"_{sampling}")
+        motion_name = f"m{motion}" if isinstance(motion, int) else str(motion)
+        name = (f"{preset}_{motion_name}" + ("" if sampling == "paper" else f"_{sampling}")
                 + ("" if protocol == "ours" else f"_{protocol}") + (f"_{tag}" if tag else ""))
         if name not in self.datasets:
             self.log(f"dataset {name} ({self.scale})")
