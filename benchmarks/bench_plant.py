@@ -2,6 +2,7 @@
 
     python benchmarks/bench_plant.py [--seconds 10] [--repeats 3] [--baseline OLD.fmu ...]
                                      [--profile] [--build] [--accuracy 1.0]
+                                     [--motion 1|2|random] [--period 60]
 
 Prints simulated seconds per wall second of ``gluondiag.plant.simulate`` (one core; target
 >= 40x real time), for the repository's FMU and, with --baseline (may be repeated), for other
@@ -12,7 +13,9 @@ FMU's profile is of its code, not of its binary) and splits the time into the wr
 Python driver; the timers cost a little, so the profiled total is slower than the plain
 one. --build times ``gluondiag build-fmu`` into a scratch file; --accuracy T gives the relative
 RMS error of acc and the max error of q against the reference solution over T seconds of each
-motion.
+motion. --motion picks what the robot plays (default motion 1, embedded in the FMU); "random" a
+random program of --period seconds (``random_program(seed=3)``), handed over as a 1 kHz table
+(its rows, size and build time are printed).
 """
 
 import argparse
@@ -29,7 +32,8 @@ import numpy as np  # noqa: E402
 
 from gluondiag.plant import Scenario, build_fmu, simulate  # noqa: E402
 from gluondiag.plant.build import default_paths, recompiled  # noqa: E402
-from gluondiag.plant.driver import Cosimulation  # noqa: E402
+from gluondiag.plant.driver import Cosimulation, _as_trajectory, _trajectory_table  # noqa: E402
+from gluondiag.robot import random_program  # noqa: E402
 
 BLOCKS = ("slow segments (RK4, cut values)", "fast force", "fast exponential step", "outputs")
 
@@ -81,6 +85,9 @@ def main() -> None:
     parser.add_argument("--profile", action="store_true")
     parser.add_argument("--build", action="store_true")
     parser.add_argument("--accuracy", type=float, default=0.0, metavar="T")
+    parser.add_argument("--motion", choices=("1", "2", "random"), default="1")
+    parser.add_argument("--period", type=float, default=60.0,
+                        help="cycle of the random program [s]")
     args = parser.parse_args()
 
     if args.build:
@@ -89,11 +96,20 @@ def main() -> None:
         print(f"build-fmu: {report.seconds:.1f} s ({report.n_slow} slow + {report.n_fast} fast "
               f"states; instructions {report.instructions})")
 
-    scenario = Scenario(motion=1, duration=args.seconds, faults="2=IF,3=OFY", seed=1)
+    motion = random_program(3, period=args.period) if args.motion == "random" \
+        else int(args.motion)
+    if args.motion == "random":
+        start = time.perf_counter()
+        table, _ = _trajectory_table(_as_trajectory(motion))
+        print(f"random program of {args.period:g} s: a {table.shape[0]}-row table of "
+              f"{table.shape[1]} columns ({table.nbytes / 1e6:.1f} MB), built in "
+              f"{time.perf_counter() - start:.3f} s")
+    played = "the random program" if args.motion == "random" else f"motion {args.motion}"
+    scenario = Scenario(motion=motion, duration=args.seconds, faults="2=IF,3=OFY", seed=1)
     fmus = [default_paths()[2], *args.baseline]
     for fmu in fmus:
         best = speed(scenario, fmu, args.repeats)
-        print(f"{fmu}: {args.seconds:g} s of motion 1 at 10 kHz output in {best:.3f} s "
+        print(f"{fmu}: {args.seconds:g} s of {played} at 10 kHz output in {best:.3f} s "
               f"(best of {args.repeats}) = {args.seconds / best:.1f}x real time")
         if args.profile:
             profile(scenario, fmu)

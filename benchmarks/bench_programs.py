@@ -121,7 +121,7 @@ def fit(dataset, jobs: int, results: dict, name: str) -> JointDiagnoser:
     start = time.perf_counter()
     model = JointDiagnoser(fs=dataset.meta["fs"], channels=dataset.channels, n_jobs=jobs).fit(
         train.X, train.y, defect_width=train.defect_width, groups=train.groups,
-        window_start=train.window_start)
+        window_start=train.window_start, cycle_s=train.cycle_s)
     seconds = time.perf_counter() - start
     results.setdefault("fit", {})[name] = {
         "seconds": seconds, "windows": len(train), "runs": int(np.unique(train.groups).size),

@@ -37,6 +37,10 @@ def test_random_programs_give_every_run_its_own_program_and_override(tmp_path):
     assert dataset.program.shape == dataset.groups.shape
     np.testing.assert_array_equal(dataset.speed_override[dataset.groups == runs[0]["run"]],
                                   overrides[0])
+    # each window's cycle as played: the program's period, slowed by the override
+    first = dataset.groups == runs[0]["run"]
+    np.testing.assert_allclose(dataset.cycle_s[first],
+                               runs[0]["motion"]["period_s"] / overrides[0])
     # the meta holds the seed and moves: a run plays again to the same samples
     seed = runs[0]["motion"]["random_program"]
     assert runs[0]["motion"]["moves"] == random_program(seed).describe()["moves"]
@@ -62,6 +66,8 @@ def test_one_program_for_every_run_from_a_log_a_motion_or_a_trajectory(tmp_path)
     as_motion = make_dataset("sf", out=tmp_path / "motion", motion=MOTION_1.at_speed(0.5),
                              **TINY)
     assert as_motion.meta["runs"][0]["motion"]["motion"]["period_s"] == 20.0
+    assert np.all(as_motion.cycle_s == 20.0)
+    np.testing.assert_allclose(from_log.cycle_s, trajectory.duration)  # a whole cycle
     as_trajectory = make_dataset("sf", out=tmp_path / "trajectory", motion=trajectory, **TINY)
     np.testing.assert_array_equal(_replayed_window(as_trajectory, 2, trajectory),
                                   as_trajectory.X[2])
@@ -79,6 +85,7 @@ def test_embedded_motions_keep_their_datasets_and_play_at_an_override(tmp_path):
     run = slow.meta["runs"][0]
     assert "program" not in run and run["speed_override"] == 0.5 and "payload_kg" not in run
     assert set(slow.program) == {"motion 1"}
+    assert np.all(plain.cycle_s == 10.0) and np.all(slow.cycle_s == 20.0)
     np.testing.assert_array_equal(_replayed_window(slow, 0), slow.X[0])
     assert not np.array_equal(slow.X[0], plain.X[0])
 
@@ -141,3 +148,13 @@ def test_payloads_are_drawn_per_run_recorded_and_played_again(tmp_path):
     np.testing.assert_array_equal(_replayed_window(dataset, 3), dataset.X[3])
     plain = make_dataset("sf", out=tmp_path / "plain", motion=1, **TINY)
     assert np.all(plain.payload_kg == 0.0) and "payload_kg" not in plain.meta["config"]
+
+
+def test_a_program_that_does_not_repeat_has_no_cycle():
+    from gluondiag.data.programs import program_cycle_s, program_source
+
+    one_way = from_waypoints([0.0, 2.0], [[0.0] * 6, [0.1] + [0.0] * 5])
+    assert not one_way.is_periodic()
+    assert np.isnan(program_cycle_s(program_source(one_way).config))
+    assert program_cycle_s(program_source(random_program(5, period=7.5)).config) == 7.5
+    assert program_cycle_s(2) == 10.0

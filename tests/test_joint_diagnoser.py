@@ -56,7 +56,7 @@ def test_detects_types_and_sizes_each_joint_of_new_windows(model, data):
 def test_thresholds_hold_the_false_alarm_rate_on_out_of_fold_healthy_scores(model):
     oof = model.oof_scores_
     healthy = ~oof["faulty"]
-    z = model._standardised(oof["score"][healthy], oof["joint"][healthy])
+    z = oof["z"][healthy]
     assert np.mean(z > model.thresholds_[0]) <= model.false_alarm_rate + 1.0 / healthy.sum()
     assert model.thresholds_.shape == (model.max_windows,)
     assert np.all(np.diff(model.thresholds_) <= 0)  # more windows: no higher threshold
@@ -129,6 +129,7 @@ def test_evidence_of_consecutive_windows_finds_what_one_window_misses(model):
 
 
 def test_the_cycle_correlation_is_measured_on_windows_of_a_run_that_share_no_samples(data):
+    """... and that hold a whole cycle of their program, where the cycles are given."""
     X, Y, W, *_ = data
     runs = np.arange(len(X)) // 3          # 20 runs of three windows, one window length apart
     starts = (np.arange(len(X)) % 3) * X.shape[1]
@@ -142,6 +143,17 @@ def test_the_cycle_correlation_is_measured_on_windows_of_a_run_that_share_no_sam
     for model in (overlapping, unknown):
         assert model.cycle_correlation_slots_ == 0
         assert model.cycle_correlation_ == DEFAULT_CYCLE_CORRELATION
+    # only windows that hold a whole cycle of their program repeat what it does to a joint
+    window_s = X.shape[1] / FS
+    cycles = np.where(runs % 2 == 0, window_s, 3.0 * window_s)
+    whole = JointDiagnoser(fs=FS).fit(X, Y, groups=runs, window_start=starts, cycle_s=cycles)
+    assert 20 <= whole.cycle_correlation_slots_ < measured.cycle_correlation_slots_
+    longer = JointDiagnoser(fs=FS).fit(X, Y, groups=runs, window_start=starts,
+                                       cycle_s=np.full(len(X), np.nan))  # none repeats
+    assert longer.cycle_correlation_slots_ == 0
+    assert longer.cycle_correlation_ == DEFAULT_CYCLE_CORRELATION
+    with pytest.raises(ValueError, match="cycle_s must be positive"):
+        JointDiagnoser(fs=FS).fit(X, Y, groups=runs, window_start=starts, cycle_s=-cycles)
     fixed = JointDiagnoser(fs=FS, cycle_correlation=0.6).fit(X, Y, groups=runs,
                                                              window_start=starts)
     assert fixed.cycle_correlation_ == 0.6 and fixed.cycle_correlation_slots_ == 0

@@ -316,14 +316,14 @@ def test_incompatible_package_versions_are_refused_unless_allowed(artifact):
     assert clf.predict([[1.0]]).tolist() == [1]
 
 
-def test_artifacts_of_gluondiag_0_2_are_refused(artifact):
-    """0.3 changed the order-tracking features (line excesses in bands of fixed width, the
-    neighbours' lines, the speed) that a fitted per-joint diagnoser reads: a 0.2 artifact would
-    fail or mislead after unpickling, so the release check stops it first."""
+def test_artifacts_of_gluondiag_0_3_are_refused(artifact):
+    """0.4 changed what a fitted per-joint diagnoser holds (a healthy reference of the window's
+    conditions in place of a location and scale per joint): a 0.3 artifact would fail after
+    unpickling, so the release check stops it first."""
     path, _ = artifact
-    assert persist._release_series(gluondiag.__version__) == (0, 3)
-    edit_manifest(path, lambda m: m["versions"].update(gluondiag="0.2.0"))
-    with pytest.raises(persist.ArtifactError, match=r"gluondiag 0\.2\.0 \(running 0\.3"):
+    assert persist._release_series(gluondiag.__version__) == (0, 4)
+    edit_manifest(path, lambda m: m["versions"].update(gluondiag="0.3.0"))
+    with pytest.raises(persist.ArtifactError, match=r"gluondiag 0\.3\.0 \(running 0\.4"):
         persist.load(path)
 
 

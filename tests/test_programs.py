@@ -39,6 +39,10 @@ def test_random_programs_are_seeded_and_varied():
         spans = sorted((m.start, m.end) for m in p.moves)
         overlaps += sum(b[0] < a[1] for a, b in zip(spans, spans[1:]))
     assert overlaps > 40
+    # cycles drawn log-uniformly: as many of 4-8 s (repeating within a 10 s window) as of 30-60 s
+    periods = np.array([random_program(seed).period for seed in range(300)])
+    assert periods.min() >= 4.0 and periods.max() <= 60.0
+    assert 0.17 < np.mean(periods <= 8.0) < 0.35 and 0.17 < np.mean(periods >= 30.0) < 0.35
 
 
 def test_random_program_options_and_bad_values():

@@ -11,7 +11,7 @@ from .. import channels as layouts
 from . import store
 from .augment import Augmentation
 from .presets import MIXED_SPLIT, SPLITS
-from .programs import source_name
+from .programs import program_cycle_s, source_name
 from .protocols import DEFAULT_PROTOCOL
 
 
@@ -117,6 +117,14 @@ class Dataset:
     def payload_kg(self) -> np.ndarray:
         """The payload [kg] of each window's run (n,), 0 without one."""
         return self._by_run(lambda run: run.get("payload_kg", 0.0), float)
+
+    @property
+    def cycle_s(self) -> np.ndarray:
+        """The cycle of each window's program as the robot played it [s] (n,): the program's
+        period over the speed override, NaN where the program does not repeat. A window at
+        least that long holds the whole program (``JointDiagnoser.fit(cycle_s=...)``)."""
+        return self._by_run(lambda run: program_cycle_s(run["motion"])
+                            / run.get("speed_override", 1.0), float)
 
     @property
     def window_start(self) -> np.ndarray:

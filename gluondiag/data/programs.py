@@ -94,7 +94,8 @@ def program_source(motion) -> ProgramSource:
                               "motion": motion.describe()}, motion)
     if isinstance(motion, Trajectory):
         digest = _trajectory_digest(motion)
-        return ProgramSource({"program": f"trajectory {digest}", "sha256": digest}, motion)
+        return ProgramSource({"program": f"trajectory {digest}", "sha256": digest,
+                              "period_s": _period(motion)}, motion)
     if isinstance(motion, (str, Path)):
         path = Path(motion)
         if not path.is_file():
@@ -103,9 +104,25 @@ def program_source(motion) -> ProgramSource:
         trajectory = read_program(path)
         digest = _trajectory_digest(trajectory)
         return ProgramSource({"program": f"{path.name} {digest}", "file": str(path),
-                              "sha256": digest}, trajectory)
+                              "sha256": digest, "period_s": _period(trajectory)}, trajectory)
     raise ValueError(f"motion must be 1, 2, {RANDOM!r}, a Motion, a Trajectory or the path of "
                      f"a program log, got {motion!r}")
+
+
+def program_cycle_s(config) -> float:
+    """The cycle [s] at full speed of a run's program, from its description (a run's
+    ``meta["motion"]``); NaN for a program that does not repeat."""
+    if isinstance(config, int):
+        return float(MOTIONS[config].period)
+    described = config.get("motion", config) if isinstance(config, dict) else {}
+    if "cyclic" in described:       # a Motion: a random program, or the user's
+        return float(described["period_s"]) if described["cyclic"] else float("nan")
+    period = described.get("period_s")  # a trajectory or a log: its length where it repeats
+    return float("nan") if period is None else float(period)
+
+
+def _period(trajectory: Trajectory) -> float | None:
+    return trajectory.duration if trajectory.is_periodic() else None
 
 
 def source_name(config) -> str:

@@ -134,7 +134,8 @@ def run_demo(out="gluondiag-demo", *, scale: str = "small", seed: int = 0,
     diagnoser = zoo.make_diagnoser(fs=fs, channels=dataset.channels).set_params(
         n_jobs=n_jobs, verbose=int(progress))
     diagnoser.fit(np.asarray(train.X), train.y, defect_width=train.defect_width,
-                  groups=train.groups, window_start=train.window_start)
+                  groups=train.groups, window_start=train.window_start,
+                  cycle_s=train.cycle_s)
     predicted = diagnoser.predict(test.X)
     scores = _scores(diagnoser, predicted, test)
     log("   held-out runs of other programs, each window alone (accuracies over the joints "

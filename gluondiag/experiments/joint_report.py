@@ -92,7 +92,7 @@ def _programs_part(ctx, report, models, datasets) -> None:
     models["programs"] = JointDiagnoser(fs=programs.meta["fs"], channels=programs.channels,
                                         n_jobs=ctx.n_jobs).fit(
         train.X, train.y, defect_width=train.defect_width, groups=train.groups,
-        window_start=train.window_start)
+        window_start=train.window_start, cycle_s=train.cycle_s)
     ctx.timings[f"fit per-joint diagnoser on {name}"] = time.perf_counter() - start
     datasets["programs"] = programs
     rows = []

@@ -1,8 +1,9 @@
 """Per-joint evidence of windows, its combination over consecutive windows, and thresholds.
 
-A detector scores each (window, joint), standardised by the joint's healthy scores (each joint's
-healthy background differs); over ``k`` consecutive windows of a run (one motion cycle each)
-the mean standardised score is the test statistic, and the threshold of each ``k`` is the level
+A detector scores each (window, joint), standardised by the healthy reference of its conditions
+(:mod:`~gluondiag.pipeline.calibration`); over ``k`` consecutive windows of a run (one motion
+cycle each) the mean standardised score, each window's capped at the one-window threshold, is
+the test statistic (:func:`combined_statistic`), and the threshold of each ``k`` is the level
 that healthy joints exceed at the set false-alarm rate (:func:`false_alarm_thresholds`). The
 mean of ``k`` healthy scores spreads less than one score, so its threshold is lower, and a
 defect too small to cross the one-window threshold crosses it after enough cycles: a
@@ -60,9 +61,10 @@ def false_alarm_thresholds(healthy_scores, rate: float, max_windows: int,
         longer record, whatever the Monte Carlo noise). ``k = 1`` takes the conformal order
         statistic (the ``ceil((n + 1)(1 - rate))``-th smallest score, the
         largest where that exceeds ``n``), which a new healthy score exceeds with probability at
-        most ``rate``; ``k > 1`` the ``1 - rate`` quantile of ``sqrt(c) u + sqrt(1 - c) m_k``,
-        ``u`` one healthy score and ``m_k`` the mean of ``k`` (all drawn from the healthy
-        scores, ``c`` the correlation): variance ``c + (1 - c) / k``, the healthy tail's shape.
+        most ``rate``; ``k > 1`` the ``1 - rate`` quantile of the statistic of
+        :func:`combined_statistic` over ``k`` windows ``sqrt(c) u + sqrt(1 - c) e_i``, ``u`` and
+        ``e_i`` drawn from the healthy scores (``c`` the correlation; each window's score
+        capped at the one-window threshold, as the statistic does).
         With ``confidence``, the share above the threshold replaces ``rate`` in both.
 
     Examples
@@ -71,7 +73,7 @@ def false_alarm_thresholds(healthy_scores, rate: float, max_windows: int,
     >>> np.round(false_alarm_thresholds(scores, 0.01, 4), 1).tolist()
     [2.3, 1.6, 1.3, 1.1]
     >>> np.round(false_alarm_thresholds(scores, 0.01, 4, correlation=0.5), 1).tolist()
-    [2.3, 2.0, 1.9, 1.9]
+    [2.3, 2.0, 1.9, 1.8]
     >>> np.round(false_alarm_thresholds(scores, 0.01, 1, confidence=0.9, n_independent=1_000), 1)
     array([2.5])
     """
@@ -89,18 +91,60 @@ def false_alarm_thresholds(healthy_scores, rate: float, max_windows: int,
         rate = _tolerance_rate(rate, confidence, n)
         rank = min(max(int(np.ceil(scores.size * (1.0 - rate))), 1), scores.size)
         rate = max(rate, 1.0 / (n + 1))  # none: the largest score's own rate for k > 1
-    thresholds = [scores[rank - 1]]
+    single = scores[rank - 1]
     rng = np.random.default_rng(random_state)
-    shared = rng.choice(scores, size=MONTE_CARLO_DRAWS)
-    # the same draws for every k (the mean of the first k), so that the thresholds fall smoothly
-    means = np.cumsum(rng.choice(scores, size=(MONTE_CARLO_DRAWS, max_windows)), axis=1) \
-        / np.arange(1, max_windows + 1)
-    for k in range(2, max_windows + 1):
-        statistic = np.sqrt(correlation) * shared + np.sqrt(1.0 - correlation) * means[:, k - 1]
-        thresholds.append(np.quantile(statistic, 1.0 - rate))
+    shared = rng.choice(scores, size=(MONTE_CARLO_DRAWS, 1))
+    windows = np.sqrt(correlation) * shared + np.sqrt(1.0 - correlation) * rng.choice(
+        scores, size=(MONTE_CARLO_DRAWS, max_windows))
+    # the same draws for every k (the first k), so that the thresholds fall smoothly
+    means = np.cumsum(np.minimum(windows, single), axis=1) / np.arange(1, max_windows + 1)
+    thresholds = [single] + [np.quantile(means[:, k - 1], 1.0 - rate)
+                             for k in range(2, max_windows + 1)]
     # where the Monte Carlo quantiles of two lengths cross by their noise, the longer keeps
     # the higher one: more windows never lower the bar below what a longer record needs
     return np.maximum.accumulate(np.asarray(thresholds)[::-1])[::-1]
+
+
+def combined_statistic(z, observed, cap: float) -> np.ndarray:
+    """The test statistic of consecutive windows: each unit's mean standardised score over the
+    windows that observed it, each window's score capped at ``cap`` (the one-window threshold)
+    where more than one window did.
+
+    One window can raise an alarm alone; over several, none may count for more than an alarm's
+    worth, so that a single loud healthy window (a neighbour's defect ringing in step with this
+    shaft for a cycle) cannot carry the mean of six over the lower bar of six. One window's
+    statistic is its score.
+
+    Parameters
+    ----------
+    z : array-like of shape (n_windows, n_units)
+    observed : array-like of bool, shape (n_windows, n_units)
+    cap : float
+
+    Returns
+    -------
+    statistic : ndarray of shape (n_units,)
+        NaN where no window observed the unit.
+
+    Examples
+    --------
+    >>> z = np.array([[9.0, 1.0], [0.0, 2.0]])
+    >>> combined_statistic(z, np.ones_like(z, bool), cap=3.0).tolist()
+    [1.5, 1.5]
+    >>> combined_statistic(z[:1], np.ones((1, 2), bool), cap=3.0).tolist()
+    [9.0, 1.0]
+    """
+    z, observed = np.asarray(z, dtype=float), np.asarray(observed, dtype=bool)
+    several = observed.sum(axis=0) > 1
+    return mean_over(observed, np.where(several, np.minimum(z, cap), z))
+
+
+def mean_over(mask, values) -> np.ndarray:
+    """Mean of ``values`` (n, m) over the rows where ``mask`` is True, per column; NaN where
+    it never is."""
+    counts = mask.sum(axis=0)
+    total = np.sum(np.where(mask, values, 0.0), axis=0)
+    return np.where(counts > 0, total / np.maximum(counts, 1), np.nan)
 
 
 def cycle_correlation(scores, runs, starts, min_gap: float, *, confidence: float | None = None,
@@ -145,6 +189,8 @@ def cycle_correlation(scores, runs, starts, min_gap: float, *, confidence: float
     (0.3, 300)
     """
     scores, starts = np.asarray(scores, dtype=float), np.asarray(starts, dtype=float)
+    if scores.size == 0:
+        return float("nan"), 0
     runs = np.unique(np.asarray(runs), return_inverse=True)[1]
     first, second, owner = [], [], []
     order = np.lexsort((starts, runs))
@@ -199,7 +245,7 @@ class JointEvidence:
     score : ndarray of shape (n_windows, 6)
         Detection score: the detector's log-odds of a defect.
     z : ndarray of shape (n_windows, 6)
-        The score standardised by the joint's healthy training scores (the test statistic).
+        The score standardised by the healthy reference of the window's conditions.
     observable : ndarray of bool, shape (n_windows, 6)
         Whether the joint turned enough in the window to be judged.
     type_log_proba : ndarray of shape (n_windows, 6, n_types)
@@ -248,7 +294,9 @@ class JointVerdict:
     width_interval_m : ndarray of shape (6, 2)
         Its interval [m] (the model's ``width_coverage``), NaN where there is no estimate.
     statistic : ndarray of shape (6,)
-        Mean standardised score over the windows that observed the joint (NaN where none did).
+        Mean standardised score over the windows that observed the joint, each capped at the
+        one-window threshold where there are several (:func:`combined_statistic`; NaN where
+        none did).
     threshold : ndarray of shape (6,)
         The false-alarm threshold of that many windows.
     n_windows : ndarray of int, shape (6,)

@@ -15,7 +15,9 @@ from .. import channels as layouts
 from .. import labels
 from ..features import OrderTrackingFeatures
 from ..validation import check_sampling_rate, validate_windows
-from .evidence import JointEvidence, JointVerdict, cycle_correlation, false_alarm_thresholds
+from .calibration import HealthyReference
+from .evidence import (JointEvidence, JointVerdict, combined_statistic, cycle_correlation,
+                       false_alarm_thresholds, mean_over)
 from .per_joint import PerJointClassifierMixin, check_fault_codes
 
 N_TYPES = labels.N_FAULT_TYPES - 1  # fault codes 1-5
@@ -32,8 +34,13 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
     bearing orders. Then, per joint:
 
     1. **detection** (stage 1): a logistic regression of the order lines scores the joint; the
-       score is standardised by that joint's healthy training scores (each joint's healthy
-       background differs), and the joint is faulty when it exceeds a threshold that only
+       score is standardised by a healthy reference
+       (:class:`~gluondiag.pipeline.calibration.HealthyReference`) that follows what the
+       encoders and the neighbouring sensors say about the window, not the program: the
+       joint, its shaft's revolutions and speed, and how much louder its lines are in the
+       neighbours' channels than in its own (a faulty neighbour whose shaft turns in step
+       rings at this joint's orders, loudest at its own sensor). The joint is faulty when the
+       standardised score exceeds a threshold that only
        ``false_alarm_rate`` of healthy joints exceed, with probability
        ``false_alarm_confidence`` over the draw of the training runs (a tolerance bound on
        the independent healthy (run, joint) slots, not only on average). Both are read from
@@ -53,15 +60,19 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
     few faulty training examples learns from the others.
 
     Consecutive windows of a run (one motion cycle each) combine into one verdict
-    (:meth:`verdict`): the mean standardised score of the ``k`` windows is tested against the
-    threshold of ``k`` windows, the same false-alarm rate with less spread, so smaller defects
+    (:meth:`verdict`): the mean standardised score of the ``k`` windows, each capped at the
+    one-window threshold (:func:`~gluondiag.pipeline.evidence.combined_statistic`: one loud
+    window counts for one alarm's worth, no more), is tested against the threshold of ``k``
+    windows, the same false-alarm rate with less spread, so smaller defects
     are found from a minute of running than from one cycle. The scores of one healthy joint in
     one run are not independent from cycle to cycle (``cycle_correlation``: what a run repeats,
     its program above all): their mean keeps that share of one score's spread, which sets how
     far the threshold comes down. By default it is measured on the training runs, from the
     out-of-fold scores of windows of one run that share no samples (``fit``'s
-    ``window_start``), as an upper bound at ``false_alarm_confidence``, so that six cycles
-    never raise the false-alarm rate above one cycle's.
+    ``window_start``) and hold a whole cycle of their program (``cycle_s``: such windows
+    repeat what the program does to a healthy joint, as a robot repeating its program does),
+    as an upper bound at ``false_alarm_confidence``, so that six cycles do not raise the
+    false-alarm rate above one cycle's.
 
     Parameters
     ----------
@@ -85,8 +96,9 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
     cycle_correlation : float or "auto", default="auto"
         Correlation of a healthy joint's scores in two cycles of one run, in [0, 1). "auto":
         measured in ``fit`` (:func:`~gluondiag.pipeline.evidence.cycle_correlation`) from the
-        training windows of a run that share no samples (``window_start``), its upper bound
-        at ``false_alarm_confidence``; ``DEFAULT_CYCLE_CORRELATION`` (0.25) where fewer than
+        training windows of a run that share no samples (``window_start``) and, with
+        ``cycle_s``, hold a whole cycle of their program, its upper bound at
+        ``false_alarm_confidence``; ``DEFAULT_CYCLE_CORRELATION`` (0.25) where fewer than
         ``MIN_CORRELATION_SLOTS`` healthy (run, joint) slots have two such windows
         (overlapping windows cannot tell it).
     width_coverage : float, default=0.9
@@ -113,9 +125,9 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         Stage 1 (faulty or not) and stage 2 (code 1-5) on per-joint feature rows.
     sizer_ : Pipeline or None
         The width regression [mm] (None when ``fit`` had no widths).
-    healthy_location_, healthy_scale_ : ndarray of shape (6,)
-        Mean and standard deviation of each joint's out-of-fold healthy scores, which
-        standardise its scores.
+    healthy_reference_ : HealthyReference
+        Location and spread of the out-of-fold healthy scores under the window's conditions,
+        which standardise the scores.
     thresholds_ : ndarray of shape (max_windows,)
         Threshold of the mean standardised score of 1 … ``max_windows`` windows.
     cycle_correlation_ : float
@@ -148,8 +160,8 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
     n_features_in_, n_channels_in_ : int
         Time steps and channels per window seen in ``fit``.
     oof_scores_ : dict
-        Out-of-fold ``"score"``, ``"faulty"`` and ``"joint"`` (0-5) of the observable training
-        slots (for the calibration report).
+        Out-of-fold ``"score"``, its standardised ``"z"``, ``"faulty"`` and ``"joint"`` (0-5) of
+        the observable training slots (for the calibration report).
 
     Examples
     --------
@@ -191,7 +203,7 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
 
     # --- training -------------------------------------------------------------------------
 
-    def fit(self, X, Y, defect_width=None, groups=None, window_start=None):
+    def fit(self, X, Y, defect_width=None, groups=None, window_start=None, cycle_s=None):
         """Learn detection, fault type and (with ``defect_width``) defect width.
 
         Parameters
@@ -209,6 +221,12 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
             Start of each window within its run [samples] (``Dataset.window_start``): with
             ``cycle_correlation="auto"``, windows of a run that share no samples measure the
             correlation of a run's cycles.
+        cycle_s : array-like of shape (n_windows,) or None
+            The cycle of each window's program as played [s] (``Dataset.cycle_s``; NaN where
+            it does not repeat). Given, the correlation is measured on the windows that hold a
+            whole cycle of their program: as a robot repeating its program every window
+            does, they repeat whatever the program does to a healthy joint's score, which two
+            windows of different parts of a longer program do not. None: on all windows.
 
         Returns
         -------
@@ -223,6 +241,14 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         starts = None if window_start is None else np.asarray(window_start, dtype=float)
         if starts is not None:
             check_consistent_length(X, starts)
+            if cycle_s is not None:
+                cycle_s = np.asarray(cycle_s, dtype=float)
+                check_consistent_length(X, cycle_s)
+                if np.any(cycle_s <= 0) or np.any(np.isinf(cycle_s)):
+                    raise ValueError("cycle_s must be positive and finite [s], NaN where a "
+                                     "program does not repeat")
+                whole = cycle_s * self.fs <= X.shape[1]   # NaN: never
+                starts = np.where(whole, starts, np.nan)
         widths = None if defect_width is None else _check_widths(defect_width, Y)
         front = OrderTrackingFeatures(self.fs, channels=self.channels, n_jobs=self.n_jobs) \
             if self.features is None else self.features
@@ -235,7 +261,8 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
                              f"min_revolutions={self.min_revolutions} in their windows")
         slot_starts = None if starts is None else np.repeat(starts, labels.N_JOINTS)[observable]
         self._fit_detector(self._detection_design(rows, joint)[observable], faulty[observable],
-                           slot_groups[observable], joint[observable], slot_starts)
+                           slot_groups[observable], joint[observable], slot_starts,
+                           self._reference_covariates(rows, joint)[observable])
         typed = observable & faulty
         codes = Y.ravel()[typed]
         self.band_templates_ = _band_templates(rows[typed][:, self._columns("shares")],
@@ -277,7 +304,7 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         if not (np.isfinite(self.C) and self.C > 0):
             raise ValueError(f"C must be positive, got {self.C!r}")
 
-    def _fit_detector(self, design, faulty, groups, joint, starts) -> None:
+    def _fit_detector(self, design, faulty, groups, joint, starts, covariates) -> None:
         n_folds = min(self.cv, np.unique(groups).size)
         if n_folds < 2:
             raise ValueError("fit needs windows of at least 2 runs (groups) to set the "
@@ -286,25 +313,26 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
                                    cv=GroupKFold(n_folds), method="decision_function")
         self.detector_ = _logistic(self.C).fit(design, faulty)
         healthy = ~faulty
-        self.healthy_location_, self.healthy_scale_ = _joint_location_scale(
-            scores[healthy], joint[healthy])
+        self.healthy_reference_ = HealthyReference(n_indicators=labels.N_JOINTS).fit(
+            scores[healthy], covariates[healthy])
         # the windows of one run overlap: the independent healthy scores are (run, joint) slots
         slots = np.unique(np.column_stack([np.unique(groups, return_inverse=True)[1],
                                            joint])[healthy], axis=0)
-        standardised = self._standardised(scores[healthy], joint[healthy])
-        self._fit_cycle_correlation(standardised, groups[healthy], joint[healthy],
+        z = self.healthy_reference_.standardise(scores, covariates)
+        self._fit_cycle_correlation(z[healthy], groups[healthy], joint[healthy],
                                     None if starts is None else starts[healthy])
         self.thresholds_ = false_alarm_thresholds(
-            standardised, self.false_alarm_rate, self.max_windows, self.cycle_correlation_,
+            z[healthy], self.false_alarm_rate, self.max_windows, self.cycle_correlation_,
             self.random_state, confidence=self.false_alarm_confidence,
             n_independent=len(slots))
-        platt = LogisticRegression(C=1e6).fit(self._standardised(scores, joint)[:, None], faulty)
+        platt = LogisticRegression(C=1e6).fit(z[:, None], faulty)
         self.calibration_ = (float(platt.coef_[0, 0]), float(platt.intercept_[0]))
         self.prior_log_odds_ = float(np.log(faulty.mean() / (1.0 - faulty.mean())))
-        self.oof_scores_ = {"score": scores, "faulty": faulty, "joint": joint}
+        self.oof_scores_ = {"score": scores, "z": z, "faulty": faulty, "joint": joint}
 
     def _fit_cycle_correlation(self, z, groups, joint, starts) -> None:
-        """``cycle_correlation_`` (and the runs it was measured on) from healthy slots."""
+        """``cycle_correlation_`` (and the runs it was measured on) from healthy slots whose
+        window start is known (NaN: a window that does not hold a whole cycle)."""
         self.cycle_correlation_slots_ = 0
         if self.cycle_correlation != "auto":
             self.cycle_correlation_ = float(self.cycle_correlation)
@@ -312,9 +340,11 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         self.cycle_correlation_ = DEFAULT_CYCLE_CORRELATION
         if starts is None:
             return
+        kept = np.isfinite(starts)
         units = np.unique(np.column_stack([np.unique(groups, return_inverse=True)[1], joint]),
                           axis=0, return_inverse=True)[1].ravel()
-        value, n_slots = cycle_correlation(z, units, starts, self.n_features_in_,
+        value, n_slots = cycle_correlation(z[kept], units[kept], starts[kept],
+                                          self.n_features_in_,
                                           confidence=self.false_alarm_confidence,
                                           random_state=self.random_state)
         if n_slots >= MIN_CORRELATION_SLOTS:
@@ -368,7 +398,7 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
             design = self._size_design(np.tile(rows, (N_TYPES, 1)), np.tile(joint, N_TYPES),
                                        codes, np.tile(self._neighbour_lines(rows), (N_TYPES, 1)))
             width = 1e-3 * np.maximum(self.sizer_.predict(design), 0.0).reshape(N_TYPES, -1).T
-        z = self._standardised(score, joint)
+        z = self.healthy_reference_.standardise(score, self._reference_covariates(rows, joint))
         return JointEvidence(score=score.reshape(shape), z=z.reshape(shape),
                              observable=observable.reshape(shape),
                              type_log_proba=type_log_proba.reshape(shape + (N_TYPES,)),
@@ -377,10 +407,12 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
     def verdict(self, evidence: JointEvidence) -> JointVerdict:
         """One diagnosis per joint from consecutive windows of a run (the last ``max_windows``).
 
-        The mean standardised score of the windows that observed a joint is tested against the
-        threshold of that many windows (and turned into a probability as one window's
-        statistic at the same distance from its threshold); the type is the one most probable
-        over those windows, the width the mean of their estimates for that type.
+        The mean standardised score of the windows that observed a joint (each capped at the
+        one-window threshold where there are several) is tested against the threshold of that
+        many windows, and turned into a probability as one window's statistic at the same
+        distance from its threshold (for a joint found faulty, from the uncapped mean: many
+        loud cycles are more certain than one); the type is the one most probable over those
+        windows, the width the mean of their estimates for that type.
 
         Parameters
         ----------
@@ -398,22 +430,25 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         observed = recent.observable
         counts = observed.sum(axis=0)
         seen = counts > 0
-        mean_score = _mean_over(observed, recent.z)
+        mean_score = combined_statistic(recent.z, observed, self.thresholds_[0])
         threshold = np.where(seen, self.thresholds_[np.maximum(counts, 1) - 1], np.nan)
         detected = seen & (mean_score > threshold)
         type_log = np.sum(np.where(observed[..., None], recent.type_log_proba, 0.0), axis=0)
         likeliest = np.argmax(type_log, axis=1) + 1
         codes = np.where(detected, likeliest, 0)
         codes[~seen] = labels.NOT_OBSERVABLE
-        # k windows: the statistic rescaled so that the threshold of k maps onto that of one
-        single_window = mean_score * self.thresholds_[0] / threshold
+        # k windows: the statistic rescaled so that the threshold of k maps onto that of one;
+        # a joint found faulty reads its windows uncapped (many loud cycles are more certain
+        # than one), a joint found healthy capped (one loud cycle does not make it likely faulty)
+        evidence_mean = np.where(detected, mean_over(observed, recent.z), mean_score)
+        single_window = evidence_mean * self.thresholds_[0] / threshold
         log_odds = np.where(seen, self._calibrated(single_window), self.prior_log_odds_)
         p_faulty = 1.0 / (1.0 + np.exp(-log_odds))
         type_proba = np.where(seen[:, None], _softmax(type_log), self.type_prior_)
         proba = np.column_stack([1.0 - p_faulty, p_faulty[:, None] * type_proba])
         width_of_type = np.take_along_axis(recent.width_m, (likeliest - 1)[None, :, None],
                                            axis=2)[..., 0]
-        width = np.where(detected, _mean_over(observed, width_of_type), np.nan)
+        width = np.where(detected, mean_over(observed, width_of_type), np.nan)
         halfwidth = self.width_halfwidth_m_[_beside_faulty(detected[None])[0].astype(int)]
         interval = np.column_stack([np.maximum(width - halfwidth, 0.0), width + halfwidth])
         return JointVerdict(codes=codes, p_faulty=p_faulty, proba=proba, width_m=width,
@@ -423,9 +458,6 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
     def _calibrated(self, score):
         slope, intercept = self.calibration_
         return slope * score + intercept
-
-    def _standardised(self, score, joint):
-        return (score - self.healthy_location_[joint]) / self.healthy_scale_[joint]
 
     # --- per-window predictions -----------------------------------------------------------
 
@@ -557,6 +589,21 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         return np.hstack([_per_joint(levels, joint), _per_joint(conditions, joint), by_type,
                           neighbour_lines, _one_hot(joint), types])
 
+    def _reference_covariates(self, rows, joint):
+        """What the healthy reference follows: the joint, its shaft's revolutions and speed in
+        the window, and how much louder the neighbours' channels hear this joint's lines than
+        its own channel does (a compressed level and its square: a neighbour's defect, whose
+        shaft turns in step with this one, rings at this joint's orders, loudest at the
+        neighbour's sensor; a defect of this joint's own rings loudest here, and does not raise
+        its reference)."""
+        band, beside = (rows[:, self._columns(kind)]
+                        for kind in ("band lines", "neighbour lines"))
+        louder_beside = np.sqrt(np.maximum((beside - band).max(axis=1), 0.0))
+        return np.column_stack([_one_hot(joint),
+                                np.log1p(rows[:, self._columns("revolutions")]),
+                                rows[:, self._columns("speed")], louder_beside,
+                                louder_beside ** 2])
+
     def _neighbour_lines(self, rows):
         """The strongest BPFO and BPFI excess (``bpfo_z``, ``bpfi_z``) of each slot's
         neighbouring joints (j - 1, j + 1) in their own channels and angles, (n * 6, 2): how
@@ -667,27 +714,6 @@ def _check_widths(defect_width, Y) -> np.ndarray:
 
 
 MIN_INTERVAL_SLOTS = 20  # fewer faulty slots of a kind: the pooled width interval
-MIN_HEALTHY_PER_JOINT = 20  # with fewer healthy scores a joint takes the pooled location, scale
-
-
-def _joint_location_scale(scores, joint):
-    """Mean and standard deviation of the scores of each joint (6,), the pooled ones where a
-    joint has fewer than ``MIN_HEALTHY_PER_JOINT``."""
-    location = np.full(labels.N_JOINTS, scores.mean())
-    scale = np.full(labels.N_JOINTS, scores.std())
-    for j in range(labels.N_JOINTS):
-        own = scores[joint == j]
-        if own.size >= MIN_HEALTHY_PER_JOINT:
-            location[j], scale[j] = own.mean(), own.std()
-    return location, np.maximum(scale, 1e-9)
-
-
-def _mean_over(mask, values) -> np.ndarray:
-    """Mean of ``values`` (n, 6) over the rows where ``mask`` is True, per column; NaN where
-    it never is."""
-    counts = mask.sum(axis=0)
-    total = np.sum(np.where(mask, values, 0.0), axis=0)
-    return np.where(counts > 0, total / np.maximum(counts, 1), np.nan)
 
 
 def _softmax(log_values) -> np.ndarray:

@@ -72,7 +72,8 @@ def random_program(seed: int, *, period: float | None = None,
     period : float, optional
         Cycle length [s]; default: drawn from ``period_range``. Rounded to 1 ms.
     period_range : (float, float)
-        Range [s] the period is drawn from (uniformly).
+        Range [s] the period is drawn from, log-uniformly (as many cycles of 4-8 s as of 30-60
+        s: short programs repeat within a window, as motions 1 and 2 do).
     speed_fraction : (float, float)
         Range of each move's peak speed, as a share of the joint's speed limit, in (0, 1].
     rest_probability : float
@@ -118,7 +119,8 @@ def random_program(seed: int, *, period: float | None = None,
         raise ValueError(f"margin must be in [0, 0.5), got {margin!r}")
     if not 0.0 <= synchronized <= 1.0:
         raise ValueError(f"synchronized must be in [0, 1], got {synchronized!r}")
-    period = rng.uniform(low_period, high_period) if period is None else float(period)
+    period = float(np.exp(rng.uniform(np.log(low_period), np.log(high_period)))) \
+        if period is None else float(period)
     period = round(period, 3)
     if not (np.isfinite(period) and period >= 2 * MIN_MOVE_S):
         raise ValueError(f"period must be at least {2 * MIN_MOVE_S:g} s, got {period!r}")

@@ -1,0 +1,111 @@
+"""The healthy reference of a detector: where healthy scores lie, and how widely, given the
+conditions of the window."""
+
+from __future__ import annotations
+
+import numpy as np
+
+RIDGE_SAMPLES = 30.0
+"""Ridge penalty on the standardised covariates, in scores' worth: it keeps collinear columns
+(the unit indicators and the intercept) stable and, from few healthy scores, shrinks the slopes
+towards one shared reference; from thousands it is small."""
+MIN_SCALE = 1e-9
+MIN_SCORES_PER_UNIT = 20
+"""A unit indicator with fewer healthy scores is left out: that unit takes the pooled reference."""
+
+
+class HealthyReference:
+    """Location and spread of healthy detection scores as linear functions of covariates.
+
+    A detector's score of a healthy unit depends on the conditions it was read under: a shaft
+    that turns faster or more often, or a neighbour that rings louder, moves the healthy
+    scores and widens their spread. Learned from healthy scores the detector did not train on
+    (out-of-fold), the location is a linear regression of the scores on the covariates, the
+    spread a linear regression of the log absolute residuals (a heteroscedastic model), scaled
+    so that the standardised healthy scores have unit variance. At prediction the covariates
+    are clipped to the range seen in :meth:`fit`: conditions never seen move the reference no
+    further than the most extreme ones that were.
+
+    Parameters
+    ----------
+    n_indicators : int, default=0
+        The first ``n_indicators`` covariates are one-hot unit indicators (e.g. the joint),
+        left out for a unit with fewer than ``MIN_SCORES_PER_UNIT`` healthy scores: it takes
+        the shared reference. Every slope, the indicators' too, is shrunk towards it by a ridge
+        penalty of ``RIDGE_SAMPLES`` scores' worth.
+
+    Attributes
+    ----------
+    location_coef_, spread_coef_ : ndarray of shape (n_covariates + 1,)
+        Intercept and slopes of the location and of the log spread.
+    low_, high_ : ndarray of shape (n_covariates,)
+        The covariates' range in ``fit``.
+    units_seen_ : ndarray of bool, shape (n_indicators,)
+        The units with an indicator of their own.
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(0)
+    >>> speed = rng.uniform(1, 3, size=5000)[:, None]          # healthy spread grows with it
+    >>> scores = 2.0 * speed[:, 0] + speed[:, 0] * rng.normal(size=5000)
+    >>> reference = HealthyReference().fit(scores, speed)
+    >>> z = reference.standardise(scores, speed)
+    >>> round(float(z.std()), 2), round(float(np.quantile(z[speed[:, 0] > 2.5], 0.99)), 1)
+    (1.0, 2.3)
+    """
+
+    def __init__(self, n_indicators: int = 0):
+        self.n_indicators = n_indicators
+
+    def fit(self, scores, covariates) -> "HealthyReference":
+        scores, covariates = _checked(scores, covariates)
+        if scores.size < covariates.shape[1] + 2:
+            raise ValueError(f"a healthy reference of {covariates.shape[1]} covariates needs "
+                             f"at least {covariates.shape[1] + 2} healthy scores, got "
+                             f"{scores.size}")
+        self.low_, self.high_ = covariates.min(axis=0), covariates.max(axis=0)
+        self.units_seen_ = covariates[:, :self.n_indicators].sum(axis=0) >= MIN_SCORES_PER_UNIT
+        design = self._design(covariates)
+        self.location_coef_ = _least_squares(design, scores)
+        residual = scores - design @ self.location_coef_
+        self.spread_coef_ = _least_squares(design, np.log(np.abs(residual) + MIN_SCALE))
+        self.spread_coef_[0] += np.log(np.std(residual / self._spread(design)))
+        return self
+
+    def standardise(self, scores, covariates) -> np.ndarray:
+        """Scores less the healthy location, over the healthy spread, under each covariate row."""
+        scores, covariates = _checked(scores, covariates)
+        if covariates.shape[1] != self.low_.size:
+            raise ValueError(f"expected {self.low_.size} covariates, got {covariates.shape[1]}")
+        design = self._design(np.clip(covariates, self.low_, self.high_))
+        return (scores - design @ self.location_coef_) / self._spread(design)
+
+    def _spread(self, design) -> np.ndarray:
+        return np.maximum(np.exp(design @ self.spread_coef_), MIN_SCALE)
+
+    def _design(self, covariates) -> np.ndarray:
+        design = np.column_stack([np.ones(len(covariates)), covariates])
+        design[:, 1:1 + self.n_indicators] *= self.units_seen_
+        return design
+
+
+def _least_squares(design, target) -> np.ndarray:
+    """Ridge-stabilised least squares (the intercept, column 0, not penalised)."""
+    spread = design.std(axis=0)
+    scale = np.where(spread > 0, spread, 1.0)  # the intercept and constant columns as they are
+    normalised = design / scale
+    penalty = RIDGE_SAMPLES * np.eye(design.shape[1])
+    penalty[0, 0] = 0.0
+    coef = np.linalg.solve(normalised.T @ normalised + penalty, normalised.T @ target)
+    return coef / scale
+
+
+def _checked(scores, covariates):
+    scores = np.asarray(scores, dtype=float)
+    covariates = np.asarray(covariates, dtype=float)
+    if scores.ndim != 1 or covariates.ndim != 2 or len(covariates) != scores.size:
+        raise ValueError(f"scores (n,) and covariates (n, n_covariates) expected, got shapes "
+                         f"{scores.shape} and {covariates.shape}")
+    if not (np.all(np.isfinite(scores)) and np.all(np.isfinite(covariates))):
+        raise ValueError("scores and covariates must be finite")
+    return scores, covariates
