@@ -157,7 +157,7 @@ def judge(model, evidences, scenarios, *, curves: bool) -> dict:
         detected = (codes > 0) & (truth > 0)
         inside = (width >= interval[..., 0]) & (width <= interval[..., 1])
         estimate = np.stack([v.width_m for v in judged])
-        scores["width_coverage"] = {part: float(inside[detected & mask].mean())
+        scores["width_coverage"] = {part: coverage(inside, detected & mask)
                                     for part, mask in (("single", ~multi), ("multi", multi))}
         scores["width_mae_mm"] = float(1e3 * np.abs(estimate - width)[detected].mean())
         healthy = truth == 0
@@ -165,6 +165,19 @@ def judge(model, evidences, scenarios, *, curves: bool) -> dict:
                                             for j in range(labels.N_JOINTS)]
         entry[f"{n_windows}_windows"] = scores
     return entry
+
+
+def coverage(inside, counted, resamples: int = 500) -> dict:
+    """Share of the counted (run, joint) slots whose width lies inside its interval, with its
+    5-95 % range over the runs (rows) resampled with replacement, and the number of slots."""
+    if not counted.any():
+        return {"value": float("nan"), "n": 0, "interval": [float("nan")] * 2}
+    rng = np.random.default_rng(0)
+    draws = [inside[rows][counted[rows]].mean()
+             for rows in rng.integers(len(inside), size=(resamples, len(inside)))
+             if counted[rows].any()]
+    return {"value": float(inside[counted].mean()), "n": int(counted.sum()),
+            "interval": np.quantile(draws, [0.05, 0.95]).tolist()}
 
 
 def report(name: str, model_name: str, source: str, entry: dict) -> None:
@@ -177,10 +190,12 @@ def report(name: str, model_name: str, source: str, entry: dict) -> None:
         scores = entry[f"{n_windows}_windows"]
         values = ", ".join(f"{key} {scores[key]['value']:.3f} [{scores[key]['interval'][0]:.3f}, "
                            f"{scores[key]['interval'][1]:.3f}]" for key in SCORES)
-        coverage = scores["width_coverage"]
+        covered = ", ".join(
+            f"{part} {c['value']:.3f} [{c['interval'][0]:.3f}, {c['interval'][1]:.3f}] of "
+            f"{c['n']}" for part, c in scores["width_coverage"].items())
         print(f"{model_name} model on {source}, {n_windows} window(s) ({entry['runs']} runs): "
-              f"{values}; width coverage single {coverage['single']:.3f} multi "
-              f"{coverage['multi']:.3f}, MAE {scores['width_mae_mm']:.3f} mm; false alarms per "
+              f"{values}; width coverage {covered}, MAE {scores['width_mae_mm']:.3f} mm; "
+              f"false alarms per "
               f"joint {np.round(scores['false_alarms_per_joint'], 3).tolist()}", flush=True)
 
 
