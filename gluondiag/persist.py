@@ -1,12 +1,14 @@
-"""Model artifacts: a pickled estimator, its torch tensors and a JSON manifest in one zip file.
+"""Model artifacts: a joblib-pickled estimator, its torch tensors and a JSON manifest in one
+zip file; or a plain joblib file.
 
-An artifact is a zip archive holding:
+An artifact (any file name but ``*.joblib``, e.g. ``model.zip``) is a zip archive holding:
 
 - ``manifest.json``: what the payload is (estimator class, classes, input shape, sampling
   rate), the versions it was made with (gluondiag, Python, NumPy, scikit-learn, torch,
   skorch, joblib), the user's metadata, and the SHA-256 and size of every other member.
-- ``model.pkl``: the estimator pickled without the data of its torch tensors (the weights of
-  skorch nets, their optimizer state): those are references into
+- ``model.joblib``: the estimator written by joblib (its NumPy arrays as joblib stores them)
+  without the data of its torch tensors (the weights of skorch nets, their optimizer state):
+  those are references into
 - ``weights.safetensors``: every torch tensor of the estimator in the safetensors format,
   which is plain data and cannot run code. Absent when the estimator holds no tensor.
 
@@ -14,17 +16,24 @@ One file, so a copy or an upload cannot separate the members; ``unzip -p model.z
 manifest.json`` shows the manifest without Python. :func:`save` writes it atomically (a
 temporary file beside the target, then ``os.replace``); :func:`load` checks the manifest,
 the versions and every member's hash before it unpickles anything. Artifacts of format 1
-(``model.joblib``, a joblib payload with the tensors inside) still load.
+(``model.joblib`` with the tensors inside) and 2 (``model.pkl``, a plain pickle) still load.
+
+``save(model, "model.joblib")`` writes a plain joblib file instead, tensors inside, that
+``joblib.load`` opens directly, as scikit-learn's persistence guide does it: no manifest, no
+hashes, no version check, and :func:`load` refuses it (nothing to verify).
 
 .. warning::
-   Unpickling ``model.pkl`` runs code chosen by whoever wrote it (the weights cannot). Load
-   only artifacts you trust. The manifest's hashes catch corruption and members swapped
-   without updating the manifest, but anyone able to write the file can rewrite the manifest
-   too: pin ``expected_sha256`` to a hash obtained from a trusted place to rule that out.
+   Unpickling a payload runs code chosen by whoever wrote it (the weights cannot). Load only
+   artifacts you trust. The manifest's hashes catch corruption and members swapped without
+   updating the manifest, but anyone able to write the file can rewrite the manifest too:
+   pin ``expected_sha256`` to a hash obtained from a trusted place to rule that out. A plain
+   joblib file has none of these checks.
 """
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import hashlib
 import io
 import json
@@ -43,16 +52,19 @@ from pathlib import Path
 
 import joblib
 import numpy as np
+from joblib.numpy_pickle import NumpyPickler
 
 import gluondiag
 
 FORMAT = "gluondiag-artifact"
-FORMAT_VERSION = 2
-READABLE_VERSIONS = (1, 2)
+FORMAT_VERSION = 3
+READABLE_VERSIONS = (1, 2, 3)
 MANIFEST_NAME = "manifest.json"
-PAYLOAD_NAME = "model.pkl"
+PAYLOAD_NAMES = {1: "model.joblib", 2: "model.pkl", 3: "model.joblib"}
+"""The payload member of each format version (1: joblib, tensors inside; 2: a plain pickle;
+3: joblib), beside the weights of formats 2 and 3."""
 WEIGHTS_NAME = "weights.safetensors"
-V1_PAYLOAD_NAME = "model.joblib"
+PLAIN_JOBLIB_SUFFIX = ".joblib"
 # Distributions whose versions every manifest records, and those that must be compatible to load.
 RECORDED_PACKAGES = ("numpy", "scikit-learn", "torch", "skorch", "joblib")
 CHECKED_PACKAGES = ("gluondiag", "scikit-learn", "torch")
@@ -77,8 +89,10 @@ def save(estimator, path, *, metadata=None) -> dict:
         picklable object. Its torch tensors, skorch nets' included, go to the safetensors
         member.
     path : str or path-like
-        The artifact file (a zip archive; any suffix, e.g. ``.zip``). Its directory must
-        exist; an existing file is replaced.
+        The artifact file: a zip archive (any suffix but ``.joblib``, e.g. ``.zip``), or,
+        named ``*.joblib``, a plain joblib file that ``joblib.load`` opens (no manifest is
+        written; the one returned describes it). Missing folders are created; an existing
+        file is replaced.
     metadata : dict or None, default=None
         JSON-serialisable user information (data set, scores, ...), stored under
         ``"metadata"``.
@@ -112,9 +126,11 @@ def save(estimator, path, *, metadata=None) -> dict:
     path = Path(path)
     _check_metadata(metadata)
     path.parent.mkdir(parents=True, exist_ok=True)
+    if path.suffix == PLAIN_JOBLIB_SUFFIX:
+        return _save_plain_joblib(estimator, path, metadata)
     members = _serialise(estimator)
     manifest = _manifest(estimator, members, metadata)
-    _write_atomically(path, manifest, members)
+    _write_atomically(path, _zipped(manifest, members))
     return manifest
 
 
@@ -172,9 +188,7 @@ def load(path, *, expected_sha256=None, allow_version_mismatch=False):
     manifest, members = _read(Path(path))
     _check_members(path, manifest, members, expected_sha256)
     _check_versions(path, manifest, allow_version_mismatch)
-    if manifest["format_version"] == 1:
-        return joblib.load(io.BytesIO(members[V1_PAYLOAD_NAME]))
-    return _deserialise(path, members)
+    return _deserialise(path, manifest["format_version"], members)
 
 
 def read_manifest(path) -> dict:
@@ -212,16 +226,36 @@ def _check_metadata(metadata) -> None:
         raise ValueError(f"metadata must be JSON-serialisable: {exc}") from exc
 
 
+def _save_plain_joblib(estimator, path: Path, metadata) -> dict:
+    """Write ``estimator`` with ``joblib.dump`` (atomically); a manifest that describes it."""
+    buffer = io.BytesIO()
+    with _picklable(estimator):
+        joblib.dump(estimator, buffer)
+    data = buffer.getvalue()
+    _write_atomically(path, lambda file: file.write(data))
+    manifest = _manifest(estimator, {}, metadata)
+    del manifest["format_version"]
+    return manifest | {"format": "joblib", "payload": {
+        "name": path.name, "sha256": hashlib.sha256(data).hexdigest(), "size": len(data)}}
+
+
+@contextlib.contextmanager
+def _picklable(estimator):
+    """Turn pickling errors (lambdas, open files, ...) into one TypeError naming the estimator."""
+    try:
+        yield
+    except (pickle.PicklingError, AttributeError, TypeError) as exc:
+        raise TypeError(f"cannot save a {type(estimator).__name__}: it cannot be pickled "
+                        f"({exc})") from exc
+
+
 def _serialise(estimator) -> dict[str, bytes]:
     """The payload member and, if the estimator holds torch tensors, the weights member."""
     buffer = io.BytesIO()
     pickler = _TensorPickler(buffer)
-    try:
+    with _picklable(estimator):
         pickler.dump(estimator)
-    except (pickle.PicklingError, AttributeError, TypeError) as exc:  # lambdas, open files...
-        raise TypeError(f"cannot save a {type(estimator).__name__}: it cannot be pickled "
-                        f"({exc})") from exc
-    members = {PAYLOAD_NAME: buffer.getvalue()}
+    members = {PAYLOAD_NAMES[FORMAT_VERSION]: buffer.getvalue()}
     if pickler.tensors:
         from safetensors.torch import save as save_tensors
 
@@ -255,12 +289,14 @@ def _content_sha256(records: dict) -> str:
     return hashlib.sha256(lines.encode()).hexdigest()
 
 
-class _TensorPickler(pickle.Pickler):
-    """Pickles an object with its torch tensors left out, collected in ``tensors``.
+class _TensorPickler(NumpyPickler):
+    """Pickles an object the way ``joblib.dump`` does, its torch tensors left out, collected
+    in ``tensors``.
 
-    Each tensor becomes a persistent reference (its key in ``tensors``, a CPU copy; its device
-    goes to ``devices``). Skorch nets are pickled by their attributes: skorch's own pickling
-    would hide their modules, tensors and all, in a nested pickle.
+    Each tensor becomes a call of :func:`_stored_tensor` with its key in ``tensors`` (a CPU
+    copy; its device goes to ``devices``), so that ``joblib.load`` reads the payload back
+    while :func:`load` provides the tensors. Skorch nets are pickled by their attributes:
+    skorch's own pickling would hide their modules, tensors and all, in a nested pickle.
     """
 
     def __init__(self, file):
@@ -273,21 +309,40 @@ class _TensorPickler(pickle.Pickler):
         self._tensor_type = torch.Tensor if torch else None  # no torch imported: no tensors
         self._net_type = skorch.NeuralNet if skorch else None
 
-    def persistent_id(self, obj):
-        # Parameters pickle as their .data, a plain tensor, which lands here.
-        if self._tensor_type is None or type(obj) is not self._tensor_type:
-            return None
-        if id(obj) not in self._keys:
-            key = f"tensor_{len(self._keys)}"
-            self._keys[id(obj)] = key, obj
-            self.tensors[key] = obj.detach().to("cpu", copy=True).contiguous()
-            self.devices[key] = str(obj.device)
-        return self._keys[id(obj)][0]
-
     def reducer_override(self, obj):
+        # Parameters pickle as their .data, a plain tensor, which lands here.
+        if self._tensor_type is not None and type(obj) is self._tensor_type:
+            return _stored_tensor, (self._key(obj),)
         if self._net_type is not None and isinstance(obj, self._net_type):
             return _rebuild_net, (type(obj), dict(vars(obj)))
         return NotImplemented
+
+    def _key(self, tensor) -> str:
+        if id(tensor) not in self._keys:
+            key = f"tensor_{len(self._keys)}"
+            self._keys[id(tensor)] = key, tensor
+            self.tensors[key] = tensor.detach().to("cpu", copy=True).contiguous()
+            self.devices[key] = str(tensor.device)
+        return self._keys[id(tensor)][0]
+
+
+_LOADED_TENSORS = contextvars.ContextVar("gluondiag_loaded_tensors")
+"""The tensors of the artifact being loaded (path, {key: tensor}), for :func:`_stored_tensor`."""
+
+
+def _stored_tensor(key: str):
+    """A tensor of the weights member, by its key (called by the payload as it unpickles)."""
+    try:
+        path, tensors = _LOADED_TENSORS.get()
+    except LookupError:
+        raise ArtifactError("this payload's tensors are in the artifact's "
+                            f"{WEIGHTS_NAME}: load the artifact with gluondiag.persist.load"
+                            ) from None
+    try:
+        return tensors[key]
+    except (KeyError, TypeError):
+        raise ArtifactError(f"{path}: the payload refers to a tensor {key!r} that "
+                            f"{WEIGHTS_NAME} does not hold") from None
 
 
 def _rebuild_net(cls, state: dict):
@@ -420,16 +475,23 @@ def _versions() -> dict:
     return versions
 
 
-def _write_atomically(path: Path, manifest: dict, members: dict[str, bytes]) -> None:
-    """Write the zip to a temporary file beside ``path``, then rename it over ``path``."""
+def _zipped(manifest: dict, members: dict[str, bytes]):
+    """A writer of the artifact's zip: the manifest, then the members."""
+    def write(file) -> None:
+        # Stored, not deflated: damage then shows as a CRC error, and weights barely compress.
+        with zipfile.ZipFile(file, "w", compression=zipfile.ZIP_STORED) as archive:
+            archive.writestr(MANIFEST_NAME, json.dumps(manifest, indent=2) + "\n")
+            for name, data in members.items():
+                archive.writestr(name, data)
+    return write
+
+
+def _write_atomically(path: Path, write) -> None:
+    """``write(file)`` into a temporary file beside ``path``, then rename it over ``path``."""
     handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         with os.fdopen(handle, "wb") as file:
-            # Stored, not deflated: damage then shows as a CRC error, and weights barely compress.
-            with zipfile.ZipFile(file, "w", compression=zipfile.ZIP_STORED) as archive:
-                archive.writestr(MANIFEST_NAME, json.dumps(manifest, indent=2) + "\n")
-                for name, data in members.items():
-                    archive.writestr(name, data)
+            write(file)
             file.flush()
             os.fsync(file.fileno())
         os.chmod(temporary, ARTIFACT_MODE)
@@ -464,7 +526,7 @@ def _records(manifest: dict) -> dict:
     """Name -> {"sha256", "size"} of every member but the manifest."""
     payload = manifest["payload"]
     if manifest["format_version"] == 1:
-        return {V1_PAYLOAD_NAME: payload}
+        return {PAYLOAD_NAMES[1]: payload}
     return payload["members"]
 
 
@@ -472,6 +534,11 @@ def _open_archive(path: Path) -> zipfile.ZipFile:
     try:
         return zipfile.ZipFile(path)
     except zipfile.BadZipFile:
+        if path.suffix == PLAIN_JOBLIB_SUFFIX:
+            raise ArtifactError(
+                f"{path} is a plain joblib file (gluondiag.persist.save wrote it without a "
+                f"manifest or hashes): there is nothing to verify; open it with joblib.load "
+                f"if you trust its source") from None
         raise ArtifactError(
             f"{path} is not a gluondiag artifact (not a zip archive, or a truncated one); "
             f"artifacts are written by gluondiag.persist.save"
@@ -502,11 +569,12 @@ def _describes_members(manifest: dict) -> bool:
     payload = manifest.get("payload")
     if not (isinstance(payload, dict) and {"sha256", "size"} <= payload.keys()):
         return False
-    if manifest["format_version"] == 1:
-        return payload.get("name") == V1_PAYLOAD_NAME
+    found = manifest["format_version"]
+    if found == 1:
+        return payload.get("name") == PAYLOAD_NAMES[1]
     members = payload.get("members")
-    return (isinstance(members, dict) and PAYLOAD_NAME in members
-            and set(members) <= {PAYLOAD_NAME, WEIGHTS_NAME}
+    return (isinstance(members, dict) and PAYLOAD_NAMES[found] in members
+            and set(members) <= {PAYLOAD_NAMES[found], WEIGHTS_NAME}
             and all(isinstance(record, dict) and {"sha256", "size"} <= record.keys()
                     for record in members.values()))
 
@@ -532,12 +600,21 @@ def _check_members(path, manifest: dict, members: dict[str, bytes], expected_sha
         )
 
 
-def _deserialise(path, members: dict[str, bytes]):
+def _deserialise(path, format_version: int, members: dict[str, bytes]):
     """Unpickle the payload of a verified artifact, its tensors read from the weights."""
+    payload = io.BytesIO(members[PAYLOAD_NAMES[format_version]])
+    if format_version == 1:
+        return joblib.load(payload)
     tensors = {}
     if WEIGHTS_NAME in members:
         tensors = _read_tensors(path, members[WEIGHTS_NAME])
-    return _TensorUnpickler(io.BytesIO(members[PAYLOAD_NAME]), path, tensors).load()
+    if format_version == 2:
+        return _PickleTensorUnpickler(payload, path, tensors).load()
+    token = _LOADED_TENSORS.set((path, tensors))
+    try:
+        return joblib.load(payload)
+    finally:
+        _LOADED_TENSORS.reset(token)
 
 
 def _read_tensors(path, data: bytes) -> dict:
@@ -559,8 +636,9 @@ def _read_tensors(path, data: bytes) -> dict:
             for device in [devices.get(key, "cpu")]}
 
 
-class _TensorUnpickler(pickle.Unpickler):
-    """Unpickles a payload written by ``_TensorPickler``, its tensor references from ``tensors``."""
+class _PickleTensorUnpickler(pickle.Unpickler):
+    """Unpickles a format-2 payload (a plain pickle whose tensors are persistent references
+    into ``tensors``)."""
 
     def __init__(self, file, path, tensors: dict):
         super().__init__(file)

@@ -7,6 +7,7 @@ import io
 import itertools
 import re
 
+import joblib
 import numpy as np
 import pytest
 from sklearn.base import clone
@@ -66,8 +67,9 @@ def test_scales_are_the_datasets_scales():
 @pytest.mark.parametrize("fs, n_steps", [(100.0, 200), (10_000.0, 2000)])
 def test_every_model_of_the_catalogue_fits_and_predicts_its_labels(stage, names, labels, fs,
                                                                    n_steps):
-    """Each model fitted at the tiny budget on 12 windows (6 channels, or one joint's), and its
-    paper-budget twin a valid estimator."""
+    """Each model fitted at the tiny budget on 12 windows (6 channels, or one joint's), its
+    paper-budget twin a valid estimator, and the fitted model the same after a round trip
+    through joblib.dump / joblib.load (scikit-learn's persistence)."""
     X = np.random.default_rng(stage).normal(size=(12, n_steps, 6 if stage == 1 else 1))
     X, y = X.astype(np.float32), np.array(labels * 4)
     for name in names:
@@ -76,6 +78,11 @@ def test_every_model_of_the_catalogue_fits_and_predicts_its_labels(stage, names,
         predicted = model.predict(X[:5])
         assert predicted.shape == (5,) and set(predicted) <= set(labels), name
         assert list(model.classes_) == sorted(labels), name
+        buffer = io.BytesIO()
+        joblib.dump(model, buffer)
+        buffer.seek(0)
+        np.testing.assert_array_equal(joblib.load(buffer).predict(X[:5]), predicted,
+                                      err_msg=name)
 
 
 def test_budgets_set_the_nets_training():

@@ -119,12 +119,50 @@ def test_fresh_process_predicts_the_same(tmp_path, diagnoser, windows):
                                rtol=1e-6, atol=1e-7)
 
 
+def test_a_joblib_file_opens_with_joblib_load(tmp_path, diagnoser, windows):
+    """save(..., "*.joblib") writes what joblib.load reads, as scikit-learn users do it: the
+    two-stage diagnoser and its skorch LSTM predict the same after it."""
+    X, _ = windows
+    path = tmp_path / "model.joblib"
+    described = persist.save(diagnoser, path, metadata={"data": "synthetic"})
+    loaded = joblib.load(path)
+    np.testing.assert_array_equal(loaded.predict(X), diagnoser.predict(X))
+    np.testing.assert_allclose(loaded.predict_proba(X), diagnoser.predict_proba(X), rtol=1e-6)
+    assert described["format"] == "joblib" and described["metadata"] == {"data": "synthetic"}
+    assert described["payload"] == {"name": "model.joblib", "size": path.stat().st_size,
+                                     "sha256": hashlib.sha256(path.read_bytes()).hexdigest()}
+    net = diagnoser.locator_.steps[-1][1]
+    inputs = diagnoser.locator_[:-1].transform(X)
+    persist.save(net, tmp_path / "net.joblib")
+    np.testing.assert_allclose(joblib.load(tmp_path / "net.joblib").predict_proba(inputs),
+                               net.predict_proba(inputs), rtol=1e-6)
+    assert not list(tmp_path.glob(".*.tmp"))
+
+
+def test_a_per_joint_diagnoser_round_trips_through_joblib(joint_model, joint_data, tmp_path):
+    from gluondiag.data import load as load_dataset
+
+    model = persist.load(joint_model)
+    X = load_dataset(joint_data).X[:3]
+    persist.save(model, tmp_path / "joint.joblib")
+    again = joblib.load(tmp_path / "joint.joblib")
+    np.testing.assert_array_equal(again.predict(X), model.predict(X))
+    np.testing.assert_allclose(again.predict_proba(X), model.predict_proba(X))
+
+
+def test_an_unpicklable_estimator_is_refused_in_either_form(tmp_path):
+    for name in ("model.zip", "model.joblib"):
+        with pytest.raises(TypeError, match="cannot save a dict: it cannot be pickled"):
+            persist.save({"f": lambda x: x}, tmp_path / name)
+        assert not list(tmp_path.iterdir())
+
+
 def test_manifest_describes_estimator_versions_and_payload(tmp_path, diagnoser):
     path = tmp_path / "diagnoser.zip"
     returned = persist.save(diagnoser, path, metadata={"split": "by run", "score": 0.99})
     manifest = persist.read_manifest(path)
     assert manifest == returned
-    assert manifest["format"] == "gluondiag-artifact" and manifest["format_version"] == 2
+    assert manifest["format"] == "gluondiag-artifact" and manifest["format_version"] == 3
     estimator = manifest["estimator"]
     assert estimator["class"] == "gluondiag.pipeline.two_stage.TwoStageDiagnoser"
     assert estimator["classes_"] == [0, 1, 2, 3, 4, 5]
@@ -136,8 +174,8 @@ def test_manifest_describes_estimator_versions_and_payload(tmp_path, diagnoser):
     )
     assert manifest["metadata"] == {"split": "by run", "score": 0.99}
     with zipfile.ZipFile(path) as archive:
-        assert sorted(archive.namelist()) == ["manifest.json", "model.pkl", "weights.safetensors"]
-        members = {name: archive.read(name) for name in ("model.pkl", "weights.safetensors")}
+        assert sorted(archive.namelist()) == ["manifest.json", "model.joblib", "weights.safetensors"]
+        members = {name: archive.read(name) for name in ("model.joblib", "weights.safetensors")}
     records = manifest["payload"]["members"]
     for name, data in members.items():
         assert records[name] == {"sha256": hashlib.sha256(data).hexdigest(), "size": len(data)}
@@ -178,9 +216,9 @@ def test_tampered_payload_is_refused_before_unpickling(artifact, tmp_path):
     malicious = pickle.dumps(CreatesMarker(tmp_path / "proof"))
     pickle.loads(malicious)  # the payload is live: unpickling it does create a file
     assert (tmp_path / "proof").exists()
-    rewrite(path, {"model.pkl": pickle.dumps(CreatesMarker(tmp_path / "marker"))})
+    rewrite(path, {"model.joblib": pickle.dumps(CreatesMarker(tmp_path / "marker"))})
     with pytest.raises(persist.ArtifactError,
-                       match="model.pkl does not match the manifest .* nothing was unpickled"):
+                       match="model.joblib does not match the manifest .* nothing was unpickled"):
         persist.load(path)
     assert not (tmp_path / "marker").exists()
 
@@ -194,7 +232,7 @@ def record_member(path, name, data):
 
 def test_a_manifest_with_a_stale_content_hash_is_refused(artifact, tmp_path):
     path, _ = artifact
-    record_member(path, "model.pkl", pickle.dumps(CreatesMarker(tmp_path / "marker")))
+    record_member(path, "model.joblib", pickle.dumps(CreatesMarker(tmp_path / "marker")))
     with pytest.raises(persist.ArtifactError, match="content hash .* does not match its members"):
         persist.load(path)
     assert not (tmp_path / "marker").exists()
@@ -203,7 +241,7 @@ def test_a_manifest_with_a_stale_content_hash_is_refused(artifact, tmp_path):
 def test_pinned_hash_catches_a_rewritten_manifest(artifact, tmp_path):
     path, manifest = artifact
     pinned = manifest["payload"]["sha256"]
-    record_member(path, "model.pkl", pickle.dumps(CreatesMarker(tmp_path / "marker")))
+    record_member(path, "model.joblib", pickle.dumps(CreatesMarker(tmp_path / "marker")))
     edit_manifest(path, lambda m: m["payload"].update(
         sha256=persist._content_sha256(m["payload"]["members"])))
     with pytest.raises(persist.ArtifactError, match="does not match the pinned expected_sha256"):
@@ -227,9 +265,9 @@ def test_skorch_weights_are_stored_as_safetensors_not_pickled(tmp_path, diagnose
     path = tmp_path / "diagnoser.zip"
     persist.save(diagnoser, path)
     with zipfile.ZipFile(path) as archive:
-        payload, weights = archive.read("model.pkl"), archive.read("weights.safetensors")
-    with pytest.raises(pickle.UnpicklingError, match="persistent id"):
-        pickle.loads(payload)  # the tensors are references into the weights, not in the pickle
+        payload, weights = archive.read("model.joblib"), archive.read("weights.safetensors")
+    with pytest.raises(persist.ArtifactError, match="load the artifact with gluondiag.persist"):
+        joblib.load(io.BytesIO(payload))  # the tensors are references into the weights
     stored = load_tensors(weights)  # plain data, read without unpickling
     lstm = diagnoser.locator_.steps[-1][1]
     for name, tensor in lstm.module_.state_dict().items():
@@ -261,7 +299,7 @@ def test_tampered_weights_are_refused_before_unpickling(tmp_path, diagnoser):
         weights = bytearray(archive.read("weights.safetensors"))
     weights[-1] ^= 0x01  # one bit of one weight
     rewrite(path, {"weights.safetensors": bytes(weights),
-                   "model.pkl": pickle.dumps(CreatesMarker(tmp_path / "marker"))})
+                   "model.joblib": pickle.dumps(CreatesMarker(tmp_path / "marker"))})
     with pytest.raises(persist.ArtifactError, match="does not match the manifest"):
         persist.load(path)
     assert not (tmp_path / "marker").exists()
@@ -286,6 +324,34 @@ def test_format_1_artifacts_still_load(artifact, tmp_path):
         persist.load(path)
 
 
+def test_format_2_artifacts_still_load(artifact, tmp_path):
+    """What gluondiag 0.2-0.4 wrote: model.pkl, a plain pickle whose tensors are persistent
+    references ("tensor_0", ...) into weights.safetensors."""
+    from safetensors.torch import save as save_tensors
+
+    path, manifest = artifact
+
+    class Format2Pickler(pickle.Pickler):
+        def persistent_id(self, obj):
+            return "tensor_0" if isinstance(obj, torch.Tensor) else None
+
+    payload = io.BytesIO()
+    Format2Pickler(payload).dump({"weight": torch.arange(3.0), "name": "net"})
+    members = {"model.pkl": payload.getvalue(),
+               "weights.safetensors": save_tensors({"tensor_0": torch.arange(3.0)})}
+    records = {name: {"sha256": hashlib.sha256(data).hexdigest(), "size": len(data)}
+               for name, data in members.items()}
+    lines = "".join(f"{n} {r['sha256']} {r['size']}\n" for n, r in sorted(records.items()))
+    old = manifest | {"format_version": 2, "payload": {
+        "sha256": hashlib.sha256(lines.encode()).hexdigest(), "size": 0, "members": records}}
+    with zipfile.ZipFile(path, "w") as archive:
+        archive.writestr("manifest.json", json.dumps(old))
+        for name, data in members.items():
+            archive.writestr(name, data)
+    loaded = persist.load(path, expected_sha256=old["payload"]["sha256"])
+    assert loaded["name"] == "net" and loaded["weight"].tolist() == [0.0, 1.0, 2.0]
+
+
 def test_pinned_hash_accepts_the_right_payload_only(artifact):
     path, manifest = artifact
     sha256 = manifest["payload"]["sha256"]
@@ -297,7 +363,7 @@ def test_pinned_hash_accepts_the_right_payload_only(artifact):
 # --- versions --------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("found", [3, 0, None, "1", True])
+@pytest.mark.parametrize("found", [4, 0, None, "1", True])
 def test_other_format_versions_are_refused(artifact, found):
     path, _ = artifact
     edit_manifest(path, lambda m: m.update(format_version=found))
@@ -357,20 +423,23 @@ def test_truncated_file_is_refused(artifact):
 
 def test_plain_joblib_file_is_refused(tmp_path):
     joblib.dump({"a": 1}, tmp_path / "model.joblib")
-    with pytest.raises(persist.ArtifactError, match="not a zip archive"):
+    with pytest.raises(persist.ArtifactError, match="plain joblib file .* open it with joblib"):
         persist.load(tmp_path / "model.joblib")
+    joblib.dump({"a": 1}, tmp_path / "model.bin")
+    with pytest.raises(persist.ArtifactError, match="not a zip archive"):
+        persist.load(tmp_path / "model.bin")
 
 
 def test_damaged_payload_bytes_are_refused(artifact):
     path, _ = artifact
     with zipfile.ZipFile(path) as archive:
-        info = archive.getinfo("model.pkl")
+        info = archive.getinfo("model.joblib")
     # A local file header is 30 bytes, then the name and the extra field, then the data.
     start = info.header_offset + 30 + len(info.filename) + len(info.extra)
     data = bytearray(path.read_bytes())
     data[start + 20] ^= 0xFF
     path.write_bytes(bytes(data))
-    with pytest.raises(persist.ArtifactError, match="member 'model.pkl' is damaged"):
+    with pytest.raises(persist.ArtifactError, match="member 'model.joblib' is damaged"):
         persist.load(path)
 
 
@@ -381,7 +450,7 @@ def test_damaged_payload_bytes_are_refused(artifact):
         ({"manifest.json": b"{not json"}, "manifest.json is damaged"),
         ({"manifest.json": b"[1, 2]"}, "not a gluondiag-artifact manifest"),
         ({"manifest.json": b'{"format": "other"}'}, "not a gluondiag-artifact manifest"),
-        ({"model.pkl": None}, "member 'model.pkl' is missing"),
+        ({"model.joblib": None}, "member 'model.joblib' is missing"),
     ],
     ids=["no manifest", "not JSON", "not a dict", "other format", "no payload"],
 )
