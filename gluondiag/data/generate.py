@@ -22,12 +22,12 @@ from pathlib import Path
 
 import numpy as np
 from joblib import Parallel, delayed
-from tqdm.auto import tqdm
 
 from .. import __version__
 from ..labels import fault_code
 from ..plant import simulate
 from ..plant.build import default_paths
+from ..progress import progress_bar
 from ..channels import signal_columns
 from . import store
 from .cluster import dask_backend
@@ -205,8 +205,8 @@ def make_dataset(preset: str, *, out, motion=1, scale: str = "small", seed: int 
     fingerprints = {plan.run: _fingerprint(config, plan) for plan in plans}
     todo = [plan for plan in plans if not store.has_run(out, plan.run, fingerprints[plan.run])]
     todo.sort(key=lambda plan: -plan.n_windows)  # longest first: workers finish together
-    with tqdm(total=len(plans), initial=len(plans) - len(todo), unit="run", disable=not progress,
-              desc=f"{spec.name} {source_name(source.config)}") as bar:
+    with progress_bar(total=len(plans), initial=len(plans) - len(todo), unit="run",
+                      enabled=progress, desc=f"{spec.name} {source_name(source.config)}") as bar:
         if todo:
             with dask_backend(scheduler) if scheduler else nullcontext():
                 parallel = Parallel(n_jobs=n_jobs, return_as="generator_unordered")

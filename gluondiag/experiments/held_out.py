@@ -24,6 +24,7 @@ from .. import labels
 from ..data.generate import fmu_digest
 from ..data.programs import Conditions, program_source
 from ..data.scenarios import FMU_SEED_PERIOD, NOISE_STD_RANGE
+from ..progress import progress_bar
 
 WINDOW_S = 10.0  # one window of the cycle sampling: a cycle of the paper's motions
 DETECTION_WIDTHS_M = (0.15e-3, 0.7e-3)
@@ -99,12 +100,10 @@ def judge_runs(model, scenarios, *, n_jobs=None, progress: bool = False, cache=N
     list of JointEvidence
         One per scenario, one row per window.
     """
-    from tqdm.auto import tqdm
-
     parallel = Parallel(n_jobs=n_jobs, return_as="generator")
     jobs = (delayed(_judge)(model, scenario, cache) for scenario in scenarios)
-    return list(tqdm(parallel(jobs), total=len(scenarios), unit="run", disable=not progress,
-                     desc="held-out runs"))
+    return list(progress_bar(parallel(jobs), total=len(scenarios), unit="run", enabled=progress,
+                             desc="held-out runs"))
 
 
 def _judge(model, scenario, cache):

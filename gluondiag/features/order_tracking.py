@@ -47,11 +47,11 @@ from joblib import Parallel, delayed
 from numpy.lib.stride_tricks import sliding_window_view
 from scipy import fft, sparse
 from sklearn.utils.validation import check_is_fitted
-from tqdm.auto import tqdm
 
 from .. import channels as layouts
 from ..bearing import BEARING_6205_2RS, RESONANCE_BAND_HZ, BallBearing
 from ..labels import N_JOINTS
+from ..progress import progress_bar
 from ._base import WindowTransformer
 from ..validation import check_band, check_positive_int, check_sampling_rate
 
@@ -552,8 +552,8 @@ class OrderTrackingFeatures(WindowTransformer):
         X = self._validate_windows(X, reset=False)
         starts = range(0, len(X), BATCH_WINDOWS)
         batches = (X[start:start + BATCH_WINDOWS] for start in starts)
-        with tqdm(total=len(X), unit="window", desc="order tracking", disable=not progress,
-                  leave=False) as bar:
+        with progress_bar(total=len(X), unit="window", desc="order tracking", enabled=progress,
+                          leave=False) as bar:
             if self.n_jobs in (None, 1) or len(X) <= BATCH_WINDOWS:
                 computed = map(self._batch, batches)
             else:
