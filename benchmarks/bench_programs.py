@@ -1,9 +1,10 @@
 """The per-joint diagnoser on robot programs it never saw: what issue 27's "Done when" measures.
 
-Run by hand (about an hour on 2 cores; the training dataset and the held-out runs' windows are
-kept in --out and reused):
+Run by hand (the training dataset and the held-out runs' windows are kept in --out and
+reused; with ``--runs 30 --curve-runs 12``, 40 min on 2 cores and 47 GB of held-out windows,
+29 MB per run):
 
-    python benchmarks/bench_programs.py --out bench-programs -j 2
+    python benchmarks/bench_programs.py --out bench-programs -j 2 --runs 30 --curve-runs 12
 
 1. Training data: preset ``all`` (Norm, SF1-SF6, MF1-MF6), a new random program per run
    (``motion="random"``), ``cycle`` sampling (10 s windows at 10 kHz with the joint angles),
