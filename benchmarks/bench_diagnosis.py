@@ -34,12 +34,8 @@ import numpy as np
 
 from gluondiag.data import make_dataset
 from gluondiag.experiments import held_out
-from gluondiag.experiments.detection import detection_curves
-from gluondiag.experiments.evaluation import (
-    format_interval_scores,
-    interval_scores,
-    score_diagnoser,
-)
+from gluondiag.experiments.evaluation import score_diagnoser
+from gluondiag.metrics import detection_curves, format_interval_scores, interval_scores
 from gluondiag.pipeline import JointDiagnoser
 
 

@@ -19,7 +19,7 @@ Models: ``svm`` (WPT + SVM), ``lstm-raw`` (the paper's LSTM, 500 units, Adam lr 
 20 epochs, batches of 50, on per-channel standardised raw windows, as the paper fed it) and
 ``lstm-envelope`` (the same LSTM behind the catalogue's envelope front end: the 10-45 Hz band's
 envelope decimated to 100 steps, with the paper budget's warm-up and best of two
-initialisations, ``zoo.PAPER_BUDGET_ADDITIONS``; ``lstm-envelope-alone`` without them).
+initialisations, ``catalogue.PAPER_BUDGET_ADDITIONS``; ``lstm-envelope-alone`` without them).
 ``--init torch`` uses PyTorch's initialisation instead of Keras's. Accuracies, false-alarm
 rates (healthy test windows called faulty), epochs and fit times are printed and added to
 ``--out/results.json``.
@@ -37,7 +37,7 @@ import torch
 from sklearn.pipeline import Pipeline
 
 from gluondiag.data import make_dataset
-from gluondiag.experiments import zoo
+from gluondiag import catalogue
 from gluondiag.experiments.evaluation import false_alarm_rate
 from gluondiag.features import SequenceScaler
 from gluondiag.nets import LSTMClassifier
@@ -81,13 +81,13 @@ def model(name: str, init: str, seed: int):
     settings = {**LSTM_PAPER_SETTINGS, "random_state": seed, "module__init": init,
                 "verbose": 1}
     if name == "svm":
-        return zoo.make_model(1, "SVM", fs=100.0, seed=seed)
+        return catalogue.make_model(1, "SVM", fs=100.0, seed=seed)
     if name == "lstm-raw":
         return Pipeline([("scale", SequenceScaler()), ("lstm", LSTMClassifier(**settings))])
     if name in ("lstm-envelope", "lstm-envelope-alone"):
-        net = zoo.make_model(1, "LSTM", fs=100.0, n_steps=1000, budget="paper", seed=seed)
+        net = catalogue.make_model(1, "LSTM", fs=100.0, n_steps=1000, budget="paper", seed=seed)
         net.set_params(**{f"lstm__{key}": value for key, value in settings.items()})
-        return net.set_params(**zoo.PAPER_SETTINGS_ALONE) if name.endswith("alone") else net
+        return net.set_params(**catalogue.PAPER_SETTINGS_ALONE) if name.endswith("alone") else net
     raise ValueError(f"unknown model {name!r}")
 
 

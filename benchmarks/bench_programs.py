@@ -47,8 +47,7 @@ from gluondiag import labels
 from gluondiag.data import make_dataset
 from gluondiag.data.programs import PAYLOAD_RANGE_KG, SPEED_OVERRIDE_RANGE
 from gluondiag.experiments import held_out
-from gluondiag.experiments.detection import detection_curves
-from gluondiag.experiments.evaluation import interval_scores
+from gluondiag.metrics import detection_curves, interval_scores, width_error_mm
 from gluondiag.pipeline import JointDiagnoser
 
 SCORES = ("joint_observed", "exact_observed", "false_alarm_rate", "detection_rate", "stage2",
@@ -160,7 +159,7 @@ def judge(model, evidences, scenarios, *, curves: bool) -> dict:
         estimate = np.stack([v.width_m for v in judged])
         scores["width_coverage"] = {part: coverage(inside, detected & mask)
                                     for part, mask in (("single", ~multi), ("multi", multi))}
-        scores["width_mae_mm"] = float(1e3 * np.abs(estimate - width)[detected].mean())
+        scores["width_mae_mm"] = width_error_mm(estimate, width, detected)
         healthy = truth == 0
         scores["false_alarms_per_joint"] = [float(np.mean(codes[healthy[:, j], j] > 0))
                                             for j in range(labels.N_JOINTS)]

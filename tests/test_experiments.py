@@ -15,7 +15,8 @@ from sklearn.base import clone
 from gluondiag import persist
 from gluondiag.cli import main
 from gluondiag.data import PAPER_CONDITIONS, load as load_dataset
-from gluondiag.experiments import DEMO_SCALES, PROTOCOLS, REPRODUCE_SCALES, zoo
+from gluondiag import catalogue
+from gluondiag.experiments import DEMO_SCALES, PROTOCOLS, REPRODUCE_SCALES
 from gluondiag.experiments import demo as demo_module
 from gluondiag.experiments.demo import run_demo
 from gluondiag.experiments.evaluation import add_noise, count_parameters, fit_and_score
@@ -63,7 +64,7 @@ def test_scales_are_the_datasets_scales():
 
 
 @pytest.mark.parametrize("stage, names, labels", [
-    (1, zoo.STAGE1_MODELS, ("SF1", "Norm", "SF3")), (2, zoo.STAGE2_MODELS, ("JF5", "JF0", "JF2"))])
+    (1, catalogue.STAGE1_MODELS, ("SF1", "Norm", "SF3")), (2, catalogue.STAGE2_MODELS, ("JF5", "JF0", "JF2"))])
 @pytest.mark.parametrize("fs, n_steps", [(100.0, 200), (10_000.0, 2000)])
 def test_every_model_of_the_catalogue_fits_and_predicts_its_labels(stage, names, labels, fs,
                                                                    n_steps):
@@ -73,8 +74,8 @@ def test_every_model_of_the_catalogue_fits_and_predicts_its_labels(stage, names,
     X = np.random.default_rng(stage).normal(size=(12, n_steps, 6 if stage == 1 else 1))
     X, y = X.astype(np.float32), np.array(labels * 4)
     for name in names:
-        clone(zoo.make_model(stage, name, fs=fs, budget="paper", seed=3))
-        model = zoo.make_model(stage, name, fs=fs, n_steps=n_steps, budget="tiny").fit(X, y)
+        clone(catalogue.make_model(stage, name, fs=fs, budget="paper", seed=3))
+        model = catalogue.make_model(stage, name, fs=fs, n_steps=n_steps, budget="tiny").fit(X, y)
         predicted = model.predict(X[:5])
         assert predicted.shape == (5,) and set(predicted) <= set(labels), name
         assert list(model.classes_) == sorted(labels), name
@@ -86,30 +87,30 @@ def test_every_model_of_the_catalogue_fits_and_predicts_its_labels(stage, names,
 
 
 def test_budgets_set_the_nets_training():
-    assert zoo.make_model(1, "LSTM", fs=100.0, budget="tiny")[-1].max_epochs == 2
-    paper = zoo.make_model(1, "LSTM", fs=100.0, budget="paper")[-1]
+    assert catalogue.make_model(1, "LSTM", fs=100.0, budget="tiny")[-1].max_epochs == 2
+    paper = catalogue.make_model(1, "LSTM", fs=100.0, budget="paper")[-1]
     assert paper.module__hidden_size == 500 and paper.max_epochs == 20
     assert paper.warmup_epochs == 5 and paper.lr == 0.01 and paper.n_init == 2
-    dcnn = zoo.make_model(2, "DCNN", fs=100.0, budget="paper")[-1]
+    dcnn = catalogue.make_model(2, "DCNN", fs=100.0, budget="paper")[-1]
     assert dcnn.batch_size == 20 and dcnn.batchnorm_statistics == "precise"
     assert (dcnn.module__growth_rate, dcnn.module__block_layers) == (12, (4, 4, 4))
-    small = zoo.make_model(2, "DCNN", fs=100.0, budget="small")[-1]
+    small = catalogue.make_model(2, "DCNN", fs=100.0, budget="small")[-1]
     assert small.batchnorm_statistics == "running" and small.module__growth_rate == 8
-    small_lstm = zoo.make_model(1, "LSTM", fs=100.0, budget="small")[-1]
+    small_lstm = catalogue.make_model(1, "LSTM", fs=100.0, budget="small")[-1]
     assert (small_lstm.warmup_epochs, small_lstm.n_init) == (0, 1)
-    rnn = zoo.make_model(1, "RNN", fs=100.0, budget="paper")[-1]
+    rnn = catalogue.make_model(1, "RNN", fs=100.0, budget="paper")[-1]
     assert (rnn.warmup_epochs, rnn.n_init) == (0, 1)
 
 
 def test_the_paper_settings_alone_undo_the_paper_budgets_lstm_additions_only():
-    paper = zoo.make_model(1, "LSTM", fs=100.0, budget="paper")
-    alone = clone(paper).set_params(**zoo.PAPER_SETTINGS_ALONE)[-1]
+    paper = catalogue.make_model(1, "LSTM", fs=100.0, budget="paper")
+    alone = clone(paper).set_params(**catalogue.PAPER_SETTINGS_ALONE)[-1]
     assert (alone.warmup_epochs, alone.n_init) == (0, 1)
     assert (alone.module__hidden_size, alone.lr, alone.max_epochs) == (500, 0.01, 20)
     before, after = paper[-1].get_params(), alone.get_params()
     changed = {key for key in before.keys() & after.keys()
                if "__" not in key and before[key] != after[key]}
-    assert changed == set(zoo.PAPER_BUDGET_ADDITIONS[LSTMClassifier])
+    assert changed == set(catalogue.PAPER_BUDGET_ADDITIONS[LSTMClassifier])
 
 
 @pytest.mark.parametrize("args, match", [
@@ -119,12 +120,12 @@ def test_the_paper_settings_alone_undo_the_paper_budgets_lstm_additions_only():
 ])
 def test_catalogue_refuses_unknown_names(args, match):
     with pytest.raises(ValueError, match=match):
-        zoo.make_model(*args, fs=100.0)
+        catalogue.make_model(*args, fs=100.0)
 
 
 def test_catalogue_refuses_an_unknown_budget():
     with pytest.raises(ValueError, match="unknown budget 'huge'"):
-        zoo.make_model(1, "SVM", fs=100.0, budget="huge")
+        catalogue.make_model(1, "SVM", fs=100.0, budget="huge")
 
 
 def test_add_noise_meets_the_requested_snr():
@@ -139,10 +140,10 @@ def test_add_noise_meets_the_requested_snr():
 def test_count_parameters_of_a_net_and_a_shallow_model():
     X = np.random.default_rng(1).normal(size=(12, 64, 6)).astype(np.float32)
     y = np.repeat(["Norm", "SF1"], 6)
-    net = zoo.make_model(1, "LSTM", fs=100.0, budget="tiny").fit(X, y)
+    net = catalogue.make_model(1, "LSTM", fs=100.0, budget="tiny").fit(X, y)
     lstm = net[-1].module_
     assert count_parameters(net) == sum(p.numel() for p in lstm.parameters())
-    assert count_parameters(zoo.make_model(1, "NBC", fs=100.0).fit(X, y)) is None
+    assert count_parameters(catalogue.make_model(1, "NBC", fs=100.0).fit(X, y)) is None
 
 
 def test_report_tables_and_figures(tmp_path):

@@ -5,7 +5,7 @@ import pytest
 from sklearn.base import clone
 
 from gluondiag.data import make_dataset
-from gluondiag.experiments.leakage import SampleMemoriser, train_overlap
+from gluondiag.leakage import SampleMemoriser, train_overlap
 
 TINY = dict(scale="tiny", sampling="paper", window=200, progress=False, n_jobs=2)
 

@@ -9,7 +9,7 @@ from pathlib import Path
 from .common import EXIT_OK, add_program_options, program_name, run_program
 
 TWO_STAGE = "two-stage"
-JOINT = "joint"  # the per-joint order-tracking diagnoser (gluondiag.experiments.zoo.JOINT)
+JOINT = "joint"  # the per-joint order-tracking diagnoser (gluondiag.catalogue.JOINT)
 DEFAULT_MODELS = {1: TWO_STAGE, 2: "DCNN"}  # where the windows carry no angles
 SPLITS = ("test", "train", "all")
 OTHER_LABEL = "other"  # a predicted set of faulty joints that no Table 3 label names
@@ -68,11 +68,11 @@ def _train(args) -> int:
 
 def _new_model(args, meta: dict):
     """(name, unfitted estimator, target) for the dataset described by ``meta``."""
-    from ..experiments import zoo
+    from .. import catalogue
 
     stage, channels = meta["stage"], meta["channels"]
-    names = {1: zoo.STAGE1_MODELS, 2: zoo.STAGE2_MODELS}[stage]
-    joint = stage == 1 and zoo.reads_angles(meta["fs"], channels)
+    names = {1: catalogue.STAGE1_MODELS, 2: catalogue.STAGE2_MODELS}[stage]
+    joint = stage == 1 and catalogue.reads_angles(meta["fs"], channels)
     extra = ((JOINT,) if joint else ()) + ((TWO_STAGE,) if stage == 1 else ())
     allowed = {n.lower(): n for n in names + extra}
     default = JOINT if joint else DEFAULT_MODELS[stage]
@@ -86,14 +86,14 @@ def _new_model(args, meta: dict):
     if args.false_alarm is not None and name != JOINT:
         raise ValueError(f"--false-alarm applies to the {JOINT} model only, not {name}")
     if name == JOINT:
-        return name, zoo.make_diagnoser(fs=meta["fs"], channels=channels,
+        return name, catalogue.make_diagnoser(fs=meta["fs"], channels=channels,
                                         false_alarm_rate=args.false_alarm or 0.01), \
             "fault_codes"
     settings = dict(fs=meta["fs"], n_steps=meta["window"], budget=args.budget, seed=args.seed,
                     channels=channels)
     if name == TWO_STAGE:
-        return name, zoo.make_two_stage(mode=args.mode or "paper", **settings), "fault_codes"
-    return name, zoo.make_model(stage, name, **settings), "labels"
+        return name, catalogue.make_two_stage(mode=args.mode or "paper", **settings), "fault_codes"
+    return name, catalogue.make_model(stage, name, **settings), "labels"
 
 
 def _show_progress(estimator, name: str) -> None:
@@ -195,9 +195,7 @@ def _two_stage_results(estimator, part) -> dict:
     import numpy as np
 
     from .. import labels
-    from ..pipeline.joint_diagnoser import joint_scores
-
-    from ..experiments.evaluation import interval_scores
+    from ..metrics import interval_scores, joint_scores, width_error_mm
 
     predicted = estimator.predict(part.X)
     scores = joint_scores(predicted, part.y)
@@ -230,11 +228,10 @@ def _two_stage_results(estimator, part) -> dict:
                "per_joint_accuracy": per_joint.tolist()}
     if hasattr(estimator, "predict_width") and getattr(estimator, "sizer_", None) is not None:
         width, _ = estimator.predict_width(part.X)
-        found = (predicted > 0) & (part.y > 0)
-        error = 1e3 * np.abs(width[found] - part.defect_width[found])
-        results["width_mae_mm"] = float(error.mean()) if error.size else None
-        lines.append(f"defect width: mean absolute error {error.mean():.3f} mm on the detected "
-                     f"faults" if error.size else "defect width: no detected fault")
+        error = width_error_mm(width, part.defect_width, (predicted > 0) & (part.y > 0))
+        results["width_mae_mm"] = None if np.isnan(error) else error
+        lines.append("defect width: no detected fault" if np.isnan(error) else
+                     f"defect width: mean absolute error {error:.3f} mm on the detected faults")
     curves = _curves(predicted, part)
     if curves is not None:
         results["detection"], text = curves
@@ -249,7 +246,7 @@ def _two_stage_results(estimator, part) -> dict:
 
 def _curves(predicted, part):
     """Detection-curve summary (JSON, text) of the part's faulty joints, None if none."""
-    from ..experiments.detection import detection_curves
+    from ..metrics import detection_curves
 
     if not (part.y > 0).any():
         return None
@@ -394,7 +391,7 @@ def register(commands) -> None:
         "default: with the joint angles at 10 kHz (cycle or physical sampling) the order-"
         "tracking diagnoser (detection at a set false-alarm rate, fault type, defect width), "
         "otherwise the paper's two stages; stage-2 datasets (jf-sf, jf-mf) the DCNN on the JF "
-        "labels. The models of gluondiag.experiments.zoo learn the dataset's labels.",
+        "labels. The models of gluondiag.catalogue learn the dataset's labels.",
         epilog="examples: gluondiag train data/sf_m1 -o sf.zip; "
         "gluondiag train data/sf_m1 -o sf_paper.zip --model two-stage --budget small; "
         "gluondiag train data/sf_m1 -o sf_svm.zip --model SVM; "
@@ -404,7 +401,7 @@ def register(commands) -> None:
     train.add_argument("--model", help=f"{JOINT} (default for stage-1 data with the joint "
                        f"angles at 10 kHz: per-joint order tracking), {TWO_STAGE} (the paper's "
                        "LSTM then DCNN; default for stage-1 data without angles), DCNN (default "
-                       "for stage-2 data), or another model of gluondiag.experiments.zoo for "
+                       "for stage-2 data), or another model of gluondiag.catalogue for "
                        "the dataset's stage, e.g. LSTM, SVM, NBC (an unknown name lists them)")
     train.add_argument("--budget", choices=("tiny", "small", "paper"), default="small",
                        help="training budget of the nets: tiny (2 epochs), small (default), "

@@ -22,14 +22,14 @@ from pathlib import Path
 import numpy as np
 from sklearn.metrics import confusion_matrix
 
-from .. import labels, persist
+from .. import catalogue, labels, persist
 from ..data import make_dataset
 from ..data.presets import get_sampling
 from ..data.programs import PAYLOAD_RANGE_KG, PROGRAM_SEEDS, SPEED_OVERRIDE_RANGE
 from ..data.scenarios import FMU_SEED_PERIOD
+from ..metrics import detection_curves, joint_scores
 from ..robot import GLUON_6L3, random_program
-from . import DEMO_SCALES, figures, zoo
-from .detection import detection_curves
+from . import DEMO_SCALES, figures
 
 HELD_OUT_RUNS = {"faulty": "3=IF", "healthy": "Norm"}
 HELD_OUT_CYCLES = {"tiny": 1, "small": 6}
@@ -131,7 +131,7 @@ def run_demo(out="gluondiag-demo", *, scale: str = "small", seed: int = 0,
             f"{labels.FAULT_TYPES[c].short} {n}" for c, n in _type_counts(test).items()))
 
     log(f"3/4 training the per-joint diagnoser on {len(train)} windows")
-    diagnoser = zoo.make_diagnoser(fs=fs, channels=dataset.channels).set_params(
+    diagnoser = catalogue.make_diagnoser(fs=fs, channels=dataset.channels).set_params(
         n_jobs=n_jobs, verbose=int(progress))
     diagnoser.fit(np.asarray(train.X), train.y, defect_width=train.defect_width,
                   groups=train.groups, window_start=train.window_start,
@@ -177,7 +177,6 @@ def _type_counts(part) -> dict:
 
 
 def _scores(diagnoser, predicted, test) -> dict:
-    from ..pipeline.joint_diagnoser import joint_scores
 
     scores = joint_scores(predicted, test.y)
     width, _ = diagnoser.predict_width(test.X)

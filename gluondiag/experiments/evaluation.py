@@ -9,6 +9,7 @@ import numpy as np
 from sklearn.metrics import confusion_matrix, precision_recall_fscore_support
 
 from ..labels import HEALTHY_LABEL
+from ..metrics import interval_scores, width_error_mm
 
 
 @dataclass
@@ -119,55 +120,12 @@ def add_noise(X, snr_db: float, rng: np.random.Generator) -> np.ndarray:
     return (X + noise).astype(np.float32)
 
 
-INTERVAL = (0.05, 0.95)
-JOINT_SCORES = ("joint", "exact_match", "false_alarm_rate", "detection_rate", "stage2")
-"""The per-joint scores that :func:`interval_scores` resamples
-(:func:`~gluondiag.pipeline.joint_diagnoser.joint_scores`)."""
-
-
-def interval_scores(predicted, truth, groups, *, resamples: int = 500, seed: int = 0,
-                    names=JOINT_SCORES) -> dict:
-    """Per-joint scores of verdicts (n, 6) against the truth (n, 6), each with its 5-95 % range
-    over the runs (``groups``, the unit of independence) resampled with replacement.
-
-    Returns
-    -------
-    dict
-        ``{name: {"value": float, "interval": [low, high]}}`` for the scores ``names`` (of
-        :func:`~gluondiag.pipeline.joint_diagnoser.joint_scores`).
-    """
-    from ..pipeline.joint_diagnoser import joint_scores
-
-    predicted, truth, groups = np.asarray(predicted), np.asarray(truth), np.asarray(groups)
-    scores = joint_scores(predicted, truth)
-    runs = [np.flatnonzero(groups == run) for run in np.unique(groups)]
-    rng = np.random.default_rng(seed)
-    draws = {name: [] for name in names}
-    for _ in range(resamples):
-        chosen = np.concatenate([runs[k] for k in rng.integers(len(runs), size=len(runs))])
-        drawn = joint_scores(predicted[chosen], truth[chosen])
-        for name in names:
-            draws[name].append(drawn[name])
-    return {name: {"value": scores[name], "interval": np.nanquantile(draws[name],
-                                                                     INTERVAL).tolist()}
-            for name in names}
-
-
-def format_interval_scores(scores: dict) -> str:
-    """``"per-joint 0.97 [0.96, 0.98], exact 0.85 [...], ..."``."""
-    names = {"joint": "per-joint", "exact_match": "exact", "false_alarm_rate": "false alarms",
-             "detection_rate": "detected", "stage2": "type right"}
-    return ", ".join(f"{label} {scores[key]['value']:.3f} [{scores[key]['interval'][0]:.3f}, "
-                     f"{scores[key]['interval'][1]:.3f}]" for key, label in names.items())
-
-
 def score_diagnoser(model, part) -> dict:
     """:func:`interval_scores` of a per-joint diagnoser on a dataset part (each window alone),
     and ``"width_mae_mm"``, the mean absolute width error on the detected faults."""
     predicted = model.predict(part.X)
     scores = interval_scores(predicted, part.y, part.groups)
     width, _ = model.predict_width(part.X)
-    found = (predicted > 0) & (part.y > 0)
-    error = 1e3 * np.abs(width[found] - part.defect_width[found])
-    scores["width_mae_mm"] = float(error.mean()) if error.size else float("nan")
+    scores["width_mae_mm"] = width_error_mm(width, part.defect_width,
+                                            (predicted > 0) & (part.y > 0))
     return scores

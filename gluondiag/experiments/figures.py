@@ -125,7 +125,7 @@ def curves(path, x, series, *, xlabel: str, ylabel: str, title: str) -> Path:
 
 def pod_curves(path, curves: dict, *, title: str) -> Path:
     """Probability of detection against defect width: each ``curves[name]``
-    (:class:`~gluondiag.experiments.detection.DetectionCurve`) as its fitted curve and its
+    (:class:`~gluondiag.metrics.detection.DetectionCurve`) as its fitted curve and its
     binned hit rates, a90 marked; the 0.9 level dashed."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 3.8))

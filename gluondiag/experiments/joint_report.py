@@ -18,8 +18,8 @@ import numpy as np
 from .. import labels
 from ..data.programs import PAYLOAD_RANGE_KG, SPEED_OVERRIDE_RANGE
 from . import figures
-from .detection import detection_curves
-from .evaluation import JOINT_SCORES, interval_scores, score_diagnoser
+from ..metrics import JOINT_SCORES, detection_curves, interval_scores
+from .evaluation import score_diagnoser
 from .held_out import held_out_scenarios, judge_runs, truths, verdicts
 
 SIX_CYCLE_RUNS = {"tiny": 1, "small": 4, "paper": 10}

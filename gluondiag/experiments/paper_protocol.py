@@ -13,14 +13,14 @@ from dataclasses import replace
 
 import numpy as np
 
+from ..catalogue import MEMORISER
 from ..data import PAPER_CONDITIONS
 from ..data.scenarios import DEFECT_WIDTH_RANGE_M
+from ..leakage import train_overlap
 from . import figures
-from .leakage import train_overlap
 from .evaluation import rate_cell
 from .paper_results import TABLE8_BACKBONES, published_accuracy
 from .seed_spread import seed_spread_sections, settings_alone_section
-from .zoo import MEMORISER
 
 # The datasets and models the comparisons read: one per stage, motion 1 (under ours, mf and
 # jf-mf are in the report of `gluondiag reproduce --protocol ours`).
@@ -61,7 +61,7 @@ The experiments of Sections 4.1-4.2 of the paper under **the paper's protocol**
 (5:1). Test windows thus share up to 99 % of their samples with training windows of the
 same run.
 
-The `Memoriser` (`gluondiag.experiments.leakage.SampleMemoriser`) learns nothing but the
+The `Memoriser` (`gluondiag.leakage.SampleMemoriser`) learns nothing but the
 training samples themselves; its score is what the overlap alone buys. The sections after
 the paper's tables score the same models on new runs, one condition changed at a time, and
 under our protocol (split by run, varied widths, types and noise).
@@ -71,7 +71,7 @@ From the small scale up the paper's LSTM and DCNN train with its settings (Table
 batches of 20); the LSTM reads the envelope of the aliased resonance band (10-45 Hz),
 decimated to 100 steps per window, where the paper fed it normalised raw samples (from which
 an LSTM did not learn on our plant: 0.21 on a fixed-condition SF task that WPT + SVM solves).
-Four things are ours (`gluondiag.experiments.zoo.PAPER_BUDGET_ADDITIONS`): the LSTM's
+Four things are ours (`gluondiag.catalogue.PAPER_BUDGET_ADDITIONS`): the LSTM's
 learning rate rises to 0.01 over its first five epochs (without, half its fits on mf stayed
 at chance), and it trains from two initialisations, keeping the one with the lower loss on
 its validation split (one fit in five or six was still thrown off at lr 0.01); the DCNN is

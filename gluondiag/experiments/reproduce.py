@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import labels
+from .. import catalogue, labels
 from ..data import make_dataset
-from . import PROTOCOLS, REPRODUCE_SCALES, figures, zoo
+from . import PROTOCOLS, REPRODUCE_SCALES, figures
 from .evaluation import Result, add_noise, fit_and_score
 from .joint_report import joint_diagnosis_section
 from .paper_results import TABLE5_LSTM, TABLE8_BACKBONES, TABLE9_DCNN
@@ -78,7 +78,7 @@ class _Context:
         """``model`` fitted on the dataset's training split (the model seed: ``seed``, else
         the run's) and scored on its test split."""
         train, test = dataset.train_test()
-        estimator = zoo.make_model(stage, model, fs=dataset.meta["fs"], n_steps=dataset.X.shape[1],
+        estimator = catalogue.make_model(stage, model, fs=dataset.meta["fs"], n_steps=dataset.X.shape[1],
                                    budget=self.budgets.get(model, self.scale),
                                    seed=self.seed if seed is None else seed,
                                    channels=dataset.channels).set_params(**params)
@@ -101,7 +101,7 @@ def reproduce(out, scale: str = "small", *, protocol: str = "ours", seed: int = 
         (kept, so a second call reuses them).
     scale : {"tiny", "small", "paper"}, default="small"
         Dataset sizes (see :mod:`gluondiag.data.presets`) and the nets' training budget
-        (:mod:`gluondiag.experiments.zoo`). At ``small``, ``ours`` took 19 min and
+        (:mod:`gluondiag.catalogue`). At ``small``, ``ours`` took 19 min and
         ``protocol="paper"`` 36 min on a 2-core AMD EPYC (measured 2026-12-18); ``paper`` is
         the paper's sizes and settings (a GPU is advised).
     protocol : {"ours", "paper"}, default="ours"
@@ -218,8 +218,8 @@ def _signals_section(ctx: _Context, report: Report) -> None:
 
 
 def _stage_section(ctx: _Context, report: Report, stage: int) -> dict:
-    presets, models = ((STAGE1_PRESETS, zoo.STAGE1_MODELS) if stage == 1
-                       else (STAGE2_PRESETS, zoo.STAGE2_MODELS))
+    presets, models = ((STAGE1_PRESETS, catalogue.STAGE1_MODELS) if stage == 1
+                       else (STAGE2_PRESETS, catalogue.STAGE2_MODELS))
     headline, paper_table = ("LSTM", TABLE5_LSTM) if stage == 1 else ("DCNN", TABLE9_DCNN)
     results = {}
     for preset in presets:
@@ -392,10 +392,10 @@ def _two_stage_section(ctx, report) -> None:
                 "sampling, and the physics pair (band-energy profile, then envelope spectrum) "
                 "on whole-cycle 10 kHz windows.")
     rows = []
-    for sampling, pair in (("paper", zoo.PAPER_PAIR), ("cycle", zoo.PHYSICS_PAIR)):
+    for sampling, pair in (("paper", catalogue.PAPER_PAIR), ("cycle", catalogue.PHYSICS_PAIR)):
         name, dataset = ctx.dataset("sf", 1, sampling=sampling)
         train, test = dataset.train_test()
-        diagnoser = zoo.make_two_stage(fs=dataset.meta["fs"], n_steps=dataset.X.shape[1],
+        diagnoser = catalogue.make_two_stage(fs=dataset.meta["fs"], n_steps=dataset.X.shape[1],
                                        budget=ctx.scale, seed=ctx.seed,
                                        channels=dataset.channels, **pair)
         start = time.perf_counter()

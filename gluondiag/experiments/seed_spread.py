@@ -6,7 +6,7 @@ threads or one. A table of single fits then shows one draw of that lottery; this
 refits each headline net on the same datasets with ``model_seeds - 1`` further seeds (the
 initial weights and the batch order change, the data do not) and reports the spread. Under
 the paper's protocol a second section refits its LSTM with the paper's settings alone
-(without ``zoo.PAPER_BUDGET_ADDITIONS``' warm-up and second initialisation), so the report
+(without ``catalogue.PAPER_BUDGET_ADDITIONS``' warm-up and second initialisation), so the report
 shows what those additions change.
 """
 
@@ -16,9 +16,9 @@ import time
 
 import numpy as np
 
+from ..catalogue import PAPER_PAIR, PAPER_SETTINGS_ALONE
 from .evaluation import rate_cell
 from .paper_results import published_accuracy
-from .zoo import PAPER_PAIR, PAPER_SETTINGS_ALONE
 
 HEADLINES = {1: PAPER_PAIR["locator"], 2: PAPER_PAIR["typer"]}
 SEEDS = "seeds"
@@ -73,7 +73,7 @@ def settings_alone_section(ctx, report, stages: dict) -> None:
         f"from the first batch, one initialisation; model seeds {', '.join(map(str, seeds))}), "
         f"beside its fits with the paper budget's additions (here "
         f"{_table5_settings(stages, headline)}; "
-        f"`gluondiag.experiments.zoo.PAPER_BUDGET_ADDITIONS`) and the same seeds: Table 5's "
+        f"`gluondiag.catalogue.PAPER_BUDGET_ADDITIONS`) and the same seeds: Table 5's "
         f"fit, and the spread's above where it ran. Mean recall on the test split; "
         f"fits at the level of the paper's tables (≥ {TABLE_LEVEL:g}); the most false alarms "
         f"over the fits.")

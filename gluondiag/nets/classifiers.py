@@ -234,7 +234,7 @@ class DCNNClassifier(NetClassifier):
         ``fit``, with the final weights (callback "batchnorm_statistics",
         :class:`~gluondiag.nets.batchnorm.PreciseBatchNorm`): one more pass, without
         gradients. What it changed, measured:
-        ``gluondiag.experiments.zoo.PAPER_BUDGET_ADDITIONS``.
+        ``gluondiag.catalogue.PAPER_BUDGET_ADDITIONS``.
     <training parameters>
 
     Attributes

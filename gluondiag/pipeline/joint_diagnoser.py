@@ -14,6 +14,7 @@ from sklearn.utils.validation import check_consistent_length, check_is_fitted
 from .. import channels as layouts
 from .. import labels
 from ..features import OrderTrackingFeatures
+from ..metrics.scores import joint_scores
 from ..validation import check_sampling_rate, validate_windows
 from .calibration import HealthyReference
 from .evidence import (JointEvidence, JointVerdict, combined_statistic, cycle_correlation,
@@ -627,31 +628,6 @@ _FEATURE_KINDS = {
     "speed": lambda name: name == "log_speed",
 }
 """Which :class:`~gluondiag.features.OrderTrackingFeatures` columns feed which head."""
-
-
-def joint_scores(predicted, Y) -> dict[str, float]:
-    """Scores of per-joint verdicts (n, 6) against the true codes (n, 6); see
-    :meth:`JointDiagnoser.stage_scores`."""
-    predicted, Y = np.asarray(predicted), np.asarray(Y)
-    faulty, called = Y != 0, predicted > 0
-    observable = predicted != labels.NOT_OBSERVABLE
-    detected_faulty = faulty & called
-    judged = observable.any(axis=1)
-    return {
-        "joint_observed": float(np.mean(predicted[observable] == Y[observable]))
-        if observable.any() else float("nan"),
-        "exact_observed": float(np.mean(np.all((predicted == Y) | ~observable,
-                                               axis=1)[judged])) if judged.any()
-        else float("nan"),
-        "stage1": float(np.mean(np.all(called == faulty, axis=1))),
-        "stage2": float(np.mean(predicted[detected_faulty] == Y[detected_faulty]))
-        if detected_faulty.any() else float("nan"),
-        "joint": float(np.mean(predicted == Y)),
-        "exact_match": float(np.mean(np.all(predicted == Y, axis=1))),
-        "false_alarm_rate": float(np.mean(called[~faulty])) if (~faulty).any() else float("nan"),
-        "detection_rate": float(np.mean(called[faulty])) if faulty.any() else float("nan"),
-        "not_observable": float(np.mean(~observable)),
-    }
 
 
 def _logistic(C: float):

@@ -6,7 +6,7 @@ profile (``make_baseline("profile")``). Stage 2 (the
 fault type of one joint; windows of its channel): the paper's DCNN on CWT scalograms, its
 two-layer 1-D CNN, the same shallow baselines, and the envelope-spectrum baseline it did not
 try. In both stages the ``Memoriser`` learns nothing but training samples: its score is what
-overlapping windows alone buy (:mod:`~gluondiag.experiments.leakage`). The recurrent nets
+overlapping windows alone buy (:mod:`~gluondiag.leakage`). The recurrent nets
 and the 1-D CNN read the envelope front end of :func:`~gluondiag.pipeline.make_locator` (see
 there); the paper fed them normalised raw samples.
 
@@ -26,15 +26,15 @@ from __future__ import annotations
 
 from sklearn.pipeline import Pipeline
 
-from .. import channels as layouts
-from ..bearing import RESONANCE_BAND_HZ
-from ..features import SelectChannels
-from ..nets import CNN1DClassifier, DCNNClassifier, LSTMClassifier, RNNClassifier
-from ..pipeline import impact_band, make_baseline, make_locator, make_typer
+from . import channels as layouts
+from .bearing import RESONANCE_BAND_HZ
+from .features import SelectChannels
+from .nets import CNN1DClassifier, DCNNClassifier, LSTMClassifier, RNNClassifier
+from .pipeline import impact_band, make_baseline, make_locator, make_typer
 
 BUDGETS = ("tiny", "small", "paper")
 MEMORISER = "Memoriser"
-"""The leakage probe (:class:`~gluondiag.experiments.leakage.SampleMemoriser`), in both stages."""
+"""The leakage probe (:class:`~gluondiag.leakage.SampleMemoriser`), in both stages."""
 STAGE1_MODELS = ("LSTM", "RNN", "BPNN", "SVM", "NBC", "Profile", MEMORISER)
 STAGE2_MODELS = ("DCNN", "CNN", "BPNN", "SVM", "NBC", "Envelope", MEMORISER)
 _TINY_EPOCHS = 2
@@ -186,7 +186,7 @@ def make_two_stage(*, fs: float, n_steps: int | None = None, budget: str = "smal
     angles (see ``gluondiag reproduce``). With a ``channels`` layout both stages read its
     accelerometers.
     """
-    from ..pipeline import TwoStageDiagnoser
+    from .pipeline import TwoStageDiagnoser
 
     return TwoStageDiagnoser(
         locator=make_model(1, locator, fs=fs, n_steps=n_steps, budget=budget, seed=seed),
@@ -210,7 +210,7 @@ def make_diagnoser(*, fs: float, channels=None, false_alarm_rate: float = 0.01, 
     Others: the paper's pair, :func:`make_two_stage` (``two_stage`` are its arguments).
     """
     if reads_angles(fs, channels):
-        from ..pipeline import JointDiagnoser
+        from .pipeline import JointDiagnoser
 
         return JointDiagnoser(fs=fs, channels=tuple(channels), false_alarm_rate=false_alarm_rate)
     return make_two_stage(fs=fs, channels=channels, **two_stage)
