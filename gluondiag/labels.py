@@ -46,7 +46,7 @@ class Excitation(str, Enum):
 
     ``OF``: the outer-race impact train P_o Σδ(t − k/f_o) (Eq. 13). ``IF_C1`` and ``IF_C2``: the
     inner-race impact train P_i Σδ(t − k/f_i) times cos θ_shaft and sin θ_shaft, whose sum seen
-    along one housing axis gives the |cos(2π f_r t)| modulation of Eq. 15.
+    along one housing axis gives the ``|cos(2π f_r t)|`` modulation of Eq. 15.
     """
 
     OF = "OF"

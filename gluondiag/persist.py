@@ -109,6 +109,7 @@ def save(estimator, path, *, metadata=None) -> dict:
         If ``metadata`` is not a JSON-serialisable dict.
     TypeError
         If the estimator cannot be pickled (it holds a lambda, an open file, ...).
+
     Examples
     --------
     >>> import tempfile, pathlib

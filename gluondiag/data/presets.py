@@ -8,15 +8,15 @@ testing.
 
 Presets (paper Tables 3 and 6):
 
-===========  =====================================  ========================  ==========
-preset       labels                                 fault types               channels
-===========  =====================================  ========================  ==========
-``sf``       Norm, SF1-SF6                          JF1-JF5 drawn per joint   acc[1..6]
-``mf``       Norm, MF1-MF6                          JF1-JF5 drawn per joint   acc[1..6]
-``all``      Norm, SF1-SF6, MF1-MF6 (all of Table 3) JF1-JF5 drawn per joint  acc[1..6]
-``jf-sf``    JF0-JF5 at joint 2                     the label                 acc[2]
-``jf-mf``    JF0-JF5 at joint 2, joint 3 faulty     the label; JF1-JF5 at 3   acc[2]
-===========  =====================================  ========================  ==========
+===========  =======================================  ========================  ==========
+preset       labels                                   fault types               channels
+===========  =======================================  ========================  ==========
+``sf``       Norm, SF1-SF6                            JF1-JF5 drawn per joint   acc[1..6]
+``mf``       Norm, MF1-MF6                            JF1-JF5 drawn per joint   acc[1..6]
+``all``      Norm, SF1-SF6, MF1-MF6 (all of Table 3)  JF1-JF5 drawn per joint   acc[1..6]
+``jf-sf``    JF0-JF5 at joint 2                       the label                 acc[2]
+``jf-mf``    JF0-JF5 at joint 2, joint 3 faulty       the label; JF1-JF5 at 3   acc[2]
+===========  =======================================  ========================  ==========
 
 Scales, (train, test) windows per label: ``tiny`` (2, 1); ``small`` (100, 20) for stage 1 and
 (50, 20) for stage 2; ``paper`` (1000, 200) and (500, 100), the paper's sizes per motion. A run

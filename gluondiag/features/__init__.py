@@ -1,7 +1,7 @@
 """scikit-learn transformers for vibration windows shaped (n_windows, n_steps, n_channels).
 
 - :class:`WaveletPacketEnergy`: wavelet-packet band energies and energy entropy per channel.
-- :class:`CWTScalogram`: |CWT| images of one channel, (n, 1 or 3, H, W) float32.
+- :class:`CWTScalogram`: ``|CWT|`` images of one channel, (n, 1 or 3, H, W) float32.
 - :class:`EnvelopeDemodulator`: band-pass, Hilbert envelope, decimation; and
   :func:`squared_envelope_spectrum` for spectra that show BPFO/BPFI peaks.
 - :class:`EnvelopeSpectrumFeatures`: squared-envelope-spectrum band levels.

@@ -59,7 +59,7 @@ class EnvelopeSpectrumFeatures(WindowTransformer):
     Notes
     -----
     ``X`` is (n_windows, n_steps, n_channels); a 2-D (n_windows, n_steps) array is read as
-    one channel. ``transform`` returns (n_windows, n_features_out_) float64, channel by
+    one channel. ``transform`` returns ``(n_windows, n_features_out_)`` float64, channel by
     channel, in dB: ``10 log10`` of the band value (values below 1e-30 count as 1e-30). The
     lowest bands of a log grid are narrower than the spectrum's resolution ``fs / n_steps``;
     they are widened to one bin each, so they are log-spaced only above that.
@@ -136,7 +136,7 @@ class EnvelopeSpectrumFeatures(WindowTransformer):
 
         Returns
         -------
-        features : ndarray of shape (n_windows, n_features_out_), float64
+        features : ndarray of shape ``(n_windows, n_features_out_)``, float64
             Levels [dB], channel by channel (see ``get_feature_names_out``).
         """
         check_is_fitted(self)
@@ -158,7 +158,7 @@ class EnvelopeSpectrumFeatures(WindowTransformer):
 
         Returns
         -------
-        feature_names_out : ndarray of str objects, shape (n_features_out_,)
+        feature_names_out : ndarray of str objects, shape ``(n_features_out_,)``
         """
         check_is_fitted(self)
         if input_features is not None and len(input_features) != self.n_features_in_:

@@ -449,8 +449,8 @@ class OrderTrackingFeatures(WindowTransformer):
 
     Notes
     -----
-    ``transform`` returns (n_windows, 6 * n_joint_features_) float64, joint by joint;
-    :meth:`joint_features` the same as (n_windows, 6, n_joint_features_).
+    ``transform`` returns ``(n_windows, 6 * n_joint_features_)`` float64, joint by joint;
+    :meth:`joint_features` the same as ``(n_windows, 6, n_joint_features_)``.
 
     Examples
     --------
@@ -538,12 +538,12 @@ class OrderTrackingFeatures(WindowTransformer):
 
         Returns
         -------
-        features : ndarray of shape (n_windows, 6 * n_joint_features_), float64
+        features : ndarray of shape ``(n_windows, 6 * n_joint_features_)``, float64
         """
         return self.joint_features(X).reshape(len(X), -1)
 
     def joint_features(self, X, progress: bool = False) -> np.ndarray:
-        """The features as (n_windows, 6, n_joint_features_) float64.
+        """The features as ``(n_windows, 6, n_joint_features_)`` float64.
 
         ``progress`` shows a bar of the windows done (worth it from a few hundred windows: a
         10 s window at 10 kHz takes about 0.1 s).

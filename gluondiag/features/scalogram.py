@@ -22,7 +22,7 @@ NORMALIZE_OPTIONS = ("per_image", "global")
 
 
 class CWTScalogram(WindowTransformer):
-    """Scalogram images: |continuous wavelet transform| of one channel, resized and scaled.
+    """Scalogram images: the modulus of the continuous wavelet transform of one channel, resized and scaled.
 
     For each window, one channel goes through the CWT (computed as one FFT filter bank over
     the batch, equal to ``pywt.cwt``), its magnitude is resized to ``image_size`` (area
@@ -68,7 +68,7 @@ class CWTScalogram(WindowTransformer):
     frequencies_ : ndarray of shape (n_scales,)
         Centre frequency of each scale: Hz with ``fs``, else cycles per sample.
     image_max_ : float
-        With ``normalize="global"``: the largest resized |CWT| value over the training windows.
+        With ``normalize="global"``: the largest resized ``|CWT|`` value over the training windows.
 
     Notes
     -----
@@ -123,7 +123,7 @@ class CWTScalogram(WindowTransformer):
         ----------
         X : array-like of shape (n_windows, n_steps, n_channels) or (n_windows, n_steps)
             Training windows (only their shape is used, and with ``normalize="global"`` their
-            largest |CWT| value).
+            largest ``|CWT|`` value).
         y : None
             Ignored.
 
@@ -197,7 +197,7 @@ class CWTScalogram(WindowTransformer):
         return np.atleast_1d(pywt.frequency2scale(wavelet, np.geomspace(f_hi, f_lo, n_scales)))
 
     def _resized_batches(self, X: np.ndarray):
-        """Yield the resized |CWT| of the imaged channel, (batch, height, width) float32."""
+        """Yield the resized ``|CWT|`` of the imaged channel, (batch, height, width) float32."""
         batch_size = max(1, BATCH_VALUES // self._bank.spectra.size)
         for start in range(0, len(X), batch_size):
             signals = X[start : start + batch_size, :, self.channel].astype(np.float32)

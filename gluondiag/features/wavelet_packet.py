@@ -48,7 +48,7 @@ class WaveletPacketEnergy(WindowTransformer):
     Notes
     -----
     ``X`` is (n_windows, n_steps, n_channels); a 2-D (n_windows, n_steps) array is read as one
-    channel. The output is (n_windows, n_features_out_) float64, channel by channel:
+    channel. The output is ``(n_windows, n_features_out_)`` float64, channel by channel:
     ``E_0 … E_{K-1}`` then, with entropy, ``-p_0 log p_0 … -p_{K-1} log p_{K-1}, H``
     (see ``get_feature_names_out``). A window of zero energy has zero entropy terms.
 
@@ -115,7 +115,7 @@ class WaveletPacketEnergy(WindowTransformer):
 
         Returns
         -------
-        features : ndarray of shape (n_windows, n_features_out_), float64
+        features : ndarray of shape ``(n_windows, n_features_out_)``, float64
         """
         check_is_fitted(self)
         X = self._validate_windows(X, reset=False)
@@ -143,7 +143,7 @@ class WaveletPacketEnergy(WindowTransformer):
 
         Returns
         -------
-        feature_names_out : ndarray of str objects, shape (n_features_out_,)
+        feature_names_out : ndarray of str objects, shape ``(n_features_out_,)``
         """
         check_is_fitted(self)
         if input_features is not None and len(input_features) != self.n_features_in_:

@@ -228,7 +228,7 @@ class Motion:
         return Trajectory(t, *self.evaluate(t))
 
     def peak_rates(self) -> tuple[np.ndarray, np.ndarray]:
-        """Exact peak |q̇| [rad/s] and |q̈| [rad/s²] per joint over the motion."""
+        """Exact peak ``|q̇|`` [rad/s] and ``|q̈|`` [rad/s²] per joint over the motion."""
         n = len(self.home)
         speed, accel = np.zeros(n), np.zeros(n)
         for j in range(n):

@@ -1,0 +1,58 @@
+"""Sphinx configuration: the user guide (MyST Markdown) and the API reference generated from
+the numpydoc docstrings. Build: ``python -m sphinx -W docs docs/_build``."""
+
+from importlib.metadata import version as _version
+from pathlib import Path
+
+project = "gluondiag"
+release = _version("gluondiag")
+extensions = ["sphinx.ext.autodoc", "sphinx.ext.autosummary", "numpydoc", "myst_parser"]
+source_suffix = {".md": "markdown", ".rst": "restructuredtext"}
+exclude_patterns = ["_build"]
+templates_path = ["_templates"]
+autosummary_generate = True
+autodoc_member_order = "bysource"
+numpydoc_show_class_members = False
+myst_heading_anchors = 3
+html_theme = "alabaster"
+
+
+def _skip_metadata_requests(app, what, name, obj, skip, options):
+    """scikit-learn's generated ``set_*_request`` methods document its metadata routing, not
+    ours (their docstrings refer to its own documentation)."""
+    return True if name.startswith("set_") and name.endswith("_request") else skip
+
+
+def _public_names():
+    """(module, name) of every public class and function defined in a public gluondiag module."""
+    import importlib
+    import pkgutil
+
+    import gluondiag
+
+    for info in pkgutil.walk_packages(gluondiag.__path__, "gluondiag."):
+        if any(part.startswith("_") for part in info.name.split(".")):
+            continue  # private modules (and __main__, whose import runs the command line)
+        module = importlib.import_module(info.name)
+        for name, obj in vars(module).items():
+            if not name.startswith("_") and getattr(obj, "__module__", None) == info.name \
+                    and callable(obj):
+                yield info.name, name
+
+
+def _check_every_public_name(app, exception):
+    """Warn (an error under ``-W``) of a public class or function the reference lacks."""
+    if exception is not None or app.builder.name != "html":
+        return
+    from sphinx.util import logging
+
+    out = Path(app.outdir) / "generated"
+    for module, name in _public_names():
+        page = out / f"{module}.html"
+        if not page.is_file() or f'id="{module}.{name}"' not in page.read_text():
+            logging.getLogger(__name__).warning(f"{module}.{name} is not in the API reference")
+
+
+def setup(app):
+    app.connect("autodoc-skip-member", _skip_metadata_requests)
+    app.connect("build-finished", _check_every_public_name)
