@@ -31,6 +31,7 @@ from .bearing import RESONANCE_BAND_HZ
 from .features import SelectChannels
 from .nets import CNN1DClassifier, DCNNClassifier, LSTMClassifier, RNNClassifier
 from .pipeline import impact_band, make_baseline, make_locator, make_typer
+from .pipeline.joint_diagnoser import DEFAULT_FALSE_ALARM_RATE
 
 BUDGETS = ("tiny", "small", "paper")
 MEMORISER = "Memoriser"
@@ -202,7 +203,8 @@ def reads_angles(fs: float, channels) -> bool:
         RESONANCE_BAND_HZ[1] < fs / 2
 
 
-def make_diagnoser(*, fs: float, channels=None, false_alarm_rate: float = 0.01, **two_stage):
+def make_diagnoser(*, fs: float, channels=None, false_alarm_rate: float = DEFAULT_FALSE_ALARM_RATE,
+                   **two_stage):
     """The default per-joint diagnoser of windows of rate ``fs`` in layout ``channels``.
 
     Windows that carry the joint angles at a rate that resolves the resonance band: the

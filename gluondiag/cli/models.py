@@ -6,6 +6,7 @@ import json
 import time
 from pathlib import Path
 
+from ..bearing import DEFAULT_DEFECT_WIDTH_M
 from .common import EXIT_OK, add_program_options, program_name, run_program
 
 TWO_STAGE = "two-stage"
@@ -86,8 +87,8 @@ def _new_model(args, meta: dict):
     if args.false_alarm is not None and name != JOINT:
         raise ValueError(f"--false-alarm applies to the {JOINT} model only, not {name}")
     if name == JOINT:
-        return name, catalogue.make_diagnoser(fs=meta["fs"], channels=channels,
-                                        false_alarm_rate=args.false_alarm or 0.01), \
+        rate = {} if args.false_alarm is None else {"false_alarm_rate": args.false_alarm}
+        return name, catalogue.make_diagnoser(fs=meta["fs"], channels=channels, **rate), \
             "fault_codes"
     settings = dict(fs=meta["fs"], n_steps=meta["window"], budget=args.budget, seed=args.seed,
                     channels=channels)
@@ -370,7 +371,7 @@ def _simulated(args, spec):
         motion=run_program(args), speed_override=args.speed_override,
         payload_kg=args.payload, faults=args.fault,
         duration=default_s - 1.0 / spec.fs if args.duration is None else args.duration,
-        defect_width=0.5e-3 if args.width is None else args.width,
+        defect_width=DEFAULT_DEFECT_WIDTH_M if args.width is None else args.width,
         noise_std=0.02 if args.noise is None else args.noise,
         seed=0 if args.seed is None else args.seed,
         **({"fs": spec.fs} if sampling is None else sampling.simulation_settings()))
@@ -463,7 +464,8 @@ def register(commands) -> None:
     diagnose.add_argument("--seed", type=int, help="seed of the simulated run (default 0)")
     diagnose.add_argument("--noise", type=float,
                           help="accelerometer noise rms [m/s²] (default 0.02)")
-    diagnose.add_argument("--width", type=float, help="defect width [m] (default 0.5e-3)")
+    diagnose.add_argument("--width", type=float,
+                          help=f"defect width [m] (default {DEFAULT_DEFECT_WIDTH_M})")
     diagnose.add_argument("--stride", type=int,
                           help="window start-to-start distance [samples at the model's rate] "
                           "(default: one window for a model that combines evidence, else a "

@@ -7,6 +7,7 @@ import sys
 
 import numpy as np
 
+from ..bearing import DEFAULT_DEFECT_WIDTH_M
 from .common import EXIT_OK, add_program_options, program_name, run_program
 
 DEFAULT_FS_HZ = 10_000.0
@@ -96,8 +97,8 @@ def register(commands) -> None:
                         "OFY, IF+OF, OF+OF or JF0-JF5; default Norm)")
     parser.add_argument("--fault-at", type=float, default=None, metavar="SECONDS",
                         help="simulated time at which the faults appear (default: from the start)")
-    parser.add_argument("--width", type=float, default=0.5e-3,
-                        help="defect width [m] (default 0.0005)")
+    parser.add_argument("--width", type=float, default=DEFAULT_DEFECT_WIDTH_M,
+                        help=f"defect width [m] (default {DEFAULT_DEFECT_WIDTH_M})")
     parser.add_argument("--duration", type=float, default=10.0,
                         help="simulated time [s] (default 10, one cycle)")
     parser.add_argument("--hop", type=float, default=0.25,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from ..bearing import DEFAULT_DEFECT_WIDTH_M
 from .common import EXIT_OK, add_program_options, run_program
 
 
@@ -82,7 +83,8 @@ def register(commands) -> None:
     sim.add_argument("--fault", default="Norm",
                      help="faults per joint, e.g. 3=IF or 2=OFY,3=JF4 (types: Norm, IF, OFZ, OFY, "
                      "IF+OF, OF+OF or JF0-JF5)")
-    sim.add_argument("--width", type=float, default=0.5e-3, help="defect width [m]")
+    sim.add_argument("--width", type=float, default=DEFAULT_DEFECT_WIDTH_M,
+                     help=f"defect width [m] (default {DEFAULT_DEFECT_WIDTH_M})")
     sim.add_argument("--duration", type=float, default=None, help="simulated time [s]")
     sim.add_argument("--cycles", type=int, default=1,
                      help="cycles of the program (without --duration)")

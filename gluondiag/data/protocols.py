@@ -17,6 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .. import labels
+from ..bearing import DEFAULT_DEFECT_WIDTH_M
 
 PROTOCOLS = ("ours", "paper")
 DEFAULT_PROTOCOL = PROTOCOLS[0]
@@ -38,7 +39,7 @@ class PaperConditions:
         Shared fraction of consecutive windows; the stride is ``window * (1 - overlap)``.
     """
 
-    defect_width_m: float = 0.5e-3
+    defect_width_m: float = DEFAULT_DEFECT_WIDTH_M
     fault_type: int = labels.fault_code("JF1")
     noise_std: float = 0.02
     overlap: float = 0.99

@@ -27,6 +27,10 @@ DEFAULT_CYCLE_CORRELATION = 0.25
 MIN_CORRELATION_SLOTS = 20  # (run, joint) slots with two windows apart to measure it
 
 
+DEFAULT_FALSE_ALARM_RATE = 0.01
+"""The share of healthy joints a diagnoser may call faulty, unless told otherwise."""
+
+
 class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
     """Bearing diagnosis of each joint from its accelerometer and its encoder angle.
 
@@ -182,9 +186,9 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
     >>> folder.cleanup()
     """
 
-    def __init__(self, fs, *, channels=layouts.WITH_ANGLES, false_alarm_rate=0.01,
-                 false_alarm_confidence=0.9, min_revolutions=5.0, max_windows=12,
-                 cycle_correlation="auto",
+    def __init__(self, fs, *, channels=layouts.WITH_ANGLES,
+                 false_alarm_rate=DEFAULT_FALSE_ALARM_RATE, false_alarm_confidence=0.9,
+                 min_revolutions=5.0, max_windows=12, cycle_correlation="auto",
                  width_coverage=0.9, C=1.0, cv=5, features=None, random_state=0,
                  n_jobs=None, verbose=0):
         self.fs = fs

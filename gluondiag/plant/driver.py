@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import labels
+from ..bearing import DEFAULT_DEFECT_WIDTH_M
 from ..robot import GLUON_6L3, Trajectory, actuator_torque
 from ..robot.compiled import cache_dir
 from ..robot.motions import MOTIONS, Motion
@@ -81,7 +82,7 @@ class Scenario:
     speed_override: float = 1.0
     payload_kg: float = 0.0
     faults: tuple | str = (0,) * N_JOINTS
-    defect_width: float | tuple = 0.5e-3
+    defect_width: float | tuple = DEFAULT_DEFECT_WIDTH_M
     fault_onset: float | tuple = 0.0
     noise_std: float = 0.02
     seed: int = 0
