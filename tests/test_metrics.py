@@ -3,7 +3,7 @@
 import numpy as np
 
 from gluondiag import labels
-from gluondiag.metrics import interval_scores, joint_scores, width_error_mm
+from gluondiag.metrics import finite_or_none, interval_scores, joint_scores, width_error_mm
 
 NO = labels.NOT_OBSERVABLE
 
@@ -32,3 +32,8 @@ def test_width_error_is_over_the_detected_faults_only():
     detected = np.array([[True, False], [False, False]])
     assert np.isclose(width_error_mm(estimate, truth, detected), 0.1)
     assert np.isnan(width_error_mm(estimate, truth, np.zeros_like(detected)))
+
+
+def test_an_undefined_score_is_saved_as_none():
+    assert [finite_or_none(v) for v in (0.25, np.float64(1.0), np.nan, np.inf, None)] == [
+        0.25, 1.0, None, None, None]

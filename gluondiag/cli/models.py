@@ -196,7 +196,7 @@ def _two_stage_results(estimator, part) -> dict:
     import numpy as np
 
     from .. import labels
-    from ..metrics import interval_scores, joint_scores, width_error_mm
+    from ..metrics import finite_or_none, interval_scores, joint_scores, width_error_mm
 
     predicted = estimator.predict(part.X)
     scores = joint_scores(predicted, part.y)
@@ -230,7 +230,7 @@ def _two_stage_results(estimator, part) -> dict:
     if hasattr(estimator, "predict_width") and getattr(estimator, "sizer_", None) is not None:
         width, _ = estimator.predict_width(part.X)
         error = width_error_mm(width, part.defect_width, (predicted > 0) & (part.y > 0))
-        results["width_mae_mm"] = None if np.isnan(error) else error
+        results["width_mae_mm"] = finite_or_none(error)
         lines.append("defect width: no detected fault" if np.isnan(error) else
                      f"defect width: mean absolute error {error:.3f} mm on the detected faults")
     curves = _curves(predicted, part)

@@ -27,7 +27,7 @@ from ..data import make_dataset
 from ..data.presets import get_sampling
 from ..data.programs import PAYLOAD_RANGE_KG, PROGRAM_SEEDS, SPEED_OVERRIDE_RANGE
 from ..data.scenarios import FMU_SEED_PERIOD
-from ..metrics import detection_curves, joint_scores
+from ..metrics import detection_curves, finite_or_none, joint_scores, width_error_mm
 from ..robot import GLUON_6L3, random_program
 from . import DEMO_SCALES, figures
 
@@ -180,8 +180,6 @@ def _scores(diagnoser, predicted, test) -> dict:
 
     scores = joint_scores(predicted, test.y)
     width, _ = diagnoser.predict_width(test.X)
-    found = (predicted > 0) & (test.y > 0)
-    error = 1e3 * np.abs(width[found] - test.defect_width[found])
     # a joint that did not turn enough in its window is not observable by any method: the
     # accuracies are over the observable joints, and their share is given beside them
     named = {"per_joint_accuracy": scores["joint_observed"],
@@ -189,10 +187,10 @@ def _scores(diagnoser, predicted, test) -> dict:
              "false_alarm_rate": scores["false_alarm_rate"],
              "detection_rate": scores["detection_rate"], "type_right": scores["stage2"],
              "not_observable": scores["not_observable"],
-             "width_mae_mm": float(error.mean()) if error.size else None}
+             "width_mae_mm": width_error_mm(width, test.defect_width,
+                                            (predicted > 0) & (test.y > 0))}
     # undefined (no healthy or no detected faulty joint): None, saved as null
-    return {name: None if value is None or np.isnan(value) else value
-            for name, value in named.items()}
+    return {name: finite_or_none(value) for name, value in named.items()}
 
 
 def _scores_text(scores: dict) -> str:

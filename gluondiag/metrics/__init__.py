@@ -1,8 +1,8 @@
 """Metrics of diagnoses: per-joint scores with their spread over runs, detection curves."""
 
 from .detection import DetectionCurve, detection_curve, detection_curves
-from .scores import (INTERVAL, JOINT_SCORES, format_interval_scores, interval_scores,
-                     joint_scores, width_error_mm)
+from .scores import (INTERVAL, JOINT_SCORES, finite_or_none, format_interval_scores,
+                     interval_scores, joint_scores, width_error_mm)
 
 __all__ = ["DetectionCurve", "INTERVAL", "JOINT_SCORES", "detection_curve", "detection_curves",
-           "format_interval_scores", "interval_scores", "joint_scores", "width_error_mm"]
+           "finite_or_none", "format_interval_scores", "interval_scores", "joint_scores", "width_error_mm"]

@@ -78,6 +78,11 @@ def format_interval_scores(scores: dict) -> str:
                      f"{scores[key]['interval'][1]:.3f}]" for key, label in names.items())
 
 
+def finite_or_none(value):
+    """A score as JSON takes it: None where it is undefined (None, NaN or infinite)."""
+    return None if value is None or not np.isfinite(value) else float(value)
+
+
 def width_error_mm(estimate_m, truth_m, detected) -> float:
     """Mean absolute defect-width error [mm] over the ``detected`` faulty slots (NaN if none)."""
     detected = np.asarray(detected, dtype=bool)

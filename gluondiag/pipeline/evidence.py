@@ -18,6 +18,7 @@ import numpy as np
 from scipy import stats
 
 from .. import labels
+from ..metrics.scores import finite_or_none
 
 MONTE_CARLO_DRAWS = 20_000
 
@@ -320,8 +321,7 @@ class JointVerdict:
     def as_dict(self) -> dict:
         """JSON-ready per-joint lists (NaN as None)."""
         def clean(values):
-            return [None if isinstance(v, float) and not np.isfinite(v) else v
-                    for v in np.asarray(values, dtype=object).tolist()]
+            return [finite_or_none(v) for v in np.asarray(values, dtype=float).tolist()]
 
         return {"codes": self.codes.tolist(), "names": self.names,
                 "p_faulty": clean(self.p_faulty.astype(float)),
