@@ -4,6 +4,22 @@ import pytest
 from gluondiag.robot import GLUON_6L3
 
 N_RANDOM_STATES = 500
+COMMITTED_FMU_HASH = pytest.StashKey[object]()
+
+
+def pytest_configure(config):
+    from gluondiag.plant.build import built_hash, default_paths
+
+    fmu_path = default_paths()[2]
+    config.stash[COMMITTED_FMU_HASH] = built_hash(fmu_path) if fmu_path.is_file() else None
+
+
+@pytest.fixture(scope="session")
+def committed_fmu_hash(pytestconfig):
+    """The source hash recorded in the committed FMU as the session began: the demo rebuilds a
+    stale FMU in place (``ensure_fmu``), which must not hide from the staleness test that the
+    committed one was stale."""
+    return pytestconfig.stash[COMMITTED_FMU_HASH]
 
 
 @pytest.fixture(scope="session")

@@ -24,11 +24,11 @@ def fmpy_cli(*args, cwd=None):
                           capture_output=True, text=True, timeout=300)
 
 
-def test_committed_fmu_is_built_from_the_current_sources():
+def test_committed_fmu_is_built_from_the_current_sources(committed_fmu_hash):
     package = MODELICA_DIR / "GluonRobot"
     for name, make in modelica_data.GENERATED.items():
         assert (package / name).read_text() == make(), f"{name} is stale: run gluondiag build-fmu"
-    assert build.built_hash(FMU_PATH) == build.source_hash(MODELICA_DIR, FMU_DIR), (
+    assert committed_fmu_hash == build.source_hash(MODELICA_DIR, FMU_DIR), (
         "fmu/fault_robot.fmu is stale with respect to modelica/ and its generator: "
         "run `gluondiag build-fmu`")
 
