@@ -33,7 +33,7 @@ BAND_HZ = (2000.0, 5000.0)
 SEGMENT_S = 1.0
 LINE_TOLERANCE = 0.01
 FLOOR_HALFWIDTH_HZ = 10.0
-LINES = {"outer race": lambda fr: bearing.bpfo(fr), "inner race": lambda fr: bearing.bpfi(fr),
+LINES = {"outer race": bearing.bpfo, "inner race": bearing.bpfi,
          "ball": lambda fr: 2 * bearing.bsf(fr)}
 
 

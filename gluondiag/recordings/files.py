@@ -67,7 +67,7 @@ def read_recording(path, *, fs: float | None = None, rpm: float | None = None,
                              f"{' and '.join(speeds)}")
     if suffix == ".mat":
         recording = read_cwru(path, fs=fs)
-        if rpm is None and not speeds:
+        if not speeds:
             return _kept(recording, channels)
         raise RecordingError(f"{path}: a CWRU file carries its own speed (RPM); "
                              "give no rpm, tachometer or angle")

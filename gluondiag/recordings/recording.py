@@ -41,23 +41,24 @@ class Recording:
     source: str = ""
 
     def __post_init__(self):
+        name = self.source or "recording"
         signals = np.asarray(self.signals, dtype=float)
         if signals.ndim != 2 or signals.shape[1] == 0 or signals.shape[0] < 2:
-            raise RecordingError(f"{self.source or 'recording'}: signals must be (n_samples >= 2, "
+            raise RecordingError(f"{name}: signals must be (n_samples >= 2, "
                                  f"n_channels >= 1), got shape {signals.shape}")
         if len(self.channels) != signals.shape[1]:
-            raise RecordingError(f"{self.source or 'recording'}: {len(self.channels)} channel "
+            raise RecordingError(f"{name}: {len(self.channels)} channel "
                                  f"names for {signals.shape[1]} channels")
         if not np.all(np.isfinite(signals)):
             bad = np.argwhere(~np.isfinite(signals))[0]
-            raise RecordingError(f"{self.source or 'recording'}: channel "
+            raise RecordingError(f"{name}: channel "
                                  f"{self.channels[bad[1]]!r} is not finite at sample {bad[0]}")
         if not (np.isfinite(self.fs) and self.fs > 0):
-            raise RecordingError(f"{self.source or 'recording'}: the sampling rate must be a "
+            raise RecordingError(f"{name}: the sampling rate must be a "
                                  f"positive number of Hz, got {self.fs!r}")
         angle = np.asarray(self.shaft_angle, dtype=float)
         if angle.shape != (signals.shape[0],) or not np.all(np.isfinite(angle)):
-            raise RecordingError(f"{self.source or 'recording'}: the shaft angle must be finite, "
+            raise RecordingError(f"{name}: the shaft angle must be finite, "
                                  f"one value per sample ({signals.shape[0]}), got shape "
                                  f"{angle.shape}")
         object.__setattr__(self, "signals", signals)
