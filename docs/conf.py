@@ -1,20 +1,33 @@
-"""Sphinx configuration: the user guide (MyST Markdown) and the API reference generated from
-the numpydoc docstrings. Build: ``python -m sphinx -W docs docs/_build``."""
+"""Sphinx configuration: the user guide (MyST Markdown), the API reference generated from
+the numpydoc docstrings and the gallery of ``examples/`` (sphinx-gallery, which runs them at a
+tiny scale). Build: ``python -m sphinx -W docs docs/_build``."""
 
+import sys
 from importlib.metadata import version as _version
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).parent))  # _gallery, the examples' arguments
+
 project = "gluondiag"
 release = _version("gluondiag")
-extensions = ["sphinx.ext.autodoc", "sphinx.ext.autosummary", "numpydoc", "myst_parser"]
+extensions = ["sphinx.ext.autodoc", "sphinx.ext.autosummary", "numpydoc", "myst_parser",
+              "sphinx_gallery.gen_gallery"]
 source_suffix = {".md": "markdown", ".rst": "restructuredtext"}
-exclude_patterns = ["_build"]
+exclude_patterns = ["_build", "sg_execution_times.rst"]
 templates_path = ["_templates"]
 autosummary_generate = True
 autodoc_member_order = "bysource"
 numpydoc_show_class_members = False
 myst_heading_anchors = 3
 html_theme = "alabaster"
+sphinx_gallery_conf = {
+    "examples_dirs": "../examples",
+    "gallery_dirs": "gallery",
+    "filename_pattern": r"\.py$",           # run every example, not only plot_*
+    "reset_argv": "_gallery.tiny_arguments",
+    "abort_on_example_error": True,
+    "download_all_examples": False,
+}
 
 
 def _skip_metadata_requests(app, what, name, obj, skip, options):

@@ -1,7 +1,13 @@
-"""Simulate one joint turning at constant speed, healthy and with each race fault, and plot the
-squared envelope spectra of its accelerometer with the bearing's fault frequencies marked.
+"""
+Envelope spectra of a healthy and a faulty joint
+================================================
+
+Simulate one joint turning at constant speed, healthy and with each race fault, and plot the
+squared envelope spectra of its accelerometer with the bearing's fault frequencies marked::
 
     python examples/envelope_spectrum.py --out figures/ [--joint 3 --speed 1.5 --seconds 2]
+
+The gallery runs it for 0.6 s of motion.
 """
 
 import argparse
@@ -23,7 +29,8 @@ POSE = np.deg2rad([0.0, 30.0, -60.0, 0.0, 30.0, 0.0])
 
 
 def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", type=Path, default=Path("figures"))
     parser.add_argument("--joint", type=int, default=3)
     parser.add_argument("--speed", type=float, default=1.5, help="joint speed [rad/s]")

@@ -1,9 +1,14 @@
-"""Plot the two planned motions of the Gluon-6L3 and their feed-forward torques.
+"""
+The two planned motions and their feed-forward torques
+======================================================
+
+Plot the two planned motions of the Gluon-6L3::
 
     python examples/plot_motions.py --out figures/
 
 Writes motion_1.png and motion_2.png: joint angles, speeds, accelerations and the joint-side
 drive torques from CasADi inverse dynamics (what ``gluondiag torques`` writes for the FMU).
+The gallery plots them at 50 Hz.
 """
 
 import argparse
@@ -41,13 +46,13 @@ def plot_motion(motion_id: int, out: Path, fs: float) -> Path:
     fig.suptitle(f"{GLUON_6L3.name}: motion {motion_id} (one 10 s cycle)", y=0.995)
     fig.tight_layout()
     path = out / f"motion_{motion_id}.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    fig.savefig(path, dpi=110)  # left open: the docs' gallery shows it
     return path
 
 
 def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", type=Path, default=Path("figures"))
     parser.add_argument("--fs", type=float, default=200.0, help="sample rate of the plot [Hz]")
     args = parser.parse_args(argv)

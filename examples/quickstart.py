@@ -1,7 +1,14 @@
-"""The README's Python example: simulate a dataset, fit the per-joint diagnoser, save it as an
-artifact, load it back and diagnose held-out runs.
+"""
+Quick start: fit, save, load and diagnose
+=========================================
+
+The README's Python example: simulate a dataset, fit the per-joint diagnoser, save it as an
+artifact, load it back and diagnose held-out runs::
 
     python examples/quickstart.py [--scale small --out quickstart/ --jobs 2]
+
+The gallery runs it at ``--scale tiny`` (a few runs: its scores say little; ``small`` is the
+README's scale).
 """
 
 import argparse
@@ -15,7 +22,8 @@ from gluondiag.pipeline import JointDiagnoser
 
 
 def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--scale", choices=("tiny", "small"), default="small")
     parser.add_argument("--out", type=Path, default=Path("quickstart"))
     parser.add_argument("--jobs", type=int, default=2)
