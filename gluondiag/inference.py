@@ -21,7 +21,7 @@ from numbers import Integral, Real
 import numpy as np
 
 from . import channels as layouts
-from . import labels, persist
+from . import introspection, labels, persist
 from .data import sliding_windows
 
 UNKNOWN_FAULT = labels.UNKNOWN_FAULT
@@ -109,10 +109,10 @@ def input_spec(model) -> InputSpec:
         fs = described.get("fs") if described.get("fs") is not None else metadata.get("fs")
         channels = described.get("channels") or metadata.get("channels")
     else:
-        n_steps = persist.fitted_attribute(model, "n_features_in_")
-        n_channels = persist.fitted_attribute(model, "n_channels_in_")
-        fs, source = persist.sampling_rate(model), f"the {type(model).__name__}"
-        channels = persist.channel_layout(model)
+        n_steps = introspection.fitted_attribute(model, "n_features_in_")
+        n_channels = introspection.fitted_attribute(model, "n_channels_in_")
+        fs, source = introspection.sampling_rate(model), f"the {type(model).__name__}"
+        channels = introspection.channel_layout(model)
     if not all(isinstance(n, Integral) and not isinstance(n, bool) for n in (n_steps, n_channels)):
         raise ValueError(f"{source} records no window shape (n_features_in_, n_channels_in_): "
                          f"it is not a fitted model of windows (n, n_steps, n_channels)")

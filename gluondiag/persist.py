@@ -47,14 +47,14 @@ import warnings
 import zipfile
 from datetime import datetime, timezone
 from importlib.metadata import PackageNotFoundError, version
-from numbers import Real
 from pathlib import Path
 
 import joblib
-import numpy as np
 from joblib.numpy_pickle import NumpyPickler
 
 import gluondiag
+
+from .introspection import describe
 
 FORMAT = "gluondiag-artifact"
 FORMAT_VERSION = 3
@@ -70,9 +70,6 @@ RECORDED_PACKAGES = ("numpy", "scikit-learn", "torch", "skorch", "joblib")
 CHECKED_PACKAGES = ("gluondiag", "scikit-learn", "torch")
 # mkstemp creates files readable by their owner only; artifacts get the usual file mode.
 ARTIFACT_MODE = 0o644
-# Fitted attributes copied into the manifest where the estimator has them.
-CLASS_ATTRIBUTES = ("classes_", "stage1_classes_", "stage2_classes_")
-SHAPE_ATTRIBUTES = ("n_features_in_", "n_channels_in_")
 
 
 class ArtifactError(ValueError):
@@ -272,7 +269,7 @@ def _manifest(estimator, members: dict[str, bytes], metadata) -> dict:
         "format": FORMAT,
         "format_version": FORMAT_VERSION,
         "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),
-        "estimator": _describe(estimator),
+        "estimator": describe(estimator),
         "versions": _versions(),
         "metadata": metadata or {},
         "payload": {
@@ -358,112 +355,6 @@ def _rebuild_net(cls, state: dict):
     net = cls.__new__(cls)
     net.__dict__.update(state)
     return net
-
-
-def _describe(estimator) -> dict:
-    """Class, classes, input shape and sampling rate of an estimator, as far as it has them."""
-    cls = type(estimator)
-    description = {"class": f"{cls.__module__}.{cls.__qualname__}"}
-    for name in CLASS_ATTRIBUTES + SHAPE_ATTRIBUTES:
-        value = fitted_attribute(estimator, name)
-        if value is not None:
-            description[name] = _jsonable(value)
-    description["fs"] = sampling_rate(estimator)
-    layout = channel_layout(estimator)
-    if layout is not None:
-        description["channels"] = layout
-    if _components(estimator) or _pipeline_steps(estimator):
-        description["outline"] = outline(estimator)
-    return description
-
-
-def outline(estimator, depth: int = 0) -> str:
-    """What an estimator is made of, in one line: a pipeline's steps in order (``a → b``) and a
-    composite's parts (parameters and fitted attributes that are estimators), nested.
-
-    >>> from sklearn.pipeline import make_pipeline
-    >>> from sklearn.preprocessing import StandardScaler
-    >>> from sklearn.svm import SVC
-    >>> outline(make_pipeline(StandardScaler(), SVC()))
-    'Pipeline(standardscaler: StandardScaler → svc: SVC)'
-    """
-    name = type(estimator).__name__
-    if depth > 4:
-        return name
-    steps = _pipeline_steps(estimator)
-    if steps:
-        inner = " → ".join(f"{key}: {outline(step, depth + 1)}" for key, step in steps)
-        return f"{name}({inner})"
-    parts = _components(estimator)
-    if not parts:
-        return name
-    return f"{name}({', '.join(f'{key}={outline(part, depth + 1)}' for key, part in parts)})"
-
-
-def _pipeline_steps(estimator) -> list:
-    steps = getattr(estimator, "steps", None)
-    pairs = isinstance(steps, list) and all(isinstance(s, tuple) and len(s) == 2 for s in steps)
-    if pairs and steps:
-        return steps
-    return []
-
-
-def _components(estimator) -> list:
-    """(name, estimator) of the parameters and fitted attributes that are estimators."""
-    is_estimator = lambda value: hasattr(value, "fit") and not isinstance(value, type)  # noqa: E731
-    try:
-        params = estimator.get_params(deep=False)
-    except (AttributeError, TypeError):
-        return []
-    parts = [(key, value) for key, value in params.items() if is_estimator(value)]
-    fitted = [(key, value) for key, value in vars(estimator).items()
-              if key.endswith("_") and not key.startswith("_") and is_estimator(value)]
-    return parts + fitted
-
-
-def fitted_attribute(estimator, name):
-    """``estimator.name``, else that of a pipeline's first step (where the input is seen)."""
-    try:
-        return getattr(estimator, name)
-    except AttributeError:
-        pass
-    steps = getattr(estimator, "steps", None)
-    return getattr(steps[0][1], name, None) if steps else None
-
-
-def sampling_rate(estimator):
-    """The ``fs`` parameter of the estimator or, failing that, of a nested one (or None)."""
-    try:
-        params = estimator.get_params(deep=True)
-    except (AttributeError, TypeError):
-        return None
-    candidates = [params.get("fs")] + [v for k, v in params.items() if k.endswith("__fs")]
-    return next((float(fs) for fs in candidates if isinstance(fs, Real)), None)
-
-
-def channel_layout(estimator):
-    """The estimator's ``channels`` parameter (the window layout it reads, a list of signal
-    names such as ``acc[1]``, ``q[1]``), or None where it has none."""
-    try:
-        layout = estimator.get_params(deep=False).get("channels")
-    except (AttributeError, TypeError):
-        return None
-    if isinstance(layout, (list, tuple)) and layout and all(isinstance(c, str) for c in layout):
-        return list(layout)
-    return None
-
-
-def _jsonable(value):
-    """``value`` with NumPy arrays and scalars made JSON types; other objects as text."""
-    if isinstance(value, np.ndarray):
-        return [_jsonable(item) for item in value.tolist()]
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(item) for item in value]
-    if value is None or isinstance(value, (bool, int, float, str)):
-        return value
-    return str(value)
 
 
 def _versions() -> dict:

@@ -21,7 +21,8 @@ from gluondiag.experiments import demo as demo_module
 from gluondiag.experiments.demo import run_demo
 from gluondiag.experiments.evaluation import add_noise, count_parameters, fit_and_score
 from gluondiag.experiments.report import Report, markdown_table
-from gluondiag.experiments.reproduce import _Context, reproduce
+from gluondiag.experiments.reproduce import reproduce
+from gluondiag.experiments.run import ReportRun
 from gluondiag.experiments.seed_spread import seed_spread_sections
 from gluondiag.nets import LSTMClassifier
 
@@ -300,7 +301,7 @@ def assert_settings_alone_rows(lines: list, n_seeds: int) -> list:
 
 
 def test_one_model_seed_has_no_spread_section(tmp_path):
-    ctx = _Context(tmp_path, "tiny", 0, 1, False, print, "paper", model_seeds=1)
+    ctx = ReportRun(tmp_path, "tiny", 0, 1, False, print, "paper", model_seeds=1)
     assert seed_spread_sections(ctx, Report(tmp_path, "T"), {}) == []
 
 
@@ -370,7 +371,7 @@ def assert_split_by_run_ladder(out, lines: list) -> None:
 
 def test_a_refit_with_another_model_seed_changes_the_model_seed_only(tmp_path):
     lines = []
-    ctx = _Context(tmp_path, "tiny", 0, 1, False, lines.append, "paper")
+    ctx = ReportRun(tmp_path, "tiny", 0, 1, False, lines.append, "paper")
     name, dataset = ctx.dataset("sf", 1)
     default, refit = ctx.fit(1, "LSTM", name, dataset), ctx.fit(1, "LSTM", name, dataset, seed=7)
     assert default.estimator.named_steps["lstm"].random_state == 0

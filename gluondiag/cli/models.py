@@ -15,7 +15,6 @@ DEFAULT_MODELS = {1: TWO_STAGE, 2: "DCNN"}  # where the windows carry no angles
 SPLITS = ("test", "train", "all")
 OTHER_LABEL = "other"  # a predicted set of faulty joints that no Table 3 label names
 DIAGNOSE_WINDOWS = 6  # consecutive windows of a simulated run (one minute of 10 s windows)
-MOTION_CYCLE_S = 10.0  # the planned motions' period (gluondiag.robot.motions; not imported)
 
 
 # --- train ------------------------------------------------------------------------------------
@@ -356,7 +355,10 @@ def _diagnose(args) -> int:
 
 def _simulated(args, spec):
     """A run of the scenario of ``args`` at the model's rate, and its fault codes."""
+    import numpy as np
+
     from ..data import SAMPLINGS
+    from ..data.programs import program_cycle_s, program_source
     from ..plant import Scenario, simulate
 
     if spec.fs is None:
@@ -366,9 +368,11 @@ def _simulated(args, spec):
     # 2 kHz, point sampled by cut_windows, the sensor noise drawn at 100 Hz).
     sampling = next((s for s in SAMPLINGS.values() if s.fs == spec.fs), None)
     # Six consecutive windows (the evidence a per-joint diagnoser combines), a cycle at least.
-    default_s = max(DIAGNOSE_WINDOWS * spec.n_steps / spec.fs, MOTION_CYCLE_S)
+    program = run_program(args)
+    cycle_s = program_cycle_s(program_source(program).config) / args.speed_override
+    default_s = max(DIAGNOSE_WINDOWS * spec.n_steps / spec.fs, np.nan_to_num(cycle_s))
     scenario = Scenario(
-        motion=run_program(args), speed_override=args.speed_override,
+        motion=program, speed_override=args.speed_override,
         payload_kg=args.payload, faults=args.fault,
         duration=default_s - 1.0 / spec.fs if args.duration is None else args.duration,
         defect_width=DEFAULT_DEFECT_WIDTH_M if args.width is None else args.width,

@@ -225,6 +225,11 @@ class Sampling:
             )
 
     @property
+    def window_s(self) -> float:
+        """Length of a window [s]."""
+        return self.window / self.fs
+
+    @property
     def decimation(self) -> int:
         """Simulated samples per kept sample."""
         return int(round(self.simulation_fs / self.fs))

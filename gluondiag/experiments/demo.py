@@ -37,6 +37,7 @@ HELD_OUT_CYCLES = {"tiny": 1, "small": 6}
 HELD_OUT_SPEED = 0.8  # the new program's speed override
 HELD_OUT_PAYLOAD_KG = 0.3  # and the payload it carries
 SAMPLING = "cycle"
+PLOTTED_S = get_sampling(SAMPLING).window_s  # the plotted runs: one window
 TRAIN_STRIDE = 50_000  # 5 s: windows 10 s apart share no samples and measure the cycles' link
 PRESET = "all"
 
@@ -108,7 +109,7 @@ def run_demo(out="gluondiag-demo", *, scale: str = "small", seed: int = 0,
     for name, faults in (("healthy", "Norm"), ("faulty", HELD_OUT_RUNS["faulty"])):
         signals = simulate(Scenario(motion=program, speed_override=HELD_OUT_SPEED,
                                     payload_kg=HELD_OUT_PAYLOAD_KG,
-                                    duration=2.0 if scale == "tiny" else 10.0, faults=faults,
+                                    duration=2.0 if scale == "tiny" else PLOTTED_S, faults=faults,
                                     seed=seed))
         made.append(plot_signals(out / "figures" / f"signals_{name}.png", signals))
 
@@ -209,7 +210,8 @@ def _held_out_scenario(meta: dict, seed: int, cycles: int, faults: str, program,
     fresh = next(s for s in range(seed + 1, FMU_SEED_PERIOD) if s not in used)
     return Scenario(motion=program, speed_override=HELD_OUT_SPEED,
                     payload_kg=HELD_OUT_PAYLOAD_KG,
-                    duration=cycles * 10.0 - 1.0 / sampling.simulation_fs, faults=faults,
+                    duration=cycles * sampling.window_s - 1.0 / sampling.simulation_fs,
+                    faults=faults,
                     noise_std=0.03, seed=fresh, **sampling.simulation_settings())
 
 

@@ -22,11 +22,11 @@ from joblib import Parallel, delayed
 
 from .. import labels
 from ..data.generate import fmu_digest
+from ..data.presets import SAMPLINGS
 from ..data.programs import Conditions, program_source
 from ..data.scenarios import FMU_SEED_PERIOD, NOISE_STD_RANGE
 from ..progress import progress_bar
 
-WINDOW_S = 10.0  # one window of the cycle sampling: a cycle of the paper's motions
 DETECTION_WIDTHS_M = (0.15e-3, 0.7e-3)
 """Widths of the detection-curve runs: from well below the training range (0.3-0.7 mm)."""
 
@@ -34,7 +34,8 @@ DETECTION_WIDTHS_M = (0.15e-3, 0.7e-3)
 def held_out_scenarios(n_runs_per_label: int, *, motion, cycles: int, seed: int,
                        label_names=labels.ALL_LABELS, width_m=DETECTION_WIDTHS_M,
                        noise_std=NOISE_STD_RANGE, exclude_seeds=(), fs: float = 10_000.0,
-                       speed_override=None, payload_kg=None, cycle_s: float = WINDOW_S):
+                       speed_override=None, payload_kg=None,
+                       cycle_s: float = SAMPLINGS["cycle"].window_s):
     """Scenarios of ``n_runs_per_label`` runs of each label, ``cycles`` windows long.
 
     Each faulty joint draws its type from JF1-JF5 and its width uniformly from ``width_m``;
@@ -49,7 +50,8 @@ def held_out_scenarios(n_runs_per_label: int, *, motion, cycles: int, seed: int,
     motion : int, "random", Motion, Trajectory or path
         The robot program, as for :func:`gluondiag.data.make_dataset`.
     cycles : int
-        Windows of ``cycle_s`` each run lasts (one 10 s cycle of the paper's motions each).
+        Windows of ``cycle_s`` [s] each run lasts (default: the ``cycle`` sampling's window,
+        one cycle of the paper's motions).
 
     Returns
     -------

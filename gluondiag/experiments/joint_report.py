@@ -21,6 +21,8 @@ from . import figures
 from ..metrics import JOINT_SCORES, detection_curves, interval_scores
 from .evaluation import score_diagnoser
 from .held_out import held_out_scenarios, judge_runs, truths, verdicts
+from .report import Report
+from .run import ReportRun
 
 SIX_CYCLE_RUNS = {"tiny": 1, "small": 4, "paper": 10}
 """Fresh six-cycle runs per label and width range."""
@@ -39,7 +41,7 @@ PROGRAM_SCORE_NAMES = {"joint_observed": "per-joint", "exact_observed": "exact m
 PROGRAM_STRIDE = 50_000  # 5 s: a run's windows 10 s apart share no samples
 
 
-def joint_diagnosis_section(ctx, report) -> None:
+def joint_diagnosis_section(ctx: ReportRun, report: Report) -> None:
     """Train and score the per-joint diagnoser; write its tables and figures into ``report``."""
     from ..pipeline import JointDiagnoser
 
@@ -79,7 +81,7 @@ def joint_diagnosis_section(ctx, report) -> None:
     _programs_part(ctx, report, models, datasets)
 
 
-def _programs_part(ctx, report, models, datasets) -> None:
+def _programs_part(ctx: ReportRun, report: Report, models, datasets) -> None:
     """Trained on random programs, tested on held-out programs and on motions 1 and 2, beside
     the per-motion models (each test window alone; scores over the observable joints)."""
     from ..pipeline import JointDiagnoser
@@ -116,7 +118,7 @@ def _source(key) -> str:
     return "random programs" if key == "programs" else f"motion {key}"
 
 
-def _six_cycle_part(ctx, report, model, dataset) -> list:
+def _six_cycle_part(ctx: ReportRun, report: Report, model, dataset) -> list:
     """Fresh runs of several cycles: scores from one cycle and from all, detection curves."""
     cycles = CYCLES[ctx.scale]
     used = {run["seed"] for run in dataset.meta["runs"]}

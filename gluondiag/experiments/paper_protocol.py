@@ -20,7 +20,10 @@ from ..leakage import train_overlap
 from . import figures
 from .evaluation import rate_cell
 from .paper_results import TABLE8_BACKBONES, published_accuracy
+from .report import Report
+from .run import ReportRun
 from .seed_spread import seed_spread_sections, settings_alone_section
+from .stages import stage_section
 
 # The datasets and models the comparisons read: one per stage, motion 1 (under ours, mf and
 # jf-mf are in the report of `gluondiag reproduce --protocol ours`).
@@ -81,9 +84,8 @@ settings alone" refits the LSTM without its two additions.
 """
 
 
-def paper_sections(ctx, report, stage_section, densenet_weights=None) -> list:
-    """The report's sections under the paper's protocol: (title, callable) in order;
-    ``stage_section`` writes the paper's Tables 5 and 9 and Figs. 11 and 12."""
+def paper_sections(ctx: ReportRun, report: Report, densenet_weights=None) -> list:
+    """The report's sections under the paper's protocol: (title, callable) in order."""
     stages = {}
     ctx.budgets.update({model: HEADLINE_BUDGETS[ctx.scale] for model in ("LSTM", "DCNN")})
     return [
@@ -97,7 +99,7 @@ def paper_sections(ctx, report, stage_section, densenet_weights=None) -> list:
     ]
 
 
-def _densenet_section(ctx, report, weights) -> None:
+def _densenet_section(ctx: ReportRun, report: Report, weights) -> None:
     report.heading("Table 8: DenseNet-121 on jf-sf, motion 1, under the paper's protocol")
     name, dataset = ctx.dataset("jf-sf", 1)
     rows, notes = [], []
@@ -127,7 +129,7 @@ def _densenet_section(ctx, report, weights) -> None:
                 + " ".join(notes))
 
 
-def _ours_section(ctx, report, stages) -> dict:
+def _ours_section(ctx: ReportRun, report: Report, stages) -> dict:
     report.heading("The same models under our protocol (split by run, varied conditions)")
     report.text("sf and jf-sf, motion 1, under our protocol (mf and jf-mf are in the report of "
                 "`--protocol ours`): many runs per "
@@ -152,7 +154,7 @@ def _ours_section(ctx, report, stages) -> dict:
     return results
 
 
-def _ablation_section(ctx, report, stages) -> None:
+def _ablation_section(ctx: ReportRun, report: Report, stages) -> None:
     report.heading("What makes the difference: one condition at a time")
     report.text("The models trained under the paper's protocol (motion 1), scored on test "
                 "windows that differ from its own in one respect each: new runs (no shared "
@@ -201,7 +203,8 @@ def _ablation_section(ctx, report, stages) -> None:
         _overlap_figure(ctx, report, stage, preset, models, rows)
 
 
-def _overlap_figure(ctx, report, stage: int, preset: str, models, rows) -> None:
+def _overlap_figure(ctx: ReportRun, report: Report, stage: int, preset: str, models,
+                    rows) -> None:
     """Accuracy against the train-test overlap, over the rows at the paper's conditions."""
     points = sorted((overlap, scores) for _, overlap, scores, same in rows if same)
     path = figures.curves(

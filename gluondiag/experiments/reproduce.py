@@ -10,23 +10,20 @@ add noise.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from .. import catalogue, labels
-from ..data import make_dataset
 from . import PROTOCOLS, REPRODUCE_SCALES, figures
-from .evaluation import Result, add_noise, fit_and_score
+from .evaluation import add_noise
 from .joint_report import joint_diagnosis_section
-from .paper_results import TABLE5_LSTM, TABLE8_BACKBONES, TABLE9_DCNN
+from .paper_results import TABLE8_BACKBONES
 from .report import Report
+from .run import ReportRun
 from .seed_spread import seed_spread_sections
+from .stages import STAGE1_PRESETS, STAGE2_PRESETS, stage_section
 
-MOTIONS = (1, 2)
-STAGE1_PRESETS = ("sf", "mf")
-STAGE2_PRESETS = ("jf-sf", "jf-mf")
 SNR_DB = (30.0, 20.0, 10.0, 5.0, 0.0)
 # Table 8 analogue: DenseNet sizes of the built-in DCNN (torchvision backbones when installed).
 DENSENET_VARIANTS = {
@@ -38,55 +35,6 @@ TORCHVISION_BACKBONES = ("densenet121", "mobilenet_v2", "resnet50")
 SAMPLING_MODELS = {1: ("LSTM", "SVM", "Profile"), 2: ("DCNN", "Envelope")}
 FIG10_FAULTS = {"healthy": "Norm", "fault at joint 2": "2=IF", "fault at joint 3": "3=IF",
                 "fault at joint 4": "4=IF"}
-
-
-@dataclass
-class _Context:
-    out: Path
-    scale: str
-    seed: int
-    n_jobs: int | None
-    progress: bool
-    log: object
-    protocol: str = "ours"
-    model_seeds: int = 1  # fits of each headline net (seeds seed, seed + 1, ...)
-    budgets: dict = field(default_factory=dict)  # model -> training budget, where not the scale
-    timings: dict = field(default_factory=dict)
-    datasets: dict = field(default_factory=dict)
-
-    def dataset(self, preset: str, motion, sampling: str = "paper", *,
-                protocol: str | None = None, tag: str = "", **options):
-        """The dataset, made (or, stored by an earlier call with the same settings, reused by
-        ``make_dataset``) on its first use in this run; under the run's protocol unless
-        ``protocol`` is given. ``options`` go to ``make_dataset``; ``tag`` names them."""
-        protocol = protocol or self.protocol
-        motion_name = f"m{motion}" if isinstance(motion, int) else str(motion)
-        name = (f"{preset}_{motion_name}" + ("" if sampling == "paper" else f"_{sampling}")
-                + ("" if protocol == "ours" else f"_{protocol}") + (f"_{tag}" if tag else ""))
-        if name not in self.datasets:
-            self.log(f"dataset {name} ({self.scale})")
-            start = time.perf_counter()
-            self.datasets[name] = make_dataset(
-                preset, out=self.out / "data" / name, motion=motion, scale=self.scale,
-                seed=options.pop("seed", self.seed), sampling=sampling, n_jobs=self.n_jobs,
-                progress=self.progress, protocol=protocol, **options)
-            self.timings[f"dataset {name}"] = time.perf_counter() - start
-        return name, self.datasets[name]
-
-    def fit(self, stage: int, model: str, name: str, dataset, seed: int | None = None,
-            **params) -> Result:
-        """``model`` fitted on the dataset's training split (the model seed: ``seed``, else
-        the run's) and scored on its test split."""
-        train, test = dataset.train_test()
-        estimator = catalogue.make_model(stage, model, fs=dataset.meta["fs"], n_steps=dataset.X.shape[1],
-                                   budget=self.budgets.get(model, self.scale),
-                                   seed=self.seed if seed is None else seed,
-                                   channels=dataset.channels).set_params(**params)
-        result = fit_and_score(model, name, estimator, train, test, dataset.labels)
-        seeded = "" if seed is None else f" (model seed {seed})"
-        self.log(f"  {model:>9} on {name}{seeded}: test accuracy {result.test_accuracy:.3f} "
-                 f"({result.fit_seconds:.1f} s)")
-        return result
 
 
 def reproduce(out, scale: str = "small", *, protocol: str = "ours", seed: int = 0,
@@ -139,14 +87,14 @@ def reproduce(out, scale: str = "small", *, protocol: str = "ours", seed: int = 
         raise ValueError(f"model_seeds must be a positive integer, got {model_seeds!r}")
     out = Path(out)
     (out / "figures").mkdir(parents=True, exist_ok=True)
-    ctx = _Context(out, scale, seed, n_jobs, progress, log, protocol, model_seeds)
+    ctx = ReportRun(out, scale, seed, n_jobs, progress, log, protocol, model_seeds)
     start = time.perf_counter()
     report = Report(out, f"gluondiag reproduce — scale {scale}, protocol {protocol}")
     if protocol == "paper":
         from .paper_protocol import INTRODUCTION, paper_sections
 
         report.text(INTRODUCTION)
-        sections = paper_sections(ctx, report, _stage_section, densenet_weights)
+        sections = paper_sections(ctx, report, densenet_weights)
     else:
         report.text(_INTRODUCTION)
         sections = _our_sections(ctx, report)
@@ -164,13 +112,13 @@ def reproduce(out, scale: str = "small", *, protocol: str = "ours", seed: int = 
     return path
 
 
-def _our_sections(ctx: _Context, report: Report) -> list:
+def _our_sections(ctx: ReportRun, report: Report) -> list:
     """The report's sections under our protocol: (title, callable) in order."""
     stages = {}
     return [
         ("Fig. 10: signals", lambda: _signals_section(ctx, report)),
-        ("stage 1: Table 5, Fig. 11", lambda: stages.update({1: _stage_section(ctx, report, 1)})),
-        ("stage 2: Table 9, Fig. 12", lambda: stages.update({2: _stage_section(ctx, report, 2)})),
+        ("stage 1: Table 5, Fig. 11", lambda: stages.update({1: stage_section(ctx, report, 1)})),
+        ("stage 2: Table 9, Fig. 12", lambda: stages.update({2: stage_section(ctx, report, 2)})),
         *seed_spread_sections(ctx, report, stages),
         ("Table 8: backbones", lambda: _backbone_section(ctx, report)),
         ("motion transfer", lambda: _cross_motion_section(ctx, report, stages[1], stages[2])),
@@ -200,7 +148,7 @@ Modelica robot exported as an FMU). What differs from the paper:
 """
 
 
-def _signals_section(ctx: _Context, report: Report) -> None:
+def _signals_section(ctx: ReportRun, report: Report) -> None:
     from ..plant import Scenario, simulate
 
     report.heading("Fig. 10 analogue: joint-2 vibration, healthy and faulty")
@@ -217,73 +165,7 @@ def _signals_section(ctx: _Context, report: Report) -> None:
                   "joint 2, 3 or 4 (left: 10 kHz, right: the paper's 100 Hz point samples)")
 
 
-def _stage_section(ctx: _Context, report: Report, stage: int) -> dict:
-    presets, models = ((STAGE1_PRESETS, catalogue.STAGE1_MODELS) if stage == 1
-                       else (STAGE2_PRESETS, catalogue.STAGE2_MODELS))
-    headline, paper_table = ("LSTM", TABLE5_LSTM) if stage == 1 else ("DCNN", TABLE9_DCNN)
-    results = {}
-    for preset in presets:
-        for motion in MOTIONS:
-            name, dataset = ctx.dataset(preset, motion)
-            ctx.log(f"stage {stage}: {name}")
-            results[preset, motion] = {m: ctx.fit(stage, m, name, dataset) for m in models}
-    table_no, fig_no = ("5", "11") if stage == 1 else ("9", "12")
-    report.heading(f"Table {table_no} analogue: {headline} precision, recall and F1 per label")
-    report.text(f"Ours beside the paper's, on the test split at the paper's sampling: "
-                f"precision, recall and F1 per label, then the paper's three.")
-    for preset in presets:
-        rows = []
-        for motion in MOTIONS:
-            result = results[preset, motion][headline]
-            for k, label in enumerate(result.labels):
-                paper = paper_table[preset][motion].get(label)
-                rows.append((f"motion {motion}", label, result.precision[k], result.recall[k],
-                             result.f1[k], *(paper if paper else ("-",) * 3)))
-        report.text(f"**{preset}**")
-        report.table(["motion", "label", "precision", "recall", "F1", "paper P", "paper R",
-                      "paper F1"], rows)
-    for motion in MOTIONS:
-        accuracies = {p.upper(): {m: results[p, motion][m].test_accuracy for m in models}
-                      for p in presets}
-        path = figures.accuracy_bars(
-            ctx.out / "figures" / f"fig{fig_no}_stage{stage}_motion{motion}.png", accuracies,
-            title=f"Stage {stage}, motion {motion}: test accuracy",
-            chance=1.0 / len(results[presets[0], motion][headline].labels))
-        report.figure(path, f"Fig. {fig_no} analogue, motion {motion}: stage-{stage} test accuracy")
-    report.table(["dataset"] + [f"{m} test acc" for m in models] + [f"{headline} train acc"],
-                 [(f"{p} m{mo}", *(results[p, mo][m].test_accuracy for m in models),
-                   results[p, mo][headline].train_accuracy) for p in presets for mo in MOTIONS])
-    if stage == 1:
-        report.text("False alarms: the share of the healthy (Norm) test windows each model "
-                    "calls faulty.")
-        report.table(["dataset"] + [f"{m} false alarms" for m in models],
-                     [(f"{p} m{mo}", *(results[p, mo][m].false_alarm_rate for m in models))
-                      for p in presets for mo in MOTIONS])
-    first = results[presets[0], 1][headline]
-    path = figures.confusion(ctx.out / "figures" / f"confusion_stage{stage}.png", first.confusion,
-                             first.labels, title=f"{headline}, {first.dataset}, test split")
-    report.figure(path, f"Confusion matrix of the {headline} on {first.dataset}")
-    if stage == 2:
-        _scalogram_figure(ctx, report, presets[0])
-    return results
-
-
-def _scalogram_figure(ctx: _Context, report: Report, preset: str) -> None:
-    from ..features import CWTScalogram
-
-    _, dataset = ctx.dataset(preset, 1)
-    train, _ = dataset.train_test()
-    picks = [int(np.flatnonzero(train.y_label == label)[0]) for label in dataset.labels]
-    cwt = CWTScalogram(fs=dataset.meta["fs"], n_scales=64, image_size=(64, 64))
-    images = cwt.fit_transform(np.asarray(train.X[picks]))
-    duration = dataset.X.shape[1] / dataset.meta["fs"]
-    path = figures.scalograms(ctx.out / "figures" / "scalograms.png", images, dataset.labels,
-                              duration_s=duration, frequencies=cwt.frequencies_,
-                              title=f"DCNN inputs: CWT scalograms of joint 2 ({preset}, motion 1)")
-    report.figure(path, "One training scalogram per fault label (what the DCNN sees)")
-
-
-def _backbone_section(ctx: _Context, report: Report) -> None:
+def _backbone_section(ctx: ReportRun, report: Report) -> None:
     report.heading("Table 8 analogue: DCNN backbones on the SF dataset (jf-sf, motion 1)")
     name, dataset = ctx.dataset("jf-sf", 1)
     variants = dict(DENSENET_VARIANTS)
@@ -305,7 +187,7 @@ def _backbone_section(ctx: _Context, report: Report) -> None:
     report.table(["model", "train accuracy", "test accuracy", "parameters", "fit [s]"], rows)
 
 
-def _cross_motion_section(ctx, report, stage1, stage2) -> None:
+def _cross_motion_section(ctx: ReportRun, report: Report, stage1, stage2) -> None:
     report.heading("Beyond the paper: train on motion 1, test on motion 2")
     rows = ([_cross_row(ctx, preset, "LSTM", stage1) for preset in STAGE1_PRESETS]
             + [_cross_row(ctx, preset, "DCNN", stage2) for preset in STAGE2_PRESETS])
@@ -321,7 +203,7 @@ def _cross_row(ctx, preset: str, model: str, results: dict) -> tuple:
             results[preset, 2][model].test_accuracy)
 
 
-def _noise_section(ctx, report, stage1, stage2) -> None:
+def _noise_section(ctx: ReportRun, report: Report, stage1, stage2) -> None:
     report.heading("Beyond the paper: accuracy against added noise")
     report.text("White Gaussian noise added to the test windows of motion 1 at a signal-to-noise "
                 "ratio relative to each window-channel's power (models trained without it).")
@@ -342,7 +224,7 @@ def _noise_section(ctx, report, stage1, stage2) -> None:
                      [(m, *series[m], results[preset, 1][m].test_accuracy) for m in models])
 
 
-def _sampling_section(ctx, report, stage1, stage2) -> None:
+def _sampling_section(ctx: ReportRun, report: Report, stage1, stage2) -> None:
     report.heading("Beyond the paper: 100 Hz cycle windows against 10 kHz windows")
     report.text("`paper`: the paper's 100 Hz point samples, windows of one 10 s motion cycle. "
                 "`physical`: 10 kHz, windows of 1 s, 0.25 s apart: a window sees the bearing "
@@ -361,7 +243,7 @@ def _sampling_section(ctx, report, stage1, stage2) -> None:
                   "cycle (10 kHz, 10 s)"], rows)
 
 
-def _datasets_section(ctx, report) -> None:
+def _datasets_section(ctx: ReportRun, report: Report) -> None:
     report.heading("Datasets: windows and runs per label and split")
     report.text("A run is the unit of independence: its windows overlap and share its defect "
                 "widths, noise level and seed. Under our protocol every split is by run; "
@@ -385,7 +267,7 @@ def _span(values) -> str:
     return str(values[0]) if values[0] == values[-1] else f"{values[0]}-{values[-1]}"
 
 
-def _two_stage_section(ctx, report) -> None:
+def _two_stage_section(ctx: ReportRun, report: Report) -> None:
     report.heading("Both stages together: TwoStageDiagnoser on sf, motion 1")
     report.text("Stage 1 and stage 2 trained on the same training runs (stage 2 on every faulty "
                 "joint's channel) and scored on the test runs: the paper's pair at the paper's "

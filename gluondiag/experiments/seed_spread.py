@@ -19,6 +19,8 @@ import numpy as np
 from ..catalogue import PAPER_PAIR, PAPER_SETTINGS_ALONE
 from .evaluation import rate_cell
 from .paper_results import published_accuracy
+from .report import Report
+from .run import ReportRun
 
 HEADLINES = {1: PAPER_PAIR["locator"], 2: PAPER_PAIR["typer"]}
 SEEDS = "seeds"
@@ -27,7 +29,7 @@ TABLE_LEVEL = 0.95
 """The level of the paper's Tables 5 and 9 that the spread is held against (mean recall)."""
 
 
-def seed_spread_section(ctx, report, stages: dict) -> None:
+def seed_spread_section(ctx: ReportRun, report: Report, stages: dict) -> None:
     """Refit the headline nets of ``stages`` (stage -> {(preset, motion): {model: Result}})
     with the seeds after ``ctx.seed`` up to ``ctx.model_seeds`` in all, and write the table."""
     start = time.perf_counter()
@@ -60,7 +62,7 @@ def seed_spread_section(ctx, report, stages: dict) -> None:
         time.perf_counter() - start)
 
 
-def settings_alone_section(ctx, report, stages: dict) -> None:
+def settings_alone_section(ctx: ReportRun, report: Report, stages: dict) -> None:
     """Refit Table 5's LSTM on each of its datasets with the paper's settings alone, once per
     model seed, and write its scores beside those of the paper budget's fits with the same
     seeds (Table 5's, and the spread's where it ran before)."""
@@ -128,7 +130,7 @@ def _table5_settings(stages: dict, model: str) -> str:
     return ", ".join(f"`{key.split('__', 1)[1]}={params[key]}`" for key in PAPER_SETTINGS_ALONE)
 
 
-def seed_spread_sections(ctx, report, stages: dict) -> list:
+def seed_spread_sections(ctx: ReportRun, report: Report, stages: dict) -> list:
     """The spread section as a (title, callable) list for the report's run: empty with one
     seed."""
     if ctx.model_seeds == 1:
