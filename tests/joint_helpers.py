@@ -35,12 +35,14 @@ def joint_angles(n_steps: int = N_STEPS, revolutions: float = 15.0, still=()) ->
 
 
 def impact_windows(faults, *, seed: int, widths_mm=None, n_steps: int = N_STEPS,
-                   revolutions: float = 15.0, still=(), gain: float = 3.0) -> np.ndarray:
+                   revolutions: float = 15.0, still=(), gain: float = 3.0,
+                   leak=(0.0, 0.0)) -> np.ndarray:
     """Windows (n, n_steps, 12) float32 in the WITH_ANGLES layout for fault codes (n, 6).
 
     Codes 2, 3 and 5 strike at BPFO, 1 at BPFI, 4 at both; the amplitude is ``gain`` ×
     (width / 0.5 mm)^1.5 of a ring at the joint's ``RING_HZ`` (across the sensor, code 2: at
-    1.2 times it; code 5: both).
+    1.2 times it; code 5: both). ``leak``: the share of a joint's impacts that its neighbours
+    j - 1 and j + 1 hear (the arm carries them along).
     """
     faults = np.atleast_2d(faults)
     widths = np.full(faults.shape, 0.5) if widths_mm is None else np.atleast_2d(widths_mm)
@@ -55,6 +57,7 @@ def impact_windows(faults, *, seed: int, widths_mm=None, n_steps: int = N_STEPS,
         for joint, code in enumerate(codes):
             if code == 0:
                 continue
+            before = acc[:, joint].copy()
             amplitude = gain * (width[joint] / 0.5) ** 1.5
             along, across = (_ring(RING_HZ[joint] * ratio, ring_t) for ratio in (1.0, 1.2))
             outer = {2: across, 3: along, 4: along, 5: along + across}.get(code)
@@ -65,6 +68,9 @@ def impact_windows(faults, *, seed: int, widths_mm=None, n_steps: int = N_STEPS,
                 load_zone = 0.5 * (1 + np.cos(2 * np.pi * revs[:, joint]))
                 pulses = load_zone * _passes(revs[:, joint], BEARING_6205_2RS.bpfi_ratio, rng)
                 acc[:, joint] += 2.0 * amplitude * np.convolve(pulses, along)[:n_steps]
+            for neighbour, share in zip((joint - 1, joint + 1), leak):
+                if 0 <= neighbour < 6:
+                    acc[:, neighbour] += share * (acc[:, joint] - before)
         X[i, :, :6] = acc
         X[i, :, 6:] = q
     return X

@@ -251,3 +251,61 @@ def test_short_turns_give_finite_features_neutral_below_a_floor(revolutions):
     assert np.all(turned < revolutions) and np.all(turned > revolutions - 0.3)
     neutral = F[:, names.index("bpfo_z")] == 0.0
     np.testing.assert_array_equal(neutral, turned < 2.1 / features.floor_halfwidth)
+
+
+# --- the neighbour gate: a neighbour's impacts left out of a joint's own channel -------------
+
+LEAK = (0.2, 0.5)  # the arm carries a joint's impacts to j - 1 at 0.2 and to j + 1 at 0.5
+
+
+@pytest.fixture(scope="module")
+def single_faults():
+    """One OFY window per joint whose impacts leak to its neighbours, and a healthy one."""
+    faults = np.vstack([3 * np.eye(6, dtype=int), np.zeros((1, 6), int)])
+    return impact_windows(faults, seed=5, leak=LEAK, gain=8.0), faults
+
+
+def test_the_gate_learns_which_sensor_hears_which_joints_impacts(single_faults):
+    X, faults = single_faults
+    boundary = OrderTrackingFeatures(fs=FS).fit(X, faults).gate_boundary_
+    assert boundary.shape == (6, 6)
+    np.testing.assert_allclose(boundary * boundary.T, 1.0, rtol=1e-6)
+    for j in range(5):
+        # joint j + 1's impacts reach sensor j at 0.2, joint j's reach sensor j + 1 at 0.5:
+        # at sensor j, frames quieter than about sqrt(0.2² / 0.5²) = 0.4 of sensor j + 1 (more:
+        # the noise adds to both) are j + 1's
+        assert 0.4 < boundary[j, j + 1] < 0.75 and boundary[j + 1, j] > 1.3
+
+
+def test_a_neighbours_impacts_heard_in_a_joints_channel_are_left_out_of_it(single_faults):
+    X, faults = single_faults
+    # joint 4 strikes hard, in step with joint 5 (every joint sweeps alike here), so without
+    # the gate its impacts stand at joint 5's own orders in joint 5's channel
+    loud = impact_windows([[0, 0, 0, 3, 0, 0]], seed=6, leak=LEAK, gain=6.0)
+    gated = OrderTrackingFeatures(fs=FS).fit(X, faults)
+    plain = OrderTrackingFeatures(fs=FS, neighbour_gate=False).fit(X, faults)
+    assert plain.gate_boundary_ is None
+    column = gated.feature_names_.index("bpfo_z")
+    heard = plain.joint_features(loud)[0, :, column]
+    kept = gated.joint_features(loud)[0, :, column]
+    assert heard[4] > 10.0 and kept[4] < heard[4] / 4   # joint 5: the neighbour's lines go
+    assert kept[3] > 10.0 and kept[3] > 0.8 * heard[3]   # joint 4 keeps its own
+
+
+def test_without_fault_codes_the_gate_is_not_learned(single_faults):
+    X, faults = single_faults
+    assert OrderTrackingFeatures(fs=FS).fit(X).gate_boundary_ is None
+    labels_per_window = np.arange(len(X))       # e.g. a label per window in a Pipeline
+    assert OrderTrackingFeatures(fs=FS).fit(X, labels_per_window).gate_boundary_ is None
+    healthy_only = np.zeros_like(faults)        # no impacts to measure the coupling on
+    assert OrderTrackingFeatures(fs=FS).fit(X, healthy_only).gate_boundary_ is None
+
+
+def test_features_pickled_before_the_gate_read_every_frame_as_they_did(single_faults):
+    X, faults = single_faults
+    old = OrderTrackingFeatures(fs=FS).fit(X)
+    del old.neighbour_gate, old.gate_boundary_    # what an older artifact unpickles to
+    restored = pickle.loads(pickle.dumps(old))
+    assert restored.get_params()["neighbour_gate"] is False
+    np.testing.assert_array_equal(restored.transform(X[:2]),
+                                  OrderTrackingFeatures(fs=FS).fit(X).transform(X[:2]))

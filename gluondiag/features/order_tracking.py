@@ -20,6 +20,18 @@ The functional core, usable without ``fit``:
   the bands around it).
 - :func:`line_excess`: a line's level over its floor in units of the floor's own spread, which
   a healthy shaft gives the same distribution however far it turned.
+- :func:`impact_frames`: the frames where a channel's band power stands far above its median
+  over the window (an impact).
+
+Why a neighbour's impacts are taken out of a joint's channel: a defect's impacts travel along
+the arm and reach the neighbouring housings' sensors too, weaker. Not periodic in this joint's
+shaft angle, they raise its envelope's floor and bury a smaller defect of its own (the hard
+case of a multi-joint fault). Fitted on windows with their fault codes,
+:class:`OrderTrackingFeatures` measures how loud each joint's impacts are at each sensor (the
+median power ratio of the impact frames of the single-fault windows) and sets, for each pair of
+neighbours, the ratio between what either joint's impacts give; a frame of joint j's channel is
+then left out of j's own envelope where neighbour k's channel holds an impact and j's channel is
+quieter, against k's, than j's own impacts would make it.
 
 Why bands of a fixed width: the order resolution of a window is one over the revolutions its
 shaft turned. Read in bins of that resolution, the largest of the bins within a line's slip
@@ -58,6 +70,9 @@ from ..validation import check_band, check_positive_int, check_sampling_rate
 BATCH_WINDOWS = 8  # windows whose short-time power is held at a time (~4.5 MB each at 10 kHz)
 FLOOR_BINS = 2.1  # a line's floor needs bins up to ~2 resolutions away: revolutions >= 2.1/half
 LEVEL_FLOOR = 1e-30  # power floor of log levels, so that a silent channel stays finite
+IMPACT_FACTOR = 4.0  # a frame this many times louder than its channel's median: an impact
+COUPLING_WINDOWS = 200  # single-fault training windows that measure how impacts travel
+MIN_IMPACT_FRAMES = 20  # impact frames of a window's faulty joint that measure its coupling
 LINE_FAMILIES = {"bpfo": ("bpfo", "2bpfo", "3bpfo"), "bpfi": ("bpfi", "2bpfi", "bpfi-1x",
                                                              "bpfi+1x")}
 """Orders whose line power makes each family's sub-band shares and absolute level."""
@@ -322,6 +337,33 @@ def line_excess(peak, floor, bins_per_band: float) -> np.ndarray:
     return (np.asarray(peak) / np.maximum(floor, LEVEL_FLOOR) - 1.0) * np.sqrt(bins_per_band)
 
 
+def impact_frames(power, factor: float = IMPACT_FACTOR) -> np.ndarray:
+    """Frames where a channel's power stands ``factor`` times above its median over all the
+    frames (an impact: short, it leaves the median to the background).
+
+    A running median would follow a background that changes with the shaft's speed, but
+    rises with it under impacts that strike every few frames, and then misses them.
+
+    Parameters
+    ----------
+    power : array-like of shape (n_frames, n_channels)
+        Band power of each frame (e.g. :func:`band_power` summed over its bins).
+    factor : float
+
+    Returns
+    -------
+    ndarray of bool, shape (n_frames, n_channels)
+
+    Examples
+    --------
+    >>> power = np.ones((100, 1)); power[[20, 60]] = 10.0
+    >>> np.flatnonzero(impact_frames(power)[:, 0]).tolist()
+    [20, 60]
+    """
+    power = np.asarray(power, dtype=np.float64)
+    return power > factor * np.median(power, axis=0)
+
+
 def line_levels(orders, spectrum, targets, tolerance: float = 0.02,
                 floor_halfwidth: float = 0.6):
     """Peak and local floor of the spectrum at each target order.
@@ -397,6 +439,11 @@ class OrderTrackingFeatures(WindowTransformer):
       floor, and ``floor_level``: log10 of the floor at BPFO, summed over the bins (absolute
       levels, which grow with the defect width).
 
+    The joint's own channel reads only the frames that hold no neighbour's impact
+    (``neighbour_gate``, learned in ``fit`` from the windows' fault codes; see the module
+    docstring), unless that would leave fewer than half of them (a neighbour striking that
+    often leaves too little to read).
+
     A joint that turned too little in the window for an order spectrum with a floor around each
     line (``2.1 / floor_halfwidth`` revolutions, 2.1 by default) gets neutral features (0
     excess, uniform shares, 0 dB profiles, levels at the log floor) with its true
@@ -429,6 +476,9 @@ class OrderTrackingFeatures(WindowTransformer):
         Motor turns per joint turn; None: ``gluondiag.robot.GLUON_6L3.gear_ratio``.
     bearing : BallBearing or None, default=None
         The motor bearing; None: the 6205-2RS of ``gluondiag.bearing``.
+    neighbour_gate : bool, default=True
+        Learn in ``fit`` (given the fault codes ``y``) how each joint's impacts reach its
+        neighbours' sensors, and leave the neighbours' impacts out of each joint's own channel.
     n_jobs : int or None, default=None
         Processes that compute batches of windows in parallel (joblib; None: one).
 
@@ -446,6 +496,10 @@ class OrderTrackingFeatures(WindowTransformer):
         Names of one joint's features.
     n_joint_features_ : int
         Features per joint.
+    gate_boundary_ : ndarray of shape (6, 6) or None
+        ``[j, k]``: below this ratio of joint j's channel power to neighbour k's, an impact frame
+        is k's; None where the gate is off or ``fit`` had no single-fault windows of every joint
+        with impacts to measure it.
 
     Notes
     -----
@@ -469,7 +523,7 @@ class OrderTrackingFeatures(WindowTransformer):
     def __init__(self, fs, *, channels=layouts.WITH_ANGLES, band=RESONANCE_BAND_HZ, frame=64,
                  hop=10, samples_per_rev=32, min_speed=1.0, tolerance=0.02,
                  floor_halfwidth=1.0, line_bandwidth=0.1, gear_ratio=None, bearing=None,
-                 n_jobs=None):
+                 neighbour_gate=True, n_jobs=None):
         self.fs = fs
         self.channels = channels
         self.band = band
@@ -482,7 +536,13 @@ class OrderTrackingFeatures(WindowTransformer):
         self.line_bandwidth = line_bandwidth
         self.gear_ratio = gear_ratio
         self.bearing = bearing
+        self.neighbour_gate = neighbour_gate
         self.n_jobs = n_jobs
+
+    def __setstate__(self, state):
+        # fitted before the gate existed: it reads every frame, as it did
+        state.setdefault("neighbour_gate", False)
+        super().__setstate__(state)
 
     def fit(self, X, y=None):
         """Check the parameters and the layout against the windows.
@@ -490,9 +550,11 @@ class OrderTrackingFeatures(WindowTransformer):
         Parameters
         ----------
         X : array-like of shape (n_windows, n_steps, n_channels)
-            Training windows (only their shape is used).
-        y : None
-            Ignored.
+            Training windows: their shape, and with ``y`` their impacts.
+        y : array-like of int, shape (n_windows, 6), or None
+            Fault code of each joint (0 healthy): with ``neighbour_gate``, the single-fault
+            windows measure how impacts reach the neighbours (``gate_boundary_``). None (or a
+            label per window): no gate.
 
         Returns
         -------
@@ -527,7 +589,38 @@ class OrderTrackingFeatures(WindowTransformer):
         if X.shape[1] < frame:
             raise ValueError(f"windows of {X.shape[1]} steps are shorter than one frame "
                              f"({frame} steps)")
+        self.gate_boundary_ = None
+        codes = None if y is None else np.asarray(y)
+        if self.neighbour_gate and codes is not None and codes.shape == (len(X), N_JOINTS):
+            self.gate_boundary_ = self._gate_boundary(X, codes)
         return self
+
+    def _gate_boundary(self, X, y):
+        """b[j, k] = sqrt(c[k, j] / c[j, k]), c[k, j] the median power ratio of sensor j to
+        sensor k over the impact frames of windows where only joint k is faulty: the geometric
+        mean of the ratio k's impacts give at j and the one j's own give; None where a joint
+        has no single-fault window with impacts."""
+        single = np.flatnonzero((y != 0).sum(axis=1) == 1)
+        picked = single[np.unique(np.linspace(0, len(single) - 1, COUPLING_WINDOWS).astype(int))] \
+            if len(single) else single
+        ratios = [[] for _ in range(N_JOINTS)]
+        for start in range(0, len(picked), BATCH_WINDOWS):
+            batch = picked[start:start + BATCH_WINDOWS]
+            total = self._total_power(X[batch])
+            for frames, source in zip(total, np.argmax(y[batch] != 0, axis=1)):
+                struck = impact_frames(frames[:, [source]])[:, 0]
+                if struck.sum() >= MIN_IMPACT_FRAMES:
+                    ratios[source].append(np.median(frames[struck] / frames[struck, source, None],
+                                                    axis=0))
+        if any(not found for found in ratios):
+            return None
+        coupling = np.stack([np.median(found, axis=0) for found in ratios])  # [source, sensor]
+        return np.sqrt(coupling.T / coupling).astype(np.float64)
+
+    def _total_power(self, windows) -> np.ndarray:
+        """Band power of each frame and accelerometer, (n_windows, n_frames, 6)."""
+        return band_power(windows[:, :, self.accelerometers_], self.fs, self.band, self.frame,
+                          self.hop)[0].sum(axis=3)
 
     def transform(self, X):
         """Per-joint order features, joint by joint.
@@ -571,8 +664,29 @@ class OrderTrackingFeatures(WindowTransformer):
         power, centres, _ = band_power(batch[:, :, self.accelerometers_], self.fs, self.band,
                                        self.frame, self.hop)
         revolutions = motor_revolutions(batch[:, centres][:, :, self.angles_], self.gear_ratio_)
-        return np.stack([[self._joint(power[k], revolutions[k, :, joint], joint)
-                          for joint in range(N_JOINTS)] for k in range(len(batch))])
+        rows = []
+        for k in range(len(batch)):
+            heard = self._neighbour_impacts(power[k])
+            rows.append([self._joint(power[k], revolutions[k, :, joint], joint, heard[:, joint])
+                         for joint in range(N_JOINTS)])
+        return np.stack(rows)
+
+    def _neighbour_impacts(self, power: np.ndarray) -> np.ndarray:
+        """(n_frames, 6): the frames where each joint's channel hears a neighbour's impact, an
+        impact in the neighbour's channel against which it is quieter than ``gate_boundary_``
+        (none without a boundary)."""
+        heard = np.zeros(power.shape[:2], dtype=bool)
+        boundary = getattr(self, "gate_boundary_", None)
+        if boundary is None:
+            return heard
+        total = power.sum(axis=2)
+        struck = impact_frames(total)
+        for joint in range(N_JOINTS):
+            for k in (joint - 1, joint + 1):
+                if 0 <= k < N_JOINTS:
+                    heard[:, joint] |= struck[:, k] & (total[:, joint]
+                                                       < boundary[joint, k] * total[:, k])
+        return heard
 
     def get_feature_names_out(self, input_features=None):
         """``j1_bpfo_z`` … ``j6_floor_level``: joint by joint, ``feature_names_`` each."""
@@ -594,9 +708,11 @@ class OrderTrackingFeatures(WindowTransformer):
         """The highest order a line or its floor reaches."""
         return max(self.orders_.values()) * (1 + self.tolerance) + self.floor_halfwidth
 
-    def _joint(self, power: np.ndarray, revolutions: np.ndarray, joint: int) -> np.ndarray:
-        """One joint's features from the window's band power (n_frames, 6, n_bins) and the
-        joint's shaft angle at the frames [rev]."""
+    def _joint(self, power: np.ndarray, revolutions: np.ndarray, joint: int,
+               heard: np.ndarray) -> np.ndarray:
+        """One joint's features from the window's band power (n_frames, 6, n_bins), the
+        joint's shaft angle at the frames [rev] and the frames its channel hears a neighbour's
+        impact in."""
         n_bins = power.shape[2]
         speed = np.gradient(revolutions) * self.fs / self.hop
         moving = speed > self.min_speed
@@ -608,6 +724,11 @@ class OrderTrackingFeatures(WindowTransformer):
         sensors = [joint] + neighbours
         envelopes = angle_domain(power[:, sensors].reshape(len(power), -1), revolutions, moving,
                                  self.samples_per_rev)
+        kept = moving & ~heard
+        if kept.sum() > moving.sum() / 2:
+            own = angle_domain(power[:, joint], revolutions, kept, self.samples_per_rev)
+            length = min(len(own), len(envelopes))
+            envelopes = np.hstack([own[:length], envelopes[:length, n_bins:]])
         own = envelopes[:, :n_bins]
         # Lines are read in the log envelope: a louder neighbour's impacts, not periodic in this
         # shaft's angle, would otherwise raise the floor and mask a smaller defect here. The

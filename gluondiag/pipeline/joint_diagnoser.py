@@ -54,9 +54,10 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
     2. **fault type** (stage 2) of a detected joint, 1-5, from the order lines (outer or inner
        race) and from how the line power and the line levels spread over the resonance band
        (the direction of the defect force);
-    3. **defect width** [m] with an interval (split-conformal, ``width_coverage``), from the
-       absolute line levels (the Hertz impact force grows with the width) of the joint and
-       the fault type found, when ``fit`` is given the training widths;
+    3. **defect width** [m] with an interval (split-conformal, ``width_coverage``, on the
+       out-of-fold errors of the faulty joints the detector finds), from the absolute line
+       levels (the Hertz impact force grows with the width) of the joint and the fault type
+       found, when ``fit`` is given the training widths;
     4. **not observable** (:data:`gluondiag.labels.NOT_OBSERVABLE`) for a joint whose shaft
        turned less than ``min_revolutions`` in the window: no impacts, so no verdict, never a
        silent "healthy".
@@ -154,8 +155,9 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         The same for the line-excess profiles (``*_bin_z_*``, less their mean over the band).
     width_halfwidth_m_ : ndarray of shape (2,)
         Half-width [m] of the width interval of a joint without and with a faulty neighbour
-        (whose impacts add to its levels; found faulty at prediction), NaN without a width
-        model.
+        (whose impacts add to its levels; found faulty at prediction): the ``width_coverage``
+        quantile of the out-of-fold width errors of the faulty joints found from one window;
+        NaN without a width model.
     stage1_classes_ : ndarray
         The joint numbers 1-6 (one detection each).
     stage2_classes_ : ndarray of int
@@ -257,7 +259,7 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         widths = None if defect_width is None else _check_widths(defect_width, Y)
         front = OrderTrackingFeatures(self.fs, channels=self.channels, n_jobs=self.n_jobs) \
             if self.features is None else self.features
-        self.features_ = clone(front).fit(X)
+        self.features_ = clone(front).fit(X, Y)
         rows, joint, observable = self._rows(X, progress=bool(self.verbose))
         faulty = Y.ravel() != 0
         slot_groups = np.repeat(groups, labels.N_JOINTS)
@@ -279,8 +281,10 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
                        else DummyClassifier(strategy="most_frequent").fit(type_design, codes))
         self.stage2_classes_ = np.asarray(self.typer_.classes_)
         self.type_prior_ = np.bincount(codes - 1, minlength=N_TYPES) / codes.size
+        found = np.zeros(len(rows), dtype=bool)  # out of fold, from one window
+        found[observable] = self.oof_scores_["z"] > self.thresholds_[0]
         self._fit_sizer(rows, joint, typed, codes, widths, slot_groups,
-                        _beside_faulty(Y != 0).ravel())
+                        _beside_faulty(Y != 0).ravel(), found[typed])
         self.stage1_classes_ = np.arange(1, labels.N_JOINTS + 1)
         self.classes_ = np.arange(labels.N_FAULT_TYPES)
         return self
@@ -355,7 +359,11 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         if n_slots >= MIN_CORRELATION_SLOTS:
             self.cycle_correlation_, self.cycle_correlation_slots_ = value, n_slots
 
-    def _fit_sizer(self, rows, joint, typed, codes, widths, slot_groups, beside) -> None:
+    def _fit_sizer(self, rows, joint, typed, codes, widths, slot_groups, beside,
+                   found) -> None:
+        """The width regression, and its interval's half-widths from the out-of-fold errors of
+        the faulty slots the detector finds (a verdict sizes only those; the faint defects it
+        misses are sized worst), all faulty slots where too few are found."""
         self.sizer_, self.width_halfwidth_m_ = None, np.full(2, np.nan)
         if widths is None:
             return
@@ -368,6 +376,8 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
             estimate = cross_val_predict(sizer, design, target, groups=slot_groups[typed],
                                          cv=GroupKFold(n_folds))
             error, beside = np.abs(estimate - target), beside[typed]
+            if found.sum() >= MIN_INTERVAL_SLOTS:
+                error, beside = error[found], beside[found]
             pooled = np.quantile(error, self.width_coverage)
             self.width_halfwidth_m_ = 1e-3 * np.array([
                 np.quantile(error[part], self.width_coverage)
