@@ -174,6 +174,30 @@ def test_the_width_interval_follows_whether_a_neighbour_is_found_faulty(model, d
     np.testing.assert_allclose(halfwidth[alone], model.width_halfwidth_m_[0])
 
 
+def test_the_width_interval_of_several_cycles_narrows_as_their_errors_correlate():
+    """Two windows of each run (same defects, no shared samples): the fit measures how a
+    joint's width errors correlate from cycle to cycle, and a verdict of k windows narrows
+    the interval as a mean of errors that correlate that much, never below k independent
+    ones'."""
+    Y, W = random_faults(40, seed=3, p=0.4)
+    X = np.concatenate([impact_windows(Y, widths_mm=W, seed=s) for s in (3, 4)])
+    runs = np.tile(np.arange(40), 2)
+    starts = np.repeat([0.0, X.shape[1]], 40)
+    model = JointDiagnoser(fs=FS).fit(X, np.tile(Y, (2, 1)),
+                                      defect_width=1e-3 * np.tile(W, (2, 1)), groups=runs,
+                                      window_start=starts)
+    rho = model.width_correlation_
+    assert 0.0 <= rho < 1.0
+    evidence = model.evidence(X[runs == 0][:1].repeat(6, axis=0))
+    one, six = model.verdict(evidence[:1]), model.verdict(evidence)
+    found = (one.codes > 0) & (six.codes > 0)
+    assert found.any()
+    half_one = (one.width_interval_m[:, 1] - one.width_m)[found]
+    half_six = (six.width_interval_m[:, 1] - six.width_m)[found]
+    np.testing.assert_allclose(half_six, half_one * np.sqrt(rho + (1 - rho) / 6))
+    assert np.all(half_six < half_one) and np.all(half_six >= half_one / np.sqrt(6))
+
+
 def test_scores_over_the_observable_slots_leave_out_joints_that_did_not_turn():
     truth = np.array([[0, 3, 0, 0, 0, 0], [1, 0, 0, 0, 0, 0]])
     predicted = np.array([[0, 3, labels.NOT_OBSERVABLE, 0, 0, 0], [1, 0, 0, 0, 0, 2]])

@@ -382,14 +382,14 @@ def test_incompatible_package_versions_are_refused_unless_allowed(artifact):
     assert clf.predict([[1.0]]).tolist() == [1]
 
 
-def test_artifacts_of_gluondiag_0_3_are_refused(artifact):
-    """0.4 changed what a fitted per-joint diagnoser holds (a healthy reference of the window's
-    conditions in place of a location and scale per joint): a 0.3 artifact would fail after
-    unpickling, so the release check stops it first."""
+def test_artifacts_of_an_earlier_series_are_refused(artifact):
+    """0.5 changed what a fitted per-joint diagnoser reads (the neighbour gate of its order
+    tracking): an artifact of 0.4 is stopped by the release check (it would load, reading
+    every frame as 0.4 did, with ``allow_version_mismatch``)."""
     path, _ = artifact
-    assert persist._release_series(gluondiag.__version__) == (0, 4)
-    edit_manifest(path, lambda m: m["versions"].update(gluondiag="0.3.0"))
-    with pytest.raises(persist.ArtifactError, match=r"gluondiag 0\.3\.0 \(running 0\.4"):
+    assert persist._release_series(gluondiag.__version__) == (0, 5)
+    edit_manifest(path, lambda m: m["versions"].update(gluondiag="0.4.1"))
+    with pytest.raises(persist.ArtifactError, match=r"gluondiag 0\.4\.1 \(running 0\.5"):
         persist.load(path)
 
 

@@ -157,7 +157,12 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         Half-width [m] of the width interval of a joint without and with a faulty neighbour
         (whose impacts add to its levels; found faulty at prediction): the ``width_coverage``
         quantile of the out-of-fold width errors of the faulty joints found from one window;
-        NaN without a width model.
+        NaN without a width model. A verdict of k windows narrows it by
+        ``sqrt(rho + (1 - rho) / k)``, ``rho`` = ``width_correlation_``.
+    width_correlation_ : float
+        Upper bound (``false_alarm_confidence``) of the correlation of a faulty joint's width
+        errors in two windows of a run that share no samples and each hold a whole cycle of
+        its program (``fit`` with ``window_start``); 1 where it cannot be measured.
     stage1_classes_ : ndarray
         The joint numbers 1-6 (one detection each).
     stage2_classes_ : ndarray of int
@@ -284,7 +289,8 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         found = np.zeros(len(rows), dtype=bool)  # out of fold, from one window
         found[observable] = self.oof_scores_["z"] > self.thresholds_[0]
         self._fit_sizer(rows, joint, typed, codes, widths, slot_groups,
-                        _beside_faulty(Y != 0).ravel(), found[typed])
+                        _beside_faulty(Y != 0).ravel(), found[typed],
+                        None if starts is None else np.repeat(starts, labels.N_JOINTS)[typed])
         self.stage1_classes_ = np.arange(1, labels.N_JOINTS + 1)
         self.classes_ = np.arange(labels.N_FAULT_TYPES)
         return self
@@ -359,12 +365,14 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         if n_slots >= MIN_CORRELATION_SLOTS:
             self.cycle_correlation_, self.cycle_correlation_slots_ = value, n_slots
 
-    def _fit_sizer(self, rows, joint, typed, codes, widths, slot_groups, beside,
-                   found) -> None:
+    def _fit_sizer(self, rows, joint, typed, codes, widths, slot_groups, beside, found,
+                   starts) -> None:
         """The width regression, and its interval's half-widths from the out-of-fold errors of
         the faulty slots the detector finds (a verdict sizes only those; the faint defects it
-        misses are sized worst), all faulty slots where too few are found."""
+        misses are sized worst), all faulty slots where too few are found; the correlation
+        of a slot's errors in windows of a run that share no samples (as the cycles')."""
         self.sizer_, self.width_halfwidth_m_ = None, np.full(2, np.nan)
+        self.width_correlation_ = 1.0
         if widths is None:
             return
         target = 1e3 * widths.ravel()[typed]
@@ -375,14 +383,35 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         if n_folds >= 2:
             estimate = cross_val_predict(sizer, design, target, groups=slot_groups[typed],
                                          cv=GroupKFold(n_folds))
-            error, beside = np.abs(estimate - target), beside[typed]
+            signed, beside = estimate - target, beside[typed]
             if found.sum() >= MIN_INTERVAL_SLOTS:
-                error, beside = error[found], beside[found]
+                signed, beside = signed[found], beside[found]
+                starts = None if starts is None else starts[found]
+                typed_groups, typed_joint = slot_groups[typed][found], joint[typed][found]
+            else:
+                typed_groups, typed_joint = slot_groups[typed], joint[typed]
+            error = np.abs(signed)
+            if starts is not None:
+                self._fit_width_correlation(signed, typed_groups, typed_joint, starts)
             pooled = np.quantile(error, self.width_coverage)
             self.width_halfwidth_m_ = 1e-3 * np.array([
                 np.quantile(error[part], self.width_coverage)
                 if part.sum() >= MIN_INTERVAL_SLOTS else pooled for part in (~beside, beside)])
         self.sizer_ = sizer.fit(design, target)
+
+    def _fit_width_correlation(self, signed, groups, joint, starts) -> None:
+        """``width_correlation_``: the upper bound (``false_alarm_confidence``) of the
+        correlation of a faulty slot's width errors in two windows of a run that share no
+        samples and each hold a whole cycle; 1 (no narrowing) from fewer slots."""
+        kept = np.isfinite(starts)
+        units = np.unique(np.column_stack([np.unique(groups, return_inverse=True)[1], joint]),
+                          axis=0, return_inverse=True)[1].ravel()
+        value, n_slots = cycle_correlation(signed[kept], units[kept], starts[kept],
+                                          self.n_features_in_,
+                                          confidence=self.false_alarm_confidence,
+                                          random_state=self.random_state)
+        if n_slots >= MIN_CORRELATION_SLOTS:
+            self.width_correlation_ = value
 
     # --- evidence and verdicts ------------------------------------------------------------
 
@@ -464,7 +493,11 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         width_of_type = np.take_along_axis(recent.width_m, (likeliest - 1)[None, :, None],
                                            axis=2)[..., 0]
         width = np.where(detected, mean_over(observed, width_of_type), np.nan)
-        halfwidth = self.width_halfwidth_m_[_beside_faulty(detected[None])[0].astype(int)]
+        # the mean of k windows' estimates: its error shrinks as a mean of errors that
+        # correlate width_correlation_ (older artifacts: 1, the one-window interval)
+        rho = getattr(self, "width_correlation_", 1.0)
+        halfwidth = (self.width_halfwidth_m_[_beside_faulty(detected[None])[0].astype(int)]
+                     * np.sqrt(rho + (1.0 - rho) / np.maximum(counts, 1)))
         interval = np.column_stack([np.maximum(width - halfwidth, 0.0), width + halfwidth])
         return JointVerdict(codes=codes, p_faulty=p_faulty, proba=proba, width_m=width,
                             width_interval_m=interval, statistic=mean_score,
