@@ -20,8 +20,8 @@ The functional core, usable without ``fit``:
   the bands around it).
 - :func:`line_excess`: a line's level over its floor in units of the floor's own spread, which
   a healthy shaft gives the same distribution however far it turned.
-- :func:`impact_frames`: the frames where a channel's band power stands far above its median
-  over the window (an impact).
+- :func:`impact_frames`: the frames where a channel's band power stands far above its running
+  median (an impact).
 
 Why a neighbour's impacts are taken out of a joint's channel: a defect's impacts travel along
 the arm and reach the neighbouring housings' sensors too, weaker. Not periodic in this joint's
@@ -57,7 +57,7 @@ from __future__ import annotations
 import numpy as np
 from joblib import Parallel, delayed
 from numpy.lib.stride_tricks import sliding_window_view
-from scipy import fft, sparse
+from scipy import fft, ndimage, sparse
 from sklearn.utils.validation import check_is_fitted
 
 from .. import channels as layouts
@@ -70,7 +70,8 @@ from ..validation import check_band, check_positive_int, check_sampling_rate
 BATCH_WINDOWS = 8  # windows whose short-time power is held at a time (~4.5 MB each at 10 kHz)
 FLOOR_BINS = 2.1  # a line's floor needs bins up to ~2 resolutions away: revolutions >= 2.1/half
 LEVEL_FLOOR = 1e-30  # power floor of log levels, so that a silent channel stays finite
-IMPACT_FACTOR = 4.0  # a frame this many times louder than its channel's median: an impact
+IMPACT_FACTOR = 4.0  # a frame this many times louder than its running median: an impact
+IMPACT_MEDIAN_FRAMES = 51  # frames of that running median (51 ms at the default 1 ms hop)
 COUPLING_WINDOWS = 200  # single-fault training windows that measure how impacts travel
 MIN_IMPACT_FRAMES = 20  # impact frames of a window's faulty joint that measure its coupling
 LINE_FAMILIES = {"bpfo": ("bpfo", "2bpfo", "3bpfo"), "bpfi": ("bpfi", "2bpfi", "bpfi-1x",
@@ -337,18 +338,21 @@ def line_excess(peak, floor, bins_per_band: float) -> np.ndarray:
     return (np.asarray(peak) / np.maximum(floor, LEVEL_FLOOR) - 1.0) * np.sqrt(bins_per_band)
 
 
-def impact_frames(power, factor: float = IMPACT_FACTOR) -> np.ndarray:
-    """Frames where a channel's power stands ``factor`` times above its median over all the
-    frames (an impact: short, it leaves the median to the background).
+def impact_frames(power, factor: float = IMPACT_FACTOR,
+                  median_frames: int = IMPACT_MEDIAN_FRAMES) -> np.ndarray:
+    """Frames where a channel's power stands ``factor`` times above its running median over
+    ``median_frames`` frames (an impact: the median follows the background, which changes
+    with the shaft's speed, and passes over the short impacts).
 
-    A running median would follow a background that changes with the shaft's speed, but
-    rises with it under impacts that strike every few frames, and then misses them.
+    Against the window's median instead, a healthy channel's background in its fast moves
+    counts as impacts, and a healthy joint beside it loses those frames.
 
     Parameters
     ----------
     power : array-like of shape (n_frames, n_channels)
         Band power of each frame (e.g. :func:`band_power` summed over its bins).
     factor : float
+    median_frames : int
 
     Returns
     -------
@@ -361,7 +365,9 @@ def impact_frames(power, factor: float = IMPACT_FACTOR) -> np.ndarray:
     [20, 60]
     """
     power = np.asarray(power, dtype=np.float64)
-    return power > factor * np.median(power, axis=0)
+    local = [ndimage.median_filter(column, size=median_frames, mode="nearest")
+             for column in power.T]   # column by column: a (k, 1) filter is far slower
+    return power > factor * np.column_stack(local) if local else np.zeros(power.shape, bool)
 
 
 def line_levels(orders, spectrum, targets, tolerance: float = 0.02,
