@@ -731,7 +731,7 @@ class OrderTrackingFeatures(WindowTransformer):
         envelopes = angle_domain(power[:, sensors].reshape(len(power), -1), revolutions, moving,
                                  self.samples_per_rev)
         kept = moving & ~heard
-        if kept.sum() > moving.sum() / 2:
+        if heard.any() and kept.sum() > moving.sum() / 2:
             own = angle_domain(power[:, joint], revolutions, kept, self.samples_per_rev)
             length = min(len(own), len(envelopes))
             envelopes = np.hstack([own[:length], envelopes[:length, n_bins:]])

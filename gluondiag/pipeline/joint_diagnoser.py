@@ -353,17 +353,23 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
             self.cycle_correlation_ = float(self.cycle_correlation)
             return
         self.cycle_correlation_ = DEFAULT_CYCLE_CORRELATION
-        if starts is None:
-            return
+        measured = None if starts is None else self._slot_correlation(z, groups, joint, starts)
+        if measured is not None:
+            self.cycle_correlation_, self.cycle_correlation_slots_ = measured
+
+    def _slot_correlation(self, values, groups, joint, starts):
+        """(upper bound at ``false_alarm_confidence``, slots) of the correlation of a (run,
+        joint) slot's values in two windows that share no samples, from the windows whose
+        start is known (NaN: one that does not hold a whole cycle); None from fewer than
+        ``MIN_CORRELATION_SLOTS`` slots."""
         kept = np.isfinite(starts)
         units = np.unique(np.column_stack([np.unique(groups, return_inverse=True)[1], joint]),
                           axis=0, return_inverse=True)[1].ravel()
-        value, n_slots = cycle_correlation(z[kept], units[kept], starts[kept],
+        value, n_slots = cycle_correlation(values[kept], units[kept], starts[kept],
                                           self.n_features_in_,
                                           confidence=self.false_alarm_confidence,
                                           random_state=self.random_state)
-        if n_slots >= MIN_CORRELATION_SLOTS:
-            self.cycle_correlation_, self.cycle_correlation_slots_ = value, n_slots
+        return (value, n_slots) if n_slots >= MIN_CORRELATION_SLOTS else None
 
     def _fit_sizer(self, rows, joint, typed, codes, widths, slot_groups, beside, found,
                    starts) -> None:
@@ -383,35 +389,18 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         if n_folds >= 2:
             estimate = cross_val_predict(sizer, design, target, groups=slot_groups[typed],
                                          cv=GroupKFold(n_folds))
-            signed, beside = estimate - target, beside[typed]
-            if found.sum() >= MIN_INTERVAL_SLOTS:
-                signed, beside = signed[found], beside[found]
-                starts = None if starts is None else starts[found]
-                typed_groups, typed_joint = slot_groups[typed][found], joint[typed][found]
-            else:
-                typed_groups, typed_joint = slot_groups[typed], joint[typed]
+            used = found if found.sum() >= MIN_INTERVAL_SLOTS else np.ones_like(found)
+            signed, beside = (estimate - target)[used], beside[typed][used]
+            measured = None if starts is None else self._slot_correlation(
+                signed, slot_groups[typed][used], joint[typed][used], starts[used])
+            if measured is not None:   # 1 (no narrowing) where it cannot be measured
+                self.width_correlation_ = measured[0]
             error = np.abs(signed)
-            if starts is not None:
-                self._fit_width_correlation(signed, typed_groups, typed_joint, starts)
             pooled = np.quantile(error, self.width_coverage)
             self.width_halfwidth_m_ = 1e-3 * np.array([
                 np.quantile(error[part], self.width_coverage)
                 if part.sum() >= MIN_INTERVAL_SLOTS else pooled for part in (~beside, beside)])
         self.sizer_ = sizer.fit(design, target)
-
-    def _fit_width_correlation(self, signed, groups, joint, starts) -> None:
-        """``width_correlation_``: the upper bound (``false_alarm_confidence``) of the
-        correlation of a faulty slot's width errors in two windows of a run that share no
-        samples and each hold a whole cycle; 1 (no narrowing) from fewer slots."""
-        kept = np.isfinite(starts)
-        units = np.unique(np.column_stack([np.unique(groups, return_inverse=True)[1], joint]),
-                          axis=0, return_inverse=True)[1].ravel()
-        value, n_slots = cycle_correlation(signed[kept], units[kept], starts[kept],
-                                          self.n_features_in_,
-                                          confidence=self.false_alarm_confidence,
-                                          random_state=self.random_state)
-        if n_slots >= MIN_CORRELATION_SLOTS:
-            self.width_correlation_ = value
 
     # --- evidence and verdicts ------------------------------------------------------------
 
