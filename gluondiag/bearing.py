@@ -45,6 +45,22 @@ formulas with two slips:
 2. the outer raceway curvature taken with a convex sign, 1/R_x = 2/d_b + 1/r_o
    (447.0 → 431.1 before the factor 1e-3); the inner race is unaffected.
 
+Ball defects
+------------
+A defect on a ball meets the outer and the inner race once each per spin revolution (2·BSF)
+with the Hertz force of its width on each race, and the cage carries it through the load zone
+(FTF). It meets them only where the ball's spin axis puts it on the contact track: the ball's
+axis wanders, so a spin's great circle passes the defect at a random distance. For an axis
+that wanders over every direction, the defect lies within an angle β of the track's great
+circle with probability sin β (the share of a sphere's surface within β of a great circle),
+β = (a + w_d/2)/(d_b/2), a the semi-axis of the Hertz contact ellipse across the rolling
+direction (Hamrock & Brewe: a = (6 κ² ε Q R / (π E'))^(1/3)). At the reference ball load
+``REFERENCE_BALL_LOAD_N`` (100 N: about 5 F_r / Z of a 6205 carrying a 180 N radial load, a
+servo motor's belt or gear mesh) a = 0.61 mm on the inner race, and a 0.5 mm defect strikes in
+21 % of the spins (``ball_strike_probability``): the plant's default. That is why a ball
+defect's envelope lines stand lower than a race defect's of the same width, and why they are
+hard to find in real recordings.
+
 The project uses the consistent SI value (``convention="si"``, the default);
 ``convention="paper"`` returns the paper's numbers. The force is that of the defect's
 additional deformation alone and does not depend on the bearing load; the plant scales it by
@@ -67,6 +83,8 @@ RESONANCE_BAND_HZ = (1500.0, 4500.0)
 (``modelica/GluonRobot/HousingChain.mo``: first modes 1.8-3.2 kHz, second modes 1.2 times
 higher), so it is the band-pass of envelope analysis."""
 _PAPER_KN_REPORTED_AS_N = 1e-3
+REFERENCE_BALL_LOAD_N = 100.0
+"""Ball load [N] at which the contact track of ``ball_strike_probability`` is taken."""
 
 
 @dataclass(frozen=True)
@@ -295,8 +313,51 @@ def defect_impact_force(
     return _PAPER_KN_REPORTED_AS_N * paper_stiffness * delta**1.5
 
 
-def _hertz_stiffness(race, bearing, material, race_sign) -> float:
-    """K [N/m^1.5]; ``race_sign`` +1 treats the race as convex, −1 as concave."""
+def contact_halfwidth(
+    race: Race,
+    ball_load_n: float = REFERENCE_BALL_LOAD_N,
+    bearing: BallBearing = BEARING_6205_2RS,
+    material: BearingMaterial = GCR15,
+) -> float:
+    """Semi-axis a [m] of the Hertz contact ellipse across the rolling direction (Hamrock–Brewe).
+
+    Examples
+    --------
+    >>> round(contact_halfwidth("inner") * 1e3, 3)
+    0.607
+    """
+    if not (np.isfinite(ball_load_n) and ball_load_n > 0):
+        raise ValueError(f"ball_load_n must be a positive load [N], got {ball_load_n!r}")
+    race_sign = 1.0 if _check_race(race) == "inner" else -1.0
+    kappa, second_kind, _, r_eff = _contact_shape(race, bearing, race_sign)
+    return float((6.0 * kappa**2 * second_kind * ball_load_n * r_eff
+                  / (np.pi * material.effective_modulus_pa)) ** (1.0 / 3.0))
+
+
+def ball_strike_probability(
+    defect_width_m=DEFAULT_DEFECT_WIDTH_M,
+    bearing: BallBearing = BEARING_6205_2RS,
+    ball_load_n: float = REFERENCE_BALL_LOAD_N,
+    material: BearingMaterial = GCR15,
+):
+    """Share of a defective ball's spin revolutions in which the defect meets the races.
+
+    sin((a + w_d/2)/(d_b/2)) for a spin axis that wanders over every direction, a the inner
+    race's contact half-width (the narrower track); see the module docstring.
+
+    Examples
+    --------
+    >>> round(float(ball_strike_probability(0.5e-3)), 3)
+    0.214
+    """
+    width = _check_defect_width(defect_width_m, bearing)
+    track = contact_halfwidth("inner", ball_load_n, bearing, material)
+    return np.sin(np.minimum((track + width / 2.0) / (bearing.ball_diameter_m / 2.0), np.pi / 2))
+
+
+def _contact_shape(race, bearing, race_sign):
+    """(κ, ε, F, R) of the ball/raceway contact: ellipticity, the second and first elliptic
+    integrals and the effective radius [m] (Hamrock–Brewe approximations)."""
     ball_curvature = 2.0 / bearing.ball_diameter_m
     rx = 1.0 / (ball_curvature + race_sign / _race_rolling_radius_m(race, bearing))
     groove_radius = bearing.groove_conformity(race) * bearing.ball_diameter_m
@@ -306,6 +367,12 @@ def _hertz_stiffness(race, bearing, material, race_sign) -> float:
     kappa = ratio ** (2.0 / np.pi)
     second_kind = 1.0 + (np.pi / 2.0 - 1.0) / ratio
     first_kind = np.pi / 2.0 + (np.pi / 2.0 - 1.0) * np.log(ratio)
+    return kappa, second_kind, first_kind, r_eff
+
+
+def _hertz_stiffness(race, bearing, material, race_sign) -> float:
+    """K [N/m^1.5]; ``race_sign`` +1 treats the race as convex, −1 as concave."""
+    kappa, second_kind, first_kind, r_eff = _contact_shape(race, bearing, race_sign)
     return float(
         np.pi * kappa * material.effective_modulus_pa
         * np.sqrt(2.0 * second_kind * r_eff / (9.0 * first_kind**3))

@@ -3,6 +3,8 @@
 Stage 1 (paper Table 3) names which joints are faulty: ``Norm``, ``SF1``-``SF6`` (one faulty
 joint each) and ``MF1``-``MF6`` (several). Stage 2 (paper Table 6) gives each joint a fault type,
 an integer code 0-5 (``JF0``-``JF5``) with the Y/Z excitation it puts on the joint (Table 2).
+Beyond the paper the plant simulates a rolling-element (ball) defect, code 6 (``JF6``, ``BF``):
+``PLANT_FAULT_TYPES`` is Table 6 and that type; code arguments accept all of them.
 
 Joints are numbered 1-6 for users (``LABEL_JOINTS``, fault specs such as ``"2=OFY,3=IF"``);
 arrays index them 0-5: a joint mask is a (6,) or (n, 6) bool array, a fault vector a (6,) or
@@ -46,12 +48,17 @@ class Excitation(str, Enum):
 
     ``OF``: the outer-race impact train P_o Σδ(t − k/f_o) (Eq. 13). ``IF_C1`` and ``IF_C2``: the
     inner-race impact train P_i Σδ(t − k/f_i) times cos θ_shaft and sin θ_shaft, whose sum seen
-    along one housing axis gives the ``|cos(2π f_r t)|`` modulation of Eq. 15.
+    along one housing axis gives the ``|cos(2π f_r t)|`` modulation of Eq. 15. ``BF_C1`` and
+    ``BF_C2`` (beyond the paper): a ball defect's impacts on the outer and the inner race, one
+    each per spin revolution (2 × BSF), times cos and sin of the cage angle (the ball carries
+    the defect around at the cage rate FTF).
     """
 
     OF = "OF"
     IF_C1 = "IF_C1"
     IF_C2 = "IF_C2"
+    BF_C1 = "BF_C1"
+    BF_C2 = "BF_C2"
 
 
 @dataclass(frozen=True)
@@ -86,8 +93,14 @@ FAULT_TYPES: tuple[FaultType, ...] = (
 )
 """Table 6, indexed by code."""
 
+BALL_FAULT = FaultType(6, "JF6", "BF", "Rolling-element (ball) fault (beyond the paper)",
+                       (Excitation.BF_C1,), (Excitation.BF_C2,))
+PLANT_FAULT_TYPES: tuple[FaultType, ...] = FAULT_TYPES + (BALL_FAULT,)
+"""Every fault type the plant simulates: Table 6 and the ball fault, indexed by code."""
+
 FAULT_LABELS = tuple(fault.label for fault in FAULT_TYPES)
 N_FAULT_TYPES = len(FAULT_TYPES)
+N_PLANT_FAULT_TYPES = len(PLANT_FAULT_TYPES)
 
 UNKNOWN_FAULT = -1
 """Verdict code of a joint found faulty by a model that does not tell the fault type."""
@@ -98,24 +111,25 @@ VERDICT_NAMES = {UNKNOWN_FAULT: "Fault?", NOT_OBSERVABLE: "n/o"}
 
 _FAULT_ALIASES: dict[str, int] = {
     alias.upper(): fault.code
-    for fault in FAULT_TYPES
+    for fault in PLANT_FAULT_TYPES
     for alias in (fault.label, fault.short, str(fault.code))
-} | {"NORMAL": 0}
+} | {"NORMAL": 0, "BALL": BALL_FAULT.code}
 _LABEL_CASE = {name.upper(): name for name in ALL_LABELS}
 _HEALTHY_SPECS = ("", "NORM")
 
 
 def excitation_matrix() -> np.ndarray:
-    """Table 6 as numbers: (6, 2, 3) gains of fault code × (Y, Z) × (OF, IF_C1, IF_C2).
+    """Table 6 and the ball fault as numbers: (7, 2, 5) gains of fault code × (Y, Z) ×
+    (OF, IF_C1, IF_C2, BF_C1, BF_C2).
 
     Examples
     --------
     >>> excitation_matrix()[4].tolist()   # JF4: Y = OF + IF_C1, Z = IF_C2
-    [[1.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+    [[1.0, 1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0, 0.0]]
     """
     components = list(Excitation)
-    gains = np.zeros((N_FAULT_TYPES, 2, len(components)))
-    for fault in FAULT_TYPES:
+    gains = np.zeros((N_PLANT_FAULT_TYPES, 2, len(components)))
+    for fault in PLANT_FAULT_TYPES:
         for axis, excitations in enumerate((fault.y_force, fault.z_force)):
             for excitation in excitations:
                 gains[fault.code, axis, components.index(excitation)] += 1.0
@@ -192,10 +206,10 @@ def faults_to_mask(fault_types) -> np.ndarray:
 
 
 def fault_code(names):
-    """Integer code 0-5 of fault-type names or aliases, case-insensitive.
+    """Integer code 0-6 of fault-type names or aliases, case-insensitive.
 
-    Accepted: ``JF0``-``JF5``, ``Norm``/``Normal``, ``IF``, ``OFZ``, ``OFY``, ``IF+OF``,
-    ``OF+OF`` and the digits ``0``-``5``; spaces are ignored.
+    Accepted: ``JF0``-``JF6``, ``Norm``/``Normal``, ``IF``, ``OFZ``, ``OFY``, ``IF+OF``,
+    ``OF+OF``, ``BF``/``Ball`` and the digits ``0``-``6``; spaces are ignored.
 
     Returns
     -------
@@ -213,15 +227,16 @@ def fault_code(names):
         if key not in _FAULT_ALIASES:
             raise ValueError(
                 f"unknown fault type {name!r}; use one of "
-                f"{[fault.short for fault in FAULT_TYPES]} or JF0-JF5"
+                f"{[fault.short for fault in PLANT_FAULT_TYPES]} or "
+                f"JF0-JF{N_PLANT_FAULT_TYPES - 1}"
             )
         codes[index] = _FAULT_ALIASES[key]
     return int(codes) if codes.ndim == 0 else codes
 
 
 def fault_label(codes):
-    """Table 6 labels (``JF0``-``JF5``) of fault codes; str for one code, else ndarray of str."""
-    labels = np.asarray(FAULT_LABELS)[_check_fault_codes(codes)]
+    """Labels (``JF0``-``JF6``) of fault codes; str for one code, else ndarray of str."""
+    labels = np.asarray([fault.label for fault in PLANT_FAULT_TYPES])[_check_fault_codes(codes)]
     return str(labels) if labels.ndim == 0 else labels
 
 
@@ -269,12 +284,13 @@ def format_fault_spec(fault_types) -> str:
     codes = _check_fault_codes(fault_types)
     if codes.shape != (N_JOINTS,):
         raise ValueError(f"fault_types must have shape ({N_JOINTS},), got {codes.shape}")
-    items = [f"{joint + 1}={FAULT_TYPES[code].short}" for joint, code in enumerate(codes) if code]
+    items = [f"{joint + 1}={PLANT_FAULT_TYPES[code].short}" for joint, code in enumerate(codes)
+             if code]
     return ",".join(items) or "Norm"
 
 
 def code_name(code) -> str:
-    """Short name of a verdict code: ``Norm``, ``IF`` ... (Table 6), ``Fault?`` or ``n/o``.
+    """Short name of a verdict code: ``Norm``, ``IF`` ... ``BF``, ``Fault?`` or ``n/o``.
 
     Examples
     --------
@@ -284,7 +300,7 @@ def code_name(code) -> str:
     code = int(code)
     if code in VERDICT_NAMES:
         return VERDICT_NAMES[code]
-    return FAULT_TYPES[int(_check_fault_codes(code))].short
+    return PLANT_FAULT_TYPES[int(_check_fault_codes(code))].short
 
 
 def _canonical_label(name) -> str:
@@ -310,9 +326,9 @@ def _check_fault_codes(fault_types) -> np.ndarray:
         or (np.issubdtype(codes.dtype, np.floating) and np.all(codes == np.round(codes)))
     ):
         raise ValueError(
-            f"fault codes must be integers 0-{N_FAULT_TYPES - 1}, got dtype {codes.dtype}"
+            f"fault codes must be integers 0-{N_PLANT_FAULT_TYPES - 1}, got dtype {codes.dtype}"
         )
-    if np.any((codes < 0) | (codes >= N_FAULT_TYPES)):
-        bad = np.unique(codes[(codes < 0) | (codes >= N_FAULT_TYPES)]).tolist()
-        raise ValueError(f"fault codes must be in 0-{N_FAULT_TYPES - 1}, got {bad}")
+    if np.any((codes < 0) | (codes >= N_PLANT_FAULT_TYPES)):
+        bad = np.unique(codes[(codes < 0) | (codes >= N_PLANT_FAULT_TYPES)]).tolist()
+        raise ValueError(f"fault codes must be in 0-{N_PLANT_FAULT_TYPES - 1}, got {bad}")
     return codes.astype(int)

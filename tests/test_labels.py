@@ -9,6 +9,7 @@ from gluondiag.labels import (
     FAULT_LABELS,
     FAULT_TYPES,
     MF_LABELS,
+    PLANT_FAULT_TYPES,
     SF_LABELS,
     Excitation,
     excitation_matrix,
@@ -47,6 +48,7 @@ TABLE_6 = [
     ("JF4", "IF+OF", ("OF", "IF_C1"), ("IF_C2",)),
     ("JF5", "OF+OF", ("OF",), ("OF",)),
 ]
+BALL_ROW = ("JF6", "BF", ("BF_C1",), ("BF_C2",))  # beyond the paper: the plant's ball defect
 
 
 def test_table_3():
@@ -68,11 +70,23 @@ def test_table_6():
         assert fault.description
 
 
-def test_excitation_matrix_matches_table_6():
+def test_the_plant_table_is_table_6_and_the_ball_fault():
+    assert len(FAULT_TYPES) == 6 and PLANT_FAULT_TYPES[:6] == FAULT_TYPES
+    ball = PLANT_FAULT_TYPES[6]
+    assert (ball.code, ball.label, ball.short) == (6, *BALL_ROW[:2])
+    assert fault_code("ball") == fault_code("bf") == fault_code("JF6") == 6
+    np.testing.assert_array_equal(parse_fault_spec("3=BF"), [0, 0, 6, 0, 0, 0])
+    assert format_fault_spec([0, 0, 6, 0, 0, 0]) == "3=BF"
+    assert labels.code_name(6) == "BF" and fault_label(6) == "JF6"
+    with pytest.raises(ValueError, match="0-6"):
+        faults_to_mask([0, 0, 7, 0, 0, 0])
+
+
+def test_excitation_matrix_matches_table_6_and_the_ball_fault():
     gains = excitation_matrix()
-    assert gains.shape == (6, 2, 3)
+    assert gains.shape == (7, 2, 5)
     components = [c.value for c in Excitation]
-    for code, (_, _, y_force, z_force) in enumerate(TABLE_6):
+    for code, (_, _, y_force, z_force) in enumerate(TABLE_6 + [BALL_ROW]):
         for axis, names in enumerate((y_force, z_force)):
             expected = [float(c in names) for c in components]
             np.testing.assert_array_equal(gains[code, axis], expected)
@@ -159,7 +173,7 @@ def test_mask_non_boolean_raises():
         mask_to_label([0, 2, 0, 0, 0, 0])
 
 
-@pytest.mark.parametrize("faults", [[0, 6, 0, 0, 0, 0], [-1, 0, 0, 0, 0, 0], [0.5, 0, 0, 0, 0, 0]])
+@pytest.mark.parametrize("faults", [[0, 7, 0, 0, 0, 0], [-1, 0, 0, 0, 0, 0], [0.5, 0, 0, 0, 0, 0]])
 def test_fault_code_outside_range_raises(faults):
     with pytest.raises(ValueError, match="fault codes"):
         faults_to_mask(faults)
@@ -175,7 +189,7 @@ def test_fault_vector_wrong_shape_raises(faults):
         format_fault_spec(faults)
 
 
-@pytest.mark.parametrize("name", ["OFX", "JF6", "6", "", "OF OF"])
+@pytest.mark.parametrize("name", ["OFX", "JF7", "7", "", "OF OF"])
 def test_unknown_fault_type_raises(name):
     with pytest.raises(ValueError, match="unknown fault type"):
         fault_code(name)

@@ -130,7 +130,7 @@ def _initialise(fmu):
 
 
 @pytest.mark.parametrize("action, reason", [
-    (lambda f, r: f.setInteger([r["fault_type[2]"]], [9]), "fault_type[2] = 9 is outside [0, 5]"),
+    (lambda f, r: f.setInteger([r["fault_type[2]"]], [9]), "fault_type[2] = 9 is outside [0, 6]"),
     (lambda f, r: f.setReal([r["defect_width[1]"]], [-1e-3]), "defect_width[1] = -0.001 is outside"),
     (lambda f, r: f.setReal([r["noise_std"]], [float("nan")]), "NaN"),
     (lambda f, r: f.setReal([r["fault_onset[2]"]], [-1.0]), "fault_onset[2] = -1 is outside"),

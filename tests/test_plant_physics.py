@@ -60,6 +60,43 @@ def test_inner_race_fault_rings_at_bpfi_with_shaft_sidebands(runs):
     assert _prominence(freqs, ses, SHAFT_HZ) > 5  # the load zone turns with the shaft
 
 
+BALL = {"bearings.strike_probability": 1.0}  # the defect on the contact track in every spin
+BSF2, FTF = 2 * float(bearing.bsf(SHAFT_HZ)), float(bearing.ftf(SHAFT_HZ))
+
+
+@pytest.fixture(scope="module")
+def ball_runs():
+    """Joint 3's ball defect striking in every spin, and at the plant's default share."""
+    trajectory = constant_speed(JOINT, SPEED, 2.0, fs=1000.0, pose=POSE)
+    return {name: simulate(Scenario(motion=trajectory, faults=_faults(6), seed=4,
+                                    parameters=parameters))
+            for name, parameters in (("every spin", BALL), ("default", {}))}
+
+
+def test_ball_fault_rings_at_twice_bsf_with_cage_sidebands_and_not_at_the_races(runs, ball_runs):
+    freqs, ses = _spectrum(ball_runs["every spin"])
+    healthy = _spectrum(runs[0])
+    band = (freqs > 10) & (freqs < 500)
+    assert abs(freqs[band][np.argmax(ses[band])] - BSF2) <= 0.02 * BSF2
+    assert _prominence(freqs, ses, BSF2) > 3 * _prominence(*healthy, BSF2)
+    for line in (BSF2 - FTF, BSF2 + FTF, FTF):  # the cage carries the ball through the load zone
+        assert _prominence(freqs, ses, line) > 2 * _prominence(*healthy, line)
+    for race_line in (BPFO, BPFI):
+        assert _prominence(freqs, ses, race_line) < 0.5 * _prominence(freqs, ses, BSF2)
+
+
+def test_a_ball_defect_off_the_track_in_most_spins_rings_weaker(ball_runs):
+    """At the default strike share (about one spin in five) the 2 x BSF line sinks toward the
+    background, as on real ball faults; the share is the geometry's."""
+    every, default = (_prominence(*_spectrum(ball_runs[name]), BSF2)
+                      for name in ("every spin", "default"))
+    assert default < 0.6 * every
+    start = {v.name: float(v.start) for v in read_model_description(str(FMU_PATH)).modelVariables
+             if v.causality == "parameter"}
+    assert start["bearings.strike_probability"] == pytest.approx(
+        bearing.ball_strike_probability(bearing.DEFAULT_DEFECT_WIDTH_M))
+
+
 def test_healthy_run_shows_neither(runs):
     freqs, ses = _spectrum(runs[0])
     for frequency in (BPFO, BPFI):

@@ -111,6 +111,11 @@ def bearing_constants(b: bearing.BallBearing = bearing.BEARING_6205_2RS):
     return [
         ("bpfo_ratio", b.bpfo_ratio, "", "BPFO / shaft frequency"),
         ("bpfi_ratio", b.bpfi_ratio, "", "BPFI / shaft frequency"),
+        ("bsf_ratio", b.bsf_ratio, "", "BSF (ball spin) / shaft frequency"),
+        ("ftf_ratio", b.ftf_ratio, "", "FTF (cage) / shaft frequency"),
+        ("ball_strike_probability", bearing.ball_strike_probability(width, b), "",
+         "share of a defective ball's spin revolutions in which its defect meets the races, at "
+         "the default width (gluondiag.bearing.ball_strike_probability)"),
         ("ball_radius", b.ball_diameter_m / 2, "m", "ball radius"),
         ("outer_race_radius", b.raceway_diameter_m("outer") / 2, "m", "outer raceway radius"),
         ("inner_race_radius", b.raceway_diameter_m("inner") / 2, "m", "inner raceway radius"),
@@ -139,14 +144,15 @@ def excitation_function() -> str:
         f"if key == {100 * code + 10 * (axis + 1) + component + 1} then {gains[code, axis, component]:g}"
         for code, axis, component in zip(*np.nonzero(gains))
     ]
-    names = ", ".join(f"{c.code} {c.short}" for c in labels.FAULT_TYPES)
+    names = ", ".join(f"{c.code} {c.short}" for c in labels.PLANT_FAULT_TYPES)
     return (
         f"{HEADER}within GluonRobot;\n"
         'function excitationGain "Gain of an excitation component in a fault type\'s radial force '
-        '(paper Table 6)"\n'
+        '(paper Table 6 and the ball fault)"\n'
         f'  input Integer code "fault type: {names}";\n'
         '  input Integer axis "1 = Y, 2 = Z";\n'
-        '  input Integer component "1 = OF, 2 = IF_C1 (P cos theta), 3 = IF_C2 (P sin theta)";\n'
+        '  input Integer component "1 = OF, 2 = IF_C1 (P cos theta), 3 = IF_C2 (P sin theta), '
+        '4 = BF_C1 (P cos cage), 5 = BF_C2 (P sin cage)";\n'
         '  output Real gain "weight of the component";\n'
         "protected\n  Integer key;\nalgorithm\n"
         "  key := 100 * code + 10 * axis + component;\n"

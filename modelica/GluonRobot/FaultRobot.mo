@@ -1,6 +1,6 @@
 within GluonRobot;
 model FaultRobot "Gluon-6L3 with motor-bearing faults: servo-driven arm, bearings, housings and accelerometers"
-  parameter Integer fault_type[6](each min = 0, each max = 5) = fill(0, 6) "fault type per joint (Table 6: 0 Norm, 1 IF, 2 OF-Z, 3 OF-Y, 4 IF+OF, 5 OF+OF)";
+  parameter Integer fault_type[6](each min = 0, each max = 6) = fill(0, 6) "fault type per joint (Table 6: 0 Norm, 1 IF, 2 OF-Z, 3 OF-Y, 4 IF+OF, 5 OF+OF; beyond it 6 BF, a ball defect)";
   parameter Real defect_width[6](each unit = "m", each min = 0, each max = 0.004) = fill(0.0005, 6) "defect width per joint";
   parameter Real fault_onset[6](each unit = "s", each min = 0) = fill(0, 6) "time from which each joint's defect is present (0: from the start)";
   parameter Real noise_std(unit = "m/s2", min = 0) = 0.02 "rms accelerometer noise";

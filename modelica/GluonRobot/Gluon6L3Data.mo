@@ -37,6 +37,9 @@ model Gluon6L3Data "Constants of the Gluon-6L3 robot and its 6205-2RS motor bear
   constant Real reference_motor_torque[6](each unit = "N.m") = {0.005501878508131294, 0.053793029335414355, 0.024034109040338019, 0.0038583166482247348, 0.0019083660298159788, 0.0029512854828357121} "rms motor torque of the bare arm over motion 1: the bearing load at which the impacts have the Hertz amplitude of their width";
   constant Real bpfo_ratio = 3.5847848360655741 "BPFO / shaft frequency";
   constant Real bpfi_ratio = 5.4152151639344268 "BPFI / shaft frequency";
+  constant Real bsf_ratio = 2.3567477133831609 "BSF (ball spin) / shaft frequency";
+  constant Real ftf_ratio = 0.39830942622950821 "FTF (cage) / shaft frequency";
+  constant Real ball_strike_probability = 0.21409422827644126 "share of a defective ball's spin revolutions in which its defect meets the races, at the default width (gluondiag.bearing.ball_strike_probability)";
   constant Real ball_radius(unit = "m") = 0.0039699999999999996 "ball radius";
   constant Real outer_race_radius(unit = "m") = 0.023489999999999997 "outer raceway radius";
   constant Real inner_race_radius(unit = "m") = 0.01555 "inner raceway radius";
