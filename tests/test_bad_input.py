@@ -69,7 +69,7 @@ ROBOT = [
 
 PLANT = [
     bad("fault code", lambda ctx: simulate(quick(faults=(9, 0, 0, 0, 0, 0))), ValueError,
-        r"fault codes must be in 0-5, got \[9\]"),
+        r"fault codes must be in 0-6, got \[9\]"),
     bad("fault spec joint", lambda ctx: simulate(quick(faults="7=IF")), ValueError,
         r"joint 7 in '7=IF' is outside 1-6"),
     bad("defect width", lambda ctx: simulate(quick(defect_width=-1)), ValueError,
@@ -196,7 +196,7 @@ LABELS_AND_BEARING = [
     bad("fault spec type", lambda ctx: labels.parse_fault_spec("2=XYZ"), ValueError,
         r"unknown fault type 'XYZ'"),
     bad("fault name", lambda ctx: labels.fault_code("JF9"), ValueError, r"unknown fault type"),
-    bad("fault code", lambda ctx: labels.fault_label(9), ValueError, r"must be in 0-5"),
+    bad("fault code", lambda ctx: labels.fault_label(9), ValueError, r"must be in 0-6"),
     bad("fault vector", lambda ctx: labels.format_fault_spec([1, 2]), ValueError,
         r"must have shape \(6,\)"),
     bad("bearing size", lambda ctx: bearing.BallBearing(-1, 0.1, 9), ValueError,

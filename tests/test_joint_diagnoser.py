@@ -228,6 +228,8 @@ def test_bad_input_gets_one_clear_error(model, data):
         JointDiagnoser(fs=FS).fit(X, Y[:, :5])
     with pytest.raises(ValueError, match="healthy and faulty joints"):
         JointDiagnoser(fs=FS).fit(X, np.zeros_like(Y))
+    with pytest.raises(ValueError, match=r"fault codes \[6\] \(BF\) are beyond the paper"):
+        JointDiagnoser(fs=FS).fit(X, np.where(Y > 0, 6, 0))
     with pytest.raises(ValueError, match="at least 2 runs"):
         JointDiagnoser(fs=FS).fit(X, Y, groups=np.zeros(len(X)))
     with pytest.raises(ValueError, match=r"defect_width must have shape \(60, 6\)"):

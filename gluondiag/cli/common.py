@@ -1,13 +1,19 @@
-"""What every ``gluondiag`` command shares: exit codes and the robot-program options."""
+"""What every ``gluondiag`` command shares: exit codes, the robot-program options and the fault
+spec's help."""
 
 from __future__ import annotations
 
 import argparse
 
+from ..labels import N_PLANT_FAULT_TYPES, PLANT_FAULT_TYPES
+
 EXIT_OK, EXIT_ERROR = 0, 1
 
 MOTION_HELP = ("the robot program: 1 or 2 (the paper's motions), random (a random program "
                "inside the limits), or FILE, a controller log: CSV of time, q[1..6] [rad]")
+FAULT_HELP = ("faults per joint, e.g. 3=IF or 2=OFY,3=JF4 (types: "
+              + ", ".join(fault.short for fault in PLANT_FAULT_TYPES)
+              + f" or JF0-JF{N_PLANT_FAULT_TYPES - 1}; BF, a ball defect, is beyond the paper)")
 
 
 def add_program_options(parser: argparse.ArgumentParser, *, dataset: bool = False) -> None:

@@ -8,7 +8,7 @@ import sys
 import numpy as np
 
 from ..bearing import DEFAULT_DEFECT_WIDTH_M
-from .common import EXIT_OK, add_program_options, program_name, run_program
+from .common import EXIT_OK, FAULT_HELP, add_program_options, program_name, run_program
 
 DEFAULT_FS_HZ = 10_000.0
 COLUMN = 7  # width of one joint's state: the longest name, "IF+OF", plus a margin
@@ -92,9 +92,7 @@ def register(commands) -> None:
     parser.add_argument("--model", required=True,
                         help="artifact of a fitted per-joint diagnoser (gluondiag.persist.save)")
     add_program_options(parser)
-    parser.add_argument("--fault", default="Norm",
-                        help="faults per joint, e.g. 3=IF or 2=OFY,3=JF4 (types: Norm, IF, OFZ, "
-                        "OFY, IF+OF, OF+OF or JF0-JF5; default Norm)")
+    parser.add_argument("--fault", default="Norm", help=FAULT_HELP + "; default Norm")
     parser.add_argument("--fault-at", type=float, default=None, metavar="SECONDS",
                         help="simulated time at which the faults appear (default: from the start)")
     parser.add_argument("--width", type=float, default=DEFAULT_DEFECT_WIDTH_M,

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ..bearing import DEFAULT_DEFECT_WIDTH_M
-from .common import EXIT_OK, add_program_options, run_program
+from .common import EXIT_OK, FAULT_HELP, add_program_options, run_program
 
 
 def _torques(args) -> int:
@@ -80,9 +80,7 @@ def register(commands) -> None:
         epilog="examples: gluondiag simulate --motion 1 --fault 3=IF -o run.csv --plot run.png; "
         "gluondiag simulate --motion random --program-seed 4 --speed-override 0.5 -o slow.csv")
     add_program_options(sim)
-    sim.add_argument("--fault", default="Norm",
-                     help="faults per joint, e.g. 3=IF or 2=OFY,3=JF4 (types: Norm, IF, OFZ, OFY, "
-                     "IF+OF, OF+OF or JF0-JF5)")
+    sim.add_argument("--fault", default="Norm", help=FAULT_HELP)
     sim.add_argument("--width", type=float, default=DEFAULT_DEFECT_WIDTH_M,
                      help=f"defect width [m] (default {DEFAULT_DEFECT_WIDTH_M})")
     sim.add_argument("--duration", type=float, default=None, help="simulated time [s]")

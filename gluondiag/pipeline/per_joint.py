@@ -20,12 +20,19 @@ class PerJointClassifierMixin(MultiOutputMixin, ClassifierMixin):
 
 
 def check_fault_codes(Y) -> np.ndarray:
-    """``Y`` as an (n, 6) int array of fault codes 0-5, or a ValueError."""
+    """``Y`` as an (n, 6) int array of the fault codes 0-5 of Table 6, or a ValueError (the
+    plant's ball fault, code 6, is not learned by these estimators yet)."""
     Y = np.asarray(Y)
     if Y.ndim != 2 or Y.shape[1] != labels.N_JOINTS:
         raise ValueError(
             f"Y must hold one fault code per joint, shape (n_windows, {labels.N_JOINTS}), "
             f"got {Y.shape}"
         )
-    labels.faults_to_mask(Y)  # raises for non-integer codes or codes outside 0-5
+    labels.faults_to_mask(Y)  # raises for non-integer codes or codes outside 0-6
+    beyond = np.unique(Y[Y >= labels.N_FAULT_TYPES]).astype(int).tolist()
+    if beyond:
+        names = [labels.code_name(code) for code in beyond]
+        raise ValueError(f"fault codes {beyond} ({', '.join(names)}) are beyond the paper's "
+                         f"Table 6, which this estimator learns (codes 0-"
+                         f"{labels.N_FAULT_TYPES - 1})")
     return Y.astype(int)

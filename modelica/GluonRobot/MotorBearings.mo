@@ -65,7 +65,8 @@ equation
     // time since the last impact, from the nominal pass rate (slip changes it by ~1 %)
     since_o[j] = if fr[j] > 1e-3 then (phase_o[j] - floor(phase_o[j])) / (bpfo_ratio * fr[j]) else 1e3;
     since_i[j] = if fr[j] > 1e-3 then (phase_i[j] - floor(phase_i[j])) / (bpfi_ratio * fr[j]) else 1e3;
-    since_b[j] = if fr[j] > 1e-3 then (phase_b[j] - floor(phase_b[j])) / (2 * bsf_ratio * fr[j]) else 1e3;
+    // (only where the fault type has a ball defect: the FMU then skips the rest of the train)
+    since_b[j] = if fr[j] > 1e-3 and GluonRobot.excitationGain(types[j], 1, 4) + GluonRobot.excitationGain(types[j], 2, 5) > 0 then (phase_b[j] - floor(phase_b[j])) / (2 * bsf_ratio * fr[j]) else 1e3;
     Po[j] = load_factor[j] * impact_gain * outer_contact_stiffness * GluonRobot.defectDeformation(widths[j], ball_radius, -outer_race_radius) ^ 1.5;
     Pi[j] = load_factor[j] * impact_gain * inner_contact_stiffness * GluonRobot.defectDeformation(widths[j], ball_radius, inner_race_radius) ^ 1.5;
     of[j] = Po[j] * (1 + spread * (2 * GluonRobot.hash01(floor(phase_o[j]) + 16777216 * GluonRobot.hash01(128 * key + 64 + j)) - 1)) * GluonRobot.bump(since_o[j] / impact_duration) * (if time - since_o[j] >= onsets[j] then 1 else 0);
