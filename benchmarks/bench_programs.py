@@ -5,6 +5,10 @@ reused; with ``--runs 30 --curve-runs 12``, 40 min on 2 cores and 47 GB of held-
 29 MB per run):
 
     python benchmarks/bench_programs.py --out bench-programs -j 2 --runs 30 --curve-runs 12
+    python benchmarks/bench_programs.py --out bench-ball --fault-types IF,OFZ,OFY,IF+OF,OF+OF,BF
+
+(``--fault-types``: the types drawn for the faulty joints in training and held-out runs; Table
+6's by default, ``BF`` adds the plant's ball defect.)
 
 1. Training data: preset ``all`` (Norm, SF1-SF6, MF1-MF6), a new random program per run
    (``motion="random"``), ``cycle`` sampling (10 s windows at 10 kHz with the joint angles),
@@ -66,16 +70,22 @@ def main() -> None:
     parser.add_argument("--curve-runs", type=int, default=4,
                         help="detection-curve runs per label and program source")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--fault-types", type=lambda text: text.split(","), default=None,
+                        help="types drawn for faulty joints, e.g. IF,OFZ,OFY,IF+OF,OF+OF,BF "
+                        "(default: Table 6's)")
     args = parser.parse_args()
-    results = {"machine": f"{os.cpu_count()} cores", "scale": args.scale}
+    types = None if args.fault_types is None else sorted(
+        {int(labels.fault_code(name)) for name in args.fault_types})
+    results = {"machine": f"{os.cpu_count()} cores", "scale": args.scale, "fault_types": types}
 
     start = time.perf_counter()
     train_data = make_dataset("all", out=args.out / "all_random_cycle", motion="random",
                               scale=args.scale, sampling="cycle", seed=args.seed + 11,
                               stride=TRAIN_STRIDE, speed_override=SPEED_OVERRIDE_RANGE,
-                              payload_kg=PAYLOAD_RANGE_KG, n_jobs=args.jobs)
+                              payload_kg=PAYLOAD_RANGE_KG, fault_types=types, n_jobs=args.jobs)
     motion_data = make_dataset("all", out=args.out / "all_m1_cycle", motion=1, scale=args.scale,
-                               sampling="cycle", seed=args.seed + 1, n_jobs=args.jobs)
+                               sampling="cycle", seed=args.seed + 1, fault_types=types,
+                               n_jobs=args.jobs)
     results["datasets_s"] = time.perf_counter() - start
     models = {"programs": fit(train_data, args.jobs, results, "programs"),
               "motion 1": fit(motion_data, args.jobs, results, "motion 1")}
@@ -102,7 +112,7 @@ def main() -> None:
             scenarios = held_out.held_out_scenarios(
                 n_runs, motion=motion, cycles=6, seed=args.seed + 100 + 10 * k + len(name),
                 width_m=widths, exclude_seeds=used, speed_override=SPEED_OVERRIDE_RANGE,
-                payload_kg=PAYLOAD_RANGE_KG)
+                payload_kg=PAYLOAD_RANGE_KG, fault_types=types)
             used |= {s.seed for s in scenarios}
             for model_name, model in models.items():
                 started = time.perf_counter()
@@ -163,6 +173,9 @@ def judge(model, evidences, scenarios, *, curves: bool) -> dict:
         healthy = truth == 0
         scores["false_alarms_per_joint"] = [float(np.mean(codes[healthy[:, j], j] > 0))
                                             for j in range(labels.N_JOINTS)]
+        scores["type_right_by_fault"] = {
+            labels.code_name(code): float(np.mean(codes[detected & (truth == code)] == code))
+            for code in np.unique(truth[detected])}
         entry[f"{n_windows}_windows"] = scores
     return entry
 
@@ -196,7 +209,9 @@ def report(name: str, model_name: str, source: str, entry: dict) -> None:
         print(f"{model_name} model on {source}, {n_windows} window(s) ({entry['runs']} runs): "
               f"{values}; width coverage {covered}, MAE {scores['width_mae_mm']:.3f} mm; "
               f"false alarms per "
-              f"joint {np.round(scores['false_alarms_per_joint'], 3).tolist()}", flush=True)
+              f"joint {np.round(scores['false_alarms_per_joint'], 3).tolist()}; type right by "
+              f"fault {({k: round(v, 3) for k, v in scores['type_right_by_fault'].items()})}",
+              flush=True)
 
 
 if __name__ == "__main__":

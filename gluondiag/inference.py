@@ -221,7 +221,7 @@ class RunDiagnosis:
     Attributes
     ----------
     window_codes : ndarray of int, shape (k, 6)
-        Fault code 0-5 per window and joint (:data:`gluondiag.labels.FAULT_TYPES`), each
+        Fault code 0-6 per window and joint (:data:`gluondiag.labels.PLANT_FAULT_TYPES`), each
         window judged alone; :data:`UNKNOWN_FAULT` where the model finds a joint faulty without
         typing it, :data:`gluondiag.labels.NOT_OBSERVABLE` where the joint did not turn.
     verdict : ndarray of int, shape (6,)
@@ -249,7 +249,8 @@ class RunDiagnosis:
         codes = np.asarray(window_codes, dtype=int)
         # Shift so that the lowest verdict code counts in bincount.
         lowest = labels.NOT_OBSERVABLE
-        counts = np.stack([np.bincount(column - lowest, minlength=labels.N_FAULT_TYPES - lowest)
+        counts = np.stack([np.bincount(column - lowest,
+                                       minlength=labels.N_PLANT_FAULT_TYPES - lowest)
                            for column in codes.T])
         verdict = counts.argmax(axis=1) + lowest
         return cls(window_codes=codes, verdict=verdict,

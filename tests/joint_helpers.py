@@ -3,7 +3,8 @@
 A small stand-in for the plant, for the order-tracking unit tests that need many windows fast
 (the diagnoser's tests on the FMU's own runs are in test_joint_diagnoser.py): every joint
 sweeps its angle back and forth, a faulty joint's sensor rings at each ball pass (outer race:
-BPFO per motor revolution; inner race: BPFI, weighted by the load zone once per revolution),
+BPFO per motor revolution; inner race: BPFI, weighted by the load zone once per revolution;
+ball: 2 x BSF in half the spins, weighted by the load zone once per cage revolution),
 with amplitude growing with the defect width, plus white noise. The ring tells the direction of
 the force as the housing's two modes do: a force along the sensor rings at the joint's
 ``RING_HZ``, one across it at 1.2 times that, both for OF+OF.
@@ -21,6 +22,7 @@ N_STEPS = 20_000  # 2 s
 RING_HZ = np.array([1800.0, 2000.0, 2300.0, 2600.0, 2900.0, 3200.0])
 RING_STEPS = 60
 NOISE_STD = 1.0
+BALL_STRIKES = 0.5  # share of the spins in which a ball defect strikes (the plant's: 0.21)
 
 
 def joint_angles(n_steps: int = N_STEPS, revolutions: float = 15.0, still=()) -> np.ndarray:
@@ -39,7 +41,8 @@ def impact_windows(faults, *, seed: int, widths_mm=None, n_steps: int = N_STEPS,
                    leak=(0.0, 0.0)) -> np.ndarray:
     """Windows (n, n_steps, 12) float32 in the WITH_ANGLES layout for fault codes (n, 6).
 
-    Codes 2, 3 and 5 strike at BPFO, 1 at BPFI, 4 at both; the amplitude is ``gain`` ×
+    Codes 2, 3 and 5 strike at BPFO, 1 at BPFI, 4 at both, 6 (ball) at 2 x BSF in
+    ``BALL_STRIKES`` of the spins; the amplitude is ``gain`` ×
     (width / 0.5 mm)^1.5 of a ring at the joint's ``RING_HZ`` (across the sensor, code 2: at
     1.2 times it; code 5: both). ``leak``: the share of a joint's impacts that its neighbours
     j - 1 and j + 1 hear (the arm carries them along).
@@ -67,6 +70,14 @@ def impact_windows(faults, *, seed: int, widths_mm=None, n_steps: int = N_STEPS,
             if code in (1, 4):
                 load_zone = 0.5 * (1 + np.cos(2 * np.pi * revs[:, joint]))
                 pulses = load_zone * _passes(revs[:, joint], BEARING_6205_2RS.bpfi_ratio, rng)
+                acc[:, joint] += 2.0 * amplitude * np.convolve(pulses, along)[:n_steps]
+            if code == 6:
+                bearing = BEARING_6205_2RS
+                load_zone = 0.5 * (1 + np.cos(2 * np.pi * bearing.ftf_ratio * revs[:, joint]))
+                spins = np.floor(bearing.bsf_ratio * revs[:, joint]).astype(int)
+                on_track = rng.uniform(size=spins.max() + 1) < BALL_STRIKES
+                pulses = (load_zone * on_track[spins]
+                          * _passes(revs[:, joint], 2 * bearing.bsf_ratio, rng))
                 acc[:, joint] += 2.0 * amplitude * np.convolve(pulses, along)[:n_steps]
             for neighbour, share in zip((joint - 1, joint + 1), leak):
                 if 0 <= neighbour < 6:

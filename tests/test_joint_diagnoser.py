@@ -90,13 +90,30 @@ def test_with_a_confidence_the_rate_holds_for_most_training_sets_not_on_average(
 def test_predict_proba_is_calibrated_shaped_and_sums_to_one(model, data):
     *_, X, Y, _ = data
     proba = model.predict_proba(X)
-    assert proba.shape == (len(X), 6, 6) and np.all(proba >= 0)
+    assert proba.shape == (len(X), 6, 7) and np.all(proba >= 0)  # codes 0-6
     np.testing.assert_allclose(proba.sum(axis=-1), 1.0)
     p_faulty = 1.0 - proba[..., 0]
     assert p_faulty[Y > 0].mean() > 0.8 and p_faulty[Y == 0].mean() < 0.2
     typed = model.predict(X) > 0
     np.testing.assert_array_equal(proba[typed][:, 1:].argmax(axis=1) + 1,
                                   model.predict(X)[typed])
+
+
+def test_types_a_ball_defect_beside_the_race_defects():
+    """Trained with ball defects (code 6) among the types, the typer names them on new
+    windows from their 2 x BSF lines, and still tells the races."""
+    rng = np.random.default_rng(3)
+    Y = np.where(rng.uniform(size=(90, 6)) < 0.3, rng.integers(1, 7, size=(90, 6)), 0)
+    W = np.where(Y > 0, rng.uniform(0.4, 0.7, size=Y.shape), 0.0)
+    X = impact_windows(Y, widths_mm=W, seed=3)
+    model = JointDiagnoser(fs=FS).fit(X[:60], Y[:60], defect_width=1e-3 * W[:60])
+    predicted, truth = model.predict(X[60:]), Y[60:]
+    assert 6 in model.stage2_classes_
+    found = (predicted > 0) & (truth > 0)
+    ball, race = found & (truth == 6), found & (truth != 6)
+    assert ball.sum() >= 5 and np.mean(predicted[ball] == 6) >= 0.8
+    assert np.mean(predicted[race] == truth[race]) >= 0.75
+    assert np.mean(predicted[truth == 0] > 0) <= 0.02
 
 
 def test_a_joint_that_never_turns_is_not_observable_never_healthy(model):
@@ -228,8 +245,8 @@ def test_bad_input_gets_one_clear_error(model, data):
         JointDiagnoser(fs=FS).fit(X, Y[:, :5])
     with pytest.raises(ValueError, match="healthy and faulty joints"):
         JointDiagnoser(fs=FS).fit(X, np.zeros_like(Y))
-    with pytest.raises(ValueError, match=r"fault codes \[6\] \(BF\) are beyond the paper"):
-        JointDiagnoser(fs=FS).fit(X, np.where(Y > 0, 6, 0))
+    with pytest.raises(ValueError, match=r"fault codes must be in 0-6, got \[7\]"):
+        JointDiagnoser(fs=FS).fit(X, np.where(Y > 0, 7, 0))
     with pytest.raises(ValueError, match="at least 2 runs"):
         JointDiagnoser(fs=FS).fit(X, Y, groups=np.zeros(len(X)))
     with pytest.raises(ValueError, match=r"defect_width must have shape \(60, 6\)"):

@@ -383,13 +383,13 @@ def test_incompatible_package_versions_are_refused_unless_allowed(artifact):
 
 
 def test_artifacts_of_an_earlier_series_are_refused(artifact):
-    """0.5 changed what a fitted per-joint diagnoser reads (the neighbour gate of its order
-    tracking): an artifact of 0.4 is stopped by the release check (it would load, reading
-    every frame as 0.4 did, with ``allow_version_mismatch``)."""
+    """0.6 changed what a fitted per-joint diagnoser reads (the ball defect's lines in its order
+    tracking, the ball type in its typer): an artifact of 0.5 is stopped by the release
+    check."""
     path, _ = artifact
-    assert persist._release_series(gluondiag.__version__) == (0, 5)
-    edit_manifest(path, lambda m: m["versions"].update(gluondiag="0.4.1"))
-    with pytest.raises(persist.ArtifactError, match=r"gluondiag 0\.4\.1 \(running 0\.5"):
+    assert persist._release_series(gluondiag.__version__) == (0, 6)
+    edit_manifest(path, lambda m: m["versions"].update(gluondiag="0.5.0"))
+    with pytest.raises(persist.ArtifactError, match=r"gluondiag 0\.5\.0 \(running 0\.6"):
         persist.load(path)
 
 

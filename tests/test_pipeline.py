@@ -254,14 +254,15 @@ def with_value(array, index, value):
         (X_GOOD, Y_GOOD[:, 0], r"shape \(n_windows, 6\)"),
         (X_GOOD, with_value(Y_GOOD, (0, 0), 7), r"fault codes must be in 0-6, got \[7"),
         (X_GOOD, with_value(Y_GOOD, (0, 0), -1), r"fault codes must be in 0-6, got \[-1"),
-        (X_GOOD, with_value(Y_GOOD, (0, 0), 6), r"fault codes \[6\] \(BF\) are beyond the paper"),
+        (X_GOOD, with_value(Y_GOOD, (0, 0), 6), r"fault codes \[6\] \(BF\) are beyond"),
         (X_GOOD, with_value(Y_GOOD, (0, 0), 1.5), "fault codes must be integers"),
         (X_GOOD, with_value(Y_GOOD, (0, 0), np.nan), "fault codes must be integers"),
         (X_GOOD, Y_GOOD[:20], "inconsistent numbers of samples"),
         (X_GOOD, np.zeros_like(Y_GOOD), "no faulty joint"),
     ],
     ids=[
-        "2-D X", "NaN", "inf", "5 channels", "Y 5 joints", "Y 1-D", "code 7", "code -1", "code 6 (BF)",
+        "2-D X", "NaN", "inf", "5 channels", "Y 5 joints", "Y 1-D", "code 7", "code -1",
+        "code 6 (BF)",
         "code 1.5", "code NaN", "lengths", "no faulty joint",
     ],
 )

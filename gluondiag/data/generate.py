@@ -124,7 +124,8 @@ def make_dataset(preset: str, *, out, motion=1, scale: str = "small", seed: int 
         split at random by window (see :mod:`gluondiag.data.protocols`).
     fault_types : sequence of str or int, optional
         ``ours``: the fault types (``JF1``, ``IF``, codes) drawn for faulty joints whose
-        type the label does not name; all of JF1-JF5 by default.
+        type the label does not name; all of JF1-JF5 (Table 6) by default; ``BF`` (code 6)
+        adds the plant's ball defect.
     conditions : PaperConditions
         ``paper``: the fixed width, fault type, noise and overlap of every run.
     speed_override : float, (float, float) or None
@@ -231,10 +232,10 @@ def make_dataset(preset: str, *, out, motion=1, scale: str = "small", seed: int 
 
 
 def _fault_codes(names) -> list[int]:
-    """Codes 1-5 of fault-type names or codes; a ValueError for healthy or unknown ones."""
+    """Codes 1-6 of fault-type names or codes; a ValueError for healthy or unknown ones."""
     codes = [int(fault_code(str(name))) for name in names]
     if not codes or 0 in codes:
-        raise ValueError(f"fault_types must name faults (JF1-JF5), got {list(names)}")
+        raise ValueError(f"fault_types must name faults (JF1-JF6), got {list(names)}")
     return sorted(set(codes))
 
 

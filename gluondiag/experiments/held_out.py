@@ -35,10 +35,11 @@ def held_out_scenarios(n_runs_per_label: int, *, motion, cycles: int, seed: int,
                        label_names=labels.ALL_LABELS, width_m=DETECTION_WIDTHS_M,
                        noise_std=NOISE_STD_RANGE, exclude_seeds=(), fs: float = 10_000.0,
                        speed_override=None, payload_kg=None,
-                       cycle_s: float = SAMPLINGS["cycle"].window_s):
+                       cycle_s: float = SAMPLINGS["cycle"].window_s, fault_types=None):
     """Scenarios of ``n_runs_per_label`` runs of each label, ``cycles`` windows long.
 
-    Each faulty joint draws its type from JF1-JF5 and its width uniformly from ``width_m``;
+    Each faulty joint draws its type from ``fault_types`` (codes; default JF1-JF5, Table 6)
+    and its width uniformly from ``width_m``;
     each run its noise level from ``noise_std``, its speed override from ``speed_override``
     (None: full speed), its payload [kg] from ``payload_kg`` (None: none) and, with
     ``motion="random"``, a random program of its own. FMU seeds
@@ -60,6 +61,11 @@ def held_out_scenarios(n_runs_per_label: int, *, motion, cycles: int, seed: int,
     from ..plant import Scenario
 
     rng = np.random.default_rng(seed)
+    types = (np.arange(1, labels.N_FAULT_TYPES) if fault_types is None
+             else np.unique(np.asarray(fault_types, dtype=int)))
+    if types.size == 0 or not labels.faults_to_mask(np.resize(types, labels.N_JOINTS)).all():
+        raise ValueError(f"fault_types must name fault codes 1-{labels.N_PLANT_FAULT_TYPES - 1}, "
+                         f"got {fault_types!r}")
     source = program_source(motion)
     conditions = Conditions(speed_override=speed_override, payload_kg=payload_kg)
     excluded = set(exclude_seeds)
@@ -69,7 +75,7 @@ def held_out_scenarios(n_runs_per_label: int, *, motion, cycles: int, seed: int,
     for label in label_names:
         for _ in range(n_runs_per_label):
             faults = np.where(labels.label_to_mask(label),
-                              rng.integers(1, labels.N_FAULT_TYPES, labels.N_JOINTS), 0)
+                              types[rng.integers(types.size, size=labels.N_JOINTS)], 0)
             widths = np.where(faults > 0, rng.uniform(*width_m, labels.N_JOINTS), 0.0)
             noise = float(rng.uniform(*noise_std))
             program = source.draw(rng)[0]

@@ -1,7 +1,8 @@
 """Computed order tracking: each joint's impact envelope resampled in its motor shaft's angle.
 
 A bearing defect strikes once per ball pass, a fixed number of times per motor revolution
-(BPFO = 3.58, BPFI = 5.42 for the 6205-2RS), however the joint's speed varies; a robot joint
+(BPFO = 3.58, BPFI = 5.42 for the 6205-2RS; a ball defect 2 × BSF = 4.71, in a share of the
+spins), however the joint's speed varies; a robot joint
 never turns at constant speed, so in time the impact rate sweeps and its envelope-spectrum
 lines smear. Resampled in the shaft angle (gear ratio × joint angle, from the encoders) the
 impacts are periodic again, and their lines stand at fixed *orders* (events per revolution).
@@ -74,8 +75,9 @@ IMPACT_FACTOR = 4.0  # a frame this many times louder than its running median: a
 IMPACT_MEDIAN_FRAMES = 51  # frames of that running median (51 ms at the default 1 ms hop)
 COUPLING_WINDOWS = 200  # single-fault training windows that measure how impacts travel
 MIN_IMPACT_FRAMES = 20  # impact frames of a window's faulty joint that measure its coupling
-LINE_FAMILIES = {"bpfo": ("bpfo", "2bpfo", "3bpfo"), "bpfi": ("bpfi", "2bpfi", "bpfi-1x",
-                                                             "bpfi+1x")}
+LINE_FAMILIES = {"bpfo": ("bpfo", "2bpfo", "3bpfo"),
+                 "bpfi": ("bpfi", "2bpfi", "bpfi-1x", "bpfi+1x"),
+                 "bsf": ("2bsf", "2bsf-ftf", "2bsf+ftf", "bsf")}
 """Orders whose line power makes each family's sub-band shares and absolute level."""
 
 
@@ -83,19 +85,23 @@ def bearing_orders(bearing: BallBearing = BEARING_6205_2RS) -> dict[str, float]:
     """The orders [events per shaft revolution] where a defect of ``bearing`` shows.
 
     Outer race: BPFO and two harmonics. Inner race: BPFI, its second harmonic and its sidebands
-    at ±1 shaft order (the defect turns through the load zone once per revolution). Shaft
-    orders 1 and 2 (the inner-race modulation itself).
+    at ±1 shaft order (the defect turns through the load zone once per revolution). Ball: two
+    contacts per spin (2 × BSF), its sidebands at ± the cage order FTF (the cage carries the
+    ball through the load zone) and BSF itself (the two races' contacts differ in force).
+    Shaft orders 1 and 2 (the inner-race modulation itself).
 
     Examples
     --------
     >>> {name: round(float(order), 3) for name, order in bearing_orders().items()}  # doctest: +NORMALIZE_WHITESPACE
     {'bpfo': 3.585, '2bpfo': 7.17, '3bpfo': 10.754, 'bpfi': 5.415, '2bpfi': 10.83,
-     'bpfi-1x': 4.415, 'bpfi+1x': 6.415, '1x': 1.0, '2x': 2.0}
+     'bpfi-1x': 4.415, 'bpfi+1x': 6.415, '2bsf': 4.713, '2bsf-ftf': 4.315, '2bsf+ftf': 5.112,
+     'bsf': 2.357, '1x': 1.0, '2x': 2.0}
     """
-    outer, inner = bearing.bpfo_ratio, bearing.bpfi_ratio
+    outer, inner, ball = bearing.bpfo_ratio, bearing.bpfi_ratio, 2 * bearing.bsf_ratio
     return {"bpfo": outer, "2bpfo": 2 * outer, "3bpfo": 3 * outer, "bpfi": inner,
-            "2bpfi": 2 * inner, "bpfi-1x": inner - 1.0, "bpfi+1x": inner + 1.0, "1x": 1.0,
-            "2x": 2.0}
+            "2bpfi": 2 * inner, "bpfi-1x": inner - 1.0, "bpfi+1x": inner + 1.0, "2bsf": ball,
+            "2bsf-ftf": ball - bearing.ftf_ratio, "2bsf+ftf": ball + bearing.ftf_ratio,
+            "bsf": bearing.bsf_ratio, "1x": 1.0, "2x": 2.0}
 
 
 def band_power(x, fs: float, band, frame: int = 64, hop: int = 10):
@@ -422,28 +428,29 @@ class OrderTrackingFeatures(WindowTransformer):
     absolute levels) are read at the bearing orders (:func:`bearing_orders`) against the local
     floor (:func:`line_levels`). The features of each joint, in this order:
 
-    - ``{order}_z`` (9): the line's excess over the floor in the log envelope
+    - ``{order}_z`` (13): the line's excess over the floor in the log envelope
       (:func:`line_excess`), averaged over the sub-bands (each sub-band weighs by its own floor,
       so the bins where the impacts ring count most); a healthy joint's excess has the same
       distribution whatever the program, its speed and its revolutions;
-    - ``{order}_full_z`` (9): the same on the whole band's power;
-    - ``{order}_neighbour_z`` (9): the strongest excess of each of joint j's lines (sub-band
+    - ``{order}_full_z`` (13): the same on the whole band's power;
+    - ``{order}_neighbour_z`` (13): the strongest excess of each of joint j's lines (sub-band
       average, in j's angle) in the neighbours' channels: a defect rings strongest at its own
       sensor, a neighbour's defect whose shaft turns in step with j's (its lines then stand
       at fixed orders of j's angle too) at the neighbour's;
-    - ``bpfo_share_{k}``, ``bpfi_share_{k}`` (one per frequency bin): how the line power above
-      the floor of the outer- and inner-race family (``LINE_FAMILIES``) spreads over the
-      frequency bins, summing to 1 (uniform where there is none);
-    - ``bpfo_bin_z_{k}``, ``bpfi_bin_z_{k}`` (one per frequency bin): each family's mean line
-      excess in the log envelope of that bin alone (the same profile over the band, less noisy
-      where the lines are weak; a defect's lines stand in the bins of its own housing's
-      modes, a neighbour's in the neighbour's);
+    - ``bpfo_share_{k}``, ``bpfi_share_{k}``, ``bsf_share_{k}`` (one per frequency bin): how
+      the line power above the floor of the outer-race, inner-race and ball family
+      (``LINE_FAMILIES``) spreads over the frequency bins, summing to 1 (uniform where there is
+      none);
+    - ``bpfo_bin_z_{k}``, ``bpfi_bin_z_{k}``, ``bsf_bin_z_{k}`` (one per frequency bin): each
+      family's mean line excess in the log envelope of that bin alone (the same profile over
+      the band, less noisy where the lines are weak; a defect's lines stand in the bins of its
+      own housing's modes, a neighbour's in the neighbour's);
     - ``revolutions``: the shaft's turns over the frames used;
     - ``log_speed``: log10 of its mean speed [rev/s] over those frames (the impacts' rate and
       the healthy background both follow it);
-    - ``bpfo_level``, ``bpfi_level``: log10 of each family's line power density above the
-      floor, and ``floor_level``: log10 of the floor at BPFO, summed over the bins (absolute
-      levels, which grow with the defect width).
+    - ``bpfo_level``, ``bpfi_level``, ``bsf_level``: log10 of each family's line power density
+      above the floor, and ``floor_level``: log10 of the floor at BPFO, summed over the bins
+      (absolute levels, which grow with the defect width).
 
     The joint's own channel reads only the frames that hold no neighbour's impact
     (``neighbour_gate``, learned in ``fit`` from the windows' fault codes; see the module
@@ -521,7 +528,7 @@ class OrderTrackingFeatures(WindowTransformer):
     >>> X[0, :, 6:] = np.linspace(0, 1.0, 20_000)[:, None]         # every joint turns 1 rad
     >>> features = OrderTrackingFeatures(fs=10_000.0).fit(X)
     >>> features.joint_features(X).shape, features.n_joint_features_
-    ((1, 6, 108), 108)
+    ((1, 6, 159), 159)
     """
 
     _output_dtype = "float64"
@@ -707,8 +714,8 @@ class OrderTrackingFeatures(WindowTransformer):
         return (tuple(f"{order}_z" for order in orders)
                 + tuple(f"{order}_full_z" for order in orders)
                 + tuple(f"{order}_neighbour_z" for order in orders)
-                + by_bin + ("revolutions", "log_speed", "bpfo_level", "bpfi_level",
-                            "floor_level"))
+                + by_bin + ("revolutions", "log_speed")
+                + tuple(f"{family}_level" for family in LINE_FAMILIES) + ("floor_level",))
 
     def _highest_order(self) -> float:
         """The highest order a line or its floor reaches."""
@@ -776,8 +783,10 @@ class OrderTrackingFeatures(WindowTransformer):
     def _neutral(self, turned: float, log_speed: float, n_bins: int) -> np.ndarray:
         n_lines = 3 * len(self.orders_)
         level = np.log10(LEVEL_FLOOR)
-        return np.concatenate([np.zeros(n_lines), np.full(2 * n_bins, 1.0 / n_bins),
-                               np.zeros(2 * n_bins), [turned, log_speed, level, level, level]])
+        n_families = len(LINE_FAMILIES)
+        return np.concatenate([np.zeros(n_lines), np.full(n_families * n_bins, 1.0 / n_bins),
+                               np.zeros(n_families * n_bins), [turned, log_speed],
+                               np.full(n_families + 1, level)])
 
 
 def _gear_ratio(gear_ratio) -> np.ndarray:

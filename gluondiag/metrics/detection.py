@@ -189,8 +189,9 @@ def detection_curves(predicted, truth, width_m, groups=None, **kwargs) -> dict:
         chosen = faulty & (joint == j)
         curves[f"joint {j + 1}"] = detection_curve(width_m[chosen], hit[chosen], rows[chosen],
                                                    **kwargs)
-    for code in range(1, labels.N_FAULT_TYPES):
-        chosen = truth == code
-        curves[labels.FAULT_TYPES[code].short] = detection_curve(
-            width_m[chosen], hit[chosen], rows[chosen], **kwargs)
+    for fault in labels.PLANT_FAULT_TYPES[1:]:  # Table 6's types; the ball's where present
+        chosen = truth == fault.code
+        if fault.code < labels.N_FAULT_TYPES or chosen.any():
+            curves[fault.short] = detection_curve(width_m[chosen], hit[chosen], rows[chosen],
+                                                  **kwargs)
     return curves

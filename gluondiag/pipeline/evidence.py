@@ -252,7 +252,7 @@ class JointEvidence:
     type_log_proba : ndarray of shape (n_windows, 6, n_types)
         Log-probability of each fault type the typer knows, were the joint faulty.
     width_m : ndarray of shape (n_windows, 6, n_types)
-        Defect width estimate [m] were the joint faulty with each fault type 1-5 (NaN without
+        Defect width estimate [m] were the joint faulty with each fault type 1-6 (NaN without
         a width model).
     """
 
@@ -284,12 +284,12 @@ class JointVerdict:
     Attributes
     ----------
     codes : ndarray of int, shape (6,)
-        Fault code 0-5 (:data:`gluondiag.labels.FAULT_TYPES`), or
+        Fault code 0-6 (:data:`gluondiag.labels.PLANT_FAULT_TYPES`), or
         :data:`gluondiag.labels.NOT_OBSERVABLE` for a joint no window could judge.
     p_faulty : ndarray of shape (6,)
         Probability that the joint is faulty (the prior where not observable).
-    proba : ndarray of shape (6, 6)
-        Probability of each fault code 0-5 per joint.
+    proba : ndarray of shape (6, 7)
+        Probability of each fault code 0-6 per joint.
     width_m : ndarray of shape (6,)
         Defect width estimate [m] of the faulty joints, NaN elsewhere.
     width_interval_m : ndarray of shape (6, 2)

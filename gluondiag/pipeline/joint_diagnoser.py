@@ -14,6 +14,7 @@ from sklearn.utils.validation import check_consistent_length, check_is_fitted
 from .. import channels as layouts
 from .. import labels
 from ..features import OrderTrackingFeatures
+from ..features.order_tracking import LINE_FAMILIES
 from ..metrics.scores import joint_scores
 from ..validation import check_sampling_rate, validate_windows
 from .calibration import HealthyReference
@@ -21,7 +22,7 @@ from .evidence import (JointEvidence, JointVerdict, combined_statistic, cycle_co
                        false_alarm_thresholds, mean_over)
 from .per_joint import PerJointClassifierMixin, check_fault_codes
 
-N_TYPES = labels.N_FAULT_TYPES - 1  # fault codes 1-5
+N_TYPES = labels.N_PLANT_FAULT_TYPES - 1  # fault codes 1-6: Table 6 and the ball fault
 DEFAULT_CYCLE_CORRELATION = 0.25
 """``cycle_correlation="auto"`` where the training windows give too few runs to measure it."""
 MIN_CORRELATION_SLOTS = 20  # (run, joint) slots with two windows apart to measure it
@@ -51,7 +52,7 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
        the independent healthy (run, joint) slots, not only on average). Both are read from
        out-of-fold scores (``cv`` folds by run, ``groups``), which the final detector did not
        train on, so they hold on new runs;
-    2. **fault type** (stage 2) of a detected joint, 1-5, from the order lines (outer or inner
+    2. **fault type** (stage 2) of a detected joint, 1-6, from the order lines (outer or inner
        race) and from how the line power and the line levels spread over the resonance band
        (the direction of the defect force);
     3. **defect width** [m] with an interval (split-conformal, ``width_coverage``, on the
@@ -128,7 +129,7 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
     features_ : OrderTrackingFeatures
         The fitted front end.
     detector_, typer_ : Pipeline or DummyClassifier
-        Stage 1 (faulty or not) and stage 2 (code 1-5) on per-joint feature rows.
+        Stage 1 (faulty or not) and stage 2 (code 1-6) on per-joint feature rows.
     sizer_ : Pipeline or None
         The width regression [mm] (None when ``fit`` had no widths).
     healthy_reference_ : HealthyReference
@@ -147,9 +148,9 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
     prior_log_odds_ : float
         Log-odds of a defect among the observable training joints.
     type_prior_ : ndarray of shape (5,)
-        Share of each fault type 1-5 among the faulty training joints.
+        Share of each fault type 1-6 among the faulty training joints.
     band_templates_ : ndarray of shape (6, 5, n_shares)
-        Mean band profile (``*_share_*`` features) of each fault type 1-5 at each joint over
+        Mean band profile (``*_share_*`` features) of each fault type 1-6 at each joint over
         the faulty training joints (zeros where the type never occurred there).
     profile_templates_ : ndarray of shape (6, 5, n_profiles)
         The same for the line-excess profiles (``*_bin_z_*``, less their mean over the band).
@@ -168,7 +169,7 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
     stage2_classes_ : ndarray of int
         The fault codes the typer learned.
     classes_ : ndarray of int, shape (6,)
-        Fault codes 0-5, the last axis of ``predict_proba``.
+        Fault codes 0-6 (6: the ball fault), the last axis of ``predict_proba``.
     n_features_in_, n_channels_in_ : int
         Time steps and channels per window seen in ``fit``.
     oof_scores_ : dict
@@ -223,7 +224,8 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         X : array-like of shape (n_windows, n_steps, n_channels)
             Training windows in the layout ``channels``.
         Y : array-like of int, shape (n_windows, 6)
-            Fault code of each joint, 0-5; healthy and faulty joints are both needed.
+            Fault code of each joint, 0-6 (6: a ball defect); healthy and faulty joints are
+            both needed.
         defect_width : array-like of shape (n_windows, 6) or None
             Defect width of each joint [m] (any value where healthy); None: no width model.
         groups : array-like of shape (n_windows,) or None
@@ -246,7 +248,8 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         """
         self._check_params()
         X = validate_windows(self, X, reset=True)
-        Y = check_fault_codes(Y)
+        Y = check_fault_codes(Y, labels.N_PLANT_FAULT_TYPES)
+        self.reads_ball_ = bool(np.any(Y == labels.BALL_FAULT.code))
         check_consistent_length(X, Y)
         groups = np.arange(len(X)) if groups is None else np.asarray(groups)
         check_consistent_length(X, groups)
@@ -292,7 +295,7 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
                         _beside_faulty(Y != 0).ravel(), found[typed],
                         None if starts is None else np.repeat(starts, labels.N_JOINTS)[typed])
         self.stage1_classes_ = np.arange(1, labels.N_JOINTS + 1)
-        self.classes_ = np.arange(labels.N_FAULT_TYPES)
+        self.classes_ = np.arange(labels.N_PLANT_FAULT_TYPES)
         return self
 
     def _check_params(self) -> None:
@@ -508,13 +511,13 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         Returns
         -------
         Y : ndarray of int, shape (n_windows, 6)
-            Codes 0-5, or :data:`gluondiag.labels.NOT_OBSERVABLE` (-2) where the joint did not
+            Codes 0-6, or :data:`gluondiag.labels.NOT_OBSERVABLE` (-2) where the joint did not
             turn ``min_revolutions`` in the window.
         """
         return np.stack([verdict.codes for verdict in self._window_verdicts(X)])
 
     def predict_proba(self, X):
-        """Probability of each fault code 0-5 per window and joint, (n_windows, 6, 6).
+        """Probability of each fault code 0-6 per window and joint, (n_windows, 6, 7).
 
         ``proba[..., 0]`` is one minus the calibrated probability of a defect (Platt scaling of
         out-of-fold scores); the fault types share the rest by the typer's probabilities. A
@@ -540,7 +543,7 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
 
     def score(self, X, Y, sample_weight=None):
         """Exact-match accuracy: the share of windows whose six joints are all right."""
-        Y = check_fault_codes(Y)
+        Y = check_fault_codes(Y, labels.N_PLANT_FAULT_TYPES)
         check_consistent_length(X, Y, sample_weight)
         return float(np.average(np.all(self.predict(X) == Y, axis=1), weights=sample_weight))
 
@@ -559,7 +562,7 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
             ``"exact_match"`` over the observable slots only (a joint that did not turn
             cannot be judged by any method; the encoders tell which).
         """
-        Y = check_fault_codes(Y)
+        Y = check_fault_codes(Y, labels.N_PLANT_FAULT_TYPES)
         predicted = self.predict(X)
         check_consistent_length(predicted, Y)
         return joint_scores(predicted, Y)
@@ -574,9 +577,18 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         return rows, joint, observable
 
     def _columns(self, kind: str) -> list[int]:
-        """Indices of one kind of feature (``_FEATURE_KINDS``) in a feature row."""
+        """Indices of one kind of feature (``_FEATURE_KINDS``) in a feature row, of the line
+        families the model reads (``_families``)."""
         select = _FEATURE_KINDS[kind]
-        return [i for i, name in enumerate(self.features_.feature_names_) if select(name)]
+        unread = [family for family in LINE_FAMILIES if family not in self._families()]
+        return [i for i, name in enumerate(self.features_.feature_names_)
+                if select(name) and not any(family in name for family in unread)]
+
+    def _families(self) -> tuple[str, ...]:
+        """The line families the model reads: the races', and the ball's where its training
+        runs held ball defects (lines of a type it never saw would only add noise)."""
+        return tuple(family for family in LINE_FAMILIES
+                     if family not in BALL_FAMILIES or getattr(self, "reads_ball_", False))
 
     def _detection_design(self, rows, joint):
         """Each line's excess in the joint's channel where it is louder there than in the
@@ -596,22 +608,23 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
                           turned, _one_hot(joint)])
 
     def _type_design(self, rows, joint):
-        """Own order lines (outer or inner race), and how alike the band profiles (line power
-        shares and line levels per bin) are to each fault type's mean profiles at that joint
-        (the force's direction, through the joint's own housing modes)."""
-        shares = rows[:, self._columns("shares")]
+        """Own order lines (outer race, inner race, ball), and how alike the races' band
+        profiles (line power shares and line levels per bin) are to each fault type's mean
+        profiles at that joint (the force's direction, through the joint's own housing
+        modes)."""
+        n_families = len(self._families())
         return np.hstack([rows[:, self._columns("own lines")],
-                          _template_similarity(shares, self.band_templates_[joint]),
+                          _template_similarity(rows[:, self._columns("shares")],
+                                               self.band_templates_[joint], n_families),
                           _template_similarity(self._profiles(rows),
-                                               self.profile_templates_[joint]),
+                                               self.profile_templates_[joint], n_families),
                           _one_hot(joint)])
 
     def _profiles(self, rows):
         """Each family's line-level profile over the band, less its mean (its shape)."""
-        profiles = rows[:, self._columns("profiles")]
-        half = profiles.shape[1] // 2
         return np.hstack([part - part.mean(axis=1, keepdims=True)
-                          for part in (profiles[:, :half], profiles[:, half:])])
+                          for part in np.split(rows[:, self._columns("profiles")],
+                                               len(self._families()), axis=1)])
 
     def _size_design(self, rows, joint, codes, neighbour_lines):
         """Absolute line levels with per-joint and per-type weights (the impact force of a
@@ -642,13 +655,20 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
                                 louder_beside ** 2])
 
     def _neighbour_lines(self, rows):
-        """The strongest BPFO and BPFI excess (``bpfo_z``, ``bpfi_z``) of each slot's
-        neighbouring joints (j - 1, j + 1) in their own channels and angles, (n * 6, 2): how
-        loud a neighbour's own defect is (0 where it did not turn)."""
-        own = rows[:, self._columns("race lines")].reshape(-1, labels.N_JOINTS, 2)
+        """The strongest excess of each family's first line (``bpfo_z``, ``bpfi_z``,
+        ``2bsf_z``) of each slot's neighbouring joints (j - 1, j + 1) in their own channels and
+        angles, (n * 6, 3): how loud a neighbour's own defect is (0 where it did not turn)."""
+        n_families = len(self._families())
+        own = rows[:, self._columns("family lines")].reshape(-1, labels.N_JOINTS, n_families)
         padded = np.pad(own, ((0, 0), (1, 1), (0, 0)), constant_values=-np.inf)
-        return np.maximum(padded[:, :-2], padded[:, 2:]).reshape(-1, 2)
+        return np.maximum(padded[:, :-2], padded[:, 2:]).reshape(-1, n_families)
 
+
+RACE_FAMILIES = ("bpfo", "bpfi")
+"""The line families whose sub-band profile the typer compares with each type's (the first
+of ``LINE_FAMILIES``)."""
+BALL_FAMILIES = ("bsf",)
+"""The line families read only by a model that learned ball defects."""
 
 _FEATURE_KINDS = {
     "band lines": lambda name: name.endswith("_z") and not name.endswith(("_full_z",
@@ -659,7 +679,7 @@ _FEATURE_KINDS = {
     "shares": lambda name: "_share_" in name,
     "profiles": lambda name: "_bin_z_" in name,
     "levels": lambda name: name.endswith("_level"),
-    "race lines": lambda name: name in ("bpfo_z", "bpfi_z"),
+    "family lines": lambda name: name in {f"{lines[0]}_z" for lines in LINE_FAMILIES.values()},
     "revolutions": lambda name: name == "revolutions",
     "speed": lambda name: name == "log_speed",
 }
@@ -686,7 +706,7 @@ def _one_hot(joint) -> np.ndarray:
 
 
 def _band_templates(shares, joint, codes) -> np.ndarray:
-    """(6, 5, n_shares): the mean band profile of each fault type 1-5 at each joint."""
+    """(6, 6, n_shares): the mean band profile of each fault type 1-6 at each joint."""
     templates = np.zeros((labels.N_JOINTS, N_TYPES, shares.shape[1]))
     for j in range(labels.N_JOINTS):
         for code in range(1, N_TYPES + 1):
@@ -696,13 +716,15 @@ def _band_templates(shares, joint, codes) -> np.ndarray:
     return templates
 
 
-def _template_similarity(shares, templates) -> np.ndarray:
-    """Cosine similarity (n, 2 * 5) of each row's outer- and inner-race halves of ``shares``
-    (n, n_shares) to those of its templates (n, 5, n_shares)."""
-    half = shares.shape[1] // 2
+def _template_similarity(shares, templates, n_families: int) -> np.ndarray:
+    """Cosine similarity (n, 2 * 6) of each row's race families' parts of ``shares`` (n,
+    n_families * n_bins) to those of its templates (n, 6, n_families * n_bins). How a race
+    defect's line power spreads over the band carries the direction of its force (Table 6
+    tells OF-Y from OF-Z by it); the ball defect's one type has no direction to tell, so its
+    family is left out."""
     columns = []
-    for part in (slice(0, half), slice(half, None)):
-        a, b = shares[:, None, part], templates[:, :, part]
+    rows, means = (np.split(part, n_families, axis=-1) for part in (shares[:, None], templates))
+    for a, b in zip(rows[:len(RACE_FAMILIES)], means[:len(RACE_FAMILIES)]):
         norms = np.linalg.norm(a, axis=2) * np.linalg.norm(b, axis=2)
         columns.append(np.sum(a * b, axis=2) / np.maximum(norms, 1e-12))
     return np.hstack(columns)

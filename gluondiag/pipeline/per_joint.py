@@ -19,9 +19,9 @@ class PerJointClassifierMixin(MultiOutputMixin, ClassifierMixin):
         return tags
 
 
-def check_fault_codes(Y) -> np.ndarray:
-    """``Y`` as an (n, 6) int array of the fault codes 0-5 of Table 6, or a ValueError (the
-    plant's ball fault, code 6, is not learned by these estimators yet)."""
+def check_fault_codes(Y, n_codes: int = labels.N_FAULT_TYPES) -> np.ndarray:
+    """``Y`` as an (n, 6) int array of fault codes below ``n_codes`` (default: the codes 0-5
+    of Table 6, which the paper's models learn), or a ValueError."""
     Y = np.asarray(Y)
     if Y.ndim != 2 or Y.shape[1] != labels.N_JOINTS:
         raise ValueError(
@@ -29,10 +29,11 @@ def check_fault_codes(Y) -> np.ndarray:
             f"got {Y.shape}"
         )
     labels.faults_to_mask(Y)  # raises for non-integer codes or codes outside 0-6
-    beyond = np.unique(Y[Y >= labels.N_FAULT_TYPES]).astype(int).tolist()
+    beyond = np.unique(Y[Y >= n_codes]).astype(int).tolist()
     if beyond:
         names = [labels.code_name(code) for code in beyond]
-        raise ValueError(f"fault codes {beyond} ({', '.join(names)}) are beyond the paper's "
-                         f"Table 6, which this estimator learns (codes 0-"
-                         f"{labels.N_FAULT_TYPES - 1})")
+        raise ValueError(f"fault codes {beyond} ({', '.join(names)}) are beyond what this "
+                         f"estimator learns (codes 0-{n_codes - 1}"
+                         + (", the paper's Table 6)" if n_codes == labels.N_FAULT_TYPES
+                            else ")"))
     return Y.astype(int)
