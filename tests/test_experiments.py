@@ -407,3 +407,20 @@ def test_cli_refuses_an_unknown_demo_scale(capsys):
     with pytest.raises(SystemExit) as exit_info:
         main(["demo", "--scale", "paper"])
     assert exit_info.value.code == 2 and "invalid choice: 'paper'" in capsys.readouterr().err
+
+
+def test_held_out_scenarios_draw_the_fault_types_asked():
+    """Table 6's types by default; with ``fault_types`` only those (the ball defect too), each
+    faulty joint of a label drawing one; a healthy or unknown code is refused."""
+    from gluondiag.experiments import held_out
+
+    default = held_out.held_out_scenarios(2, motion=1, cycles=1, seed=0)
+    drawn = np.array([s.faults for s in default])
+    assert set(np.unique(drawn[drawn > 0])) == {1, 2, 3, 4, 5}
+    ball = held_out.held_out_scenarios(2, motion=1, cycles=1, seed=0, fault_types=[6, 1])
+    faults = np.array([s.faults for s in ball])
+    assert set(np.unique(faults[faults > 0])) == {1, 6}
+    np.testing.assert_array_equal(faults > 0, drawn > 0)   # the labels' joints, as before
+    for bad in ([0], [], [9]):
+        with pytest.raises(ValueError, match="fault"):
+            held_out.held_out_scenarios(1, motion=1, cycles=1, seed=0, fault_types=bad)

@@ -116,6 +116,14 @@ def test_types_a_ball_defect_beside_the_race_defects():
     assert np.mean(predicted[truth == 0] > 0) <= 0.02
 
 
+def test_ball_lines_are_read_only_by_a_model_that_learned_ball_defects(model):
+    names = np.asarray(model.features_.feature_names_)
+    read = names[sorted({c for kind in ("own lines", "shares", "profiles", "levels")
+                         for c in model._columns(kind)})]
+    assert not model.reads_ball_ and not any("bsf" in name for name in read)
+    assert any("bsf" in name for name in names)   # computed, not read
+
+
 def test_a_joint_that_never_turns_is_not_observable_never_healthy(model):
     X = impact_windows([[0, 3, 0, 0, 0, 0]], seed=5, still=(1, 3))
     codes = model.predict(X)[0]
