@@ -279,6 +279,8 @@ CLI_CASES = [
         r"unknown scale 'huge'"),
     cli("dataset window", ["dataset", "--preset", "sf", "--window", "0", "-o", "{tmp}/ds"],
         r"window must be a positive number of samples, got 0"),
+    cli("dataset fault type", ["dataset", "--preset", "sf", "--fault-types", "IF,XX", "-o",
+                               "{tmp}/ds"], r"unknown fault type 'XX'"),
     cli("dataset label", ["dataset", "make", "--preset", "sf", "--labels", "SF9", "-o",
                           "{tmp}/ds"], r"unknown label 'SF9' for preset 'sf'"),
     cli("dataset output", ["dataset", "--preset", "sf", "--scale", "tiny", "-o", "{file}"],

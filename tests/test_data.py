@@ -243,6 +243,9 @@ def test_dataset_commands(tmp_path, capsys, sf_tiny):
                  "-o", str(tmp_path / "jf"), "-q"]) == 0
     assert "6 windows (4 train, 2 test)" in capsys.readouterr().out
     assert load(tmp_path / "jf").labels == ("JF0", "JF4")
+    assert main(["dataset", "--preset", "sf", "--scale", "tiny", "--labels", "SF3",
+                 "--fault-types", "BF", "-o", str(tmp_path / "ball"), "-q"]) == 0
+    assert set(load(tmp_path / "ball").y[:, 2]) == {6}   # the ball defect at joint 3
     assert main(["dataset", "info", str(sf_tiny.path)]) == 0
     out = capsys.readouterr().out
     assert "X 21 x 10000 x 12 float32" in out and "window 10000 samples (1 s)" in out

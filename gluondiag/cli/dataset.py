@@ -23,7 +23,8 @@ def _dataset_make(args) -> int:
         n_jobs=args.jobs, sampling=args.sampling, progress=not args.quiet,
         labels=args.labels.split(",") if args.labels else None, window=args.window,
         stride=args.stride, overwrite=args.overwrite, scheduler=args.scheduler,
-        angles=not args.no_angles, protocol=args.protocol)
+        angles=not args.no_angles, protocol=args.protocol,
+        fault_types=args.fault_types.split(",") if args.fault_types else None)
     train, test = dataset.train_test()
     n, steps, channels = dataset.X.shape
     print(f"{args.output}: {n} windows ({len(train)} train, {len(test)} test) of {steps} samples "
@@ -57,6 +58,9 @@ def _add_dataset_options(parser: argparse.ArgumentParser, required: bool) -> Non
                         "by run; paper: the paper's one run per label at fixed conditions, 99 %% "
                         "overlapping windows, split at random by window")
     parser.add_argument("--labels", help="only these labels of the preset, e.g. Norm,SF3")
+    parser.add_argument("--fault-types", metavar="TYPES",
+                        help="types drawn for the faulty joints, e.g. IF,OFZ,OFY,IF+OF,OF+OF,BF "
+                        "(default: Table 6's five; BF adds the plant's ball defect)")
     parser.add_argument("--window", type=int, help="window length [samples]")
     parser.add_argument("--stride", type=int, help="start-to-start distance of windows [samples]")
     parser.add_argument("--seed", type=int, default=0, help="dataset seed")
@@ -85,7 +89,8 @@ def register(commands) -> None:
         "dataset make` takes the same options.",
         epilog="examples: gluondiag dataset --preset sf --motion 1 --scale small "
         "-o data/sf_m1 -j 2; gluondiag dataset --preset all --motion random --speed-override "
-        "0.3,1 --sampling cycle -o data/all_random; gluondiag dataset --preset sf --motion "
+        "0.3,1 --sampling cycle -o data/all_random; gluondiag dataset --preset all --motion random "
+        "--fault-types IF,OFZ,OFY,IF+OF,OF+OF,BF -o data/all_ball; gluondiag dataset --preset sf --motion "
         "cell7.csv -o data/sf_cell7; gluondiag dataset --preset sf -o data/sf_m1 --scheduler "
         "tcp://10.0.0.5:8786; gluondiag dataset info data/sf_m1")
     _add_dataset_options(dataset, required=False)
