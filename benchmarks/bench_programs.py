@@ -176,6 +176,10 @@ def judge(model, evidences, scenarios, *, curves: bool) -> dict:
         scores["type_right_by_fault"] = {
             labels.code_name(code): float(np.mean(codes[detected & (truth == code)] == code))
             for code in np.unique(truth[detected])}
+        observed = codes != labels.NOT_OBSERVABLE
+        scores["detected_by_fault"] = {
+            labels.code_name(code): float(np.mean(codes[observed & (truth == code)] > 0))
+            for code in np.unique(truth[observed & (truth > 0)])}
         entry[f"{n_windows}_windows"] = scores
     return entry
 
@@ -209,9 +213,10 @@ def report(name: str, model_name: str, source: str, entry: dict) -> None:
         print(f"{model_name} model on {source}, {n_windows} window(s) ({entry['runs']} runs): "
               f"{values}; width coverage {covered}, MAE {scores['width_mae_mm']:.3f} mm; "
               f"false alarms per "
-              f"joint {np.round(scores['false_alarms_per_joint'], 3).tolist()}; type right by "
-              f"fault {({k: round(v, 3) for k, v in scores['type_right_by_fault'].items()})}",
-              flush=True)
+              f"joint {np.round(scores['false_alarms_per_joint'], 3).tolist()}; "
+              + "; ".join(f"{key.replace('_', ' ')} "
+                          f"{({k: round(v, 3) for k, v in scores[key].items()})}"
+                          for key in ("detected_by_fault", "type_right_by_fault")), flush=True)
 
 
 if __name__ == "__main__":
