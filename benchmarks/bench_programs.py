@@ -49,6 +49,7 @@ from bench_diagnosis import latency_ms
 
 from gluondiag import labels
 from gluondiag.data import make_dataset
+from gluondiag.data.presets import fault_type_codes
 from gluondiag.data.programs import PAYLOAD_RANGE_KG, SPEED_OVERRIDE_RANGE
 from gluondiag.experiments import held_out
 from gluondiag.metrics import detection_curves, interval_scores, width_error_mm
@@ -74,8 +75,7 @@ def main() -> None:
                         help="types drawn for faulty joints, e.g. IF,OFZ,OFY,IF+OF,OF+OF,BF "
                         "(default: Table 6's)")
     args = parser.parse_args()
-    types = None if args.fault_types is None else sorted(
-        {int(labels.fault_code(name)) for name in args.fault_types})
+    types = None if args.fault_types is None else fault_type_codes(args.fault_types)
     results = {"machine": f"{os.cpu_count()} cores", "scale": args.scale, "fault_types": types}
 
     start = time.perf_counter()

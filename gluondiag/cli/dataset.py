@@ -89,10 +89,10 @@ def register(commands) -> None:
         "dataset make` takes the same options.",
         epilog="examples: gluondiag dataset --preset sf --motion 1 --scale small "
         "-o data/sf_m1 -j 2; gluondiag dataset --preset all --motion random --speed-override "
-        "0.3,1 --sampling cycle -o data/all_random; gluondiag dataset --preset all --motion random "
-        "--fault-types IF,OFZ,OFY,IF+OF,OF+OF,BF -o data/all_ball; gluondiag dataset --preset sf --motion "
-        "cell7.csv -o data/sf_cell7; gluondiag dataset --preset sf -o data/sf_m1 --scheduler "
-        "tcp://10.0.0.5:8786; gluondiag dataset info data/sf_m1")
+        "0.3,1 --sampling cycle -o data/all_random; gluondiag dataset --preset all --motion "
+        "random --fault-types IF,OFZ,OFY,IF+OF,OF+OF,BF -o data/all_ball; gluondiag dataset "
+        "--preset sf --motion cell7.csv -o data/sf_cell7; gluondiag dataset --preset sf -o "
+        "data/sf_m1 --scheduler tcp://10.0.0.5:8786; gluondiag dataset info data/sf_m1")
     _add_dataset_options(dataset, required=False)
     actions = dataset.add_subparsers(dest="dataset_command", metavar="{make,info}")
     make = actions.add_parser(

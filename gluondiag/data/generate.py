@@ -24,7 +24,6 @@ import numpy as np
 from joblib import Parallel, delayed
 
 from .. import __version__
-from ..labels import fault_code
 from ..plant import simulate
 from ..plant.build import default_paths
 from ..progress import progress_bar
@@ -32,7 +31,7 @@ from ..channels import signal_columns
 from . import store
 from .cluster import dask_backend
 from .dataset import Dataset, load, window_arrays
-from .presets import SPLITS, Sampling, get_preset, get_sampling
+from .presets import SPLITS, Sampling, fault_type_codes, get_preset, get_sampling
 from .programs import Conditions, program_source, source_name
 from .protocols import DEFAULT_PROTOCOL, PAPER_CONDITIONS, PaperConditions, check_protocol
 from .scenarios import (DEFECT_WIDTH_RANGE_M, NOISE_STD_RANGE, RunPlan, plan_paper_runs,
@@ -176,7 +175,7 @@ def make_dataset(preset: str, *, out, motion=1, scale: str = "small", seed: int 
         settings = {"protocol": protocol, "conditions": asdict(conditions)}
     else:
         cut = get_sampling(sampling, window=window, stride=stride, max_run_s=max_run_s)
-        types = None if fault_types is None else _fault_codes(fault_types)
+        types = None if fault_types is None else fault_type_codes(fault_types)
         plans = plan_runs(spec, label_names, source, windows_per_label, cut, seed,
                           defect_width_m=defect_width_m, noise_std=noise_std,
                           runs_per_label=spec.runs_per_label(scale), fault_types=types,
@@ -229,14 +228,6 @@ def make_dataset(preset: str, *, out, motion=1, scale: str = "small", seed: int 
     }
     store.finish(out, work, window_arrays(meta["runs"]), meta)
     return load(out)
-
-
-def _fault_codes(names) -> list[int]:
-    """Codes 1-6 of fault-type names or codes; a ValueError for healthy or unknown ones."""
-    codes = [int(fault_code(str(name))) for name in names]
-    if not codes or 0 in codes:
-        raise ValueError(f"fault_types must name faults (JF1-JF6), got {list(names)}")
-    return sorted(set(codes))
 
 
 def _paper_sampling(name: str, window: int | None, stride: int | None, n_windows: int,

@@ -157,6 +157,22 @@ class Preset:
         return faults
 
 
+
+def fault_type_codes(names) -> list[int]:
+    """The distinct codes 1-6, sorted, of fault-type names or codes (``"IF"``, ``"JF6"``, 3):
+    the types to draw for faulty joints; a ValueError for none, a healthy or an unknown one.
+
+    Examples
+    --------
+    >>> fault_type_codes(["BF", "if", 1])
+    [1, 6]
+    """
+    codes = [int(labels.fault_code(str(name))) for name in names]
+    if not codes or 0 in codes:
+        raise ValueError(f"fault_types must name faults (JF1-JF{labels.N_PLANT_FAULT_TYPES - 1}), "
+                         f"got {list(names)}")
+    return sorted(set(codes))
+
 _ALL_JOINTS = tuple(range(1, labels.N_JOINTS + 1))
 
 PRESETS: dict[str, Preset] = {

@@ -22,7 +22,7 @@ from joblib import Parallel, delayed
 
 from .. import labels
 from ..data.generate import fmu_digest
-from ..data.presets import SAMPLINGS
+from ..data.presets import SAMPLINGS, fault_type_codes
 from ..data.programs import Conditions, program_source
 from ..data.scenarios import FMU_SEED_PERIOD, NOISE_STD_RANGE
 from ..progress import progress_bar
@@ -38,7 +38,8 @@ def held_out_scenarios(n_runs_per_label: int, *, motion, cycles: int, seed: int,
                        cycle_s: float = SAMPLINGS["cycle"].window_s, fault_types=None):
     """Scenarios of ``n_runs_per_label`` runs of each label, ``cycles`` windows long.
 
-    Each faulty joint draws its type from ``fault_types`` (codes; default JF1-JF5, Table 6)
+    Each faulty joint draws its type from ``fault_types`` (names or codes; default JF1-JF5,
+    Table 6)
     and its width uniformly from ``width_m``;
     each run its noise level from ``noise_std``, its speed override from ``speed_override``
     (None: full speed), its payload [kg] from ``payload_kg`` (None: none) and, with
@@ -61,11 +62,8 @@ def held_out_scenarios(n_runs_per_label: int, *, motion, cycles: int, seed: int,
     from ..plant import Scenario
 
     rng = np.random.default_rng(seed)
-    types = (np.arange(1, labels.N_FAULT_TYPES) if fault_types is None
-             else np.unique(np.asarray(fault_types, dtype=int)))
-    if types.size == 0 or not labels.faults_to_mask(np.resize(types, labels.N_JOINTS)).all():
-        raise ValueError(f"fault_types must name fault codes 1-{labels.N_PLANT_FAULT_TYPES - 1}, "
-                         f"got {fault_types!r}")
+    types = np.asarray(range(1, labels.N_FAULT_TYPES) if fault_types is None
+                       else fault_type_codes(fault_types))
     source = program_source(motion)
     conditions = Conditions(speed_override=speed_override, payload_kg=payload_kg)
     excluded = set(exclude_seeds)

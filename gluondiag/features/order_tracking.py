@@ -2,10 +2,10 @@
 
 A bearing defect strikes once per ball pass, a fixed number of times per motor revolution
 (BPFO = 3.58, BPFI = 5.42 for the 6205-2RS; a ball defect 2 × BSF = 4.71, in a share of the
-spins), however the joint's speed varies; a robot joint
-never turns at constant speed, so in time the impact rate sweeps and its envelope-spectrum
-lines smear. Resampled in the shaft angle (gear ratio × joint angle, from the encoders) the
-impacts are periodic again, and their lines stand at fixed *orders* (events per revolution).
+spins), however the joint's speed varies; a robot joint never turns at constant speed, so in
+time the impact rate sweeps and its envelope-spectrum lines smear. Resampled in the shaft
+angle (gear ratio × joint angle, from the encoders) the impacts are periodic again, and their
+lines stand at fixed *orders* (events per revolution).
 
 The functional core, usable without ``fit``:
 
