@@ -21,6 +21,7 @@ from gluondiag.features.order_tracking import (
     motor_revolutions,
     order_bands,
     order_spectrum,
+    pair_contrast,
 )
 from joint_helpers import FS, impact_windows
 
@@ -118,6 +119,47 @@ def test_a_healthy_line_excess_does_not_grow_with_the_revolutions_but_a_defect_d
     assert strong / weak == pytest.approx(np.sqrt(8.0), rel=0.3)
 
 
+def _pair_statistics(kind: str, seed: int, revolutions: int = 100, amplitude: float = 30.0):
+    """The pairs' excess (pair_contrast) in the log envelope of an
+    angle-domain impact train (32 bins per revolution, exponential background): "ball", a
+    defect striking both races in a fifth of the spins, whose rate slips by 1.5 % rms;
+    "outer", an outer-race defect; "healthy", the background alone."""
+    rng = np.random.default_rng(seed)
+    envelope = rng.exponential(size=revolutions * 32)
+    if kind == "ball":
+        grid = np.arange(0.0, 1.1 * revolutions, 1.0 / BEARING_6205_2RS.bsf_ratio)
+        rate = 1.0 + 0.015 * np.sqrt(2.0) * np.sin(2 * np.pi * grid / 5.0 + rng.uniform(0, 7))
+        spins = np.cumsum(np.diff(grid, prepend=0.0) / rate) + rng.uniform(0, 1)
+        struck = spins[(rng.random(spins.size) < 0.2) & (spins < revolutions - 1)]
+        for contact in (struck, struck + 0.5 / BEARING_6205_2RS.bsf_ratio):
+            envelope[(contact * 32).astype(int)] += amplitude
+    elif kind == "outer":
+        envelope[(np.arange(0, revolutions, 1 / BEARING_6205_2RS.bpfo_ratio) * 32).astype(int)] \
+            += 0.3 * amplitude
+    orders, spectrum = order_spectrum(np.log(envelope)[:, None], 32)
+    centres, bands, per_band = order_bands(orders, spectrum, 0.1, highest=15.0)
+    contrast = pair_contrast(centres, bands, 2 * BEARING_6205_2RS.bsf_ratio)
+    return line_excess(contrast, 1.0, 10 * per_band)[0]
+
+
+def test_pair_contrast_finds_a_ball_defect_that_strikes_in_a_fifth_of_the_spins():
+    healthy = np.array([_pair_statistics("healthy", seed) for seed in range(150)])
+    ball = np.array([_pair_statistics("ball", seed) for seed in range(150, 200)])
+    outer = np.array([_pair_statistics("outer", seed) for seed in range(200, 250)])
+    limit = np.quantile(healthy, 0.99)
+    assert abs(np.mean(healthy)) < 0.3                # a contrast of about 1 without pairs
+    assert np.mean(ball > limit) >= 0.5               # the pairs stand out
+    assert np.mean(outer > limit) <= 0.06             # a race's lines do not make pairs
+
+
+def test_pair_contrast_of_one_pairs_spectrum_and_of_a_flat_one():
+    orders = np.arange(321) * 0.05
+    pairs = 1.0 + np.cos(2 * np.pi * orders / 4.71)[:, None]
+    assert pair_contrast(orders, np.ones((321, 2)), 4.71) == pytest.approx([1.0, 1.0])
+    assert pair_contrast(orders, 1.0 + pairs, 4.71)[0] > 1.8
+    assert pair_contrast(orders, 3.0 - pairs, 4.71)[0] < 0.6  # troughs at the multiples
+
+
 def test_order_bands_average_bins_and_fill_bands_coarser_than_the_resolution():
     orders = np.arange(11) * 0.25               # 4 revolutions: bins 0.25 orders apart
     spectrum = np.arange(11.0)[:, None]
@@ -181,7 +223,7 @@ def test_transform_flattens_joint_by_joint_and_names_every_feature(windows):
 
 def test_estimator_contract(windows):
     X, _ = windows
-    estimator = OrderTrackingFeatures(fs=FS, samples_per_rev=28)
+    estimator = OrderTrackingFeatures(fs=FS, samples_per_rev=30)
     params = estimator.get_params()
     fitted = clone(estimator).fit(X)
     assert fitted.get_params() == params and clone(fitted).get_params() == params

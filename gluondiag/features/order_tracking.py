@@ -75,6 +75,8 @@ IMPACT_FACTOR = 4.0  # a frame this many times louder than its running median: a
 IMPACT_MEDIAN_FRAMES = 51  # frames of that running median (51 ms at the default 1 ms hop)
 COUPLING_WINDOWS = 200  # single-fault training windows that measure how impacts travel
 MIN_IMPACT_FRAMES = 20  # impact frames of a window's faulty joint that measure its coupling
+PAIR_HALFWIDTH = 0.5  # orders: half-width of the regions a ball defect's pair spectrum is read in
+PAIR_HARMONICS = 3   # multiples of 2 x BSF whose pair-spectrum contrast is averaged
 LINE_FAMILIES = {"bpfo": ("bpfo", "2bpfo", "3bpfo"),
                  "bpfi": ("bpfi", "2bpfi", "bpfi-1x", "bpfi+1x"),
                  "bsf": ("2bsf", "2bsf-ftf", "2bsf+ftf", "bsf")}
@@ -344,6 +346,66 @@ def line_excess(peak, floor, bins_per_band: float) -> np.ndarray:
     return (np.asarray(peak) / np.maximum(floor, LEVEL_FLOOR) - 1.0) * np.sqrt(bins_per_band)
 
 
+def pair_contrast(orders, spectrum, pair_order: float, halfwidth: float = PAIR_HALFWIDTH,
+                  harmonics: int = PAIR_HARMONICS) -> np.ndarray:
+    """How much higher a spectrum stands around the multiples of ``pair_order`` than halfway
+    between them: the broad trace of impacts that come in pairs, each pair at a random time.
+
+    A ball defect meets the outer and the inner race once each per spin revolution, 1 / (2 ×
+    BSF) of a shaft revolution apart, but only in the spins whose axis puts it on the contact
+    track (a random share p). The periodic part of its impact train, the line at 2 × BSF,
+    holds p² of their power; the random part, p (1 - p), spreads over the orders as the
+    spectrum of one pair, 1 + cos(2π f / (2 × BSF)): highest at the multiples of 2 × BSF,
+    lowest at the odd multiples of BSF, about one order wide. Where strikes are rare (p ~ 0.2)
+    that broad part holds several times the line's power, and it needs no phase kept over
+    the window (slip does not smear it). Read as the mean over regions of ±``halfwidth``
+    orders, so the line and its cage sidebands count too; each region holds one shaft order.
+    The k-th multiple weighs 1 / k: the frames and each impact's ring smooth the envelope, so
+    the pairs' power falls with the order (1 / k weights and means found more ball defects
+    than equal weights and medians in out-of-fold training scores of the ball benchmark).
+
+    Parameters
+    ----------
+    orders : ndarray of shape (n_orders,)
+        Equally spaced from 0 (:func:`order_spectrum` or :func:`order_bands`).
+    spectrum : ndarray of shape (n_orders, n_columns)
+    pair_order : float
+        Order of the pairs' repetition (2 × BSF).
+    halfwidth : float
+        Half-width [orders] of each region.
+    harmonics : int
+        Multiples k = 1 … ``harmonics`` of ``pair_order`` read; each against the geometric
+        mean of the regions at (k ∓ 1/2) × ``pair_order`` that the spectrum reaches.
+
+    Returns
+    -------
+    ndarray of shape (n_columns,)
+        The weighted geometric mean over the multiples of each peak region's mean over its
+        troughs' (about 1 without pairs).
+
+    Examples
+    --------
+    >>> orders = np.arange(321) * 0.05
+    >>> pairs = 1.0 + np.cos(2 * np.pi * orders / 4.71)[:, None]   # one pair's spectrum
+    >>> float(pair_contrast(orders, 1.0 + 0.5 * pairs, 4.71)[0].round(2))
+    1.9
+    >>> float(pair_contrast(orders, np.ones((321, 1)), 4.71)[0])
+    1.0
+    """
+    spectrum = np.maximum(np.asarray(spectrum, dtype=np.float64), LEVEL_FLOOR)
+
+    def log_mean_at(centre):
+        return np.log(spectrum[np.abs(orders - centre) <= halfwidth].mean(axis=0))
+
+    top = orders[-1] - halfwidth
+    logs = []
+    for k in range(1, harmonics + 1):
+        troughs = [log_mean_at(m * pair_order) for m in (k - 0.5, k + 0.5)
+                   if m * pair_order <= top]
+        logs.append(log_mean_at(k * pair_order) - np.mean(troughs, axis=0))
+    return np.exp(np.average(logs, axis=0, weights=1.0 / np.arange(1, harmonics + 1)))
+
+
 def impact_frames(power, factor: float = IMPACT_FACTOR,
                   median_frames: int = IMPACT_MEDIAN_FRAMES) -> np.ndarray:
     """Frames where a channel's power stands ``factor`` times above its running median over
@@ -428,12 +490,14 @@ class OrderTrackingFeatures(WindowTransformer):
     absolute levels) are read at the bearing orders (:func:`bearing_orders`) against the local
     floor (:func:`line_levels`). The features of each joint, in this order:
 
-    - ``{order}_z`` (13): the line's excess over the floor in the log envelope
+    - ``{order}_z`` (13 + 1): the line's excess over the floor in the log envelope
       (:func:`line_excess`), averaged over the sub-bands (each sub-band weighs by its own floor,
       so the bins where the impacts ring count most); a healthy joint's excess has the same
-      distribution whatever the program, its speed and its revolutions;
-    - ``{order}_full_z`` (13): the same on the whole band's power;
-    - ``{order}_neighbour_z`` (13): the strongest excess of each of joint j's lines (sub-band
+      distribution whatever the program, its speed and its revolutions; and
+      ``2bsf_pairs_z``, the same for the ball defect's pairs of strikes
+      (:func:`pair_contrast`, scaled by the bins its regions average);
+    - ``{order}_full_z`` (13 + 1): the same on the whole band's power;
+    - ``{order}_neighbour_z`` (13 + 1): the strongest excess of each of joint j's lines (sub-band
       average, in j's angle) in the neighbours' channels: a defect rings strongest at its own
       sensor, a neighbour's defect whose shaft turns in step with j's (its lines then stand
       at fixed orders of j's angle too) at the neighbour's;
@@ -528,7 +592,7 @@ class OrderTrackingFeatures(WindowTransformer):
     >>> X[0, :, 6:] = np.linspace(0, 1.0, 20_000)[:, None]         # every joint turns 1 rad
     >>> features = OrderTrackingFeatures(fs=10_000.0).fit(X)
     >>> features.joint_features(X).shape, features.n_joint_features_
-    ((1, 6, 159), 159)
+    ((1, 6, 162), 162)
     """
 
     _output_dtype = "float64"
@@ -707,8 +771,13 @@ class OrderTrackingFeatures(WindowTransformer):
         return np.asarray([f"j{joint}_{name}" for joint in range(1, N_JOINTS + 1)
                            for name in self.feature_names_], dtype=object)
 
+    @staticmethod
+    def _line_names() -> tuple[str, ...]:
+        """The bearing orders' lines and the ball defect's pairs (:func:`pair_contrast`)."""
+        return tuple(bearing_orders()) + ("2bsf_pairs",)
+
     def _names(self) -> tuple[str, ...]:
-        orders = tuple(bearing_orders())
+        orders = self._line_names()
         by_bin = tuple(f"{family}_{kind}_{k}" for kind in ("share", "bin_z")
                        for family in LINE_FAMILIES for k in range(len(self.frequencies_)))
         return (tuple(f"{order}_z" for order in orders)
@@ -719,7 +788,8 @@ class OrderTrackingFeatures(WindowTransformer):
 
     def _highest_order(self) -> float:
         """The highest order a line or its floor reaches."""
-        return max(self.orders_.values()) * (1 + self.tolerance) + self.floor_halfwidth
+        return max(max(self.orders_.values()) * (1 + self.tolerance) + self.floor_halfwidth,
+                   PAIR_HARMONICS * self.orders_["2bsf"] + PAIR_HALFWIDTH)
 
     def _joint(self, power: np.ndarray, revolutions: np.ndarray, joint: int,
                heard: np.ndarray) -> np.ndarray:
@@ -758,14 +828,17 @@ class OrderTrackingFeatures(WindowTransformer):
         n_logs = logs.shape[1]
         ratio = peak[:, :n_logs] / floor[:, :n_logs]
         power_peak, power_floor = peak[:, n_logs:], floor[:, n_logs:]
-        per_sensor = ratio[:, :-1].reshape(len(targets), len(sensors), n_bins).mean(axis=2)
+        # the ball defect's pairs of strikes, as one more "line" of each channel
+        pairs = pair_contrast(centres, bands[:, :n_logs], self.orders_["2bsf"])
+        ratio = np.vstack([ratio, pairs])
+        per_sensor = ratio[:, :-1].reshape(len(ratio), len(sensors), n_bins).mean(axis=2)
         names = list(self.orders_)
         # the strongest of each line in the neighbours' channels: a defect here rings loudest
         # at this sensor, while a neighbour's defect whose shaft turns in step with this one
         # (its lines then fall at fixed orders of this angle too) rings loudest at its own
-        neighbour_ratio = per_sensor[:, 1:].max(axis=1) if neighbours else np.ones(len(targets))
+        neighbour_ratio = per_sensor[:, 1:].max(axis=1) if neighbours else np.ones(len(ratio))
         excess = np.maximum(power_peak - power_floor, 0.0)
-        own_excess = line_excess(ratio[:, :n_bins], 1.0, per_band)
+        own_excess = line_excess(ratio[:len(targets), :n_bins], 1.0, per_band)
         shares, profiles, levels = [], [], []
         for family in LINE_FAMILIES.values():
             rows = [names.index(name) for name in family]
@@ -776,12 +849,15 @@ class OrderTrackingFeatures(WindowTransformer):
             levels.append(np.log10(max(total, LEVEL_FLOOR)))
         floor_level = np.log10(power_floor[names.index("bpfo")].sum())
         lines = np.concatenate([per_sensor[:, 0], ratio[:, -1], neighbour_ratio])
+        # a line is read in one band, the pairs' contrast in regions of 2 x PAIR_HALFWIDTH
+        averaged = np.tile(np.r_[np.full(len(targets), per_band),
+                                 2 * PAIR_HALFWIDTH / self.line_bandwidth * per_band], 3)
         return np.concatenate([
-            line_excess(lines, 1.0, per_band), *shares, *profiles, [turned, log_speed], levels,
+            line_excess(lines, 1.0, averaged), *shares, *profiles, [turned, log_speed], levels,
             [floor_level]])
 
     def _neutral(self, turned: float, log_speed: float, n_bins: int) -> np.ndarray:
-        n_lines = 3 * len(self.orders_)
+        n_lines = 3 * len(self._line_names())
         level = np.log10(LEVEL_FLOOR)
         n_families = len(LINE_FAMILIES)
         return np.concatenate([np.zeros(n_lines), np.full(n_families * n_bins, 1.0 / n_bins),
