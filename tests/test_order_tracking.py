@@ -160,6 +160,18 @@ def test_pair_contrast_of_one_pairs_spectrum_and_of_a_flat_one():
     assert pair_contrast(orders, 3.0 - pairs, 4.71)[0] < 0.6  # troughs at the multiples
 
 
+def test_a_ball_defects_pairs_stand_at_its_joint_and_not_at_an_outer_race_defect():
+    # joint_helpers' ball defect strikes both races in half the spins, through the load zone
+    faults = np.array([[0, 0, 6, 0, 0, 0]] * 4 + [[0] * 6] * 4 + [[0, 0, 2, 0, 0, 0]] * 4)
+    X = impact_windows(faults, seed=3, widths_mm=np.full(faults.shape, 0.4))
+    features = OrderTrackingFeatures(fs=FS).fit(X)
+    pairs = features.joint_features(X)[:, :, list(features.feature_names_).index(
+        "2bsf_pairs_full_z")]
+    healthy = np.quantile(pairs[4:8], 0.95)
+    assert np.all(pairs[:4, 2] > 2 * healthy)
+    assert np.all(pairs[8:, 2] < healthy)
+
+
 def test_order_bands_average_bins_and_fill_bands_coarser_than_the_resolution():
     orders = np.arange(11) * 0.25               # 4 revolutions: bins 0.25 orders apart
     spectrum = np.arange(11.0)[:, None]
