@@ -108,6 +108,22 @@ def test_a_csv_with_a_time_column_takes_its_rate_and_a_constant_speed(tmp_path):
     assert read_recording(path, rpm=600, channels=["acc_y"]).channels == ("acc_y",)
 
 
+def test_windows_cut_one_channel_beside_the_angle_from_each_start(tmp_path):
+    path = _csv(tmp_path / "run.csv", {"time": T, "acc_x": np.sin(T), "acc_y": np.cos(T)})
+    recording = read_recording(path, rpm=600)
+    windows = recording.windows(0.75, "acc_y")          # 1500 samples: two whole windows
+    assert windows.shape == (2, 1500, 2)
+    np.testing.assert_allclose(windows[1, :, 0], np.cos(T[1500:3000]))
+    np.testing.assert_allclose(windows[1, :, 1], 2 * np.pi * 10 * (T[1500:3000] - T[1500]),
+                               atol=1e-9)
+    assert recording.windows(0.75)[0, 10, 0] == pytest.approx(np.sin(T[10]))
+    for bad in (0.0, 10.0, float("nan")):
+        with pytest.raises(RecordingError, match="windows of"):
+            recording.windows(bad)
+    with pytest.raises(RecordingError, match="no channel 'z'"):
+        recording.windows(0.5, "z")
+
+
 def test_a_tachometer_channel_gives_the_shaft_angle_of_a_speeding_shaft(tmp_path):
     """Two marks per revolution of a shaft speeding up from 5 to 15 rev/s: between its first
     and last pulse the angle read from the pulses follows the true one within a few degrees

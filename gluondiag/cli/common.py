@@ -1,9 +1,11 @@
-"""What every ``gluondiag`` command shares: exit codes, the robot-program options and the fault
-spec's help."""
+"""What every ``gluondiag`` command shares: exit codes, the robot-program options, the fault
+spec's help and JSON output."""
 
 from __future__ import annotations
 
 import argparse
+import json
+from pathlib import Path
 
 from ..labels import N_PLANT_FAULT_TYPES, PLANT_FAULT_TYPES
 
@@ -76,3 +78,20 @@ def _range(text: str):
     if len(values) not in (1, 2):
         raise argparse.ArgumentTypeError(f"need a number or LOW,HIGH, got {text!r}")
     return values[0] if len(values) == 1 else tuple(values)
+
+
+def write_json(path, content: dict) -> None:
+    """Write ``content`` as JSON (NaN as null), creating missing folders, and say so."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(finite(content), indent=2) + "\n")
+    print(f"wrote {path}")
+
+
+def finite(value):
+    """``value`` with NaN floats as None, for strict JSON."""
+    if isinstance(value, dict):
+        return {key: finite(item) for key, item in value.items()}
+    if isinstance(value, list):
+        return [finite(item) for item in value]
+    return None if isinstance(value, float) and value != value else value

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-import json
 import time
 from pathlib import Path
 
 from ..bearing import DEFAULT_DEFECT_WIDTH_M
-from .common import EXIT_OK, add_program_options, program_name, run_program
+from .common import (EXIT_OK, add_program_options, program_name, run_program,
+                     write_json)
+from .recording import add_recording_options, diagnose_recording
 
 TWO_STAGE = "two-stage"
 JOINT = "joint"  # the per-joint order-tracking diagnoser (gluondiag.catalogue.JOINT)
@@ -142,7 +143,7 @@ def _evaluate(args) -> int:
         results = {"model": str(args.model), "data": str(args.data), "split": args.split,
                    "n_windows": len(part), "target": target, "protocol": dataset.protocol,
                    "model_protocol": trained_under, **results}
-        _write_json(args.json, results)
+        write_json(args.json, results)
     return EXIT_OK
 
 
@@ -305,21 +306,6 @@ def _matrix_text(names, matrix) -> str:
     return "\n".join(lines)
 
 
-def _write_json(path, content: dict) -> None:
-    """Write ``content`` as JSON (NaN as null), creating missing folders, and say so."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(_finite(content), indent=2) + "\n")
-    print(f"wrote {path}")
-
-
-def _finite(value):
-    """``value`` with NaN floats as None, for strict JSON."""
-    if isinstance(value, dict):
-        return {key: _finite(item) for key, item in value.items()}
-    if isinstance(value, list):
-        return [_finite(item) for item in value]
-    return None if isinstance(value, float) and value != value else value
 
 
 # --- diagnose ---------------------------------------------------------------------------------
@@ -329,6 +315,10 @@ def _diagnose(args) -> int:
     from ..inference import diagnose_run, input_spec
     from ..plant.signals_io import read_signals
 
+    if args.recording is not None:
+        return diagnose_recording(args)
+    if args.model is None:
+        args.usage_error("--model is required (except with --recording)")
     spec = input_spec(args.model)
     if args.signals is not None:
         given = [flag for flag, value in (("--duration", args.duration), ("--seed", args.seed),
@@ -349,7 +339,7 @@ def _diagnose(args) -> int:
     if args.json:
         content = {"model": str(args.model), "source": str(source), "fs": signals.fs,
                    "truth": None if truth is None else truth.tolist(), **diagnosis.as_dict()}
-        _write_json(args.json, content)
+        write_json(args.json, content)
     return EXIT_OK
 
 
@@ -454,8 +444,10 @@ def register(commands) -> None:
         epilog="examples: gluondiag diagnose --model sf.zip --motion 1 --fault 3=IF; "
         "gluondiag diagnose --model sf.zip --motion cell7.csv --speed-override 0.6 --fault "
         "2=OFY; "
-        "gluondiag diagnose --model sf.zip --signals run.csv")
-    diagnose.add_argument("--model", required=True, help="artifact file (gluondiag train)")
+        "gluondiag diagnose --model sf.zip --signals run.csv; "
+        "gluondiag diagnose --recording 105.mat --healthy 97.mat")
+    diagnose.add_argument("--model", help="artifact file (gluondiag train); not with "
+                          "--recording")
     run = diagnose.add_mutually_exclusive_group(required=True)
     run.add_argument("--signals", metavar="RUN", help="signals file: a CSV of gluondiag simulate "
                      "-o or fmpy simulate --output-file, or an .npz (time, acc[1..6], ...)")
@@ -476,4 +468,5 @@ def register(commands) -> None:
                           "tenth of one)")
     diagnose.add_argument("--json", metavar="FILE",
                           help="also write the diagnosis (per window and per joint) as JSON")
+    add_recording_options(diagnose, run)
     diagnose.set_defaults(run=_diagnose, usage_error=diagnose.error)

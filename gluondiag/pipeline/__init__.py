@@ -11,8 +11,11 @@
   energies, as in the paper) and the physics baseline ("envelope", on squared envelope
   spectra, :class:`gluondiag.features.EnvelopeSpectrumFeatures`), as scikit-learn pipelines.
 - :class:`JointMaskClassifier`: one binary classifier per joint, the multi-label stage 1.
+- :class:`BearingDiagnoser`: one bearing on one shaft of any machine, from its vibration and
+  shaft angle, physics only (thresholds from healthy windows): outer race, inner race, ball.
 """
 
+from .bearing_diagnoser import BearingDiagnoser, BearingVerdict
 from .factories import BASELINES, impact_band, make_baseline, make_locator, make_typer
 from .evidence import JointEvidence, JointVerdict
 from .joint_diagnoser import JointDiagnoser
@@ -21,6 +24,8 @@ from .two_stage import TwoStageDiagnoser
 
 __all__ = [
     "BASELINES",
+    "BearingDiagnoser",
+    "BearingVerdict",
     "JointDiagnoser",
     "JointEvidence",
     "JointVerdict",

@@ -76,6 +76,20 @@ class Recording:
         turned = self.shaft_angle[-1] - self.shaft_angle[0]
         return float(turned / (2 * np.pi) / ((len(self.shaft_angle) - 1) / self.fs))
 
+    def windows(self, window_s: float, channel: str | None = None) -> np.ndarray:
+        """Consecutive windows of ``window_s`` seconds of one channel (default: the first)
+        beside the shaft angle, as ``BearingDiagnoser`` reads them: (n_windows, n_steps, 2),
+        the angle counted from each window's start [rad]; the tail shorter than a window is
+        left out."""
+        n_steps = int(round(window_s * self.fs)) if np.isfinite(window_s) else 0
+        if n_steps < 2 or n_steps > len(self.signals):
+            raise RecordingError(f"{self.source or 'recording'}: windows of {window_s!r} s "
+                                 f"must hold 2 to {len(self.signals)} samples at {self.fs:g} Hz")
+        values = self.channel(self.channels[0] if channel is None else channel)
+        n = len(values) // n_steps * n_steps
+        angle = self.shaft_angle[:n].reshape(-1, n_steps)
+        return np.stack([values[:n].reshape(-1, n_steps), angle - angle[:, :1]], axis=2)
+
     def channel(self, name: str) -> np.ndarray:
         """One channel's samples."""
         if name not in self.channels:

@@ -1,0 +1,76 @@
+"""``gluondiag diagnose --recording``: one bearing's recording, physics only."""
+
+from __future__ import annotations
+
+from .common import EXIT_OK, write_json
+
+DEFAULT_WINDOW_S = 1.0
+DEFAULT_BAND_HZ = (2000.0, 5000.0)
+
+
+def add_recording_options(parser, run_group) -> None:
+    """The options of a recorded bearing (``run_group``: the choice of what to diagnose)."""
+    run_group.add_argument("--recording", metavar="FILE",
+                           help="a bearing's recording (CWRU .mat, CSV, NPZ, WAV) to diagnose "
+                           "physics only, against --healthy")
+    parser.add_argument("--healthy", metavar="FILE",
+                        help="with --recording: a recording of the same bearing in health, "
+                        "whose windows set the thresholds")
+    parser.add_argument("--channel", help="with --recording: the vibration channel (default: "
+                        "the first; CWRU: DE, FE, BA)")
+    parser.add_argument("--rpm", type=float, help="with --recording: constant shaft speed "
+                        "(not needed for a CWRU file)")
+    parser.add_argument("--fs", type=float, help="with --recording: sampling rate [Hz] where "
+                        "the file does not give it")
+    parser.add_argument("--band", type=_band, default=DEFAULT_BAND_HZ, metavar="LOW,HIGH",
+                        help="with --recording: resonance band [Hz] (default 2000,5000)")
+    parser.add_argument("--window", type=float, default=DEFAULT_WINDOW_S, metavar="S",
+                        help="with --recording: window length [s] (default 1)")
+    parser.add_argument("--false-alarm-rate", type=float, default=0.01,
+                        help="with --recording: share of healthy windows called faulty "
+                        "(default 0.01)")
+
+
+def diagnose_recording(args) -> int:
+    """Fit a ``BearingDiagnoser`` on the healthy recording and judge the other one."""
+    import numpy as np
+
+    from ..pipeline import BearingDiagnoser
+    from ..recordings import read_recording
+
+    if args.healthy is None:
+        args.usage_error("--recording needs --healthy FILE: a recording of the same bearing "
+                         "in health, whose windows set the thresholds (physics only)")
+    speed = {"fs": args.fs, "rpm": args.rpm}
+    healthy, recording = (read_recording(path, **speed) for path in (args.healthy,
+                                                                     args.recording))
+    if not np.isclose(healthy.fs, recording.fs, rtol=1e-6):
+        raise ValueError(f"{args.healthy} is sampled at {healthy.fs:g} Hz and "
+                         f"{args.recording} at {recording.fs:g} Hz: give recordings at one rate")
+    channel = args.channel or recording.channels[0]
+    model = BearingDiagnoser(fs=recording.fs, band=args.band,
+                             false_alarm_rate=args.false_alarm_rate)
+    model.fit(healthy.windows(args.window, channel))
+    verdict = model.verdict(recording.windows(args.window, channel))
+    label = recording.label
+    known = (f" (file label: {label['fault']}, {label['diameter_m'] * 1e3:.3f} mm, "
+             f"{label['load_hp']} hp)" if label else "")
+    print(f"{args.recording}, channel {channel}, {recording.duration_s:.1f} s at "
+          f"{recording.fs:g} Hz, shaft {60 * recording.speed_hz:.0f} rpm{known}")
+    print(f"thresholds from {model.n_healthy_} windows of {args.healthy}: a location is shown "
+          f"above {verdict.threshold:.2f}")
+    print(f"verdict: {verdict.label} from {verdict.n_windows} windows of {args.window:g} s")
+    for name, z in verdict.z.items():
+        print(f"  {name:<10} z {z:7.2f}  p {verdict.p[name]:.2g}")
+    if args.json:
+        write_json(args.json, {"recording": str(args.recording), "healthy": str(args.healthy),
+                                "channel": channel, "label": label, "verdict": verdict.label,
+                                "locations": list(verdict.locations), "z": verdict.z,
+                                "p": verdict.p, "threshold": verdict.threshold,
+                                "n_windows": verdict.n_windows})
+    return EXIT_OK
+
+
+def _band(text: str) -> tuple[float, float]:
+    low, high = (float(part) for part in text.split(","))
+    return low, high

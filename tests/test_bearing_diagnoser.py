@@ -1,0 +1,172 @@
+"""BearingDiagnoser: physics-only diagnosis of one bearing from its vibration and shaft angle,
+on impact trains locked to a shaft's angle and on real CWRU records (skipped without them)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from sklearn.base import clone
+
+from gluondiag import cli
+from gluondiag.bearing import BEARING_6205_2RS, BallBearing
+from gluondiag.pipeline import BearingDiagnoser
+from gluondiag.recordings import read_recording
+
+FS = 12_000.0
+SHAFT_HZ = 29.95
+CWRU = Path(__file__).resolve().parents[2] / "shared" / "cwru"
+
+
+def _windows(kind: str, n: int, seed: int, amplitude: float = 3.0,
+             speed_hz: float = SHAFT_HZ) -> np.ndarray:
+    """(n, 1 s, 2) windows of noise plus a 3.5 kHz ring at each impact: "outer" at BPFO,
+    "inner" at BPFI through the shaft-rate load zone, "ball" both races once in 30 % of the
+    spins (2 x BSF), "healthy" none; the shaft turns at ``speed_hz``."""
+    rng = np.random.default_rng(seed)
+    n_steps = int(FS)
+    ring_t = np.arange(48) / FS
+    ring = np.exp(-ring_t / 8e-4) * np.sin(2 * np.pi * 3_500.0 * ring_t)
+    bearing = BEARING_6205_2RS
+    windows = []
+    for _ in range(n):
+        revolutions = speed_hz * np.arange(n_steps) / FS + rng.uniform()
+        pulses = np.zeros(n_steps)
+        if kind in ("outer", "inner"):
+            ratio = bearing.bpfo_ratio if kind == "outer" else bearing.bpfi_ratio
+            count = np.floor(ratio * revolutions)
+            struck = np.flatnonzero(np.diff(count, prepend=count[0]) > 0)
+            weight = 1.0 if kind == "outer" else 0.5 * (1 + np.cos(2 * np.pi * revolutions[struck]))
+            pulses[struck] = weight
+        elif kind == "ball":
+            count = np.floor(2 * bearing.bsf_ratio * revolutions)
+            struck = np.flatnonzero(np.diff(count, prepend=count[0]) > 0)
+            on_track = rng.uniform(size=int(count.max()) // 2 + 2) < 0.3
+            pulses[struck] = on_track[(count[struck] // 2).astype(int)]
+        vibration = rng.normal(size=n_steps) + amplitude * np.convolve(pulses, ring)[:n_steps]
+        windows.append(np.column_stack([vibration, 2 * np.pi * (revolutions - revolutions[0])]))
+    return np.stack(windows)
+
+
+@pytest.fixture(scope="module")
+def model():
+    return BearingDiagnoser(fs=FS).fit(_windows("healthy", 40, seed=0))
+
+
+@pytest.mark.parametrize("kind, location", [("outer", "outer race"), ("inner", "inner race"),
+                                            ("ball", "ball")])
+def test_each_defect_is_named_by_its_location(model, kind, location):
+    verdict = model.verdict(_windows(kind, 10, seed=1))
+    assert verdict.locations[0] == location and verdict.n_windows == 10
+    assert verdict.z[location] > verdict.threshold and verdict.p[location] < 1e-3
+
+
+def test_the_false_alarm_rate_holds_on_healthy_data_the_fit_did_not_see():
+    # 1 % asked; each of 25 models fitted on 20 healthy windows, as many as CWRU's normal
+    # record gives, judges a new healthy record of 10 windows and 10 single windows
+    records, windows = [], []
+    for k in range(25):
+        model = BearingDiagnoser(fs=FS).fit(_windows("healthy", 20, seed=100 + k))
+        records.append(model.verdict(_windows("healthy", 10, seed=200 + k)).label)
+        windows.extend(model.predict(_windows("healthy", 10, seed=300 + k)))
+    assert records.count("normal") >= 24
+    assert np.mean(np.asarray(windows) != "normal") <= 0.03
+
+
+def test_a_weak_defect_shows_over_a_record_before_it_shows_in_one_window(model):
+    weak = _windows("outer", 10, seed=8, amplitude=1.4)
+    assert model.verdict(weak).locations == ("outer race",)
+    assert np.mean(model.predict(weak) == "outer race") <= 0.5
+
+
+def test_the_threshold_widens_with_few_healthy_windows(model):
+    few = BearingDiagnoser(fs=FS).fit(_windows("healthy", 6, seed=9))
+    assert few.threshold() > model.threshold()
+    assert model.threshold() > 2.71   # > the Gaussian quantile
+
+
+def test_a_shaft_that_does_not_turn_is_not_observable(model):
+    still = _windows("outer", 3, seed=10, speed_hz=5.0)      # 5 revolutions per window
+    assert list(model.predict(still)) == ["not observable"] * 3
+    verdict = model.verdict(still)
+    assert verdict.label == "not observable" and verdict.n_windows == 0
+
+
+def test_any_bearing_by_its_dimensions():
+    fan_end = BallBearing(pitch_diameter_m=0.0288, ball_diameter_m=0.00675, n_balls=8,
+                          name="6203")
+    model = BearingDiagnoser(fs=FS, bearing=fan_end).fit(_windows("healthy", 10, seed=11))
+    assert model.orders_["bpfo"] == pytest.approx(fan_end.bpfo_ratio)
+    assert model.verdict(_windows("healthy", 5, seed=12)).label == "normal"
+
+
+def test_estimator_contract(model):
+    params = model.get_params()
+    assert clone(model).get_params() == params
+    assert model.n_healthy_ == 40 and model.threshold_ == model.threshold()
+
+
+@pytest.mark.parametrize("params, match", [
+    ({"band": (2000.0, 7000.0)}, "Nyquist"),
+    ({"false_alarm_rate": 1.5}, "false_alarm_rate"),
+    ({"min_revolutions": 0.0}, "min_revolutions"),
+    ({"samples_per_rev": 16}, "samples_per_rev=16"),
+    ({"bearing": "6205"}, "BallBearing"),
+])
+def test_invalid_parameters_are_refused(params, match):
+    with pytest.raises(ValueError, match=match):
+        BearingDiagnoser(fs=FS, **params).fit(_windows("healthy", 6, seed=13))
+
+
+def test_bad_windows_and_labels_are_refused(model):
+    healthy = _windows("healthy", 6, seed=14)
+    with pytest.raises(ValueError, match="healthy windows only"):
+        BearingDiagnoser(fs=FS).fit(healthy, np.zeros(6))
+    with pytest.raises(ValueError, match="2 channels"):
+        BearingDiagnoser(fs=FS).fit(healthy[:, :, :1])
+    with pytest.raises(ValueError, match="at least 5 healthy windows"):
+        BearingDiagnoser(fs=FS).fit(healthy[:3])
+    broken = healthy.copy()
+    broken[0, 100, 0] = np.nan
+    with pytest.raises(ValueError, match="NaN"):
+        model.verdict(broken)
+    with pytest.raises(ValueError, match="12000 features"):
+        model.verdict(healthy[:, :6000])
+
+
+@pytest.mark.skipif(not CWRU.is_dir(), reason="the CWRU records are not in ../shared/cwru")
+def test_real_records_of_the_cwru_rig():
+    normal = read_recording(CWRU / "97.mat")
+    model = BearingDiagnoser(fs=normal.fs).fit(normal.windows(1.0, "DE"))
+    for number, location in ((105, "inner race"), (130, "outer race"), (188, "ball")):
+        recording = read_recording(CWRU / f"{number}.mat")
+        assert model.verdict(recording.windows(1.0, "DE")).locations[0] == location
+
+
+def _recording_csv(path, windows: np.ndarray, fs: float = FS) -> Path:
+    """The windows' vibration one after the other, with a time column at ``fs``, as a CSV."""
+    vibration = windows[:, :, 0].ravel()
+    np.savetxt(path, np.column_stack([np.arange(vibration.size) / fs, vibration]),
+               delimiter=",", header="time,acc", comments="")
+    return path
+
+
+def test_the_command_line_diagnoses_a_recording_against_a_healthy_one(tmp_path, capsys):
+    healthy = _recording_csv(tmp_path / "healthy.csv", _windows("healthy", 12, seed=20))
+    faulty = _recording_csv(tmp_path / "faulty.csv", _windows("outer", 6, seed=21))
+    code = cli.main(["diagnose", "--recording", str(faulty), "--healthy", str(healthy),
+                     "--rpm", str(60 * SHAFT_HZ), "--json", str(tmp_path / "v.json")])
+    out = capsys.readouterr().out
+    assert code == 0 and "verdict: outer race from 6 windows of 1 s" in out
+    assert "thresholds from 12 windows" in out
+    content = (tmp_path / "v.json").read_text()
+    assert '"verdict": "outer race"' in content and '"locations": [' in content
+
+
+def test_recordings_at_different_rates_are_refused(tmp_path, capsys):
+    healthy = _recording_csv(tmp_path / "healthy.csv", _windows("healthy", 6, seed=22))
+    other = _recording_csv(tmp_path / "other.csv", _windows("healthy", 6, seed=23), fs=2 * FS)
+    code = cli.main(["diagnose", "--recording", str(other), "--healthy", str(healthy),
+                     "--rpm", "1800"])
+    assert code == 1 and "give recordings at one rate" in capsys.readouterr().err
