@@ -318,6 +318,8 @@ CLI_CASES = [
     cli("reproduce output", ["reproduce", "--scale", "tiny", "-q", "-o", "{file}"],
         r"Not a directory"),
     usage("reproduce scale", ["reproduce", "--scale", "huge"], r"argument --scale: invalid"),
+    cli("reproduce real", ["reproduce", "--real", "{tmp}", "-o", "{tmp}/r"],
+        r"must hold the CWRU normal record 97\.mat"),
     cli("reproduce seeds", ["reproduce", "--scale", "tiny", "-q", "--model-seeds", "0", "-o",
                             "{tmp}/report"], r"model_seeds must be a positive integer, got 0"),
     usage("reproduce seeds type", ["reproduce", "--model-seeds", "two"],

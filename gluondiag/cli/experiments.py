@@ -19,6 +19,12 @@ def _demo(args) -> int:
 def _reproduce(args) -> int:
     from ..experiments.reproduce import reproduce
 
+    if args.real is not None:
+        from ..experiments.real_report import real_report
+
+        print(f"wrote {real_report(args.real, args.output)}")
+        return EXIT_OK
+
     reproduce(args.output, scale=args.scale, protocol=args.protocol, seed=args.seed,
               n_jobs=args.jobs, progress=not args.quiet, densenet_weights=args.densenet_weights,
               model_seeds=args.model_seeds)
@@ -65,10 +71,12 @@ def register(commands) -> None:
         "paper: the same tables under the paper's protocol (one run per label at fixed "
         "conditions, 99 %% overlapping windows split at random), DenseNet-121, the same "
         "models under our protocol, the paper's LSTM settings alone, and an ablation that "
-        "changes one condition at a time.",
+        "changes one condition at a time. With --real DIR: the real-data report instead, "
+        "every CWRU drive-end record in DIR diagnosed physics only (real_report.md, "
+        "records.csv, one order spectrum per record).",
         epilog="example: gluondiag reproduce --scale small -o report   (19 min and 19 GB of "
         "disk on a 2-core AMD EPYC, measured; --protocol paper: 36 min; --scale paper is the "
-        "paper's sizes, a GPU is advised)")
+        "paper's sizes, a GPU is advised); gluondiag reproduce --real ../shared/cwru -o real")
     _add_common(reproduce, REPRODUCE_SCALES, "gluondiag-report")
     reproduce.add_argument("--protocol", choices=PROTOCOLS, default=PROTOCOLS[0],
                            help="ours (default): splits by run at varied conditions; paper: "
@@ -81,4 +89,7 @@ def register(commands) -> None:
                            help="fit each headline net (the LSTM of Table 5, the DCNN of Table "
                            "9) with N model seeds and report their spread (default 1; each "
                            "further seed is one more fit per dataset)")
+    reproduce.add_argument("--real", metavar="DIR",
+                           help="write the real-data report of the CWRU drive-end records in "
+                           "DIR instead (physics only; the other options do not apply)")
     reproduce.set_defaults(run=_reproduce)

@@ -226,15 +226,24 @@ class BearingDiagnoser(BaseEstimator):
     def verdict(self, X) -> BearingVerdict:
         """One verdict for windows of one record: their order spectra averaged (weighted by
         the bins each holds) and read once."""
+        orders, mean, bins, n_windows = self.record_spectrum(X)
+        if n_windows == 0:
+            return self._verdict(np.full(len(STATISTICS), np.nan), 0)
+        return self._verdict(self._standardise(self._read(mean, bins)), n_windows)
+
+    def record_spectrum(self, X) -> tuple[np.ndarray, np.ndarray, float, int]:
+        """The order spectrum a verdict reads: band centres [orders], the observable windows'
+        mean spectrum of the log band power in bands of ``BAND_WIDTH_ORDERS`` (NaN where none
+        is observable), the spectral bins each band averages and the windows used."""
         check_is_fitted(self)
         X = validate_windows(self, X, reset=False)
         bands, bins = self._spectra(X)
         seen = bins > 0
+        centres = (np.arange(bands.shape[1]) + 0.5) * BAND_WIDTH_ORDERS
         if not seen.any():
-            return self._verdict(np.full(len(STATISTICS), np.nan), 0)
-        mean = np.average(bands[seen], axis=0, weights=bins[seen])
-        return self._verdict(self._standardise(self._read(mean, bins[seen].sum())),
-                             int(seen.sum()))
+            return centres, np.full(bands.shape[1], np.nan), 0.0, 0
+        return (centres, np.average(bands[seen], axis=0, weights=bins[seen]),
+                float(bins[seen].sum()), int(seen.sum()))
 
     def _standardise(self, values) -> np.ndarray:
         return (values - self.location_) / self.scale_
