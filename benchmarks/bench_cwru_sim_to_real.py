@@ -1,0 +1,166 @@
+"""Simulation to real: diagnosers that saw only runs of our FMU, tested on the real CWRU
+drive-end records (issue "Real bearings").
+
+Run by hand (a minute; the records in ``../shared/cwru`` or ``--cwru DIR``):
+
+    python benchmarks/bench_cwru_sim_to_real.py [--cwru ../shared/cwru] [--json out.json]
+        [--figure sim_vs_real.png]
+
+The plant's joint 6 (gear 50, the longest travel) turns its motor at the rig's speeds (1720 to
+1800 rpm, ``constant_speed``) for 3 s; its accelerometer and motor angle (gear ratio × joint
+angle), simulated at 20 kHz and resampled to 12 kHz, are cut into
+windows of 1 s, as the real records are. Healthy runs
+(seeds and noise levels drawn) fit a physics-only ``BearingDiagnoser``; runs with the 6205's
+faults (inner race, outer race, ball; 0.18 to 0.53 mm, the rig's sizes) train the location
+classifier of ``bench_cwru_protocols.py`` on the physics statistics. Both are then applied to
+every real record as it is: no real record is seen before the test.
+
+- ``physics only (fitted on simulated healthy runs)``: the verdict of each real record;
+- ``sim-trained location``: where that physics verdict shows a defect, the location the
+  classifier trained on simulated faults names.
+
+The figure sets a real and a simulated envelope (order) spectrum of the same fault side by side.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+from joblib import Parallel, delayed
+from scipy.signal import resample_poly
+
+from gluondiag import labels
+from bench_cwru_protocols import classifier  # the protocols' location model
+from gluondiag.experiments.real_report import names_label
+from gluondiag.pipeline import BearingDiagnoser
+from gluondiag.plant import Scenario, simulate
+from gluondiag.recordings import CWRU_RECORDS, read_recording
+from gluondiag.robot import GLUON_6L3, constant_speed
+
+JOINT = 6
+FS = 12_000.0
+SIMULATED_FS = 20_000.0  # FS = 3/5 of it
+RUN_S = 3.0
+WINDOW_S = 1.0
+RIG_RPM = (1720.0, 1800.0)
+WIDTHS_M = (0.178e-3, 0.356e-3, 0.533e-3)
+FAULTS = {"inner race": labels.fault_code("IF"), "outer race": labels.fault_code("OFZ"),
+          "ball": labels.fault_code("BF")}
+
+
+def simulated_windows(fault: str, width_m: float, seed: int) -> np.ndarray:
+    """(3, 12000, 2): joint 6's accelerometer and motor angle in windows of 1 s."""
+    rng = np.random.default_rng(seed)
+    rpm = rng.uniform(*RIG_RPM)
+    gear = GLUON_6L3.links[JOINT - 1].gear_ratio
+    trajectory = constant_speed(JOINT, rpm / 60 * 2 * np.pi / gear, RUN_S, fs=1000.0)
+    faults = [0] * labels.N_JOINTS
+    faults[JOINT - 1] = FAULTS.get(fault, 0)
+    # simulated at 20 kHz (a multiple of the FMU's fast step) and resampled to the rig's rate
+    signals = simulate(Scenario(motion=trajectory, faults=tuple(faults), defect_width=width_m,
+                                noise_std=float(rng.uniform(0.01, 0.04)), seed=seed,
+                                fs=SIMULATED_FS))
+    n = int(WINDOW_S * FS)
+    acc = resample_poly(signals.acc[:, JOINT - 1], 3, 5)
+    angle = gear * np.interp(np.arange(len(acc)) / FS, signals.t - signals.t[0],
+                             signals.q[:, JOINT - 1])
+    windows = [np.column_stack([acc[k:k + n], angle[k:k + n] - angle[k]])
+               for k in range(0, len(acc) - n + 1, n)]
+    return np.stack(windows)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--cwru", type=Path,
+                        default=Path(__file__).resolve().parents[2] / "shared" / "cwru")
+    parser.add_argument("--runs", type=int, default=8, help="simulated runs per class and size")
+    parser.add_argument("-j", "--jobs", type=int, default=2)
+    parser.add_argument("--json", type=Path)
+    parser.add_argument("--figure", type=Path)
+    args = parser.parse_args()
+    started = time.perf_counter()
+    plan = [("normal", 0.0, 1000 + k) for k in range(3 * args.runs)] + [
+        (fault, width, 2000 + 100 * i + 10 * j + k) for i, fault in enumerate(FAULTS)
+        for j, width in enumerate(WIDTHS_M) for k in range(args.runs)]
+    runs = Parallel(n_jobs=args.jobs)(delayed(simulated_windows)(*p) for p in plan)
+    simulated_s = time.perf_counter() - started
+    healthy = np.concatenate([w for (fault, _, _), w in zip(plan, runs) if fault == "normal"])
+    physics = BearingDiagnoser(fs=FS).fit(healthy)
+    faulty = [(w, fault) for (fault, _, _), w in zip(plan, runs) if fault != "normal"]
+    locator = classifier().fit(np.concatenate([physics.standardised(w)[0] for w, _ in faulty]),
+                               np.concatenate([[f] * len(w) for w, f in faulty]))
+    sim_names = {fault: np.mean([names_label(physics.verdict(w), fault) for w, f in faulty
+                                 if f == fault]) for fault in FAULTS}
+    print(f"{len(plan)} simulated runs of {RUN_S:g} s in {simulated_s:.0f} s; physics-only "
+          f"diagnoser fitted on {physics.n_healthy_} simulated healthy windows; on simulated "
+          "faulty runs it names " + ", ".join(f"{k} {v:.2f}" for k, v in sim_names.items()))
+    rows = []
+    for number in sorted(CWRU_RECORDS):
+        recording = read_recording(args.cwru / f"{number}.mat")
+        windows = recording.windows(WINDOW_S, "DE")
+        verdict = physics.verdict(windows)
+        probability = locator.predict_proba(physics.standardised(windows)[0]).mean(axis=0)
+        located = (str(locator.classes_[np.argmax(probability)]) if verdict.locations
+                   else "normal")
+        fault = recording.label["fault"]
+        rows.append({"file": number, "fault": fault,
+                     "size_in": round(recording.label["diameter_m"] / 0.0254, 3),
+                     "physics": verdict.label, "physics_named": names_label(verdict, fault),
+                     "located": located, "located_named": located == fault,
+                     "z": verdict.z})
+        print(f"{number:<4} {fault:<11} {rows[-1]['size_in']:.3f}  physics: {verdict.label:<24}"
+              f" sim-trained: {located}")
+    races = [r for r in rows if r["fault"] == "inner race"
+             or (r["fault"] == "outer race" and r["size_in"] != 0.014)]
+    summary = {kind: {"races named (IR 12, OR at 0.007/0.021 in 8)":
+                      int(sum(r[f"{kind}_named"] for r in races)),
+                      "ball named": int(sum(r[f"{kind}_named"] for r in rows
+                                            if r["fault"] == "ball")),
+                      "normal record": next(r[kind] for r in rows if r["fault"] == "normal")}
+               for kind in ("physics", "located")}
+    for kind, name in (("physics", "physics only (fitted on simulated healthy runs)"),
+                       ("located", "sim-trained location")):
+        print(f"{name}: " + ", ".join(f"{k} {v}" for k, v in summary[kind].items()))
+    print(f"all in {time.perf_counter() - started:.0f} s")
+    if args.figure:
+        comparison_figure(args.figure, args.cwru, physics)
+    if args.json:
+        args.json.write_text(json.dumps({"simulated_names": sim_names, "records": rows,
+                                         "summary": summary}, indent=1, default=float) + "\n")
+
+
+def comparison_figure(path: Path, cwru: Path, physics: BearingDiagnoser) -> None:
+    """Real (CWRU 97, 209, 234) and simulated (0.533 mm) order spectra of the same faults."""
+    from gluondiag.experiments.figures import _pyplot, _save
+
+    plt = _pyplot()
+    fig, axes = plt.subplots(3, 1, figsize=(7.0, 7.0), sharex=True)
+    cases = (("normal", 97), ("inner race", 209), ("outer race", 234))
+    for ax, (fault, number) in zip(axes, cases):
+        real = physics.record_spectrum(read_recording(cwru / f"{number}.mat").windows(1.0, "DE"))
+        simulated = physics.record_spectrum(np.concatenate(
+            [simulated_windows(fault, WIDTHS_M[-1], 5000 + k) for k in range(3)]))
+        simulated_name = "simulated, healthy" if fault == "normal" else "simulated, 0.533 mm"
+        for (orders, values, _, _), name, color in ((real, f"real, CWRU {number}", "k"),
+                                                    (simulated, simulated_name, "tab:orange")):
+            level = 10 * np.log10(np.maximum(values, 1e-30))
+            ax.plot(orders, level - np.median(level), color=color, lw=0.9, label=name)
+        for key, color in (("bpfo", "tab:blue"), ("bpfi", "tab:red")):
+            for k in (1, 2, 3):
+                ax.axvline(k * physics.orders_[key], color=color, lw=0.7, ls="--")
+        ax.set_xlim(0, orders[-1])
+        ax.set_title(f"{fault}: log band power order spectrum, re its median [dB]", fontsize=9)
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("order [events per shaft revolution] (dashed: BPFO blue, BPFI red)")
+    fig.tight_layout()
+    _save(fig, path)
+    print(f"wrote {path}")
+
+
+if __name__ == "__main__":
+    main()
