@@ -164,6 +164,23 @@ def test_the_command_line_diagnoses_a_recording_against_a_healthy_one(tmp_path, 
     assert '"verdict": "outer race"' in content and '"locations": [' in content
 
 
+def test_a_saved_diagnoser_judges_the_next_recording(tmp_path, capsys):
+    healthy = _recording_csv(tmp_path / "healthy.csv", _windows("healthy", 12, seed=24))
+    faulty = _recording_csv(tmp_path / "faulty.csv", _windows("inner", 6, seed=25))
+    speed = ["--rpm", str(60 * SHAFT_HZ)]
+    assert cli.main(["diagnose", "--recording", str(healthy), "--healthy", str(healthy),
+                     "--save-model", str(tmp_path / "bearing.zip"), *speed]) == 0
+    assert "verdict: normal" in capsys.readouterr().out
+    assert cli.main(["diagnose", "--recording", str(faulty), "--model",
+                     str(tmp_path / "bearing.zip"), *speed]) == 0
+    out = capsys.readouterr().out
+    assert "verdict: inner race from 6 windows of 1 s" in out and "bearing.zip" in out
+    other = _recording_csv(tmp_path / "other.csv", _windows("healthy", 3, seed=26), fs=2 * FS)
+    assert cli.main(["diagnose", "--recording", str(other), "--model",
+                     str(tmp_path / "bearing.zip"), "--rpm", "1800"]) == 1
+    assert "fitted at 12000 Hz" in capsys.readouterr().err
+
+
 def test_recordings_at_different_rates_are_refused(tmp_path, capsys):
     healthy = _recording_csv(tmp_path / "healthy.csv", _windows("healthy", 6, seed=22))
     other = _recording_csv(tmp_path / "other.csv", _windows("healthy", 6, seed=23), fs=2 * FS)

@@ -446,8 +446,8 @@ def register(commands) -> None:
         "2=OFY; "
         "gluondiag diagnose --model sf.zip --signals run.csv; "
         "gluondiag diagnose --recording 105.mat --healthy 97.mat")
-    diagnose.add_argument("--model", help="artifact file (gluondiag train); not with "
-                          "--recording")
+    diagnose.add_argument("--model", help="artifact file (gluondiag train; with --recording: "
+                          "a bearing diagnoser saved by --save-model)")
     run = diagnose.add_mutually_exclusive_group(required=True)
     run.add_argument("--signals", metavar="RUN", help="signals file: a CSV of gluondiag simulate "
                      "-o or fmpy simulate --output-file, or an .npz (time, acc[1..6], ...)")

@@ -15,7 +15,11 @@ def add_recording_options(parser, run_group) -> None:
                            "physics only, against --healthy")
     parser.add_argument("--healthy", metavar="FILE",
                         help="with --recording: a recording of the same bearing in health, "
-                        "whose windows set the thresholds")
+                        "whose windows set the thresholds (or --model, a diagnoser saved "
+                        "with --save-model)")
+    parser.add_argument("--save-model", metavar="FILE",
+                        help="with --recording --healthy: save the fitted bearing diagnoser "
+                        "as an artifact, for --model next time")
     parser.add_argument("--channel", help="with --recording: the vibration channel (default: "
                         "the first; CWRU: DE, FE, BA)")
     parser.add_argument("--rpm", type=float, help="with --recording: constant shaft speed "
@@ -38,37 +42,65 @@ def diagnose_recording(args) -> int:
     from ..pipeline import BearingDiagnoser
     from ..recordings import read_recording
 
-    if args.healthy is None:
-        args.usage_error("--recording needs --healthy FILE: a recording of the same bearing "
-                         "in health, whose windows set the thresholds (physics only)")
+    if (args.healthy is None) == (args.model is None):
+        args.usage_error("--recording needs --healthy FILE (a recording of the same bearing "
+                         "in health, whose windows set the thresholds: physics only) or "
+                         "--model FILE (a diagnoser saved with --save-model), one of them")
     speed = {"fs": args.fs, "rpm": args.rpm}
-    healthy, recording = (read_recording(path, **speed) for path in (args.healthy,
-                                                                     args.recording))
-    if not np.isclose(healthy.fs, recording.fs, rtol=1e-6):
-        raise ValueError(f"{args.healthy} is sampled at {healthy.fs:g} Hz and "
-                         f"{args.recording} at {recording.fs:g} Hz: give recordings at one rate")
+    recording = read_recording(args.recording, **speed)
     channel = args.channel or recording.channels[0]
-    model = BearingDiagnoser(fs=recording.fs, band=args.band,
-                             false_alarm_rate=args.false_alarm_rate)
-    model.fit(healthy.windows(args.window, channel))
-    verdict = model.verdict(recording.windows(args.window, channel))
+    if args.model is not None:
+        model, baseline = _saved_diagnoser(args.model, recording.fs), args.model
+    else:
+        healthy = read_recording(args.healthy, **speed)
+        if not np.isclose(healthy.fs, recording.fs, rtol=1e-6):
+            raise ValueError(f"{args.healthy} is sampled at {healthy.fs:g} Hz and "
+                             f"{args.recording} at {recording.fs:g} Hz: give recordings at "
+                             "one rate")
+        model = BearingDiagnoser(fs=recording.fs, band=args.band,
+                                 false_alarm_rate=args.false_alarm_rate)
+        model.fit(healthy.windows(args.window, channel))
+        baseline = args.healthy
+        if args.save_model:
+            from .. import persist
+
+            persist.save(model, args.save_model, metadata={"healthy": str(args.healthy),
+                                                           "channel": channel})
+            print(f"saved the diagnoser to {args.save_model}")
+    window_s = model.n_features_in_ / model.fs
+    verdict = model.verdict(recording.windows(window_s, channel))
     label = recording.label
     known = (f" (file label: {label['fault']}, {label['diameter_m'] * 1e3:.3f} mm, "
              f"{label['load_hp']} hp)" if label else "")
     print(f"{args.recording}, channel {channel}, {recording.duration_s:.1f} s at "
           f"{recording.fs:g} Hz, shaft {60 * recording.speed_hz:.0f} rpm{known}")
-    print(f"thresholds from {model.n_healthy_} windows of {args.healthy}: a location is shown "
+    print(f"thresholds from {model.n_healthy_} windows of {baseline}: a location is shown "
           f"above {verdict.threshold:.2f}")
-    print(f"verdict: {verdict.label} from {verdict.n_windows} windows of {args.window:g} s")
+    print(f"verdict: {verdict.label} from {verdict.n_windows} windows of {window_s:g} s")
     for name, z in verdict.z.items():
         print(f"  {name:<10} z {z:7.2f}  p {verdict.p[name]:.2g}")
     if args.json:
-        write_json(args.json, {"recording": str(args.recording), "healthy": str(args.healthy),
+        write_json(args.json, {"recording": str(args.recording), "healthy": str(baseline),
                                 "channel": channel, "label": label, "verdict": verdict.label,
                                 "locations": list(verdict.locations), "z": verdict.z,
                                 "p": verdict.p, "threshold": verdict.threshold,
                                 "n_windows": verdict.n_windows})
     return EXIT_OK
+
+
+def _saved_diagnoser(path, fs: float):
+    """A ``BearingDiagnoser`` artifact fitted at the recording's rate."""
+    from .. import persist
+    from ..pipeline import BearingDiagnoser
+
+    model = persist.load(path)
+    if not isinstance(model, BearingDiagnoser):
+        raise ValueError(f"{path} holds a {type(model).__name__}, not a BearingDiagnoser: "
+                         "save one with --recording ... --healthy ... --save-model")
+    if not abs(model.fs - fs) <= 1e-6 * fs:
+        raise ValueError(f"{path} was fitted at {model.fs:g} Hz and the recording is sampled "
+                         f"at {fs:g} Hz")
+    return model
 
 
 def _band(text: str) -> tuple[float, float]:
