@@ -187,3 +187,17 @@ def test_recordings_at_different_rates_are_refused(tmp_path, capsys):
     code = cli.main(["diagnose", "--recording", str(other), "--healthy", str(healthy),
                      "--rpm", "1800"])
     assert code == 1 and "give recordings at one rate" in capsys.readouterr().err
+
+
+def test_the_bearing_diagnoser_imports_without_the_nets():
+    """A recording is diagnosed in a fraction of a second: importing the diagnoser must not
+    pull in torch or scipy.signal (seconds) through its packages."""
+    import subprocess
+    import sys
+
+    check = ("import sys; from gluondiag.pipeline import BearingDiagnoser; "
+             "from gluondiag.recordings import read_recording; "
+             "print(sorted({'torch', 'scipy.signal'} & set(sys.modules)))")
+    out = subprocess.run([sys.executable, "-c", check], capture_output=True, text=True,
+                         check=True).stdout
+    assert out.strip() == "[]"

@@ -312,11 +312,11 @@ def _matrix_text(names, matrix) -> str:
 
 
 def _diagnose(args) -> int:
+    if args.recording is not None:
+        return diagnose_recording(args)
     from ..inference import diagnose_run, input_spec
     from ..plant.signals_io import read_signals
 
-    if args.recording is not None:
-        return diagnose_recording(args)
     if args.model is None:
         args.usage_error("--model is required (except with --recording)")
     spec = input_spec(args.model)

@@ -12,13 +12,16 @@
 - :class:`SelectChannels`: keeps some channels.
 """
 
-from .energy_profile import BandEnergyProfile
-from .envelope import EnvelopeDemodulator, squared_envelope_spectrum
-from .envelope_spectrum import EnvelopeSpectrumFeatures
-from .order_tracking import OrderTrackingFeatures
-from .scalogram import CWTScalogram
-from .sequence import SelectChannels, SequenceScaler
-from .wavelet_packet import WaveletPacketEnergy
+from .._lazy import lazy_attributes
+
+# each transformer is imported where first used (scipy.signal only where asked for)
+__getattr__, __dir__ = lazy_attributes(__name__, {
+    "BandEnergyProfile": "energy_profile", "EnvelopeDemodulator": "envelope",
+    "squared_envelope_spectrum": "envelope", "EnvelopeSpectrumFeatures": "envelope_spectrum",
+    "OrderTrackingFeatures": "order_tracking", "CWTScalogram": "scalogram",
+    "SelectChannels": "sequence", "SequenceScaler": "sequence",
+    "WaveletPacketEnergy": "wavelet_packet",
+})
 
 __all__ = [
     "BandEnergyProfile",

@@ -15,12 +15,17 @@
   shaft angle, physics only (thresholds from healthy windows): outer race, inner race, ball.
 """
 
-from .bearing_diagnoser import BearingDiagnoser, BearingVerdict
-from .factories import BASELINES, impact_band, make_baseline, make_locator, make_typer
-from .evidence import JointEvidence, JointVerdict
-from .joint_diagnoser import JointDiagnoser
-from .joint_mask import JointMaskClassifier
-from .two_stage import TwoStageDiagnoser
+from .._lazy import lazy_attributes
+
+# each estimator is imported where first used (the nets' torch only where asked for)
+__getattr__, __dir__ = lazy_attributes(__name__, {
+    "BASELINES": "factories", "impact_band": "factories", "make_baseline": "factories",
+    "make_locator": "factories", "make_typer": "factories",
+    "BearingDiagnoser": "bearing_diagnoser", "BearingVerdict": "bearing_diagnoser",
+    "JointEvidence": "evidence", "JointVerdict": "evidence",
+    "JointDiagnoser": "joint_diagnoser", "JointMaskClassifier": "joint_mask",
+    "TwoStageDiagnoser": "two_stage",
+})
 
 __all__ = [
     "BASELINES",

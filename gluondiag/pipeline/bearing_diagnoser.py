@@ -32,7 +32,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import stats
+from scipy.special import stdtr, stdtrit
 from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 
@@ -202,7 +202,7 @@ class BearingDiagnoser(BaseEstimator):
         probability ``false_alarm_rate`` / 3: t(n - 1) × sqrt(1 + 1 / n)."""
         check_is_fitted(self, "n_healthy_")
         n = self.n_healthy_
-        return float(stats.t.isf(self.false_alarm_rate / len(LOCATIONS), n - 1)
+        return float(stdtrit(n - 1, 1.0 - self.false_alarm_rate / len(LOCATIONS))
                      * np.sqrt(1.0 + 1.0 / n))
 
     def standardised(self, X) -> tuple[np.ndarray, np.ndarray]:
@@ -263,7 +263,7 @@ class BearingDiagnoser(BaseEstimator):
         return BearingVerdict(
             tuple(LOCATIONS[k] for k in shown),
             {name: float(v) for name, v in zip(names, values)},
-            {name: float(stats.t.sf(v / scale, self.n_healthy_ - 1))
+            {name: float(stdtr(self.n_healthy_ - 1, -v / scale))
              for name, v in zip(names, values)}, threshold, n_windows)
 
     def _check_params(self) -> None:
