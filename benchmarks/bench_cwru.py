@@ -13,7 +13,9 @@ race, a rolling-element defect among its locations for a ball). False alarms on 
 are measured without fitting on it: each normal window judged by a diagnoser fitted on the
 other 19, and each half of the normal record (10 windows, one verdict) by a diagnoser
 fitted on the other half. ``gluondiag reproduce --real DIR`` writes the same as a report with
-one order spectrum per record.
+one order spectrum per record. Last, the fan-end bearing (a 6203-2RS, healthy in every record)
+is diagnosed the same way on its own channel: what it flags are false alarms on a real
+healthy bearing that hears the drive end's defect.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ import json
 import time
 from pathlib import Path
 
+from gluondiag.bearing import BEARING_6203_2RS
 from gluondiag.experiments.real_report import diagnose_records
 
 
@@ -59,12 +62,20 @@ def main() -> None:
               + ")")
     alone = sum(row["verdict"] == "ball" for row in rows if row["fault"] == "ball")
     print(f"ball records whose verdict is the ball alone: {alone}")
+    fan_end = diagnose_records(args.cwru, channel="FE", bearing=BEARING_6203_2RS)
+    flagged = [row for row in fan_end["records"] if row["verdict"] != "normal"]
+    print(f"the fan-end bearing (6203-2RS, healthy in every record) on its own channel: "
+          f"{len(flagged)} of {len(fan_end['records'])} records flagged ("
+          + ", ".join(f"{row['file']} {row['verdict']}" for row in flagged) + "); its normal "
+          f"windows {fan_end['healthy']['windows_flagged']} of "
+          f"{fan_end['healthy']['windows']}, halves {', '.join(fan_end['healthy']['half_records'])}")
     total = time.perf_counter() - started
     print(f"all in {total:.1f} s; one file read and diagnosed in "
           f"{max(row['seconds'] for row in rows):.2f} s at most")
     if args.json:
         args.json.write_text(json.dumps({"threshold": model.threshold_, "healthy": alarms,
-                                         "records": rows, "seconds": total}, indent=1) + "\n")
+                                         "records": rows, "fan_end": fan_end["records"],
+                                         "seconds": total}, indent=1, default=str) + "\n")
 
 
 if __name__ == "__main__":

@@ -200,6 +200,13 @@ class BearingMaterial:
 BEARING_6205_2RS = BallBearing(
     pitch_diameter_m=39.04e-3, ball_diameter_m=7.94e-3, n_balls=9, name="6205-2RS"
 )
+BEARING_6203_2RS = BallBearing(
+    pitch_diameter_m=1.122 * 25.4e-3, ball_diameter_m=0.2656 * 25.4e-3, n_balls=8,
+    name="6203-2RS"
+)
+"""The fan-end bearing of the CWRU rig (1.122 in pitch, 0.2656 in balls)."""
+BEARINGS = {bearing.name: bearing for bearing in (BEARING_6205_2RS, BEARING_6203_2RS)}
+"""The bearings known by name (the robot's motors' and the paper's 6205-2RS, and the 6203-2RS)."""
 GCR15 = BearingMaterial(name="GCr15", youngs_modulus_pa=207e9, poisson_ratio=0.29)
 
 

@@ -7,7 +7,9 @@ import numpy as np
 import pytest
 
 from gluondiag.bearing import (
+    BEARING_6203_2RS,
     BEARING_6205_2RS,
+    BEARINGS,
     DEFAULT_DEFECT_WIDTH_M,
     GCR15,
     BallBearing,
@@ -38,6 +40,16 @@ def test_frequency_ratios_of_6205():
     # The CWRU bearing table for the same 6205 geometry: cage 0.39828, ball defect (2·BSF) 4.7135.
     assert BEARING_6205_2RS.ftf_ratio == pytest.approx(0.39828, abs=5e-5)
     assert 2 * BEARING_6205_2RS.bsf_ratio == pytest.approx(4.7135, abs=5e-5)
+
+
+def test_frequency_ratios_of_the_cwru_fan_end_6203():
+    # CWRU's table for its fan-end 6203-2RS JEM: 4.9469, 3.0530, 0.3817, 2 x BSF 3.9874
+    bearing = BEARINGS["6203-2RS"]
+    assert bearing is BEARING_6203_2RS and BEARINGS["6205-2RS"] is BEARING_6205_2RS
+    assert bearing.bpfi_ratio == pytest.approx(4.9469, abs=5e-4)
+    assert bearing.bpfo_ratio == pytest.approx(3.0530, abs=5e-4)
+    assert bearing.ftf_ratio == pytest.approx(0.3817, abs=5e-4)
+    assert 2 * bearing.bsf_ratio == pytest.approx(3.9874, abs=5e-4)
 
 
 def test_paper_frequencies_at_30_hz():

@@ -160,6 +160,9 @@ def test_the_command_line_diagnoses_a_recording_against_a_healthy_one(tmp_path, 
     out = capsys.readouterr().out
     assert code == 0 and "verdict: outer race from 6 windows of 1 s" in out
     assert "thresholds from 12 windows" in out
+    assert cli.main(["diagnose", "--recording", str(faulty), "--healthy", str(healthy),
+                     "--rpm", str(60 * SHAFT_HZ), "--bearing", "6203-2RS"]) == 0
+    assert "verdict: outer race" not in capsys.readouterr().out   # another bearing's orders
     content = (tmp_path / "v.json").read_text()
     assert '"verdict": "outer race"' in content and '"locations": [' in content
 

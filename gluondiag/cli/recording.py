@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from ..bearing import BEARINGS
 from .common import EXIT_OK, write_json
 
 DEFAULT_WINDOW_S = 1.0
@@ -26,6 +27,8 @@ def add_recording_options(parser, run_group) -> None:
                         "(not needed for a CWRU file)")
     parser.add_argument("--fs", type=float, help="with --recording: sampling rate [Hz] where "
                         "the file does not give it")
+    parser.add_argument("--bearing", choices=sorted(BEARINGS), default="6205-2RS",
+                        help="with --recording: the bearing's geometry (default 6205-2RS)")
     parser.add_argument("--band", type=_band, default=DEFAULT_BAND_HZ, metavar="LOW,HIGH",
                         help="with --recording: resonance band [Hz] (default 2000,5000)")
     parser.add_argument("--window", type=float, default=DEFAULT_WINDOW_S, metavar="S",
@@ -57,8 +60,8 @@ def diagnose_recording(args) -> int:
             raise ValueError(f"{args.healthy} is sampled at {healthy.fs:g} Hz and "
                              f"{args.recording} at {recording.fs:g} Hz: give recordings at "
                              "one rate")
-        model = BearingDiagnoser(fs=recording.fs, band=args.band,
-                                 false_alarm_rate=args.false_alarm_rate)
+        model = BearingDiagnoser(fs=recording.fs, bearing=BEARINGS[args.bearing],
+                                 band=args.band, false_alarm_rate=args.false_alarm_rate)
         model.fit(healthy.windows(args.window, channel))
         baseline = args.healthy
         if args.save_model:
