@@ -25,7 +25,6 @@ import json
 import time
 from pathlib import Path
 
-from gluondiag.bearing import BEARING_6203_2RS
 from gluondiag.experiments.real_report import diagnose_records
 
 
@@ -62,7 +61,7 @@ def main() -> None:
               + ")")
     alone = sum(row["verdict"] == "ball" for row in rows if row["fault"] == "ball")
     print(f"ball records whose verdict is the ball alone: {alone}")
-    fan_end = diagnose_records(args.cwru, channel="FE", bearing=BEARING_6203_2RS)
+    fan_end = diagnose_records(args.cwru, channel="FE")
     flagged = [row for row in fan_end["records"] if row["verdict"] != "normal"]
     print(f"the fan-end bearing (6203-2RS, healthy in every record) on its own channel: "
           f"{len(flagged)} of {len(fan_end['records'])} records flagged ("

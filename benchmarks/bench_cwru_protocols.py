@@ -36,6 +36,7 @@ from sklearn.linear_model import LogisticRegression
 from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
 
+from gluondiag.experiments.real_report import rig_bearings
 from gluondiag.leakage import SampleMemoriser
 from gluondiag.pipeline import BearingDiagnoser
 from gluondiag.recordings import CWRU_RECORDS, read_recording
@@ -72,7 +73,7 @@ def held_out(records: dict, test_numbers, fs: float) -> dict:
     shows no defect, else the fault class of the largest mean probability."""
     normal = records[NORMAL_RECORD][1]
     half = len(normal) // 2
-    physics = BearingDiagnoser(fs=fs).fit(normal[:half])
+    physics = BearingDiagnoser(fs=fs, **rig_bearings()).fit(normal[:half])
     train = [(windows, label["fault"]) for n, (label, windows, _) in records.items()
              if n != NORMAL_RECORD and n not in test_numbers]
     tests = [("97 (second half)", normal[half:], "normal")] + [
@@ -101,7 +102,7 @@ def random_windows(records: dict, fs: float, seed: int = 0) -> dict:
     truth = np.concatenate([[label["fault"]] * len(overlapping)
                             for label, _, overlapping in records.values()])
     test = np.random.default_rng(seed).permutation(len(windows)) < len(windows) // 2
-    physics = BearingDiagnoser(fs=fs).fit(records[NORMAL_RECORD][1])
+    physics = BearingDiagnoser(fs=fs, **rig_bearings()).fit(records[NORMAL_RECORD][1])
     features = physics.standardised(windows)[0]
     model = classifier().fit(features[~test], truth[~test])
     memoriser = SampleMemoriser().fit(windows[~test, :, :1].astype(np.float32), truth[~test])

@@ -35,7 +35,7 @@ from scipy.signal import resample_poly
 
 from gluondiag import labels
 from bench_cwru_protocols import classifier  # the protocols' location model
-from gluondiag.experiments.real_report import names_label
+from gluondiag.experiments.real_report import names_label, rig_bearings
 from gluondiag.pipeline import BearingDiagnoser
 from gluondiag.plant import Scenario, simulate
 from gluondiag.recordings import CWRU_RECORDS, read_recording
@@ -89,7 +89,7 @@ def main() -> None:
     runs = Parallel(n_jobs=args.jobs)(delayed(simulated_windows)(*p) for p in plan)
     simulated_s = time.perf_counter() - started
     healthy = np.concatenate([w for (fault, _, _), w in zip(plan, runs) if fault == "normal"])
-    physics = BearingDiagnoser(fs=FS).fit(healthy)
+    physics = BearingDiagnoser(fs=FS, **rig_bearings()).fit(healthy)
     faulty = [(w, fault) for (fault, _, _), w in zip(plan, runs) if fault != "normal"]
     locator = classifier().fit(np.concatenate([physics.standardised(w)[0] for w, _ in faulty]),
                                np.concatenate([[f] * len(w) for w, f in faulty]))

@@ -86,6 +86,21 @@ def test_the_threshold_widens_with_few_healthy_windows(model):
     assert model.threshold() > 2.71   # > the Gaussian quantile
 
 
+def _modulated_at(order: float, n: int, seed: int, depth: float = 0.3) -> np.ndarray:
+    """Healthy windows whose vibration is amplitude modulated at a shaft order (looseness)."""
+    windows = _windows("healthy", n, seed=seed)
+    windows[:, :, 0] *= 1 + depth * np.cos(order * windows[:, :, 1])
+    return windows
+
+
+def test_the_shafts_orders_are_left_out_before_the_spectrum_is_read():
+    healthy = _windows("healthy", 20, seed=0)
+    loose = _modulated_at(5.0, 10, seed=5)   # the 5th shaft order, inside the first pair region
+    assert BearingDiagnoser(fs=FS).fit(healthy).verdict(loose).label == "normal"
+    assert BearingDiagnoser(fs=FS, shaft_orders=False).fit(healthy).verdict(loose).label \
+        == "ball"
+
+
 def test_a_shaft_that_does_not_turn_is_not_observable(model):
     still = _windows("outer", 3, seed=10, speed_hz=5.0)      # 5 revolutions per window
     assert list(model.predict(still)) == ["not observable"] * 3
@@ -113,6 +128,7 @@ def test_estimator_contract(model):
     ({"min_revolutions": 0.0}, "min_revolutions"),
     ({"samples_per_rev": 16}, "samples_per_rev=16"),
     ({"bearing": "6205"}, "BallBearing"),
+    ({"other_bearings": ["6203"]}, "other_bearings must hold"),
 ])
 def test_invalid_parameters_are_refused(params, match):
     with pytest.raises(ValueError, match=match):

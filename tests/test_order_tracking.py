@@ -22,6 +22,7 @@ from gluondiag.features.order_tracking import (
     order_bands,
     order_spectrum,
     pair_contrast,
+    remove_lines,
 )
 from joint_helpers import FS, impact_windows
 
@@ -170,6 +171,19 @@ def test_a_ball_defects_pairs_stand_at_its_joint_and_not_at_an_outer_race_defect
     healthy = np.quantile(pairs[4:8], 0.95)
     assert np.all(pairs[:4, 2] > 2 * healthy)
     assert np.all(pairs[8:, 2] < healthy)
+
+
+def test_remove_lines_bridges_other_sources_and_keeps_the_bearings_own():
+    centres = np.arange(150) * 0.1 + 0.05
+    spectrum = np.column_stack([np.linspace(2.0, 1.0, 150), np.ones(150)])
+    spectrum[[29, 30], :] = 40.0                   # the shaft's third order
+    spectrum[[35, 36], 1] = 30.0                   # the bearing's own BPFO, 3.58
+    cleaned = remove_lines(centres, spectrum, [3.0, 3.6], keep=[3.58])
+    np.testing.assert_allclose(cleaned[[29, 30], 0], np.linspace(2.0, 1.0, 150)[[29, 30]],
+                               rtol=1e-9)
+    assert np.all(cleaned[[35, 36], 1] == 30.0)   # within its search: kept, not bridged
+    assert np.all(cleaned[:28] == spectrum[:28])  # nothing else moves
+    assert remove_lines(centres, spectrum, []).tolist() == spectrum.tolist()
 
 
 def test_order_bands_average_bins_and_fill_bands_coarser_than_the_resolution():

@@ -17,13 +17,24 @@ from pathlib import Path
 import numpy as np
 
 from ..pipeline import BearingDiagnoser
+from ..bearing import BEARING_6203_2RS, BEARING_6205_2RS
 from ..features.order_tracking import PAIR_HALFWIDTH, PAIR_HARMONICS
 from ..recordings import CWRU_RECORDS, read_recording
 
 WINDOW_S = 1.0
 CHANNEL = "DE"
+RIG_BEARINGS = {"DE": BEARING_6205_2RS, "FE": BEARING_6203_2RS}
+"""The CWRU rig's bearings by the channel beside them: both on the motor's shaft, so each
+sensor hears the other's lines too."""
 NORMAL = "normal"
 INCH = 0.0254
+
+
+def rig_bearings(channel: str = CHANNEL) -> dict:
+    """``BearingDiagnoser`` parameters for the rig's bearing beside ``channel``: its geometry,
+    and the other bearing on the shaft, whose lines that sensor hears too."""
+    return {"bearing": RIG_BEARINGS[channel],
+            "other_bearings": tuple(b for c, b in RIG_BEARINGS.items() if c != channel)}
 
 
 def names_label(verdict, fault: str) -> bool:
@@ -53,7 +64,7 @@ def healthy_false_alarms(windows: np.ndarray, fs: float, **params) -> dict:
 def diagnose_records(directory, *, window_s: float = WINDOW_S, channel: str = CHANNEL,
                      **params) -> dict:
     """Fit on the normal record of ``directory`` and diagnose every known CWRU fault record in
-    it.
+    it: the bearing beside ``channel`` (``RIG_BEARINGS``), the other one's lines left out.
 
     Returns a dict: ``model`` (the fitted diagnoser), ``normal`` (its file number),
     ``healthy`` (:func:`healthy_false_alarms`), ``records`` (one row per record: file, fault,
@@ -69,6 +80,7 @@ def diagnose_records(directory, *, window_s: float = WINDOW_S, channel: str = CH
         raise FileNotFoundError(f"{directory} must hold the CWRU normal record {normal}.mat and "
                                 f"at least one drive-end fault record ({min(present or [105])}"
                                 f".mat ...): the thresholds come from the normal record")
+    params = {**rig_bearings(channel), **params}
     healthy_recording = read_recording(directory / f"{normal}.mat")
     healthy = healthy_recording.windows(window_s, channel)
     model = BearingDiagnoser(fs=healthy_recording.fs, **params).fit(healthy)

@@ -406,6 +406,55 @@ def pair_contrast(orders, spectrum, pair_order: float, halfwidth: float = PAIR_H
     return np.exp(np.average(logs, axis=0, weights=1.0 / np.arange(1, harmonics + 1)))
 
 
+def remove_lines(centres, spectrum, orders, keep=(), tolerance: float = 0.02,
+                 width: float = 0.1) -> np.ndarray:
+    """The spectrum with the bands at other sources' ``orders`` (the shaft's harmonics, a
+    neighbouring bearing's lines) replaced by the straight line between the bands beside them,
+    so that a line that is not this bearing's raises neither a floor nor a pair region.
+
+    An order within its search (``tolerance`` × the order, at least ``width``) of one of the
+    bearing's own ``keep`` orders is left alone: there the two cannot be told apart.
+
+    Parameters
+    ----------
+    centres : ndarray of shape (n_bands,)
+        Band centres [orders], equally spaced (:func:`order_bands`).
+    spectrum : ndarray of shape (n_bands, n_columns)
+    orders : sequence of float
+        Orders to remove.
+    keep : sequence of float
+        The bearing's own line orders.
+    tolerance, width : float
+        Relative half-width of a line's search, and its least half-width [orders].
+
+    Returns
+    -------
+    ndarray of shape (n_bands, n_columns)
+
+    Examples
+    --------
+    >>> centres = np.arange(40) * 0.1 + 0.05
+    >>> spectrum = np.ones((40, 1)); spectrum[29] = 50.0          # a line at order 2.95
+    >>> float(remove_lines(centres, spectrum, [3.0])[29, 0])
+    1.0
+    >>> float(remove_lines(centres, spectrum, [3.0], keep=[3.05])[29, 0])   # too close to tell
+    50.0
+    """
+    spectrum = np.array(spectrum, dtype=np.float64)
+    keep = np.asarray(keep, dtype=np.float64)
+    removed = np.zeros(len(centres), dtype=bool)
+    for order in orders:
+        search = max(tolerance * order, width)
+        if np.any(np.abs(keep - order) <= search + np.maximum(tolerance * keep, width)):
+            continue
+        removed |= np.abs(centres - order) <= search
+    if removed.any() and not removed.all():
+        for column in range(spectrum.shape[1]):
+            spectrum[removed, column] = np.interp(centres[removed], centres[~removed],
+                                                  spectrum[~removed, column])
+    return spectrum
+
+
 def impact_frames(power, factor: float = IMPACT_FACTOR,
                   median_frames: int = IMPACT_MEDIAN_FRAMES) -> np.ndarray:
     """Frames where a channel's power stands ``factor`` times above its running median over

@@ -15,6 +15,10 @@ per-joint diagnoser reads too):
   spins, raise the spectrum broadly at the multiples of 2 × BSF. The line at 2 × BSF itself
   is reported but not used: outer-race defects raise it too.
 
+Before it is read, the spectrum loses the other sources the sensor hears
+(:func:`~gluondiag.features.order_tracking.remove_lines`): the shaft's own orders and the
+lines of other bearings on the shaft, except where one falls on this bearing's race lines.
+
 Nothing is learned from faulty data: ``fit`` takes healthy windows only and standardises each
 statistic by their mean and spread. A record of k windows (:meth:`verdict`) averages its
 windows' order spectra (in bands of fixed width, as Welch's method) and reads the statistics
@@ -39,8 +43,8 @@ from sklearn.utils.validation import check_is_fitted
 from ..bearing import BEARING_6205_2RS, BallBearing
 from ..features.order_tracking import (LEVEL_FLOOR, angle_domain, band_power,
                                        bearing_orders, line_levels, motor_revolutions, order_bands,
-                                       order_spectrum, pair_contrast, PAIR_HALFWIDTH,
-                                       PAIR_HARMONICS)
+                                       order_spectrum, pair_contrast, remove_lines,
+                                       PAIR_HALFWIDTH, PAIR_HARMONICS)
 from ..validation import check_band, check_positive_int, check_sampling_rate, validate_windows
 
 LOCATIONS = ("outer race", "inner race", "ball")
@@ -115,6 +119,14 @@ class BearingDiagnoser(BaseEstimator):
     min_revolutions : float, default=10.0
         Shaft revolutions a window must turn to be read (a line's floor needs a few orders'
         resolution; below it the window is not observable).
+    shaft_orders : bool, default=True
+        Leave the shaft's own orders (1, 2, 3, ...: unbalance, misalignment, looseness) out
+        of the spectrum before reading it
+        (:func:`~gluondiag.features.order_tracking.remove_lines`), except where one falls on
+        this bearing's race lines.
+    other_bearings : sequence of BallBearing, default=()
+        Bearings on the same shaft whose lines (BPFO, BPFI, 2 x BSF and their second and third
+        multiples) the sensor hears too: left out the same way.
     frame, hop : int, default=64, 10
         Frame length and step of the short-time band power [samples].
     samples_per_rev : int, default=40
@@ -126,6 +138,9 @@ class BearingDiagnoser(BaseEstimator):
         The bearing's orders (:func:`~gluondiag.features.order_tracking.bearing_orders`).
     highest_order_ : float
         The highest order read (a line's floor, the pairs' third multiple).
+    removed_orders_ : list of float
+        The other sources' orders left out of the spectrum (``shaft_orders``,
+        ``other_bearings``).
     location_, scale_ : ndarray of shape (4,)
         Mean and standard deviation of each statistic (``STATISTICS``) over the healthy
         windows.
@@ -152,9 +167,12 @@ class BearingDiagnoser(BaseEstimator):
     """
 
     def __init__(self, fs, *, bearing=None, band=(2000.0, 5000.0), false_alarm_rate=0.01,
-                 min_revolutions=10.0, frame=64, hop=10, samples_per_rev=40):
+                 min_revolutions=10.0, shaft_orders=True, other_bearings=(), frame=64,
+                 hop=10, samples_per_rev=40):
         self.fs = fs
         self.bearing = bearing
+        self.shaft_orders = shaft_orders
+        self.other_bearings = other_bearings
         self.band = band
         self.false_alarm_rate = false_alarm_rate
         self.min_revolutions = min_revolutions
@@ -282,9 +300,18 @@ class BearingDiagnoser(BaseEstimator):
             raise ValueError(f"bearing must be a gluondiag.bearing.BallBearing, got "
                              f"{bearing!r}")
         self.orders_ = bearing_orders(bearing)
+        for other in self.other_bearings:
+            if not isinstance(other, BallBearing):
+                raise ValueError(f"other_bearings must hold gluondiag.bearing.BallBearing, got "
+                                 f"{other!r}")
         highest = max(self.orders_["bpfi"] * (1 + LINE_TOLERANCE) + FLOOR_HALFWIDTH,
                       PAIR_HARMONICS * self.orders_["2bsf"] + PAIR_HALFWIDTH)
         self.highest_order_ = highest
+        self.own_lines_ = [k * self.orders_[name] for name in ("bpfo", "bpfi") for k in (1, 2, 3)]
+        self.removed_orders_ = ([float(k) for k in range(1, int(highest) + 2)]
+                                if self.shaft_orders else []) + [
+            k * bearing_orders(other)[name] for other in self.other_bearings
+            for name in ("bpfo", "bpfi", "2bsf") for k in (1, 2, 3)]
         if self.samples_per_rev / 2 <= highest:
             raise ValueError(f"samples_per_rev={self.samples_per_rev} resolves orders up to "
                              f"{self.samples_per_rev / 2:g}; this bearing's lines reach "
@@ -317,10 +344,11 @@ class BearingDiagnoser(BaseEstimator):
         """The statistics (``STATISTICS``) of one order-band spectrum whose bands average
         ``bins`` spectral bins each."""
         centres = (np.arange(len(bands)) + 0.5) * BAND_WIDTH_ORDERS
+        bands = remove_lines(centres, bands[:, None], self.removed_orders_, self.own_lines_,
+                             LINE_TOLERANCE, BAND_WIDTH_ORDERS)
         lines = [self.orders_["bpfo"], self.orders_["bpfi"], self.orders_["2bsf"]]
-        peak, floor = line_levels(centres, bands[:, None], lines, LINE_TOLERANCE,
-                                  FLOOR_HALFWIDTH)
+        peak, floor = line_levels(centres, bands, lines, LINE_TOLERANCE, FLOOR_HALFWIDTH)
         excess = log_excess(peak[:, 0] / floor[:, 0], bins)
-        pairs = log_excess(pair_contrast(centres, bands[:, None], self.orders_["2bsf"])[0],
+        pairs = log_excess(pair_contrast(centres, bands, self.orders_["2bsf"])[0],
                            2 * PAIR_HALFWIDTH / BAND_WIDTH_ORDERS * bins)
         return np.array([excess[0], excess[1], pairs, excess[2]])
