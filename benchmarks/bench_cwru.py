@@ -20,19 +20,15 @@ healthy bearing that hears the drive end's defect.
 
 from __future__ import annotations
 
-import argparse
 import json
 import time
-from pathlib import Path
 
-from gluondiag.experiments.real_report import diagnose_records
+from cwru_options import cwru_parser
+from gluondiag.experiments.real_report import diagnose_records, named_counts
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--cwru", type=Path,
-                        default=Path(__file__).resolve().parents[2] / "shared" / "cwru")
-    parser.add_argument("--json", type=Path)
+    parser = cwru_parser(__doc__)
     args = parser.parse_args()
     started = time.perf_counter()
     result = diagnose_records(args.cwru)
@@ -50,15 +46,7 @@ def main() -> None:
               f"{row['load_hp']:4d}  {row['z outer race']:7.1f}  {row['z inner race']:7.1f}  "
               f"{row['z ball']:6.1f}  {row['z 2bsf line']:7.1f}  {row['verdict']}  "
               f"[{row['seconds']:.2f}]" + ("" if row["diagnosable"] else "  <- differs"))
-    for fault in ("inner race", "outer race", "ball"):
-        cells = {}
-        for row in rows:
-            if row["fault"] == fault:
-                cells.setdefault(row["size_in"], []).append(row["diagnosable"])
-        print(f"{fault} named: {sum(map(sum, cells.values()))} of "
-              f"{sum(map(len, cells.values()))} ("
-              + ", ".join(f"{size:.3f} in {sum(v)}/{len(v)}" for size, v in sorted(cells.items()))
-              + ")")
+    print("named " + "; ".join(named_counts(rows)))
     alone = sum(row["verdict"] == "ball" for row in rows if row["fault"] == "ball")
     print(f"ball records whose verdict is the ball alone: {alone}")
     fan_end = diagnose_records(args.cwru, channel="FE")

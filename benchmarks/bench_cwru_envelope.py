@@ -18,13 +18,12 @@ what the data shows can be read next to its label.
 
 from __future__ import annotations
 
-import argparse
 import json
 import time
-from pathlib import Path
 
 import numpy as np
 
+from cwru_options import cwru_parser
 from gluondiag import bearing
 from gluondiag.features.envelope import squared_envelope_spectrum
 from gluondiag.recordings import CWRU_RECORDS, read_recording
@@ -60,10 +59,7 @@ def strongest_order(freqs, spectra, shaft_hz: float) -> float:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--cwru", type=Path,
-                        default=Path(__file__).resolve().parents[2] / "shared" / "cwru")
-    parser.add_argument("--json", type=Path)
+    parser = cwru_parser(__doc__)
     args = parser.parse_args()
     started = time.perf_counter()
     levels, orders, labels = {}, {}, {}

@@ -26,7 +26,6 @@ largest mean probability over the record's windows.
 
 from __future__ import annotations
 
-import argparse
 import json
 import time
 from pathlib import Path
@@ -36,6 +35,7 @@ from sklearn.linear_model import LogisticRegression
 from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
 
+from cwru_options import cwru_parser
 from gluondiag.experiments.real_report import rig_bearings
 from gluondiag.leakage import SampleMemoriser
 from gluondiag.pipeline import BearingDiagnoser
@@ -123,10 +123,7 @@ def report(name: str, folds: dict) -> None:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--cwru", type=Path,
-                        default=Path(__file__).resolve().parents[2] / "shared" / "cwru")
-    parser.add_argument("--json", type=Path)
+    parser = cwru_parser(__doc__)
     args = parser.parse_args()
     started = time.perf_counter()
     records = load(args.cwru)

@@ -24,7 +24,6 @@ The figure sets a real and a simulated envelope (order) spectrum of the same fau
 
 from __future__ import annotations
 
-import argparse
 import json
 import time
 from pathlib import Path
@@ -33,8 +32,9 @@ import numpy as np
 from joblib import Parallel, delayed
 from scipy.signal import resample_poly
 
-from gluondiag import labels
 from bench_cwru_protocols import classifier  # the protocols' location model
+from cwru_options import cwru_parser
+from gluondiag import labels
 from gluondiag.experiments.real_report import names_label, rig_bearings
 from gluondiag.pipeline import BearingDiagnoser
 from gluondiag.plant import Scenario, simulate
@@ -74,12 +74,9 @@ def simulated_windows(fault: str, width_m: float, seed: int) -> np.ndarray:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--cwru", type=Path,
-                        default=Path(__file__).resolve().parents[2] / "shared" / "cwru")
+    parser = cwru_parser(__doc__)
     parser.add_argument("--runs", type=int, default=8, help="simulated runs per class and size")
     parser.add_argument("-j", "--jobs", type=int, default=2)
-    parser.add_argument("--json", type=Path)
     parser.add_argument("--figure", type=Path)
     args = parser.parse_args()
     started = time.perf_counter()

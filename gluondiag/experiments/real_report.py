@@ -90,6 +90,7 @@ def diagnose_records(directory, *, window_s: float = WINDOW_S, channel: str = CH
         recording = read_recording(directory / f"{number}.mat")
         windows = recording.windows(window_s, channel)
         verdict = model.verdict(windows)
+        spectra[number] = verdict.orders, verdict.spectrum
         seconds = time.perf_counter() - started
         label = recording.label
         rows.append({"file": number, "fault": label["fault"],
@@ -99,10 +100,24 @@ def diagnose_records(directory, *, window_s: float = WINDOW_S, channel: str = CH
                      **{f"p {name}": verdict.p[name] for name in verdict.p},
                      "diagnosable": names_label(verdict, label["fault"]),
                      "seconds": seconds})
-        spectra[number] = model.record_spectrum(windows)[:2]
     return {"model": model, "normal": normal,
             "healthy": healthy_false_alarms(healthy, healthy_recording.fs, **params),
             "records": rows, "spectra": spectra}
+
+
+def named_counts(rows) -> list[str]:
+    """Per fault type, how many of its records the verdicts name, overall and by size."""
+    lines = []
+    for fault in ("inner race", "outer race", "ball"):
+        cells = {}
+        for row in rows:
+            if row["fault"] == fault:
+                cells.setdefault(row["size_in"], []).append(row["diagnosable"])
+        lines.append(f"{fault}: {sum(map(sum, cells.values()))} of "
+                     f"{sum(map(len, cells.values()))} ("
+                     + ", ".join(f"{size:.3f} in {sum(v)}/{len(v)}"
+                                 for size, v in sorted(cells.items())) + ")")
+    return lines
 
 
 def real_report(directory, out, **params) -> Path:
@@ -176,16 +191,7 @@ def _markdown(result: dict, seconds: float) -> str:
                      f"{row['z outer race']:.1f} | {row['z inner race']:.1f} | "
                      f"{row['z ball']:.1f} | {row['z 2bsf line']:.1f} | {p:.2g} | "
                      f"{'yes' if row['diagnosable'] else 'no'} |")
-    lines += ["", "Named by type and size:", ""]
-    for fault in ("inner race", "outer race", "ball"):
-        cells = {}
-        for row in rows:
-            if row["fault"] == fault:
-                cells.setdefault(row["size_in"], []).append(row["diagnosable"])
-        lines.append(f"- {fault}: {sum(map(sum, cells.values()))} of "
-                     f"{sum(map(len, cells.values()))} ("
-                     + ", ".join(f"{size:.3f} in {sum(v)}/{len(v)}"
-                                 for size, v in sorted(cells.items())) + ")")
+    lines += ["", "Named by type and size:", "", *(f"- {line}" for line in named_counts(rows))]
     lines += ["", f"Written in {seconds:.1f} s; one record read and diagnosed in "
               f"{max(row['seconds'] for row in rows):.2f} s at most.", ""]
     return "\n".join(lines)

@@ -33,7 +33,7 @@ Gaussian, and it is checked on healthy windows and records that ``fit`` did not 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.special import stdtr, stdtrit
@@ -79,6 +79,9 @@ class BearingVerdict:
     n_windows : int
         Observable windows the verdict read (a window where the shaft turned less than
         ``min_revolutions`` is not read).
+    orders, spectrum : ndarray
+        The record's mean order spectrum it read (:meth:`BearingDiagnoser.record_spectrum`;
+        empty for a single window's verdict).
     """
 
     locations: tuple
@@ -86,6 +89,8 @@ class BearingVerdict:
     p: dict
     threshold: float
     n_windows: int
+    orders: np.ndarray = field(default_factory=lambda: np.empty(0))
+    spectrum: np.ndarray = field(default_factory=lambda: np.empty(0))
 
     @property
     def label(self) -> str:
@@ -245,9 +250,9 @@ class BearingDiagnoser(BaseEstimator):
         """One verdict for windows of one record: their order spectra averaged (weighted by
         the bins each holds) and read once."""
         orders, mean, bins, n_windows = self.record_spectrum(X)
-        if n_windows == 0:
-            return self._verdict(np.full(len(STATISTICS), np.nan), 0)
-        return self._verdict(self._standardise(self._read(mean, bins)), n_windows)
+        z = (self._standardise(self._read(mean, bins)) if n_windows
+             else np.full(len(STATISTICS), np.nan))
+        return self._verdict(z, n_windows, orders, mean)
 
     def record_spectrum(self, X) -> tuple[np.ndarray, np.ndarray, float, int]:
         """The order spectrum a verdict reads: band centres [orders], the observable windows'
@@ -266,23 +271,22 @@ class BearingDiagnoser(BaseEstimator):
     def _standardise(self, values) -> np.ndarray:
         return (values - self.location_) / self.scale_
 
-    def _verdict(self, z, n_windows: int) -> BearingVerdict:
+    def _verdict(self, z, n_windows: int, *spectrum) -> BearingVerdict:
+        """The verdict of standardised statistics ``z`` (``STATISTICS`` order: the three
+        locations', then the 2 x BSF line's) read on ``n_windows`` windows."""
         names = LOCATIONS + ("2bsf line",)
         if n_windows == 0:
             nan = dict.fromkeys(names, float("nan"))
-            return BearingVerdict((), nan, nan, float("nan"), 0)
+            return BearingVerdict((), nan, nan, float("nan"), 0, *spectrum)
         threshold = self.threshold()
-        by_statistic = dict(zip(STATISTICS, z))
-        values = [by_statistic["bpfo_z"], by_statistic["bpfi_z"], by_statistic["pairs_z"],
-                  by_statistic["2bsf_z"]]
-        shown = sorted((k for k in range(len(LOCATIONS)) if values[k] > threshold),
-                       key=lambda k: -values[k])
+        shown = sorted((k for k in range(len(LOCATIONS)) if z[k] > threshold),
+                       key=lambda k: -z[k])
         scale = np.sqrt(1.0 + 1.0 / self.n_healthy_)
         return BearingVerdict(
             tuple(LOCATIONS[k] for k in shown),
-            {name: float(v) for name, v in zip(names, values)},
-            {name: float(stdtr(self.n_healthy_ - 1, -v / scale))
-             for name, v in zip(names, values)}, threshold, n_windows)
+            {name: float(v) for name, v in zip(names, z)},
+            {name: float(stdtr(self.n_healthy_ - 1, -v / scale)) for name, v in zip(names, z)},
+            threshold, n_windows, *spectrum)
 
     def _check_params(self) -> None:
         fs = check_sampling_rate(self.fs)

@@ -1,0 +1,17 @@
+"""The options every CWRU benchmark takes: where the records are, and a JSON file to write."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+DEFAULT_CWRU = Path(__file__).resolve().parents[2] / "shared" / "cwru"
+
+
+def cwru_parser(doc: str) -> argparse.ArgumentParser:
+    """A parser described by the first line of ``doc``, with ``--cwru DIR`` and ``--json F``."""
+    parser = argparse.ArgumentParser(description=doc.splitlines()[0])
+    parser.add_argument("--cwru", type=Path, default=DEFAULT_CWRU,
+                        help=f"the CWRU records (default {DEFAULT_CWRU})")
+    parser.add_argument("--json", type=Path, help="also write the results to this JSON file")
+    return parser
