@@ -10,7 +10,7 @@ import pytest
 from sklearn.base import clone
 
 from gluondiag import cli
-from gluondiag.bearing import BEARING_6205_2RS, BallBearing
+from gluondiag.bearing import BEARING_6203_2RS, BEARING_6205_2RS, BallBearing
 from gluondiag.pipeline import BearingDiagnoser
 from gluondiag.recordings import read_recording
 
@@ -99,6 +99,30 @@ def test_the_shafts_orders_are_left_out_before_the_spectrum_is_read():
     assert BearingDiagnoser(fs=FS).fit(healthy).verdict(loose).label == "normal"
     assert BearingDiagnoser(fs=FS, shaft_orders=False).fit(healthy).verdict(loose).label \
         == "ball"
+
+
+def test_a_race_line_beside_a_shaft_order_is_unreadable_not_a_false_alarm():
+    # the 6203's BPFO, 3.053, lies within slip of the shaft's 3rd order: looseness at 3x
+    # would raise it, so the outer race is said unreadable rather than shown
+    healthy = _windows("healthy", 20, seed=0)
+    loose = _modulated_at(3.0, 10, seed=5)
+    verdict = BearingDiagnoser(fs=FS, bearing=BEARING_6203_2RS).fit(healthy).verdict(loose)
+    assert verdict.label == "normal" and verdict.z["outer race"] > 3 * verdict.threshold
+    assert set(verdict.unreadable) == {"outer race", "inner race"}
+    assert "shaft's order 3" in verdict.unreadable["outer race"]
+    assert BearingDiagnoser(fs=FS, bearing=BEARING_6203_2RS, shaft_orders=False).fit(
+        healthy).verdict(loose).label == "outer race"
+    assert BearingDiagnoser(fs=FS).fit(healthy).unreadable_ == {}
+
+
+def test_another_bearings_inner_race_and_its_shaft_sidebands_are_left_out():
+    # the drive end's inner-race defect, heard at the fan end: its BPFI +- 1x sidebands
+    # fall in the 6203's first pair region
+    healthy = _windows("healthy", 20, seed=0)
+    drive_end_defect = _windows("inner", 10, seed=1, amplitude=10.0)
+    fan_end = BearingDiagnoser(fs=FS, bearing=BEARING_6203_2RS,
+                               other_bearings=(BEARING_6205_2RS,)).fit(healthy)
+    assert fan_end.verdict(drive_end_defect).label == "normal"
 
 
 def test_a_shaft_that_does_not_turn_is_not_observable(model):

@@ -81,12 +81,15 @@ def diagnose_recording(args) -> int:
           f"above {verdict.threshold:.2f}")
     print(f"verdict: {verdict.label} from {verdict.n_windows} windows of {window_s:g} s")
     for name, z in verdict.z.items():
-        print(f"  {name:<10} z {z:7.2f}  p {verdict.p[name]:.2g}")
+        print(f"  {name:<10} z {z:7.2f}  p {verdict.p[name]:.2g}"
+              + (f"  unreadable: {verdict.unreadable[name]}" if name in verdict.unreadable
+                 else ""))
     if args.json:
         write_json(args.json, {"recording": str(args.recording), "healthy": str(baseline),
                                 "channel": channel, "label": label, "verdict": verdict.label,
                                 "locations": list(verdict.locations), "z": verdict.z,
                                 "p": verdict.p, "threshold": verdict.threshold,
+                                "unreadable": verdict.unreadable,
                                 "n_windows": verdict.n_windows})
     return EXIT_OK
 

@@ -181,6 +181,8 @@ def _markdown(result: dict, seconds: float) -> str:
              f"{healthy['windows']} flagged (each by a model fitted on the others); the normal "
              f"record's halves, each judged by a model fitted on the other: "
              f"{', '.join(healthy['half_records'])}.", "",
+             *(line for location, why in model.unreadable_.items() for line in
+               (f"Unreadable on this machine, never shown: {location} ({why}).", "")),
              "| file | fault | size in | load hp | verdict | z outer | z inner | z ball | "
              "z 2×BSF line | p (strongest) | diagnosable |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]

@@ -18,6 +18,9 @@ per-joint diagnoser reads too):
 Before it is read, the spectrum loses the other sources the sensor hears
 (:func:`~gluondiag.features.order_tracking.remove_lines`): the shaft's own orders and the
 lines of other bearings on the shaft, except where one falls on this bearing's race lines.
+There the two cannot be told apart (slip lets either wander by 2 %), and that race is
+**unreadable** on this machine: never shown, and the verdict says why (the fan-end 6203 of the
+CWRU rig: its BPFO, 3.053, beside the shaft's 3rd order, its BPFI, 4.947, beside the 5th).
 
 Nothing is learned from faulty data: ``fit`` takes healthy windows only and standardises each
 statistic by their mean and spread. A record of k windows (:meth:`verdict`) averages its
@@ -79,6 +82,9 @@ class BearingVerdict:
     n_windows : int
         Observable windows the verdict read (a window where the shaft turned less than
         ``min_revolutions`` is not read).
+    unreadable : dict
+        Location -> why it cannot be read on this machine (its line coincides with another
+        source's, :attr:`BearingDiagnoser.unreadable_`): never shown, its z reported.
     orders, spectrum : ndarray
         The record's mean order spectrum it read (:meth:`BearingDiagnoser.record_spectrum`;
         empty for a single window's verdict).
@@ -89,6 +95,7 @@ class BearingVerdict:
     p: dict
     threshold: float
     n_windows: int
+    unreadable: dict = field(default_factory=dict)
     orders: np.ndarray = field(default_factory=lambda: np.empty(0))
     spectrum: np.ndarray = field(default_factory=lambda: np.empty(0))
 
@@ -131,7 +138,8 @@ class BearingDiagnoser(BaseEstimator):
         this bearing's race lines.
     other_bearings : sequence of BallBearing, default=()
         Bearings on the same shaft whose lines (BPFO, BPFI, 2 x BSF and their second and third
-        multiples) the sensor hears too: left out the same way.
+        multiples, and the inner race's shaft sidebands BPFI +- 1x, +- 2x: its defect turns
+        through the load zone) the sensor hears too: left out the same way.
     frame, hop : int, default=64, 10
         Frame length and step of the short-time band power [samples].
     samples_per_rev : int, default=40
@@ -146,6 +154,11 @@ class BearingDiagnoser(BaseEstimator):
     removed_orders_ : list of float
         The other sources' orders left out of the spectrum (``shaft_orders``,
         ``other_bearings``).
+    unreadable_ : dict
+        Location -> why its line cannot be told from another source's: a race line within
+        the search of a shaft order or another bearing's line (slip lets either wander by
+        ``LINE_TOLERANCE``; e.g. the 6203's BPFO, 3.053, beside the shaft's 3rd order). Such a
+        location is never shown (the other source would raise it), and the verdict says so.
     location_, scale_ : ndarray of shape (4,)
         Mean and standard deviation of each statistic (``STATISTICS``) over the healthy
         windows.
@@ -277,16 +290,18 @@ class BearingDiagnoser(BaseEstimator):
         names = LOCATIONS + ("2bsf line",)
         if n_windows == 0:
             nan = dict.fromkeys(names, float("nan"))
-            return BearingVerdict((), nan, nan, float("nan"), 0, *spectrum)
+            return BearingVerdict((), nan, nan, float("nan"), 0, dict(self.unreadable_),
+                                  *spectrum)
         threshold = self.threshold()
-        shown = sorted((k for k in range(len(LOCATIONS)) if z[k] > threshold),
+        shown = sorted((k for k in range(len(LOCATIONS))
+                        if z[k] > threshold and LOCATIONS[k] not in self.unreadable_),
                        key=lambda k: -z[k])
         scale = np.sqrt(1.0 + 1.0 / self.n_healthy_)
         return BearingVerdict(
             tuple(LOCATIONS[k] for k in shown),
             {name: float(v) for name, v in zip(names, z)},
             {name: float(stdtr(self.n_healthy_ - 1, -v / scale)) for name, v in zip(names, z)},
-            threshold, n_windows, *spectrum)
+            threshold, n_windows, dict(self.unreadable_), *spectrum)
 
     def _check_params(self) -> None:
         fs = check_sampling_rate(self.fs)
@@ -312,10 +327,18 @@ class BearingDiagnoser(BaseEstimator):
                       PAIR_HARMONICS * self.orders_["2bsf"] + PAIR_HALFWIDTH)
         self.highest_order_ = highest
         self.own_lines_ = [k * self.orders_[name] for name in ("bpfo", "bpfi") for k in (1, 2, 3)]
-        self.removed_orders_ = ([float(k) for k in range(1, int(highest) + 2)]
-                                if self.shaft_orders else []) + [
-            k * bearing_orders(other)[name] for other in self.other_bearings
-            for name in ("bpfo", "bpfi", "2bsf") for k in (1, 2, 3)]
+        shaft = ({f"the shaft's order {k}": float(k) for k in range(1, int(highest) + 2)}
+                 if self.shaft_orders else {})
+        others = {f"the {other.name or 'other bearing'}'s {name.upper()} x {k}": k * bearing_orders(other)[name]
+                  for other in self.other_bearings for name in ("bpfo", "bpfi", "2bsf")
+                  for k in (1, 2, 3)}
+        others.update({f"the {other.name or 'other bearing'}'s BPFI {sign} {s}x":
+                       bearing_orders(other)["bpfi"] + s * (1 if sign == "+" else -1)
+                       for other in self.other_bearings for sign in "+-" for s in (1, 2)})
+        self.removed_orders_ = [*shaft.values(), *others.values()]
+        self.unreadable_ = _confounded({"outer race": self.orders_["bpfo"],
+                                        "inner race": self.orders_["bpfi"]},
+                                       {**shaft, **others})
         if self.samples_per_rev / 2 <= highest:
             raise ValueError(f"samples_per_rev={self.samples_per_rev} resolves orders up to "
                              f"{self.samples_per_rev / 2:g}; this bearing's lines reach "
@@ -356,3 +379,21 @@ class BearingDiagnoser(BaseEstimator):
         pairs = log_excess(pair_contrast(centres, bands, self.orders_["2bsf"])[0],
                            2 * PAIR_HALFWIDTH / BAND_WIDTH_ORDERS * bins)
         return np.array([excess[0], excess[1], pairs, excess[2]])
+
+
+def _confounded(lines: dict, sources: dict) -> dict:
+    """Location -> why: each of ``lines`` (location -> order) whose search overlaps a
+    source's (name -> order), as :func:`~gluondiag.features.order_tracking.remove_lines`
+    judges it."""
+    def search(order):
+        return max(LINE_TOLERANCE * order, BAND_WIDTH_ORDERS)
+
+    found = {}
+    for location, line in lines.items():
+        near = [(abs(order - line), name, order) for name, order in sources.items()
+                if abs(order - line) <= search(order) + search(line)]
+        if near:
+            _, name, order = min(near)
+            found[location] = (f"its line at order {line:.3f} lies within slip of "
+                               f"{name} ({order:.3f})")
+    return found
