@@ -48,8 +48,9 @@ RUN_S = 3.0
 WINDOW_S = 1.0
 RIG_RPM = (1720.0, 1800.0)
 WIDTHS_M = (0.178e-3, 0.356e-3, 0.533e-3)
-FAULTS = {"inner race": labels.fault_code("IF"), "outer race": labels.fault_code("OFZ"),
-          "ball": labels.fault_code("BF")}
+FAULTS = {location: next(fault.code for fault in labels.PLANT_FAULT_TYPES
+                         if fault.locations == (location,))
+          for location in labels.FAULT_LOCATIONS}  # the outer race along Z (OFZ)
 
 
 def simulated_windows(fault: str, width_m: float, seed: int) -> np.ndarray:

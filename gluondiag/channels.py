@@ -27,18 +27,31 @@ import numpy as np
 
 from .labels import N_JOINTS
 
+
+def unit_channels(n_units: int) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """The accelerometers and the angles of units (joints, shafts) 1-``n_units``.
+
+    Examples
+    --------
+    >>> unit_channels(2)
+    (('acc[1]', 'acc[2]'), ('q[1]', 'q[2]'))
+    """
+    return (tuple(f"acc[{unit}]" for unit in range(1, n_units + 1)),
+            tuple(f"q[{unit}]" for unit in range(1, n_units + 1)))
+
+
 SIGNALS = ("acc", "q")
 """Signal kinds a window may carry: accelerometers and joint angles."""
-ACCELEROMETERS = tuple(f"acc[{joint}]" for joint in range(1, N_JOINTS + 1))
-ANGLES = tuple(f"q[{joint}]" for joint in range(1, N_JOINTS + 1))
+ACCELEROMETERS, ANGLES = unit_channels(N_JOINTS)
 WITH_ANGLES = ACCELEROMETERS + ANGLES
 _NAME = re.compile(r"^(acc|q)\[([1-9][0-9]*)\]$")
 
 
-def check_layout(channels) -> tuple[str, ...]:
+def check_layout(channels, n_units: int = N_JOINTS) -> tuple[str, ...]:
     """``channels`` as a tuple of signal names, or a ValueError naming what is wrong.
 
-    Every name must be ``acc[j]`` or ``q[j]`` with j in 1-6, each at most once.
+    Every name must be ``acc[j]`` or ``q[j]`` with j in 1-``n_units`` (the arm's 6 joints, or
+    the shafts of another machine), each at most once.
     """
     if isinstance(channels, str):
         channels = (channels,)
@@ -49,10 +62,10 @@ def check_layout(channels) -> tuple[str, ...]:
                          f"{ACCELEROMETERS[:2]}, got {channels!r}") from None
     if not layout:
         raise ValueError("a channel layout needs at least one channel")
-    unknown = [name for name in layout if not _known(name)]
+    unknown = [name for name in layout if not _known(name, n_units)]
     if unknown:
         raise ValueError(f"unknown channel(s) {', '.join(unknown)}: channels are acc[j] "
-                         f"(accelerometers) and q[j] (joint angles), j = 1-{N_JOINTS}")
+                         f"(accelerometers) and q[j] (joint angles), j = 1-{n_units}")
     repeated = sorted({name for name in layout if layout.count(name) > 1})
     if repeated:
         raise ValueError(f"channel(s) {', '.join(repeated)} appear more than once")
@@ -64,7 +77,7 @@ def has_angles(channels) -> bool:
     return set(ANGLES) <= set(check_layout(channels))
 
 
-def require(channels, names, purpose: str) -> list[int]:
+def require(channels, names, purpose: str, n_units: int = N_JOINTS) -> list[int]:
     """Positions of ``names`` in ``channels``, or a ValueError saying that ``purpose`` needs them.
 
     Examples
@@ -74,7 +87,7 @@ def require(channels, names, purpose: str) -> list[int]:
     ...
     ValueError: order tracking needs channel(s) q[1], which the windows (acc[1], acc[2], acc[3], acc[4], acc[5], acc[6]) lack
     """
-    layout = check_layout(channels)
+    layout = check_layout(channels, n_units)
     missing = [name for name in names if name not in layout]
     if missing:
         raise ValueError(f"{purpose} needs channel(s) {', '.join(missing)}, which the windows "
@@ -109,6 +122,6 @@ def signal_columns(signals, channels) -> np.ndarray:
     return np.column_stack(columns)
 
 
-def _known(name: str) -> bool:
+def _known(name: str, n_units: int) -> bool:
     match = _NAME.match(name)
-    return bool(match) and 1 <= int(match.group(2)) <= N_JOINTS
+    return bool(match) and 1 <= int(match.group(2)) <= n_units

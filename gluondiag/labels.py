@@ -61,12 +61,19 @@ class Excitation(str, Enum):
     BF_C2 = "BF_C2"
 
 
+OUTER_RACE, INNER_RACE, BALL = "outer race", "inner race", "ball"
+FAULT_LOCATIONS = (OUTER_RACE, INNER_RACE, BALL)
+"""Where in a bearing a defect sits, whatever housing direction it excites (Table 6's OF-Z
+and OF-Y are both the outer race): what a bearing on any machine can have."""
+
+
 @dataclass(frozen=True)
 class FaultType:
     """One per-joint fault type of Table 6.
 
     ``y_force`` and ``z_force`` list the excitation components summed into the joint's Y- and
-    Z-force (both empty for a healthy joint).
+    Z-force (both empty for a healthy joint); ``locations`` the bearing's defect locations
+    (``FAULT_LOCATIONS``; empty for a healthy joint).
     """
 
     code: int
@@ -75,26 +82,30 @@ class FaultType:
     description: str
     y_force: tuple[Excitation, ...]
     z_force: tuple[Excitation, ...]
+    locations: tuple[str, ...] = ()
 
 
 FAULT_TYPES: tuple[FaultType, ...] = (
     FaultType(0, "JF0", "Norm", "Normal: healthy bearing", (), ()),
-    FaultType(1, "JF1", "IF", "Inner-race fault", (Excitation.IF_C1,), (Excitation.IF_C2,)),
-    FaultType(2, "JF2", "OFZ", "Outer-race fault along the Z axis", (), (Excitation.OF,)),
-    FaultType(3, "JF3", "OFY", "Outer-race fault along the Y axis", (Excitation.OF,), ()),
+    FaultType(1, "JF1", "IF", "Inner-race fault", (Excitation.IF_C1,), (Excitation.IF_C2,),
+              (INNER_RACE,)),
+    FaultType(2, "JF2", "OFZ", "Outer-race fault along the Z axis", (), (Excitation.OF,),
+              (OUTER_RACE,)),
+    FaultType(3, "JF3", "OFY", "Outer-race fault along the Y axis", (Excitation.OF,), (),
+              (OUTER_RACE,)),
     FaultType(
         4, "JF4", "IF+OF", "Inner-race fault plus outer-race fault along Y",
-        (Excitation.OF, Excitation.IF_C1), (Excitation.IF_C2,),
+        (Excitation.OF, Excitation.IF_C1), (Excitation.IF_C2,), (INNER_RACE, OUTER_RACE),
     ),
     FaultType(
         5, "JF5", "OF+OF", "Outer-race faults along Y and along Z",
-        (Excitation.OF,), (Excitation.OF,),
+        (Excitation.OF,), (Excitation.OF,), (OUTER_RACE,),
     ),
 )
 """Table 6, indexed by code."""
 
 BALL_FAULT = FaultType(6, "JF6", "BF", "Rolling-element (ball) fault (beyond the paper)",
-                       (Excitation.BF_C1,), (Excitation.BF_C2,))
+                       (Excitation.BF_C1,), (Excitation.BF_C2,), (BALL,))
 PLANT_FAULT_TYPES: tuple[FaultType, ...] = FAULT_TYPES + (BALL_FAULT,)
 """Every fault type the plant simulates: Table 6 and the ball fault, indexed by code."""
 
@@ -232,6 +243,18 @@ def fault_code(names):
             )
         codes[index] = _FAULT_ALIASES[key]
     return int(codes) if codes.ndim == 0 else codes
+
+
+def fault_locations(code) -> tuple[str, ...]:
+    """The bearing defect locations (``FAULT_LOCATIONS``) of a fault code or name.
+
+    Examples
+    --------
+    >>> fault_locations("OFY"), fault_locations(4)
+    (('outer race',), ('inner race', 'outer race'))
+    """
+    code = fault_code(code) if isinstance(code, str) else int(_check_fault_codes(code))
+    return PLANT_FAULT_TYPES[code].locations
 
 
 def fault_label(codes):

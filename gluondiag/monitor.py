@@ -21,7 +21,8 @@ import numpy as np
 from . import channels as layouts
 from . import labels, persist
 from .inference import InputSpec, input_spec
-from .plant.driver import N_JOINTS, Cosimulation, Scenario
+from .labels import N_JOINTS
+from .plant.driver import Cosimulation, Scenario
 
 DEFAULT_HOP_S = 0.25
 

@@ -210,3 +210,15 @@ def test_unknown_fault_type_raises(name):
 def test_bad_fault_spec_raises(spec, match):
     with pytest.raises(ValueError, match=match):
         parse_fault_spec(spec)
+
+
+def test_each_fault_type_names_its_bearing_locations_apart_from_the_housing_direction():
+    assert labels.fault_locations("OFZ") == labels.fault_locations("OFY") == ("outer race",)
+    assert labels.fault_locations(4) == ("inner race", "outer race")
+    assert labels.fault_locations("BF") == ("ball",) and labels.fault_locations(0) == ()
+    assert {loc for f in labels.PLANT_FAULT_TYPES for loc in f.locations} == set(
+        labels.FAULT_LOCATIONS)
+    with pytest.raises(ValueError, match="unknown fault type"):
+        labels.fault_locations("XF")
+    with pytest.raises(ValueError, match="fault codes must be in 0-6"):
+        labels.fault_locations(9)

@@ -24,7 +24,7 @@ from gluondiag.features.order_tracking import (
     pair_contrast,
     remove_lines,
 )
-from joint_helpers import FS, impact_windows
+from joint_helpers import FS, _passes, _ring, impact_windows
 
 
 def test_bearing_orders_are_the_6205_ball_pass_orders():
@@ -247,6 +247,42 @@ def test_transform_flattens_joint_by_joint_and_names_every_feature(windows):
         "j6_floor_level"
 
 
+def _two_shafts(seed: int, faulty_unit: int | None) -> np.ndarray:
+    """(1, 2 s, 4) windows of a machine with two shafts at 25 and 9 rev/s, each with a 6205
+    and its own accelerometer (acc[1], acc[2], q[1], q[2]); an outer-race defect on
+    ``faulty_unit`` (0-based), whose impacts the other sensor hears at a third."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(int(2 * FS)) / FS
+    revs = np.column_stack([25.0 * t, 9.0 * t])
+    acc = rng.normal(size=(t.size, 2))
+    if faulty_unit is not None:
+        pulses = _passes(revs[:, faulty_unit], BEARING_6205_2RS.bpfo_ratio, rng)
+        ring = np.convolve(pulses, _ring(2_500.0, np.arange(60) / FS))[:t.size]
+        acc += 3.0 * ring[:, None] * np.where(np.arange(2) == faulty_unit, 1.0, 1 / 3)
+    return np.hstack([acc, 2 * np.pi * revs])[None]
+
+
+def test_any_machine_by_its_units_gear_ratios_and_neighbours():
+    # two shafts, not an arm: the units come from the gear ratios, the neighbours are given
+    X = np.concatenate([_two_shafts(seed, unit) for seed, unit in
+                        ((0, 1), (1, 0), (2, None))])
+    channels = ("acc[1]", "acc[2]", "q[1]", "q[2]")
+    features = OrderTrackingFeatures(fs=FS, channels=channels, gear_ratio=[1.0, 1.0],
+                                     neighbours=[[2], [1]]).fit(X)
+    F = features.joint_features(X)
+    names = features.feature_names_
+    bpfo = F[..., names.index("bpfo_z")]
+    assert F.shape == (3, 2, 162) and features.n_units_ == 2
+    assert bpfo[0, 1] > 10.0 and bpfo[1, 0] > 10.0
+    assert bpfo[0, 0] < 4.0 and bpfo[1, 1] < 4.0 and bpfo[2].max() < 4.0
+    np.testing.assert_allclose(F[2, :, names.index("revolutions")], [50.0, 18.0], atol=0.3)
+    assert list(features.get_feature_names_out()[[0, -1]]) == ["j1_bpfo_z", "j2_floor_level"]
+    alone = OrderTrackingFeatures(fs=FS, channels=channels, gear_ratio=[1.0, 1.0],
+                                  neighbours=[[], []]).fit(X).joint_features(X)
+    assert np.all(alone[..., names.index("bpfo_neighbour_z")] == 0.0)
+    assert alone[0, 1, names.index("bpfo_z")] == bpfo[0, 1]
+
+
 def test_estimator_contract(windows):
     X, _ = windows
     estimator = OrderTrackingFeatures(fs=FS, samples_per_rev=30)
@@ -283,7 +319,13 @@ def test_windows_without_the_angles_are_refused_naming_the_channels(windows):
     ({"fs": FS, "samples_per_rev": 2}, "samples_per_rev"),
     ({"fs": FS, "samples_per_rev": 16}, "resolves orders up to 8; the bearing lines"),
     ({"fs": FS, "min_speed": 0.0}, "min_speed must be positive"),
-    ({"fs": FS, "gear_ratio": [1.0, 2.0]}, "gear_ratio must be 6 positive"),
+    ({"fs": FS, "gear_ratio": [1.0, 2.0]}, r"unknown channel\(s\) acc\[3\].*j = 1-2"),
+    ({"fs": FS, "gear_ratio": []}, "gear_ratio must be one positive number per unit"),
+    ({"fs": FS, "gear_ratio": [1.0, 0.0, 1, 1, 1, 1]}, "one positive number per unit"),
+    ({"fs": FS, "neighbours": [[2]] * 5}, "neighbours names 5 units, the gear ratios 6"),
+    ({"fs": FS, "neighbours": [[1], [1], [2], [3], [4], [5]]}, "unit 1's neighbours"),
+    ({"fs": FS, "neighbours": [[7], [1], [2], [3], [4], [5]]}, "among 1-6"),
+    ({"fs": FS, "neighbours": [2, 1, 2, 3, 4, 5]}, "one sequence of unit numbers per unit"),
 ])
 def test_invalid_parameters_are_refused_at_fit(windows, params, match):
     X, _ = windows
@@ -373,7 +415,9 @@ def test_features_pickled_before_the_gate_read_every_frame_as_they_did(single_fa
     X, faults = single_faults
     old = OrderTrackingFeatures(fs=FS).fit(X)
     del old.neighbour_gate, old.gate_boundary_    # what an older artifact unpickles to
+    del old.neighbours, old.n_units_, old.neighbours_   # (and one before the units)
     restored = pickle.loads(pickle.dumps(old))
     assert restored.get_params()["neighbour_gate"] is False
+    assert restored.n_units_ == 6 and restored.neighbours_[1] == (0, 2)
     np.testing.assert_array_equal(restored.transform(X[:2]),
                                   OrderTrackingFeatures(fs=FS).fit(X).transform(X[:2]))

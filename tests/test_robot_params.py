@@ -1,6 +1,7 @@
 import numpy as np
 import pytest
 
+from gluondiag.labels import N_JOINTS
 from gluondiag.robot import GLUON_6L3
 from gluondiag.robot.params import Cylinder
 
@@ -46,7 +47,8 @@ def test_cylinder_inertia_matches_textbook_formula():
 
 
 def test_one_sensor_per_joint_on_its_housing():
-    assert len(GLUON_6L3.sensors) == GLUON_6L3.n_joints
+    # the label tables, the plant's outputs and the diagnosers size themselves on N_JOINTS
+    assert len(GLUON_6L3.sensors) == GLUON_6L3.n_joints == N_JOINTS
     for joint, sensor in enumerate(GLUON_6L3.sensors):
         assert sensor.frame == joint  # joint j's housing rides on link j-1
         assert np.dot(sensor.axis, (0.0, 0.0, 1.0)) == 0.0  # radial to the joint axis z_{j-1}

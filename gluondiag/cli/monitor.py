@@ -34,7 +34,7 @@ def _monitor(args) -> int:
     from ..labels import parse_fault_spec
     from ..monitor import model_input, monitor
     from ..plant import Scenario
-    from ..plant.driver import N_JOINTS
+    from ..labels import N_JOINTS
 
     expected = model_input(args.model)
     if args.fault_at is not None and not parse_fault_spec(args.fault).any():

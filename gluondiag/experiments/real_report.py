@@ -19,6 +19,7 @@ import numpy as np
 from ..pipeline import BearingDiagnoser
 from ..bearing import BEARING_6203_2RS, BEARING_6205_2RS
 from ..features.order_tracking import PAIR_HALFWIDTH, PAIR_HARMONICS
+from ..labels import BALL, INNER_RACE, OUTER_RACE
 from ..recordings import CWRU_RECORDS, read_recording
 
 WINDOW_S = 1.0
@@ -108,7 +109,7 @@ def diagnose_records(directory, *, window_s: float = WINDOW_S, channel: str = CH
 def named_counts(rows) -> list[str]:
     """Per fault type, how many of its records the verdicts name, overall and by size."""
     lines = []
-    for fault in ("inner race", "outer race", "ball"):
+    for fault in (INNER_RACE, OUTER_RACE, BALL):
         cells = {}
         for row in rows:
             if row["fault"] == fault:

@@ -63,7 +63,6 @@ from sklearn.utils.validation import check_is_fitted
 
 from .. import channels as layouts
 from ..bearing import BEARING_6205_2RS, RESONANCE_BAND_HZ, BallBearing
-from ..labels import N_JOINTS
 from ..progress import progress_bar
 from ._base import WindowTransformer
 from ..validation import check_band, check_positive_int, check_sampling_rate
@@ -530,8 +529,10 @@ def line_levels(orders, spectrum, targets, tolerance: float = 0.02,
 class OrderTrackingFeatures(WindowTransformer):
     """Per-joint bearing-order features of windows of accelerometers and joint angles.
 
-    For each joint j, the short-time power of the resonance band (:func:`band_power`, one
-    column per frequency bin) of its own accelerometer and of its neighbours' (j - 1, j + 1) is
+    The arm's six joints by default; any machine's units (shafts, each with a bearing, an
+    accelerometer and an angle) by their ``gear_ratio`` and ``neighbours``. For each joint j,
+    the short-time power of the resonance band (:func:`band_power`, one column per frequency
+    bin) of its own accelerometer and of its neighbours' (``neighbours``: j - 1, j + 1) is
     resampled in joint j's motor-shaft angle (:func:`motor_revolutions` of ``q[j]`` and the
     gear ratio), over the frames where the shaft turns faster than ``min_speed``, and the order
     spectra (:func:`order_spectrum`, in bands of ``line_bandwidth`` orders, :func:`order_bands`)
@@ -580,7 +581,8 @@ class OrderTrackingFeatures(WindowTransformer):
     fs : float
         Sampling rate of the windows [Hz]; ``band`` must lie below its Nyquist frequency.
     channels : sequence of str, default=gluondiag.channels.WITH_ANGLES
-        The windows' channel layout; it must hold ``acc[j]`` and ``q[j]`` of every joint.
+        The windows' channel layout; it must hold ``acc[j]`` and ``q[j]`` of every unit j
+        (``gluondiag.channels.unit_channels``).
     band : (float, float), default=gluondiag.bearing.RESONANCE_BAND_HZ
         Resonance band [Hz] of the impacts.
     frame, hop : int, default=64, 10
@@ -598,8 +600,14 @@ class OrderTrackingFeatures(WindowTransformer):
         Width [orders] of the bands the order spectrum is averaged into (:func:`order_bands`):
         as wide as a slipping line (1-2 % of BPFI), so that a line is read in a band of the
         same width whatever the revolutions.
-    gear_ratio : array-like of shape (6,) or None, default=None
-        Motor turns per joint turn; None: ``gluondiag.robot.GLUON_6L3.gear_ratio``.
+    gear_ratio : array-like of shape (n_units,) or None, default=None
+        Motor turns per turn of each unit's angle ``q[j]``; their number is the number of
+        units (the arm's joints, or the shafts of another machine, 1 for a directly measured
+        shaft). None: ``gluondiag.robot.GLUON_6L3.gear_ratio``, the arm's 6 joints.
+    neighbours : sequence of sequences of int, or None, default=None
+        For each unit, the units (1-based) whose sensors hear its defects and whose defects
+        its sensor hears (the neighbour features and the gate). None: a chain, as along the
+        arm: j - 1 and j + 1.
     bearing : BallBearing or None, default=None
         The motor bearing; None: the 6205-2RS of ``gluondiag.bearing``.
     neighbour_gate : bool, default=True
@@ -622,15 +630,19 @@ class OrderTrackingFeatures(WindowTransformer):
         Names of one joint's features.
     n_joint_features_ : int
         Features per joint.
-    gate_boundary_ : ndarray of shape (6, 6) or None
+    n_units_ : int
+        Units read (``len(gear_ratio)``).
+    neighbours_ : tuple of tuples of int
+        Each unit's neighbours (0-based).
+    gate_boundary_ : ndarray of shape (n_units_, n_units_) or None
         ``[j, k]``: below this ratio of joint j's channel power to neighbour k's, an impact frame
         is k's; None where the gate is off or ``fit`` had no single-fault windows of every joint
         with impacts to measure it.
 
     Notes
     -----
-    ``transform`` returns ``(n_windows, 6 * n_joint_features_)`` float64, joint by joint;
-    :meth:`joint_features` the same as ``(n_windows, 6, n_joint_features_)``.
+    ``transform`` returns ``(n_windows, n_units_ * n_joint_features_)`` float64, unit by unit;
+    :meth:`joint_features` the same as ``(n_windows, n_units_, n_joint_features_)``.
 
     Examples
     --------
@@ -649,7 +661,7 @@ class OrderTrackingFeatures(WindowTransformer):
     def __init__(self, fs, *, channels=layouts.WITH_ANGLES, band=RESONANCE_BAND_HZ, frame=64,
                  hop=10, samples_per_rev=32, min_speed=1.0, tolerance=0.02,
                  floor_halfwidth=1.0, line_bandwidth=0.1, gear_ratio=None, bearing=None,
-                 neighbour_gate=True, n_jobs=None):
+                 neighbours=None, neighbour_gate=True, n_jobs=None):
         self.fs = fs
         self.channels = channels
         self.band = band
@@ -662,12 +674,17 @@ class OrderTrackingFeatures(WindowTransformer):
         self.line_bandwidth = line_bandwidth
         self.gear_ratio = gear_ratio
         self.bearing = bearing
+        self.neighbours = neighbours
         self.neighbour_gate = neighbour_gate
         self.n_jobs = n_jobs
 
     def __setstate__(self, state):
-        # fitted before the gate existed: it reads every frame, as it did
+        # fitted before the gate existed: it reads every frame, as it did; before units, the arm
         state.setdefault("neighbour_gate", False)
+        state.setdefault("neighbours", None)
+        if "gear_ratio_" in state:
+            state.setdefault("n_units_", len(state["gear_ratio_"]))
+            state.setdefault("neighbours_", _chain(state["n_units_"]))
         super().__setstate__(state)
 
     def fit(self, X, y=None):
@@ -677,8 +694,8 @@ class OrderTrackingFeatures(WindowTransformer):
         ----------
         X : array-like of shape (n_windows, n_steps, n_channels)
             Training windows: their shape, and with ``y`` their impacts.
-        y : array-like of int, shape (n_windows, 6), or None
-            Fault code of each joint (0 healthy): with ``neighbour_gate``, the single-fault
+        y : array-like of int, shape (n_windows, n_units), or None
+            Fault code of each unit (0 healthy): with ``neighbour_gate``, the single-fault
             windows measure how impacts reach the neighbours (``gate_boundary_``). None (or a
             label per window): no gate.
 
@@ -695,11 +712,15 @@ class OrderTrackingFeatures(WindowTransformer):
             if not (np.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be positive, got {value!r}")
         self.frequencies_, _ = _band_basis(fs, self.band, frame)
-        layout = layouts.check_layout(self.channels)
-        self.accelerometers_ = np.asarray(layouts.require(
-            layout, layouts.ACCELEROMETERS, "order tracking"))
-        self.angles_ = np.asarray(layouts.require(layout, layouts.ANGLES, "order tracking"))
         self.gear_ratio_ = _gear_ratio(self.gear_ratio)
+        self.n_units_ = len(self.gear_ratio_)
+        self.neighbours_ = _neighbours(self.neighbours, self.n_units_)
+        layout = layouts.check_layout(self.channels, self.n_units_)
+        accelerometers, angles = layouts.unit_channels(self.n_units_)
+        self.accelerometers_ = np.asarray(layouts.require(layout, accelerometers,
+                                                          "order tracking", self.n_units_))
+        self.angles_ = np.asarray(layouts.require(layout, angles, "order tracking",
+                                                  self.n_units_))
         self.orders_ = bearing_orders(BEARING_6205_2RS if self.bearing is None else self.bearing)
         highest = self._highest_order()
         if self.samples_per_rev / 2 <= highest:
@@ -717,7 +738,7 @@ class OrderTrackingFeatures(WindowTransformer):
                              f"({frame} steps)")
         self.gate_boundary_ = None
         codes = None if y is None else np.asarray(y)
-        if self.neighbour_gate and codes is not None and codes.shape == (len(X), N_JOINTS):
+        if self.neighbour_gate and codes is not None and codes.shape == (len(X), self.n_units_):
             self.gate_boundary_ = self._gate_boundary(X, codes)
         return self
 
@@ -729,7 +750,7 @@ class OrderTrackingFeatures(WindowTransformer):
         single = np.flatnonzero((y != 0).sum(axis=1) == 1)
         picked = single[np.unique(np.linspace(0, len(single) - 1, COUPLING_WINDOWS).astype(int))] \
             if len(single) else single
-        ratios = [[] for _ in range(N_JOINTS)]
+        ratios = [[] for _ in range(self.n_units_)]
         for start in range(0, len(picked), BATCH_WINDOWS):
             batch = picked[start:start + BATCH_WINDOWS]
             total = self._total_power(X[batch])
@@ -744,7 +765,7 @@ class OrderTrackingFeatures(WindowTransformer):
         return np.sqrt(coupling.T / coupling).astype(np.float64)
 
     def _total_power(self, windows) -> np.ndarray:
-        """Band power of each frame and accelerometer, (n_windows, n_frames, 6)."""
+        """Band power of each frame and accelerometer, (n_windows, n_frames, n_units_)."""
         return band_power(windows[:, :, self.accelerometers_], self.fs, self.band, self.frame,
                           self.hop)[0].sum(axis=3)
 
@@ -757,12 +778,12 @@ class OrderTrackingFeatures(WindowTransformer):
 
         Returns
         -------
-        features : ndarray of shape ``(n_windows, 6 * n_joint_features_)``, float64
+        features : ndarray of shape ``(n_windows, n_units_ * n_joint_features_)``, float64
         """
         return self.joint_features(X).reshape(len(X), -1)
 
     def joint_features(self, X, progress: bool = False) -> np.ndarray:
-        """The features as ``(n_windows, 6, n_joint_features_)`` float64.
+        """The features as ``(n_windows, n_units_, n_joint_features_)`` float64.
 
         ``progress`` shows a bar of the windows done (worth it from a few hundred windows: a
         10 s window at 10 kHz takes about 0.1 s).
@@ -782,11 +803,11 @@ class OrderTrackingFeatures(WindowTransformer):
             for part in computed:
                 parts.append(part)
                 bar.update(len(part))
-        return np.concatenate(parts) if parts else np.empty((0, N_JOINTS,
+        return np.concatenate(parts) if parts else np.empty((0, self.n_units_,
                                                              self.n_joint_features_))
 
     def _batch(self, batch: np.ndarray) -> np.ndarray:
-        """Features (len(batch), 6, n_joint_features_) of a few windows."""
+        """Features (len(batch), n_units_, n_joint_features_) of a few windows."""
         power, centres, _ = band_power(batch[:, :, self.accelerometers_], self.fs, self.band,
                                        self.frame, self.hop)
         revolutions = motor_revolutions(batch[:, centres][:, :, self.angles_], self.gear_ratio_)
@@ -794,11 +815,11 @@ class OrderTrackingFeatures(WindowTransformer):
         for k in range(len(batch)):
             heard = self._neighbour_impacts(power[k])
             rows.append([self._joint(power[k], revolutions[k, :, joint], joint, heard[:, joint])
-                         for joint in range(N_JOINTS)])
+                         for joint in range(self.n_units_)])
         return np.stack(rows)
 
     def _neighbour_impacts(self, power: np.ndarray) -> np.ndarray:
-        """(n_frames, 6): the frames where each joint's channel hears a neighbour's impact, an
+        """(n_frames, n_units_): the frames where each unit's channel hears a neighbour's impact, an
         impact in the neighbour's channel against which it is quieter than ``gate_boundary_``
         (none without a boundary)."""
         heard = np.zeros(power.shape[:2], dtype=bool)
@@ -807,17 +828,16 @@ class OrderTrackingFeatures(WindowTransformer):
             return heard
         total = power.sum(axis=2)
         struck = impact_frames(total)
-        for joint in range(N_JOINTS):
-            for k in (joint - 1, joint + 1):
-                if 0 <= k < N_JOINTS:
-                    heard[:, joint] |= struck[:, k] & (total[:, joint]
-                                                       < boundary[joint, k] * total[:, k])
+        for joint, neighbours in enumerate(self.neighbours_):
+            for k in neighbours:
+                heard[:, joint] |= struck[:, k] & (total[:, joint]
+                                                   < boundary[joint, k] * total[:, k])
         return heard
 
     def get_feature_names_out(self, input_features=None):
-        """``j1_bpfo_z`` … ``j6_floor_level``: joint by joint, ``feature_names_`` each."""
+        """``j1_bpfo_z`` … ``j6_floor_level``: unit by unit, ``feature_names_`` each."""
         check_is_fitted(self)
-        return np.asarray([f"j{joint}_{name}" for joint in range(1, N_JOINTS + 1)
+        return np.asarray([f"j{joint}_{name}" for joint in range(1, self.n_units_ + 1)
                            for name in self.feature_names_], dtype=object)
 
     @staticmethod
@@ -852,7 +872,7 @@ class OrderTrackingFeatures(WindowTransformer):
         log_speed = float(np.log10(speed[moving].mean())) if moving.any() else 0.0
         if turned < FLOOR_BINS / self.floor_halfwidth:
             return self._neutral(turned, log_speed, n_bins)
-        neighbours = [c for c in (joint - 1, joint + 1) if 0 <= c < N_JOINTS]
+        neighbours = list(self.neighbours_[joint])
         sensors = [joint] + neighbours
         envelopes = angle_domain(power[:, sensors].reshape(len(power), -1), revolutions, moving,
                                  self.samples_per_rev)
@@ -920,6 +940,30 @@ def _gear_ratio(gear_ratio) -> np.ndarray:
 
         return np.asarray(GLUON_6L3.gear_ratio, dtype=np.float64)
     ratio = np.asarray(gear_ratio, dtype=np.float64)
-    if ratio.shape != (N_JOINTS,) or not np.all(np.isfinite(ratio)) or np.any(ratio <= 0):
-        raise ValueError(f"gear_ratio must be {N_JOINTS} positive numbers, got {gear_ratio!r}")
+    if (ratio.ndim != 1 or ratio.size == 0 or not np.all(np.isfinite(ratio))
+            or np.any(ratio <= 0)):
+        raise ValueError(f"gear_ratio must be one positive number per unit, got {gear_ratio!r}")
     return ratio
+
+
+def _chain(n_units: int) -> tuple[tuple[int, ...], ...]:
+    """Each unit's neighbours along a chain (0-based): j - 1 and j + 1."""
+    return tuple(tuple(k for k in (j - 1, j + 1) if 0 <= k < n_units) for j in range(n_units))
+
+
+def _neighbours(neighbours, n_units: int) -> tuple[tuple[int, ...], ...]:
+    """``neighbours`` (1-based, one sequence per unit) as 0-based tuples, checked."""
+    if neighbours is None:
+        return _chain(n_units)
+    try:
+        found = tuple(tuple(int(k) - 1 for k in unit) for unit in neighbours)
+    except (TypeError, ValueError):
+        raise ValueError(f"neighbours must hold one sequence of unit numbers per unit, got "
+                         f"{neighbours!r}") from None
+    if len(found) != n_units:
+        raise ValueError(f"neighbours names {len(found)} units, the gear ratios {n_units}")
+    for unit, near in enumerate(found):
+        if any(not 0 <= k < n_units or k == unit for k in near) or len(set(near)) < len(near):
+            raise ValueError(f"unit {unit + 1}'s neighbours {[k + 1 for k in near]} must be "
+                             f"other units among 1-{n_units}, each once")
+    return found

@@ -48,10 +48,11 @@ from ..features.order_tracking import (LEVEL_FLOOR, angle_domain, band_power,
                                        bearing_orders, line_levels, motor_revolutions, order_bands,
                                        order_spectrum, pair_contrast, remove_lines,
                                        PAIR_HALFWIDTH, PAIR_HARMONICS)
+from ..labels import FAULT_LOCATIONS, INNER_RACE, OUTER_RACE
 from ..validation import check_band, check_positive_int, check_sampling_rate, validate_windows
 
-LOCATIONS = ("outer race", "inner race", "ball")
-"""The defect locations, in the order of the statistics that show them."""
+LOCATIONS = FAULT_LOCATIONS
+"""The defect locations (``gluondiag.labels``), in the order of the statistics that show them."""
 STATISTICS = ("bpfo_z", "bpfi_z", "pairs_z", "2bsf_z")
 """Per window: the BPFO and BPFI lines' excess, the pairs' and the 2 x BSF line's."""
 NORMAL = "normal"
@@ -336,8 +337,8 @@ class BearingDiagnoser(BaseEstimator):
                        bearing_orders(other)["bpfi"] + s * (1 if sign == "+" else -1)
                        for other in self.other_bearings for sign in "+-" for s in (1, 2)})
         self.removed_orders_ = [*shaft.values(), *others.values()]
-        self.unreadable_ = _confounded({"outer race": self.orders_["bpfo"],
-                                        "inner race": self.orders_["bpfi"]},
+        self.unreadable_ = _confounded({OUTER_RACE: self.orders_["bpfo"],
+                                        INNER_RACE: self.orders_["bpfi"]},
                                        {**shaft, **others})
         if self.samples_per_rev / 2 <= highest:
             raise ValueError(f"samples_per_rev={self.samples_per_rev} resolves orders up to "

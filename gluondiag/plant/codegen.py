@@ -34,10 +34,10 @@ from typing import NamedTuple
 
 import casadi as ca
 
+from ..labels import N_JOINTS
 from . import gated_c
 from .explicit_ode import ExplicitModel, Variable
 
-N_JOINTS = 6
 MOTION_IDS = (1, 2)
 TABLE_GROUPS = ("q_ref", "qd_ref", "tau_ff")  # table columns: q, qd, qdd, tau_ff per joint
 DEFAULT_SLOW_STEP_S = 1e-3

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import labels
+from ..labels import N_JOINTS
 from ..bearing import DEFAULT_DEFECT_WIDTH_M
 from ..robot import GLUON_6L3, Trajectory, actuator_torque
 from ..robot.compiled import cache_dir
@@ -28,7 +29,6 @@ from ..robot.motions import MOTIONS, Motion
 from .build import default_paths
 from .codegen import DEFAULT_FAST_STEP_S
 
-N_JOINTS = GLUON_6L3.n_joints
 OUTPUT_GROUPS = ("acc", "q", "qd", "tau_motor")
 SIMULATE_BLOCK = 1000  # samples taken per call of the FMU by simulate
 TABLE_RATE_HZ = 1000.0  # rate of the motion table a Motion is handed over as (as the embedded ones)

@@ -16,12 +16,13 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
+from ..labels import N_JOINTS
 from ..robot import actuator_torque
 from ..robot.compiled import compile_function
 from ..robot.motions import MOTIONS
 from . import codegen, explicit_ode
 from .build import MODEL_NAME, default_paths
-from .driver import N_JOINTS, Scenario
+from .driver import Scenario
 
 DEFAULT_STEP_S = codegen.DEFAULT_FAST_STEP_S / 4
 

@@ -8,8 +8,9 @@ from pathlib import Path
 
 import numpy as np
 
+from ..labels import N_JOINTS
 from ..robot.torque_table import write_csv
-from .driver import N_JOINTS, OUTPUT_GROUPS, Signals
+from .driver import OUTPUT_GROUPS, Signals
 
 UNITS = {"acc": "m/s²", "q": "rad", "qd": "rad/s", "tau_motor": "N·m"}
 # Largest spread of the time steps of a CSV, relative to the step, still read as uniform

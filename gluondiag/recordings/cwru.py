@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..labels import BALL, INNER_RACE, OUTER_RACE
 from .recording import Recording, RecordingError, angle_from_rpm
 
 INCH = 0.0254
@@ -19,19 +20,19 @@ CWRU_CHANNELS = {"DE": "_DE_time", "FE": "_FE_time", "BA": "_BA_time"}
 # Seeded faults of the drive-end SKF 6205-2RS JEM, 12 kHz: (fault, diameter [in]) → the file
 # numbers at motor loads 0, 1, 2, 3 hp (the CWRU Bearing Data Center's numbering).
 _CELLS = {
-    ("inner race", 0.007): (105, 106, 107, 108),
-    ("inner race", 0.014): (169, 170, 171, 172),
-    ("inner race", 0.021): (209, 210, 211, 212),
-    ("ball", 0.007): (118, 119, 120, 121),
-    ("ball", 0.014): (185, 186, 187, 188),
-    ("ball", 0.021): (222, 223, 224, 225),
-    ("outer race", 0.007): (130, 131, 132, 133),
-    ("outer race", 0.014): (197, 198, 199, 200),
-    ("outer race", 0.021): (234, 235, 236, 237),
+    (INNER_RACE, 0.007): (105, 106, 107, 108),
+    (INNER_RACE, 0.014): (169, 170, 171, 172),
+    (INNER_RACE, 0.021): (209, 210, 211, 212),
+    (BALL, 0.007): (118, 119, 120, 121),
+    (BALL, 0.014): (185, 186, 187, 188),
+    (BALL, 0.021): (222, 223, 224, 225),
+    (OUTER_RACE, 0.007): (130, 131, 132, 133),
+    (OUTER_RACE, 0.014): (197, 198, 199, 200),
+    (OUTER_RACE, 0.021): (234, 235, 236, 237),
 }
 CWRU_RECORDS = {97: {"fault": "normal", "diameter_m": 0.0, "load_hp": 0}} | {
     number: {"fault": fault, "diameter_m": diameter * INCH, "load_hp": load}
-    | ({"position": "@6"} if fault == "outer race" else {})
+    | ({"position": "@6"} if fault == OUTER_RACE else {})
     for (fault, diameter), numbers in _CELLS.items() for load, number in enumerate(numbers)}
 """Label of each known drive-end file (12 kHz): the fault (``normal``, ``inner race``,
 ``ball``, ``outer race`` centred in the load zone, ``position`` ``@6``), its diameter [m] and
