@@ -18,12 +18,11 @@ what the data shows can be read next to its label.
 
 from __future__ import annotations
 
-import json
 import time
 
 import numpy as np
 
-from cwru_options import cwru_parser
+from cwru_options import cwru_parser, finish
 from gluondiag import bearing
 from gluondiag.features.envelope import squared_envelope_spectrum
 from gluondiag.recordings import CWRU_RECORDS, read_recording
@@ -95,10 +94,8 @@ def main() -> None:
                     for n in normal]
     print("named right: " + ", ".join(f"{fault} {sum(v)} of {len(v)}"
                                       for fault, v in found.items()))
-    print(f"all in {time.perf_counter() - started:.1f} s")
-    if args.json:
-        args.json.write_text(json.dumps({"thresholds_db": thresholds, "records": rows,
-                                         "normal_flagged": normal_flags}, indent=1) + "\n")
+    finish(args, {"thresholds_db": thresholds, "records": rows,
+                  "normal_flagged": normal_flags}, started)
 
 
 if __name__ == "__main__":

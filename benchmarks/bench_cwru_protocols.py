@@ -26,7 +26,6 @@ largest mean probability over the record's windows.
 
 from __future__ import annotations
 
-import json
 import time
 from pathlib import Path
 
@@ -35,7 +34,7 @@ from sklearn.linear_model import LogisticRegression
 from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
 
-from cwru_options import cwru_parser
+from cwru_options import cwru_parser, finish
 from gluondiag.experiments.real_report import rig_bearings
 from gluondiag.leakage import SampleMemoriser
 from gluondiag.pipeline import BearingDiagnoser
@@ -142,9 +141,7 @@ def main() -> None:
     print(f"random windows ({split['windows']} windows of 1 s every 0.5 s, half in test): "
           f"accuracy {split['accuracy']:.3f}; the sample memoriser "
           f"{split['memoriser_accuracy']:.3f}")
-    print(f"all in {time.perf_counter() - started:.1f} s")
-    if args.json:
-        args.json.write_text(json.dumps(results, indent=1, default=str) + "\n")
+    finish(args, results, started)
 
 
 if __name__ == "__main__":

@@ -1,8 +1,11 @@
-"""The options every CWRU benchmark takes: where the records are, and a JSON file to write."""
+"""The options every CWRU benchmark takes (where the records are, a JSON file to write) and
+its last words."""
 
 from __future__ import annotations
 
 import argparse
+import json
+import time
 from pathlib import Path
 
 DEFAULT_CWRU = Path(__file__).resolve().parents[2] / "shared" / "cwru"
@@ -15,3 +18,11 @@ def cwru_parser(doc: str) -> argparse.ArgumentParser:
                         help=f"the CWRU records (default {DEFAULT_CWRU})")
     parser.add_argument("--json", type=Path, help="also write the results to this JSON file")
     return parser
+
+
+def finish(args, results, started: float) -> None:
+    """Say how long the benchmark took (since ``started``, a ``time.perf_counter``) and write
+    ``results`` to ``--json`` if asked."""
+    print(f"all in {time.perf_counter() - started:.1f} s")
+    if args.json:
+        args.json.write_text(json.dumps(results, indent=1, default=str) + "\n")

@@ -224,6 +224,27 @@ def test_a_saved_diagnoser_judges_the_next_recording(tmp_path, capsys):
     assert "fitted at 12000 Hz" in capsys.readouterr().err
 
 
+def test_the_command_line_reads_the_band_the_kurtogram_finds(tmp_path, capsys):
+    healthy = _recording_csv(tmp_path / "healthy.csv", _windows("healthy", 12, seed=27))
+    faulty = _recording_csv(tmp_path / "faulty.csv", _windows("outer", 6, seed=28))
+    speed = ["--rpm", str(60 * SHAFT_HZ)]
+    assert cli.main(["diagnose", "--recording", str(faulty), "--healthy", str(healthy),
+                     "--band", "kurtogram", "--save-model", str(tmp_path / "b.zip"),
+                     *speed]) == 0
+    out = capsys.readouterr().out
+    band = out.split("band from the kurtogram of")[1].split(": ")[1].split(" Hz")[0]
+    low, high = (float(edge) for edge in band.split("-"))
+    assert low <= 3_500.0 <= high and "verdict: outer race" in out     # rings at 3.5 kHz
+    with pytest.raises(SystemExit):
+        cli.main(["diagnose", "--recording", str(faulty), "--model", str(tmp_path / "b.zip"),
+                  "--band", "kurtogram", *speed])
+    assert "a saved diagnoser keeps its band" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        cli.main(["diagnose", "--recording", str(faulty), "--healthy", str(healthy),
+                  "--band", "2000", *speed])
+    assert "give LOW,HIGH in Hz or 'kurtogram'" in capsys.readouterr().err
+
+
 def test_recordings_at_different_rates_are_refused(tmp_path, capsys):
     healthy = _recording_csv(tmp_path / "healthy.csv", _windows("healthy", 6, seed=22))
     other = _recording_csv(tmp_path / "other.csv", _windows("healthy", 6, seed=23), fs=2 * FS)

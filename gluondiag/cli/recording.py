@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import argparse
+
 from ..bearing import BEARINGS
 from .common import EXIT_OK, write_json
 
 DEFAULT_WINDOW_S = 1.0
 DEFAULT_BAND_HZ = (2000.0, 5000.0)
+KURTOGRAM = "kurtogram"
 
 
 def add_recording_options(parser, run_group) -> None:
@@ -29,8 +32,11 @@ def add_recording_options(parser, run_group) -> None:
                         "the file does not give it")
     parser.add_argument("--bearing", choices=sorted(BEARINGS), default="6205-2RS",
                         help="with --recording: the bearing's geometry (default 6205-2RS)")
-    parser.add_argument("--band", type=_band, default=DEFAULT_BAND_HZ, metavar="LOW,HIGH",
-                        help="with --recording: resonance band [Hz] (default 2000,5000)")
+    parser.add_argument("--band", type=_band, default=DEFAULT_BAND_HZ,
+                        metavar="LOW,HIGH|kurtogram",
+                        help="with --recording: resonance band [Hz] (default 2000,5000), or "
+                        "'kurtogram': the recording's most impulsive band "
+                        "(gluondiag.features.resonance_band)")
     parser.add_argument("--window", type=float, default=DEFAULT_WINDOW_S, metavar="S",
                         help="with --recording: window length [s] (default 1)")
     parser.add_argument("--false-alarm-rate", type=float, default=0.01,
@@ -53,6 +59,9 @@ def diagnose_recording(args) -> int:
     recording = read_recording(args.recording, **speed)
     channel = args.channel or recording.channels[0]
     if args.model is not None:
+        if args.band == KURTOGRAM:
+            args.usage_error("--band kurtogram fits the diagnoser in the recording's band: "
+                             "give --healthy, not --model (a saved diagnoser keeps its band)")
         model, baseline = _saved_diagnoser(args.model, recording.fs), args.model
     else:
         healthy = read_recording(args.healthy, **speed)
@@ -60,8 +69,14 @@ def diagnose_recording(args) -> int:
             raise ValueError(f"{args.healthy} is sampled at {healthy.fs:g} Hz and "
                              f"{args.recording} at {recording.fs:g} Hz: give recordings at "
                              "one rate")
+        band = args.band
+        if band == KURTOGRAM:
+            from ..features.kurtogram import resonance_band
+
+            band = resonance_band(recording.channel(channel), recording.fs)
+            print(f"band from the kurtogram of {args.recording}: {band[0]:g}-{band[1]:g} Hz")
         model = BearingDiagnoser(fs=recording.fs, bearing=BEARINGS[args.bearing],
-                                 band=args.band, false_alarm_rate=args.false_alarm_rate)
+                                 band=band, false_alarm_rate=args.false_alarm_rate)
         model.fit(healthy.windows(args.window, channel))
         baseline = args.healthy
         if args.save_model:
@@ -109,6 +124,12 @@ def _saved_diagnoser(path, fs: float):
     return model
 
 
-def _band(text: str) -> tuple[float, float]:
-    low, high = (float(part) for part in text.split(","))
+def _band(text: str):
+    if text.strip().lower() == KURTOGRAM:
+        return KURTOGRAM
+    try:
+        low, high = (float(part) for part in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"give LOW,HIGH in Hz or 'kurtogram', got "
+                                         f"{text!r}") from None
     return low, high

@@ -7,6 +7,8 @@
 - :class:`EnvelopeSpectrumFeatures`: squared-envelope-spectrum band levels.
 - :class:`OrderTrackingFeatures`: computed order tracking, per-joint bearing-order line levels
   of windows that carry the joint angles.
+- :func:`kurtogram`, :func:`kurtogram_band`, :func:`resonance_band`: spectral kurtosis on the
+  fast kurtogram's grid of bands, and the most impulsive band.
 - :class:`BandEnergyProfile`: sorted log band energies of time segments per channel.
 - :class:`SequenceScaler`: per-channel standardisation.
 - :class:`SelectChannels`: keeps some channels.
@@ -19,6 +21,7 @@ __getattr__, __dir__ = lazy_attributes(__name__, {
     "BandEnergyProfile": "energy_profile", "EnvelopeDemodulator": "envelope",
     "squared_envelope_spectrum": "envelope", "EnvelopeSpectrumFeatures": "envelope_spectrum",
     "OrderTrackingFeatures": "order_tracking", "CWTScalogram": "scalogram",
+    "kurtogram": "kurtogram", "kurtogram_band": "kurtogram", "resonance_band": "kurtogram",
     "SelectChannels": "sequence", "SequenceScaler": "sequence",
     "WaveletPacketEnergy": "wavelet_packet",
 })
@@ -32,5 +35,8 @@ __all__ = [
     "SelectChannels",
     "SequenceScaler",
     "WaveletPacketEnergy",
+    "kurtogram",
+    "kurtogram_band",
+    "resonance_band",
     "squared_envelope_spectrum",
 ]
