@@ -213,7 +213,7 @@ def mask_to_label(masks, labels=ALL_LABELS):
 
 def faults_to_mask(fault_types) -> np.ndarray:
     """Joint masks (faulty = code not 0) of per-joint fault vectors, shape (6,) or (n, 6)."""
-    return _check_fault_codes(_check_joint_array(fault_types, "fault_types")) != 0
+    return checked_codes(_check_joint_array(fault_types, "fault_types")) != 0
 
 
 def fault_code(names):
@@ -253,13 +253,13 @@ def fault_locations(code) -> tuple[str, ...]:
     >>> fault_locations("OFY"), fault_locations(4)
     (('outer race',), ('inner race', 'outer race'))
     """
-    code = fault_code(code) if isinstance(code, str) else int(_check_fault_codes(code))
+    code = fault_code(code) if isinstance(code, str) else int(checked_codes(code))
     return PLANT_FAULT_TYPES[code].locations
 
 
 def fault_label(codes):
     """Labels (``JF0``-``JF6``) of fault codes; str for one code, else ndarray of str."""
-    labels = np.asarray([fault.label for fault in PLANT_FAULT_TYPES])[_check_fault_codes(codes)]
+    labels = np.asarray([fault.label for fault in PLANT_FAULT_TYPES])[checked_codes(codes)]
     return str(labels) if labels.ndim == 0 else labels
 
 
@@ -304,7 +304,7 @@ def format_fault_spec(fault_types) -> str:
     >>> format_fault_spec([0, 3, 1, 0, 0, 0])
     '2=OFY,3=IF'
     """
-    codes = _check_fault_codes(fault_types)
+    codes = checked_codes(fault_types)
     if codes.shape != (N_JOINTS,):
         raise ValueError(f"fault_types must have shape ({N_JOINTS},), got {codes.shape}")
     items = [f"{joint + 1}={PLANT_FAULT_TYPES[code].short}" for joint, code in enumerate(codes)
@@ -323,7 +323,7 @@ def code_name(code) -> str:
     code = int(code)
     if code in VERDICT_NAMES:
         return VERDICT_NAMES[code]
-    return PLANT_FAULT_TYPES[int(_check_fault_codes(code))].short
+    return PLANT_FAULT_TYPES[int(checked_codes(code))].short
 
 
 def _canonical_label(name) -> str:
@@ -342,7 +342,8 @@ def _check_joint_array(values, what) -> np.ndarray:
     return array
 
 
-def _check_fault_codes(fault_types) -> np.ndarray:
+def checked_codes(fault_types) -> np.ndarray:
+    """Fault codes of any shape as ints 0-6, or a ValueError naming what is wrong."""
     codes = np.asarray(fault_types)
     if codes.dtype == bool or not (
         np.issubdtype(codes.dtype, np.integer)

@@ -95,3 +95,33 @@ def _passes(revs: np.ndarray, ratio: float, rng) -> np.ndarray:
     """1 at the samples where ``ratio`` × revolutions (from a random phase) crosses an integer."""
     count = np.floor(ratio * revs + rng.uniform())
     return np.diff(count, prepend=count[0]).clip(0, 1)
+
+
+SHAFT_HZ = (25.0, 9.0)   # the two shafts of shaft_windows [rev/s]
+
+
+def shaft_windows(faults, *, seed: int, heard: float = 1 / 3) -> np.ndarray:
+    """(n, 2 s, 4) windows of a machine with two shafts at ``SHAFT_HZ``, each with a 6205 and
+    its own accelerometer, in the layout acc[1], acc[2], q[1], q[2]; ``faults`` (n, 2) codes 0
+    (healthy), 1 (inner race, through the shaft-rate load zone) or 3 (outer race), each ringing
+    at its own sensor's mode (2.5 and 3.2 kHz) and heard at ``heard`` of it by the other."""
+    faults = np.atleast_2d(faults)
+    rng = np.random.default_rng(seed)
+    t = np.arange(N_STEPS) / FS
+    revs = t[:, None] * np.asarray(SHAFT_HZ)[None, :]
+    ring_t = np.arange(RING_STEPS) / FS
+    X = np.empty((len(faults), N_STEPS, 4))
+    for i, codes in enumerate(faults):
+        acc = rng.normal(scale=NOISE_STD, size=(N_STEPS, 2))
+        for unit, code in enumerate(codes):
+            if code == 0:
+                continue
+            if code == 1:
+                load_zone = 0.5 * (1 + np.cos(2 * np.pi * revs[:, unit]))
+                pulses = 2.0 * load_zone * _passes(revs[:, unit], BEARING_6205_2RS.bpfi_ratio, rng)
+            else:
+                pulses = _passes(revs[:, unit], BEARING_6205_2RS.bpfo_ratio, rng)
+            ring = np.convolve(pulses, _ring((2_500.0, 3_200.0)[unit], ring_t))[:N_STEPS]
+            acc += 3.0 * ring[:, None] * np.where(np.arange(2) == unit, 1.0, heard)
+        X[i] = np.hstack([acc, 2 * np.pi * revs])
+    return X

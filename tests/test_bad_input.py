@@ -311,7 +311,7 @@ CLI_CASES = [
     usage("diagnose model needed", ["diagnose", "--fault", "3=IF"],
           r"--model is required \(except with --recording\)"),
     usage("diagnose band", ["diagnose", "--recording", "{file}", "--band", "5000"],
-          r"argument --band: invalid"),
+          r"argument --band: give LOW,HIGH in Hz or .kurtogram., got .5000."),
     cli("diagnose recording", ["diagnose", "--recording", "{file}", "--healthy", "{file}",
                                "--rpm", "1800"], r"unknown recording format '\.txt'"),
     cli("monitor missing", ["monitor", "--model", "{tmp}/none.zip"], r"No such file or directory"),

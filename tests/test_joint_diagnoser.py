@@ -10,10 +10,11 @@ from sklearn.base import clone
 
 from gluondiag import labels, persist
 from gluondiag.channels import ACCELEROMETERS
+from gluondiag.features import OrderTrackingFeatures
 from gluondiag.pipeline import JointDiagnoser, JointVerdict
 from gluondiag.pipeline.joint_diagnoser import DEFAULT_CYCLE_CORRELATION, joint_scores
 from gluondiag.plant import Scenario, simulate
-from joint_helpers import FS, impact_windows
+from joint_helpers import FS, impact_windows, shaft_windows
 
 
 def random_faults(n, seed, p=0.3):
@@ -307,3 +308,24 @@ def test_on_the_plant_finds_the_faulty_joint_and_no_false_alarm(plant_runs):
     scores = joint_scores(model.predict(X_test), Y_test)
     assert scores["false_alarm_rate"] <= 0.05 and scores["detection_rate"] >= 0.85, scores
     assert scores["stage1"] >= 0.8, scores
+
+
+def test_any_machine_of_geared_shafts_not_only_the_arm():
+    # two shafts with a 6205 each (not six joints): the units come from the features' gear
+    # ratios, the neighbours from theirs
+    rng = np.random.default_rng(4)
+    Y = rng.choice([0, 0, 1, 3], size=(60, 2))
+    X = shaft_windows(Y, seed=5)
+    features = OrderTrackingFeatures(fs=FS, channels=("acc[1]", "acc[2]", "q[1]", "q[2]"),
+                                     gear_ratio=[1.0, 1.0], neighbours=[[2], [1]])
+    model = JointDiagnoser(fs=FS, features=features).fit(X[:40], Y[:40],
+                                                         groups=np.arange(40) // 2)
+    predicted = model.predict(X[40:])
+    assert predicted.shape == (20, 2) and model.n_units_ == 2
+    assert np.mean(predicted == Y[40:]) >= 0.95
+    assert not np.any(predicted[Y[40:] == 0])                      # no false alarm
+    assert model.predict_proba(X[40:]).shape == (20, 2, 7)
+    with pytest.raises(ValueError, match=r"shape \(n_windows, 2\), got \(40, 6\)"):
+        JointDiagnoser(fs=FS, features=features).fit(X[:40], np.zeros((40, 6), int))
+    with pytest.raises(ValueError, match=r"shape \(n_windows, 2\)"):
+        model.score(X[40:], np.zeros((20, 6), int))

@@ -24,7 +24,7 @@ from gluondiag.features.order_tracking import (
     pair_contrast,
     remove_lines,
 )
-from joint_helpers import FS, _passes, _ring, impact_windows
+from joint_helpers import FS, impact_windows, shaft_windows
 
 
 def test_bearing_orders_are_the_6205_ball_pass_orders():
@@ -247,25 +247,9 @@ def test_transform_flattens_joint_by_joint_and_names_every_feature(windows):
         "j6_floor_level"
 
 
-def _two_shafts(seed: int, faulty_unit: int | None) -> np.ndarray:
-    """(1, 2 s, 4) windows of a machine with two shafts at 25 and 9 rev/s, each with a 6205
-    and its own accelerometer (acc[1], acc[2], q[1], q[2]); an outer-race defect on
-    ``faulty_unit`` (0-based), whose impacts the other sensor hears at a third."""
-    rng = np.random.default_rng(seed)
-    t = np.arange(int(2 * FS)) / FS
-    revs = np.column_stack([25.0 * t, 9.0 * t])
-    acc = rng.normal(size=(t.size, 2))
-    if faulty_unit is not None:
-        pulses = _passes(revs[:, faulty_unit], BEARING_6205_2RS.bpfo_ratio, rng)
-        ring = np.convolve(pulses, _ring(2_500.0, np.arange(60) / FS))[:t.size]
-        acc += 3.0 * ring[:, None] * np.where(np.arange(2) == faulty_unit, 1.0, 1 / 3)
-    return np.hstack([acc, 2 * np.pi * revs])[None]
-
-
 def test_any_machine_by_its_units_gear_ratios_and_neighbours():
     # two shafts, not an arm: the units come from the gear ratios, the neighbours are given
-    X = np.concatenate([_two_shafts(seed, unit) for seed, unit in
-                        ((0, 1), (1, 0), (2, None))])
+    X = shaft_windows([[0, 3], [3, 0], [0, 0]], seed=0)
     channels = ("acc[1]", "acc[2]", "q[1]", "q[2]")
     features = OrderTrackingFeatures(fs=FS, channels=channels, gear_ratio=[1.0, 1.0],
                                      neighbours=[[2], [1]]).fit(X)

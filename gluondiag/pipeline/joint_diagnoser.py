@@ -114,9 +114,12 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         Inverse L2 regularisation of the detector's and the typer's logistic regressions.
     cv : int, default=5
         Folds (by run) of the out-of-fold scores that set the thresholds and calibrate.
-    features : transformer or None, default=None
+    features : OrderTrackingFeatures or None, default=None
         The order-tracking front end; None: ``OrderTrackingFeatures(fs, channels=channels,
-        n_jobs=n_jobs)``. Cloned in ``fit``.
+        n_jobs=n_jobs)``, the arm's six joints. Cloned in ``fit``. Another machine's units
+        (shafts with a bearing, an accelerometer and an angle each) come in as its
+        ``gear_ratio`` and ``neighbours``: ``Y`` is then (n_windows, n_units) and every
+        per-joint output has that many columns.
     random_state : int, default=0
         Seed of the threshold's Monte Carlo draws.
     n_jobs : int or None, default=None
@@ -128,6 +131,8 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
     ----------
     features_ : OrderTrackingFeatures
         The fitted front end.
+    n_units_, neighbours_ : int, tuple
+        Its units (the arm's 6 joints) and each unit's neighbours (0-based).
     detector_, typer_ : Pipeline or DummyClassifier
         Stage 1 (faulty or not) and stage 2 (code 1-6) on per-joint feature rows.
     sizer_ : Pipeline or None
@@ -216,6 +221,13 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
 
     # --- training -------------------------------------------------------------------------
 
+    def __setstate__(self, state):
+        # fitted before the units: its features' (the arm's six joints in a chain)
+        if "features_" in state:
+            state.setdefault("n_units_", state["features_"].n_units_)
+            state.setdefault("neighbours_", state["features_"].neighbours_)
+        super().__setstate__(state)
+
     def fit(self, X, Y, defect_width=None, groups=None, window_start=None, cycle_s=None):
         """Learn detection, fault type and (with ``defect_width``) defect width.
 
@@ -248,7 +260,11 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         """
         self._check_params()
         X = validate_windows(self, X, reset=True)
-        Y = check_fault_codes(Y, labels.N_PLANT_FAULT_TYPES)
+        front = OrderTrackingFeatures(self.fs, channels=self.channels, n_jobs=self.n_jobs) \
+            if self.features is None else self.features
+        units = (labels.N_JOINTS if front.gear_ratio is None
+                 else np.size(front.gear_ratio))   # the front end's units
+        Y = check_fault_codes(Y, labels.N_PLANT_FAULT_TYPES, units)
         self.reads_ball_ = bool(np.any(Y == labels.BALL_FAULT.code))
         check_consistent_length(X, Y)
         groups = np.arange(len(X)) if groups is None else np.asarray(groups)
@@ -265,25 +281,24 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
                 whole = cycle_s * self.fs <= X.shape[1]   # NaN: never
                 starts = np.where(whole, starts, np.nan)
         widths = None if defect_width is None else _check_widths(defect_width, Y)
-        front = OrderTrackingFeatures(self.fs, channels=self.channels, n_jobs=self.n_jobs) \
-            if self.features is None else self.features
         self.features_ = clone(front).fit(X, Y)
+        self.n_units_, self.neighbours_ = self.features_.n_units_, self.features_.neighbours_
         rows, joint, observable = self._rows(X, progress=bool(self.verbose))
         faulty = Y.ravel() != 0
-        slot_groups = np.repeat(groups, labels.N_JOINTS)
+        slot_groups = np.repeat(groups, self.n_units_)
         if not (faulty[observable].any() and (~faulty[observable]).any()):
             raise ValueError("fit needs healthy and faulty joints that turned at least "
                              f"min_revolutions={self.min_revolutions} in their windows")
-        slot_starts = None if starts is None else np.repeat(starts, labels.N_JOINTS)[observable]
+        slot_starts = None if starts is None else np.repeat(starts, self.n_units_)[observable]
         self._fit_detector(self._detection_design(rows, joint)[observable], faulty[observable],
                            slot_groups[observable], joint[observable], slot_starts,
                            self._reference_covariates(rows, joint)[observable])
         typed = observable & faulty
         codes = Y.ravel()[typed]
         self.band_templates_ = _band_templates(rows[typed][:, self._columns("shares")],
-                                               joint[typed], codes)
+                                               joint[typed], codes, self.n_units_)
         self.profile_templates_ = _band_templates(self._profiles(rows[typed]), joint[typed],
-                                                  codes)
+                                                  codes, self.n_units_)
         type_design = self._type_design(rows[typed], joint[typed])
         self.typer_ = (_logistic(self.C).fit(type_design, codes) if np.unique(codes).size > 1
                        else DummyClassifier(strategy="most_frequent").fit(type_design, codes))
@@ -292,15 +307,16 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         found = np.zeros(len(rows), dtype=bool)  # out of fold, from one window
         found[observable] = self.oof_scores_["z"] > self.thresholds_[0]
         self._fit_sizer(rows, joint, typed, codes, widths, slot_groups,
-                        _beside_faulty(Y != 0).ravel(), found[typed],
-                        None if starts is None else np.repeat(starts, labels.N_JOINTS)[typed])
-        self.stage1_classes_ = np.arange(1, labels.N_JOINTS + 1)
+                        _beside_faulty(Y != 0, self.neighbours_).ravel(), found[typed],
+                        None if starts is None else np.repeat(starts, self.n_units_)[typed])
+        self.stage1_classes_ = np.arange(1, self.n_units_ + 1)
         self.classes_ = np.arange(labels.N_PLANT_FAULT_TYPES)
         return self
 
     def _check_params(self) -> None:
         check_sampling_rate(self.fs)
-        layouts.require(self.channels, layouts.WITH_ANGLES, "the per-joint diagnoser")
+        if self.features is None:     # the arm's (a machine's own features check theirs)
+            layouts.require(self.channels, layouts.WITH_ANGLES, "the per-joint diagnoser")
         for name in ("false_alarm_rate", "width_coverage", "false_alarm_confidence"):
             value = getattr(self, name)
             if name == "false_alarm_confidence" and value is None:
@@ -331,7 +347,7 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
                                    cv=GroupKFold(n_folds), method="decision_function")
         self.detector_ = _logistic(self.C).fit(design, faulty)
         healthy = ~faulty
-        self.healthy_reference_ = HealthyReference(n_indicators=labels.N_JOINTS).fit(
+        self.healthy_reference_ = HealthyReference(n_indicators=self.n_units_).fit(
             scores[healthy], covariates[healthy])
         # the windows of one run overlap: the independent healthy scores are (run, joint) slots
         slots = np.unique(np.column_stack([np.unique(groups, return_inverse=True)[1],
@@ -421,7 +437,7 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         check_is_fitted(self)
         X = validate_windows(self, X, reset=False)
         rows, joint, observable = self._rows(X)
-        shape = (len(X), labels.N_JOINTS)
+        shape = (len(X), self.n_units_)
         score = self.detector_.decision_function(self._detection_design(rows, joint))
         type_log_proba = np.full((len(rows), N_TYPES), -np.inf)
         known = self.stage2_classes_ - 1
@@ -488,7 +504,8 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         # the mean of k windows' estimates: its error shrinks as a mean of errors that
         # correlate width_correlation_ (older artifacts: 1, the one-window interval)
         rho = getattr(self, "width_correlation_", 1.0)
-        halfwidth = (self.width_halfwidth_m_[_beside_faulty(detected[None])[0].astype(int)]
+        halfwidth = (self.width_halfwidth_m_[
+            _beside_faulty(detected[None], self.neighbours_)[0].astype(int)]
                      * np.sqrt(rho + (1.0 - rho) / np.maximum(counts, 1)))
         interval = np.column_stack([np.maximum(width - halfwidth, 0.0), width + halfwidth])
         return JointVerdict(codes=codes, p_faulty=p_faulty, proba=proba, width_m=width,
@@ -543,7 +560,7 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
 
     def score(self, X, Y, sample_weight=None):
         """Exact-match accuracy: the share of windows whose six joints are all right."""
-        Y = check_fault_codes(Y, labels.N_PLANT_FAULT_TYPES)
+        Y = check_fault_codes(Y, labels.N_PLANT_FAULT_TYPES, self.n_units_)
         check_consistent_length(X, Y, sample_weight)
         return float(np.average(np.all(self.predict(X) == Y, axis=1), weights=sample_weight))
 
@@ -562,7 +579,7 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
             ``"exact_match"`` over the observable slots only (a joint that did not turn
             cannot be judged by any method; the encoders tell which).
         """
-        Y = check_fault_codes(Y, labels.N_PLANT_FAULT_TYPES)
+        Y = check_fault_codes(Y, labels.N_PLANT_FAULT_TYPES, self.n_units_)
         predicted = self.predict(X)
         check_consistent_length(predicted, Y)
         return joint_scores(predicted, Y)
@@ -570,9 +587,9 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
     # --- design matrices ------------------------------------------------------------------
 
     def _rows(self, X, progress: bool = False):
-        """Per-slot feature rows (n * 6, F), joint index and observability of windows X."""
-        rows = self.features_.joint_features(X, progress).reshape(len(X) * labels.N_JOINTS, -1)
-        joint = np.tile(np.arange(labels.N_JOINTS), len(X))
+        """Per-slot feature rows (n * n_units_, F), joint index and observability of windows X."""
+        rows = self.features_.joint_features(X, progress).reshape(len(X) * self.n_units_, -1)
+        joint = np.tile(np.arange(self.n_units_), len(X))
         observable = rows[:, self._columns("revolutions")[0]] >= self.min_revolutions
         return rows, joint, observable
 
@@ -604,8 +621,9 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         profiles = np.sqrt(np.maximum(rows[:, self._columns("profiles")], 0.0))
         turned = np.log1p(rows[:, self._columns("revolutions")])
         return np.hstack([_compressed(band * louder_here), _compressed(full * louder_here),
-                          _compressed(band), _compressed(beside), _per_joint(profiles, joint),
-                          turned, _one_hot(joint)])
+                          _compressed(band), _compressed(beside),
+                          _per_joint(profiles, joint, self.n_units_), turned,
+                          _one_hot(joint, self.n_units_)])
 
     def _type_design(self, rows, joint):
         """Own order lines (outer race, inner race, ball), and how alike the races' band
@@ -618,7 +636,7 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
                                                self.band_templates_[joint], n_families),
                           _template_similarity(self._profiles(rows),
                                                self.profile_templates_[joint], n_families),
-                          _one_hot(joint)])
+                          _one_hot(joint, self.n_units_)])
 
     def _profiles(self, rows):
         """Each family's line-level profile over the band, less its mean (its shape)."""
@@ -636,8 +654,9 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
                                       np.log1p(rows[:, self._columns("revolutions")])])
         types = np.eye(N_TYPES)[np.asarray(codes) - 1]
         by_type = (levels[:, None, :] * types[:, :, None]).reshape(len(levels), -1)
-        return np.hstack([_per_joint(levels, joint), _per_joint(conditions, joint), by_type,
-                          neighbour_lines, _one_hot(joint), types])
+        n = self.n_units_
+        return np.hstack([_per_joint(levels, joint, n), _per_joint(conditions, joint, n),
+                          by_type, neighbour_lines, _one_hot(joint, n), types])
 
     def _reference_covariates(self, rows, joint):
         """What the healthy reference follows: the joint, its shaft's revolutions and speed in
@@ -649,19 +668,23 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         band, beside = (rows[:, self._columns(kind)]
                         for kind in ("band lines", "neighbour lines"))
         louder_beside = np.sqrt(np.maximum((beside - band).max(axis=1), 0.0))
-        return np.column_stack([_one_hot(joint),
+        return np.column_stack([_one_hot(joint, self.n_units_),
                                 np.log1p(rows[:, self._columns("revolutions")]),
                                 rows[:, self._columns("speed")], louder_beside,
                                 louder_beside ** 2])
 
     def _neighbour_lines(self, rows):
         """The strongest excess of each family's first line (``bpfo_z``, ``bpfi_z``,
-        ``2bsf_z``) of each slot's neighbouring joints (j - 1, j + 1) in their own channels and
-        angles, (n * 6, 3): how loud a neighbour's own defect is (0 where it did not turn)."""
+        ``2bsf_z``) of each slot's neighbouring joints (``neighbours_``: j - 1, j + 1 on the
+        arm) in their own channels and angles, (n * n_units_, 3): how loud a neighbour's own
+        defect is (0 where it did not turn, or where a unit has no neighbour)."""
         n_families = len(self._families())
-        own = rows[:, self._columns("family lines")].reshape(-1, labels.N_JOINTS, n_families)
-        padded = np.pad(own, ((0, 0), (1, 1), (0, 0)), constant_values=-np.inf)
-        return np.maximum(padded[:, :-2], padded[:, 2:]).reshape(-1, n_families)
+        own = rows[:, self._columns("family lines")].reshape(-1, self.n_units_, n_families)
+        loudest = np.zeros_like(own)
+        for unit, neighbours in enumerate(self.neighbours_):
+            if neighbours:
+                loudest[:, unit] = own[:, list(neighbours)].max(axis=1)
+        return loudest.reshape(-1, n_families)
 
 
 RACE_FAMILIES = ("bpfo", "bpfi")
@@ -690,10 +713,12 @@ def _logistic(C: float):
     return make_pipeline(StandardScaler(), LogisticRegression(C=C, max_iter=5000))
 
 
-def _beside_faulty(faulty) -> np.ndarray:
-    """Whether a neighbouring joint (j - 1 or j + 1) is faulty, from ``faulty`` (n, 6)."""
-    padded = np.pad(np.asarray(faulty, dtype=bool), ((0, 0), (1, 1)))
-    return padded[:, :-2] | padded[:, 2:]
+def _beside_faulty(faulty, neighbours) -> np.ndarray:
+    """Whether a neighbouring unit (``neighbours``, 0-based per unit) is faulty, from
+    ``faulty`` (n, n_units)."""
+    faulty = np.asarray(faulty, dtype=bool)
+    return np.column_stack([faulty[:, list(near)].any(axis=1) if near
+                            else np.zeros(len(faulty), dtype=bool) for near in neighbours])
 
 
 def _compressed(values) -> np.ndarray:
@@ -701,14 +726,14 @@ def _compressed(values) -> np.ndarray:
     return np.sign(values) * np.sqrt(np.abs(values))
 
 
-def _one_hot(joint) -> np.ndarray:
-    return np.eye(labels.N_JOINTS)[joint]
+def _one_hot(joint, n_units: int) -> np.ndarray:
+    return np.eye(n_units)[joint]
 
 
-def _band_templates(shares, joint, codes) -> np.ndarray:
-    """(6, 6, n_shares): the mean band profile of each fault type 1-6 at each joint."""
-    templates = np.zeros((labels.N_JOINTS, N_TYPES, shares.shape[1]))
-    for j in range(labels.N_JOINTS):
+def _band_templates(shares, joint, codes, n_units: int) -> np.ndarray:
+    """(n_units, 6, n_shares): the mean band profile of each fault type 1-6 at each joint."""
+    templates = np.zeros((n_units, N_TYPES, shares.shape[1]))
+    for j in range(n_units):
         for code in range(1, N_TYPES + 1):
             chosen = (joint == j) & (codes == code)
             if chosen.any():
@@ -730,10 +755,10 @@ def _template_similarity(shares, templates, n_families: int) -> np.ndarray:
     return np.hstack(columns)
 
 
-def _per_joint(values, joint) -> np.ndarray:
-    """``values`` (n, F) spread into one block of columns per joint (n, 6 * F): each joint
-    learns its own weights (its own housing modes)."""
-    return (values[:, None, :] * _one_hot(joint)[:, :, None]).reshape(len(values), -1)
+def _per_joint(values, joint, n_units: int) -> np.ndarray:
+    """``values`` (n, F) spread into one block of columns per joint (n, n_units * F): each
+    joint learns its own weights (its own housing modes)."""
+    return (values[:, None, :] * _one_hot(joint, n_units)[:, :, None]).reshape(len(values), -1)
 
 
 def _check_widths(defect_width, Y) -> np.ndarray:

@@ -19,16 +19,17 @@ class PerJointClassifierMixin(MultiOutputMixin, ClassifierMixin):
         return tags
 
 
-def check_fault_codes(Y, n_codes: int = labels.N_FAULT_TYPES) -> np.ndarray:
-    """``Y`` as an (n, 6) int array of fault codes below ``n_codes`` (default: the codes 0-5
-    of Table 6, which the paper's models learn), or a ValueError."""
+def check_fault_codes(Y, n_codes: int = labels.N_FAULT_TYPES,
+                      n_units: int = labels.N_JOINTS) -> np.ndarray:
+    """``Y`` as an (n, ``n_units``) int array of fault codes below ``n_codes`` (default: the
+    codes 0-5 of Table 6, which the paper's models learn, on the arm's 6 joints), or a
+    ValueError."""
     Y = np.asarray(Y)
-    if Y.ndim != 2 or Y.shape[1] != labels.N_JOINTS:
+    if Y.ndim != 2 or Y.shape[1] != n_units:
         raise ValueError(
-            f"Y must hold one fault code per joint, shape (n_windows, {labels.N_JOINTS}), "
-            f"got {Y.shape}"
+            f"Y must hold one fault code per joint, shape (n_windows, {n_units}), got {Y.shape}"
         )
-    labels.faults_to_mask(Y)  # raises for non-integer codes or codes outside 0-6
+    labels.checked_codes(Y)  # raises for non-integer codes or codes outside 0-6
     beyond = np.unique(Y[Y >= n_codes]).astype(int).tolist()
     if beyond:
         names = [labels.code_name(code) for code in beyond]
