@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gluondiag.pipeline.calibration import HealthyReference
+from gluondiag.pipeline.calibration import HealthyReference, PredictionBound
 from gluondiag.pipeline.evidence import combined_statistic, false_alarm_thresholds
 
 
@@ -99,3 +99,13 @@ def test_a_unit_with_few_healthy_scores_takes_the_pooled_reference():
     assert abs(z[0]) < 0.2 and abs(z[1]) < 0.2          # each seen unit its own location
     # the unseen one: the shared reference (between the units' 0 and 3), not its own 8 scores
     assert -2.0 < z[2] < -0.7
+
+
+def test_a_prediction_bound_needs_finite_healthy_statistics_and_widens_when_few():
+    rng = np.random.default_rng(3)
+    many, few = (PredictionBound().fit(rng.normal(size=(n, 2))) for n in (200, 6))
+    assert few.bound(0.01) > many.bound(0.01) > 2.33      # the Gaussian 1 % quantile
+    assert many.p_value([many.bound(0.01)])[0] == pytest.approx(0.01)
+    for bad in (np.ones((2, 3)), np.ones(5), np.r_[np.ones(4), np.nan][:, None]):
+        with pytest.raises(ValueError, match="healthy statistics must be finite"):
+            PredictionBound().fit(bad)

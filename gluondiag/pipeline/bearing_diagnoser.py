@@ -39,7 +39,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.special import stdtr, stdtrit
 from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 
@@ -49,6 +48,7 @@ from ..features.order_tracking import (LEVEL_FLOOR, angle_domain, band_power,
                                        order_spectrum, pair_contrast, remove_lines,
                                        PAIR_HALFWIDTH, PAIR_HARMONICS)
 from ..labels import FAULT_LOCATIONS, INNER_RACE, OUTER_RACE
+from .calibration import PredictionBound
 from ..validation import check_band, check_positive_int, check_sampling_rate, validate_windows
 
 LOCATIONS = FAULT_LOCATIONS
@@ -160,9 +160,9 @@ class BearingDiagnoser(BaseEstimator):
         the search of a shaft order or another bearing's line (slip lets either wander by
         ``LINE_TOLERANCE``; e.g. the 6203's BPFO, 3.053, beside the shaft's 3rd order). Such a
         location is never shown (the other source would raise it), and the verdict says so.
-    location_, scale_ : ndarray of shape (4,)
-        Mean and standard deviation of each statistic (``STATISTICS``) over the healthy
-        windows.
+    reference_ : PredictionBound
+        Mean and spread of each statistic (``STATISTICS``) over the healthy windows, and the
+        bound a new healthy window or record exceeds.
     threshold_ : float
         The standardised statistic above which a window or a record shows a defect
         (:meth:`threshold`).
@@ -228,8 +228,7 @@ class BearingDiagnoser(BaseEstimator):
                              f"shaft turned {self.min_revolutions:g} revolutions, got "
                              f"{int(observable.sum())}")
         healthy = np.stack([self._read(bands[k], bins[k]) for k in np.flatnonzero(observable)])
-        self.location_ = healthy.mean(axis=0)
-        self.scale_ = np.maximum(healthy.std(axis=0, ddof=1), 1e-12)
+        self.reference_ = PredictionBound().fit(healthy)
         self.n_healthy_ = int(observable.sum())
         self.threshold_ = self.threshold()
         return self
@@ -238,9 +237,7 @@ class BearingDiagnoser(BaseEstimator):
         """The standardised statistic that a healthy window or record exceeds with
         probability ``false_alarm_rate`` / 3: t(n - 1) × sqrt(1 + 1 / n)."""
         check_is_fitted(self, "n_healthy_")
-        n = self.n_healthy_
-        return float(stdtrit(n - 1, 1.0 - self.false_alarm_rate / len(LOCATIONS))
-                     * np.sqrt(1.0 + 1.0 / n))
+        return self.reference_.bound(self.false_alarm_rate / len(LOCATIONS))
 
     def standardised(self, X) -> tuple[np.ndarray, np.ndarray]:
         """Each window's standardised statistics (n, 4, in ``STATISTICS`` order; NaN where
@@ -250,7 +247,7 @@ class BearingDiagnoser(BaseEstimator):
         bands, bins = self._spectra(X)
         z = np.full((len(X), len(STATISTICS)), np.nan)
         for k in np.flatnonzero(bins > 0):
-            z[k] = self._standardise(self._read(bands[k], bins[k]))
+            z[k] = self.reference_.standardise(self._read(bands[k], bins[k]))
         return z, bins > 0
 
     def predict(self, X) -> np.ndarray:
@@ -264,7 +261,7 @@ class BearingDiagnoser(BaseEstimator):
         """One verdict for windows of one record: their order spectra averaged (weighted by
         the bins each holds) and read once."""
         orders, mean, bins, n_windows = self.record_spectrum(X)
-        z = (self._standardise(self._read(mean, bins)) if n_windows
+        z = (self.reference_.standardise(self._read(mean, bins)) if n_windows
              else np.full(len(STATISTICS), np.nan))
         return self._verdict(z, n_windows, orders, mean)
 
@@ -282,9 +279,6 @@ class BearingDiagnoser(BaseEstimator):
         return (centres, np.average(bands[seen], axis=0, weights=bins[seen]),
                 float(bins[seen].sum()), int(seen.sum()))
 
-    def _standardise(self, values) -> np.ndarray:
-        return (values - self.location_) / self.scale_
-
     def _verdict(self, z, n_windows: int, *spectrum) -> BearingVerdict:
         """The verdict of standardised statistics ``z`` (``STATISTICS`` order: the three
         locations', then the 2 x BSF line's) read on ``n_windows`` windows."""
@@ -297,11 +291,10 @@ class BearingDiagnoser(BaseEstimator):
         shown = sorted((k for k in range(len(LOCATIONS))
                         if z[k] > threshold and LOCATIONS[k] not in self.unreadable_),
                        key=lambda k: -z[k])
-        scale = np.sqrt(1.0 + 1.0 / self.n_healthy_)
         return BearingVerdict(
             tuple(LOCATIONS[k] for k in shown),
             {name: float(v) for name, v in zip(names, z)},
-            {name: float(stdtr(self.n_healthy_ - 1, -v / scale)) for name, v in zip(names, z)},
+            {name: float(p) for name, p in zip(names, self.reference_.p_value(z))},
             threshold, n_windows, dict(self.unreadable_), *spectrum)
 
     def _check_params(self) -> None:

@@ -1,9 +1,11 @@
 """The healthy reference of a detector: where healthy scores lie, and how widely, given the
-conditions of the window."""
+conditions of the window (:class:`HealthyReference`, learned out of fold), or from a few
+healthy samples alone (:class:`PredictionBound`, physics only)."""
 
 from __future__ import annotations
 
 import numpy as np
+from scipy.special import stdtr, stdtrit
 
 RIDGE_SAMPLES = 30.0
 """Ridge penalty on the standardised covariates, in scores' worth: it keeps collinear columns
@@ -87,6 +89,62 @@ class HealthyReference:
         design = np.column_stack([np.ones(len(covariates)), covariates])
         design[:, 1:1 + self.n_indicators] *= self.units_seen_
         return design
+
+
+class PredictionBound:
+    """Mean and spread of statistics over n healthy samples, and the bound a new healthy
+    sample exceeds with a given probability.
+
+    The mean and the spread are estimated from the n samples, so a new healthy sample's
+    standardised statistic is Student's t with n - 1 degrees of freedom times
+    sqrt(1 + 1 / n) (the prediction interval of a Gaussian sample), not a standard normal:
+    from 20 samples the bound at 0.33 % is 3.12, not 2.71. The rate holds over the draws of
+    the healthy samples (one fit may sit a little high or low) if the healthy statistics are
+    about Gaussian.
+
+    Attributes
+    ----------
+    location_, scale_ : ndarray of shape (n_statistics,)
+        Mean and standard deviation (n - 1) of each statistic over the healthy samples.
+    n_ : int
+        Healthy samples.
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(0)
+    >>> bound = PredictionBound().fit(rng.normal(size=(20, 2)))
+    >>> round(bound.bound(0.01 / 3), 2)
+    3.12
+    >>> fits = [PredictionBound().fit(rng.normal(size=(20, 1))) for _ in range(4000)]
+    >>> exceed = [fit.standardise(rng.normal(size=1))[0] > fit.bound(0.01) for fit in fits]
+    >>> round(float(np.mean(exceed)), 2)      # 1 % asked, over the draws of the 20 samples
+    0.01
+    """
+
+    def fit(self, healthy) -> "PredictionBound":
+        healthy = np.asarray(healthy, dtype=float)
+        if healthy.ndim != 2 or len(healthy) < 3 or not np.all(np.isfinite(healthy)):
+            raise ValueError(f"healthy statistics must be finite, (n >= 3, n_statistics), got "
+                             f"shape {healthy.shape}")
+        self.location_ = healthy.mean(axis=0)
+        self.scale_ = np.maximum(healthy.std(axis=0, ddof=1), MIN_SCALE)
+        self.n_ = len(healthy)
+        return self
+
+    def standardise(self, values) -> np.ndarray:
+        """Statistics less the healthy mean, over the healthy spread."""
+        return (np.asarray(values, dtype=float) - self.location_) / self.scale_
+
+    def bound(self, rate: float) -> float:
+        """The standardised statistic a new healthy sample exceeds with probability ``rate``."""
+        return float(stdtrit(self.n_ - 1, 1.0 - rate) * self._widening())
+
+    def p_value(self, z) -> np.ndarray:
+        """One-sided p-values of standardised statistics against new healthy samples."""
+        return stdtr(self.n_ - 1, -np.asarray(z, dtype=float) / self._widening())
+
+    def _widening(self) -> float:
+        return float(np.sqrt(1.0 + 1.0 / self.n_))
 
 
 def _least_squares(design, target) -> np.ndarray:
