@@ -150,6 +150,9 @@ def test_evidence_of_consecutive_windows_finds_what_one_window_misses(model):
     assert verdict.p_faulty[2] > np.median(1.0 - model.predict_proba(X)[:, 2, 0])
     assert verdict.threshold[2] == pytest.approx(model.thresholds_[7])
     assert verdict.as_dict()["names"][2] == labels.code_name(verdict.codes[2])
+    # in bearing terms: the outer race, whichever housing direction it is typed as
+    assert verdict.codes[2] in (2, 3) and verdict.locations[2] == ("outer race",)
+    assert verdict.as_dict()["locations"][:3] == [[], [], ["outer race"]]
     last = model.verdict(evidence.last(1))
     assert last.n_windows.tolist() == [1] * 6
 

@@ -318,12 +318,20 @@ class JointVerdict:
         """Short names of ``codes`` (``Norm``, ``IF``, ``OFZ`` … or ``n/o``)."""
         return [labels.code_name(code) for code in self.codes]
 
+    @property
+    def locations(self) -> list[tuple[str, ...]]:
+        """Each joint's bearing defect locations (``labels.FAULT_LOCATIONS``: outer race,
+        inner race, ball), whatever housing direction its code names; empty where healthy or
+        not observable."""
+        return [labels.fault_locations(int(code)) if code >= 0 else () for code in self.codes]
+
     def as_dict(self) -> dict:
         """JSON-ready per-joint lists (NaN as None)."""
         def clean(values):
             return [finite_or_none(v) for v in np.asarray(values, dtype=float).tolist()]
 
         return {"codes": self.codes.tolist(), "names": self.names,
+                "locations": [list(found) for found in self.locations],
                 "p_faulty": clean(self.p_faulty.astype(float)),
                 "proba": [clean(row) for row in self.proba.astype(float)],
                 "width_mm": clean((1e3 * self.width_m).astype(float)),
