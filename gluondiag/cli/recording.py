@@ -71,7 +71,7 @@ def diagnose_recording(args) -> int:
                              "one rate")
         band = args.band
         if band == KURTOGRAM:
-            from ..features.kurtogram import resonance_band
+            from ..features.spectral_kurtosis import resonance_band
 
             band = resonance_band(recording.channel(channel), recording.fs)
             print(f"band from the kurtogram of {args.recording}: {band[0]:g}-{band[1]:g} Hz")

@@ -21,7 +21,8 @@ __getattr__, __dir__ = lazy_attributes(__name__, {
     "BandEnergyProfile": "energy_profile", "EnvelopeDemodulator": "envelope",
     "squared_envelope_spectrum": "envelope", "EnvelopeSpectrumFeatures": "envelope_spectrum",
     "OrderTrackingFeatures": "order_tracking", "CWTScalogram": "scalogram",
-    "kurtogram": "kurtogram", "kurtogram_band": "kurtogram", "resonance_band": "kurtogram",
+    "kurtogram": "spectral_kurtosis", "kurtogram_band": "spectral_kurtosis",
+    "resonance_band": "spectral_kurtosis",
     "SelectChannels": "sequence", "SequenceScaler": "sequence",
     "WaveletPacketEnergy": "wavelet_packet",
 })

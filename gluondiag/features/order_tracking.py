@@ -634,7 +634,7 @@ class OrderTrackingFeatures(WindowTransformer):
         Units read (``len(gear_ratio)``).
     neighbours_ : tuple of tuples of int
         Each unit's neighbours (0-based).
-    gate_boundary_ : ndarray of shape (n_units_, n_units_) or None
+    gate_boundary_ : ndarray of shape (n_units, n_units) or None
         ``[j, k]``: below this ratio of joint j's channel power to neighbour k's, an impact frame
         is k's; None where the gate is off or ``fit`` had no single-fault windows of every joint
         with impacts to measure it.

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from gluondiag.features import kurtogram, kurtogram_band, resonance_band
-from gluondiag.features.kurtogram import band_grid
+from gluondiag.features.spectral_kurtosis import band_grid
 
 FS = 12_000.0
 
