@@ -18,6 +18,9 @@ largest mean probability over the record's windows.
   defects, at all four loads, were never seen;
 - ``held-out load``: leave one load out (0-3 hp): the test records' defects were seen at the
   other loads (one physical defect per fault and size), so the split still shares them;
+- beside each held-out score, the same over the records whose spectra show their label's
+  location (the physics-only verdict of ``bench_cwru.py``, fitted on the whole normal record,
+  names it): Smith and Randall's (2015) reading of this set record by record;
 - ``random windows``: windows of 1 s every 0.5 s of every record, split at random 50/50, the
   usual protocol of published classifiers on this set (the logistic regression alone, four
   classes, on the statistics standardised on the whole normal record); the sample memoriser
@@ -35,7 +38,7 @@ from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
 
 from cwru_options import cwru_parser, finish
-from gluondiag.experiments.real_report import rig_bearings
+from gluondiag.experiments.real_report import diagnose_records, rig_bearings
 from gluondiag.leakage import SampleMemoriser
 from gluondiag.pipeline import BearingDiagnoser
 from gluondiag.recordings import CWRU_RECORDS, read_recording
@@ -111,14 +114,19 @@ def random_windows(records: dict, fs: float, seed: int = 0) -> dict:
                 memoriser.predict(windows[test, :, :1].astype(np.float32)) == truth[test]))}
 
 
-def report(name: str, folds: dict) -> None:
+def report(name: str, folds: dict, showing_another: set) -> None:
+    """The protocol's record and window scores, the records missed, and the records right
+    among those whose spectra show their label's location (``showing_another`` left out)."""
     rows = [row for fold in folds.values() for row in fold["records"]]
+    right = [r["truth"] == r["verdict"] for r in rows]
     missed = [f"{r['record']} ({r['truth']} -> {r['verdict']})" for r in rows
               if r["truth"] != r["verdict"]]
     windows = np.mean([fold["window_accuracy"] for fold in folds.values()])
-    print(f"{name}: records {sum(r['truth'] == r['verdict'] for r in rows)} of {len(rows)} "
-          f"right ({np.mean([r['truth'] == r['verdict'] for r in rows]):.3f}), windows "
-          f"{windows:.3f} (mean over folds); missed: {', '.join(missed) or 'none'}")
+    shown = [ok for r, ok in zip(rows, right) if r["record"] not in showing_another]
+    print(f"{name}: records {sum(right)} of {len(rows)} right ({np.mean(right):.3f}), windows "
+          f"{windows:.3f} (mean over folds); missed: {', '.join(missed) or 'none'}; on the "
+          f"records whose spectra show their label's location: {sum(shown)} of {len(shown)} "
+          f"({np.mean(shown):.3f})")
 
 
 def main() -> None:
@@ -128,6 +136,12 @@ def main() -> None:
     records = load(args.cwru)
     fs = read_recording(args.cwru / f"{NORMAL_RECORD}.mat").fs
     faults = {n: label for n, (label, _, _) in records.items() if n != NORMAL_RECORD}
+    # the records whose physics-only verdict (fitted on the whole normal record) names another
+    # location than their label's: what a physics reading cannot call right
+    physics = diagnose_records(args.cwru)["records"]
+    showing_another = {str(row["file"]) for row in physics if not row["diagnosable"]}
+    print("records whose spectra show another location than their label's: "
+          + ", ".join(sorted(showing_another)))
     results = {}
     for protocol, key in (("held-out size", "diameter_m"), ("held-out load", "load_hp")):
         folds = {}
@@ -135,7 +149,7 @@ def main() -> None:
             test = [n for n, label in faults.items() if label[key] == value]
             folds[str(value)] = held_out(records, test, fs)
         results[protocol] = folds
-        report(protocol, folds)
+        report(protocol, folds, showing_another)
     results["random windows"] = random_windows(records, fs)
     split = results["random windows"]
     print(f"random windows ({split['windows']} windows of 1 s every 0.5 s, half in test): "
