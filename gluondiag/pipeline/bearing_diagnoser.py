@@ -321,18 +321,10 @@ class BearingDiagnoser(BaseEstimator):
                       PAIR_HARMONICS * self.orders_["2bsf"] + PAIR_HALFWIDTH)
         self.highest_order_ = highest
         self.own_lines_ = [k * self.orders_[name] for name in ("bpfo", "bpfi") for k in (1, 2, 3)]
-        shaft = ({f"the shaft's order {k}": float(k) for k in range(1, int(highest) + 2)}
-                 if self.shaft_orders else {})
-        others = {f"the {other.name or 'other bearing'}'s {name.upper()} x {k}": k * bearing_orders(other)[name]
-                  for other in self.other_bearings for name in ("bpfo", "bpfi", "2bsf")
-                  for k in (1, 2, 3)}
-        others.update({f"the {other.name or 'other bearing'}'s BPFI {sign} {s}x":
-                       bearing_orders(other)["bpfi"] + s * (1 if sign == "+" else -1)
-                       for other in self.other_bearings for sign in "+-" for s in (1, 2)})
-        self.removed_orders_ = [*shaft.values(), *others.values()]
+        sources = _other_sources(highest, self.shaft_orders, self.other_bearings)
+        self.removed_orders_ = list(sources.values())
         self.unreadable_ = _confounded({OUTER_RACE: self.orders_["bpfo"],
-                                        INNER_RACE: self.orders_["bpfi"]},
-                                       {**shaft, **others})
+                                        INNER_RACE: self.orders_["bpfi"]}, sources)
         if self.samples_per_rev / 2 <= highest:
             raise ValueError(f"samples_per_rev={self.samples_per_rev} resolves orders up to "
                              f"{self.samples_per_rev / 2:g}; this bearing's lines reach "
@@ -373,6 +365,22 @@ class BearingDiagnoser(BaseEstimator):
         pairs = log_excess(pair_contrast(centres, bands, self.orders_["2bsf"])[0],
                            2 * PAIR_HALFWIDTH / BAND_WIDTH_ORDERS * bins)
         return np.array([excess[0], excess[1], pairs, excess[2]])
+
+
+def _other_sources(highest: float, shaft_orders: bool, other_bearings) -> dict:
+    """Name -> order of the other sources a bearing's sensor hears: the shaft's orders up to
+    past ``highest`` (with ``shaft_orders``); each other bearing's BPFO, BPFI and 2 x BSF with
+    their second and third multiples, and its inner race's shaft sidebands (+- 1x, +- 2x)."""
+    sources = ({f"the shaft's order {k}": float(k) for k in range(1, int(highest) + 2)}
+               if shaft_orders else {})
+    for other in other_bearings:
+        name, orders = other.name or "another bearing", bearing_orders(other)
+        for line in ("bpfo", "bpfi", "2bsf"):
+            for k in (1, 2, 3):
+                sources[f"the {name}'s {line.upper()} x {k}"] = k * orders[line]
+        for shift in (-2, -1, 1, 2):
+            sources[f"the {name}'s BPFI {shift:+d}x"] = orders["bpfi"] + shift
+    return sources
 
 
 def _confounded(lines: dict, sources: dict) -> dict:
