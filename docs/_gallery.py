@@ -4,7 +4,7 @@ under ``docs/_build/gallery_out`` (the examples' own defaults are the README's s
 from pathlib import Path
 
 TINY = {"quickstart.py": ["--scale", "tiny"], "envelope_spectrum.py": ["--seconds", "0.6"],
-        "plot_motions.py": ["--fs", "50"]}
+        "plot_motions.py": ["--fs", "50"], "real_bearing.py": []}
 
 
 def tiny_arguments(gallery_conf, script_vars) -> list[str]:

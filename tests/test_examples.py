@@ -2,6 +2,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
@@ -24,3 +26,18 @@ def test_quickstart_example_fits_saves_loads_and_predicts(tmp_path):
     assert "predicted fault codes per joint" in result.stdout and "exact_match" in result.stdout
     assert "defect widths [mm]" in result.stdout and "false_alarm_rate" in result.stdout
     assert (tmp_path / "model.zip").is_file()
+
+
+CWRU = Path(__file__).resolve().parents[2] / "shared" / "cwru"
+
+
+@pytest.mark.skipif(not CWRU.is_dir(), reason="the CWRU records are not in ../shared/cwru")
+def test_real_bearing_example_names_each_records_location_and_draws_them(tmp_path):
+    result = subprocess.run([sys.executable, str(EXAMPLES / "real_bearing.py"), "--cwru",
+                             str(CWRU), "--out", str(tmp_path)], check=True,
+                            capture_output=True, text=True)
+    for number, location in ((105, "inner race"), (130, "outer race"), (188, "ball")):
+        assert f"{number}.mat" in result.stdout and f"): {location};" in result.stdout
+        assert (tmp_path / f"cwru_{number}.png").stat().st_size > 20_000
+    assert "fan end (6203-2RS, healthy) of 105.mat: normal" in result.stdout
+    assert "outer race unreadable" in result.stdout
