@@ -3,8 +3,9 @@ under ``docs/_build/gallery_out`` (the examples' own defaults are the README's s
 
 from pathlib import Path
 
+CWRU = Path(__file__).resolve().parents[2] / "shared" / "cwru"
 TINY = {"quickstart.py": ["--scale", "tiny"], "envelope_spectrum.py": ["--seconds", "0.6"],
-        "plot_motions.py": ["--fs", "50"], "real_bearing.py": []}
+        "plot_motions.py": ["--fs", "50"], "real_bearing.py": ["--cwru", str(CWRU)]}
 
 
 def tiny_arguments(gallery_conf, script_vars) -> list[str]:

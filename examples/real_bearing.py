@@ -21,7 +21,7 @@ from gluondiag.features import resonance_band
 from gluondiag.pipeline import BearingDiagnoser
 from gluondiag.recordings import read_recording
 
-DEFAULT_CWRU = Path(__file__).resolve().parents[2] / "shared" / "cwru"
+DEFAULT_CWRU = Path("../shared/cwru")   # from the repository's root
 RECORDS = {105: "inner race, 0.18 mm, 0 hp", 130: "outer race, 0.18 mm, 0 hp",
            188: "ball, 0.36 mm, 3 hp"}
 
