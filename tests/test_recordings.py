@@ -82,6 +82,21 @@ def test_bad_mat_files_are_refused_with_the_reason(tmp_path, variables, message)
         read_cwru(path)
 
 
+def test_a_file_carrying_a_neighbour_records_variables_is_read_by_its_own_number(tmp_path):
+    # some files of the set hold the previous record's variables too (98 and 99 in 99.mat)
+    path = tmp_path / "99.mat"
+    savemat(path, {"X098_DE_time": np.zeros((100, 1)), "X099_DE_time": np.ones((100, 1)),
+                   "X098RPM": np.array([[1772]]), "X099RPM": np.array([[1750]])})
+    recording = read_cwru(path, fs=12_000.0)
+    assert recording.channels == ("DE",) and np.all(recording.channel("DE") == 1.0)
+    assert recording.speed_hz == pytest.approx(1750 / 60)
+    other = tmp_path / "77.mat"
+    savemat(other, {"X098_DE_time": np.zeros((100, 1)), "X099_DE_time": np.ones((100, 1)),
+                    "X099RPM": np.array([[1750]])})
+    with pytest.raises(RecordingError, match="several _DE_time variables .* none named by"):
+        read_cwru(other, fs=12_000.0)
+
+
 def test_a_corrupt_mat_file_is_refused(tmp_path):
     path = tmp_path / "105.mat"
     path.write_bytes(b"MATLAB 5.0 MAT-file, not really" + bytes(200))

@@ -73,11 +73,10 @@ def read_cwru(path, *, fs: float | None = None) -> Recording:
         fs = CWRU_FS
     signals, names = [], []
     for name, suffix in CWRU_CHANNELS.items():
-        found = [key for key in variables if key.endswith(suffix)]
-        if len(found) > 1:
-            raise RecordingError(f"{path}: several {suffix} variables ({', '.join(found)})")
+        found = _own_variables(path, [key for key in variables if key.endswith(suffix)],
+                               number, suffix)
         if found:
-            signals.append(np.asarray(variables[found[0]], dtype=float).ravel())
+            signals.append(np.asarray(variables[found], dtype=float).ravel())
             names.append(name)
     if not signals:
         raise RecordingError(f"{path}: no vibration channel (no variable ending in "
@@ -85,10 +84,26 @@ def read_cwru(path, *, fs: float | None = None) -> Recording:
     if len({s.size for s in signals}) > 1:
         raise RecordingError(f"{path}: channels of different lengths "
                              f"({', '.join(f'{n} {s.size}' for n, s in zip(names, signals))})")
-    rpm = [key for key in variables if re.fullmatch(r"X?\d*RPM", key)]
-    if not rpm:
+    rpm = _own_variables(path, [key for key in variables if re.fullmatch(r"X?\d*RPM", key)],
+                         number, "RPM")
+    if rpm is None:
         raise RecordingError(f"{path}: no shaft speed (no RPM variable); read it with "
                              "read_recording(..., rpm=) instead")
-    speed = float(np.asarray(variables[rpm[0]], dtype=float).ravel()[0])
+    speed = float(np.asarray(variables[rpm], dtype=float).ravel()[0])
     return Recording(np.column_stack(signals), tuple(names), fs,
                      angle_from_rpm(speed, signals[0].size, fs), label, str(path))
+
+
+def _own_variables(path: Path, keys: list, number, what: str):
+    """The one of ``keys`` that holds this file's ``what`` (None if none): alone, or the one
+    named by the file's number (some files of the set carry a neighbour record's variables
+    too, e.g. ``X098_DE_time`` beside ``X099_DE_time``)."""
+    if len(keys) <= 1:
+        return keys[0] if keys else None
+    own = [key for key in keys
+           if number is not None and (found := re.match(r"X(\d+)", key))
+           and int(found.group(1)) == number]
+    if len(own) != 1:
+        raise RecordingError(f"{path}: several {what} variables ({', '.join(sorted(keys))}), "
+                             "none named by the file's number")
+    return own[0]
