@@ -245,6 +245,40 @@ def test_the_command_line_reads_the_band_the_kurtogram_finds(tmp_path, capsys):
     assert "give LOW,HIGH in Hz or 'kurtogram'" in capsys.readouterr().err
 
 
+def _slow_recording(path, kind: str, seconds: float, speed_hz: float, seed: int) -> Path:
+    """A continuous NPZ recording ("vibration") of a shaft at ``speed_hz``: noise, and for
+    "outer" a 3.5 kHz ring at each outer-race ball pass."""
+    rng = np.random.default_rng(seed)
+    n = int(seconds * FS)
+    revolutions = speed_hz * np.arange(n) / FS
+    count = np.floor(BEARING_6205_2RS.bpfo_ratio * revolutions)
+    pulses = np.diff(count, prepend=count[0]) if kind == "outer" else np.zeros(n)
+    ring_t = np.arange(48) / FS
+    ring = np.exp(-ring_t / 8e-4) * np.sin(2 * np.pi * 3_500.0 * ring_t)
+    np.savez(path, vibration=rng.normal(size=n) + 3.0 * np.convolve(pulses, ring)[:n])
+    return path
+
+
+def test_a_slow_shaft_is_read_in_windows_long_enough_to_turn_it(tmp_path, capsys):
+    # 300 rpm: a 1 s window turns the shaft 5 times, too few to read; the command cuts
+    # windows of 20 revolutions (4 s) instead
+    healthy = _slow_recording(tmp_path / "healthy.npz", "healthy", 40.0, 5.0, seed=30)
+    faulty = _slow_recording(tmp_path / "faulty.npz", "outer", 18.0, 5.0, seed=31)
+    options = ["--rpm", "300", "--fs", str(FS)]
+    assert cli.main(["diagnose", "--recording", str(faulty), "--healthy", str(healthy),
+                     "--save-model", str(tmp_path / "slow.zip"), *options]) == 0
+    out = capsys.readouterr().out
+    assert "windows of 4 s: 20 revolutions of the shaft at 300 rpm" in out
+    assert "verdict: outer race from 4 windows of 4 s" in out
+    with pytest.raises(SystemExit):
+        cli.main(["diagnose", "--recording", str(faulty), "--model", str(tmp_path / "slow.zip"),
+                  "--window", "1", *options])
+    assert "reads windows of 4 s: leave --window out" in capsys.readouterr().err
+    assert cli.main(["diagnose", "--recording", str(faulty), "--healthy", str(healthy),
+                     "--window", "1", *options]) == 1
+    assert "whose shaft turned 10 revolutions" in capsys.readouterr().err
+
+
 def test_recordings_at_different_rates_are_refused(tmp_path, capsys):
     healthy = _recording_csv(tmp_path / "healthy.csv", _windows("healthy", 6, seed=22))
     other = _recording_csv(tmp_path / "other.csv", _windows("healthy", 6, seed=23), fs=2 * FS)

@@ -8,6 +8,7 @@ from ..bearing import BEARINGS
 from .common import EXIT_OK, write_json
 
 DEFAULT_WINDOW_S = 1.0
+WINDOW_REVOLUTIONS = 20.0  # a window turns the shaft at least this much (twice min_revolutions)
 DEFAULT_BAND_HZ = (2000.0, 5000.0)
 KURTOGRAM = "kurtogram"
 
@@ -37,8 +38,10 @@ def add_recording_options(parser, run_group) -> None:
                         help="with --recording: resonance band [Hz] (default 2000,5000), or "
                         "'kurtogram': the recording's most impulsive band "
                         "(gluondiag.features.resonance_band)")
-    parser.add_argument("--window", type=float, default=DEFAULT_WINDOW_S, metavar="S",
-                        help="with --recording: window length [s] (default 1)")
+    parser.add_argument("--window", type=float, metavar="S",
+                        help="with --recording: window length [s] (default 1, or as long as "
+                        f"{WINDOW_REVOLUTIONS:g} revolutions of the healthy recording's shaft "
+                        "where it turns slower)"),
     parser.add_argument("--false-alarm-rate", type=float, default=0.01,
                         help="with --recording: share of healthy windows called faulty "
                         "(default 0.01)")
@@ -63,6 +66,10 @@ def diagnose_recording(args) -> int:
             args.usage_error("--band kurtogram fits the diagnoser in the recording's band: "
                              "give --healthy, not --model (a saved diagnoser keeps its band)")
         model, baseline = _saved_diagnoser(args.model, recording.fs), args.model
+        if args.window is not None and not np.isclose(args.window * model.fs,
+                                                      model.n_features_in_):
+            args.usage_error(f"{args.model} reads windows of "
+                             f"{model.n_features_in_ / model.fs:g} s: leave --window out")
     else:
         healthy = read_recording(args.healthy, **speed)
         if not np.isclose(healthy.fs, recording.fs, rtol=1e-6):
@@ -77,7 +84,11 @@ def diagnose_recording(args) -> int:
             print(f"band from the kurtogram of {args.recording}: {band[0]:g}-{band[1]:g} Hz")
         model = BearingDiagnoser(fs=recording.fs, bearing=BEARINGS[args.bearing],
                                  band=band, false_alarm_rate=args.false_alarm_rate)
-        model.fit(healthy.windows(args.window, channel))
+        window_s = args.window or max(DEFAULT_WINDOW_S, WINDOW_REVOLUTIONS / healthy.speed_hz)
+        if args.window is None and window_s > DEFAULT_WINDOW_S:
+            print(f"windows of {window_s:.3g} s: {WINDOW_REVOLUTIONS:g} revolutions of the "
+                  f"shaft at {60 * healthy.speed_hz:.0f} rpm")
+        model.fit(healthy.windows(window_s, channel))
         baseline = args.healthy
         if args.save_model:
             from .. import persist

@@ -226,7 +226,7 @@ class BearingDiagnoser(BaseEstimator):
         if observable.sum() < MIN_HEALTHY_WINDOWS:
             raise ValueError(f"fit needs at least {MIN_HEALTHY_WINDOWS} healthy windows whose "
                              f"shaft turned {self.min_revolutions:g} revolutions, got "
-                             f"{int(observable.sum())}")
+                             f"{int(observable.sum())}: cut longer windows of a slow shaft")
         healthy = np.stack([self._read(bands[k], bins[k]) for k in np.flatnonzero(observable)])
         self.reference_ = PredictionBound().fit(healthy)
         self.n_healthy_ = int(observable.sum())
