@@ -277,6 +277,9 @@ def test_a_slow_shaft_is_read_in_windows_long_enough_to_turn_it(tmp_path, capsys
     assert cli.main(["diagnose", "--recording", str(faulty), "--healthy", str(healthy),
                      "--window", "1", *options]) == 1
     assert "whose shaft turned 10 revolutions" in capsys.readouterr().err
+    assert cli.main(["diagnose", "--recording", str(faulty), "--healthy", str(healthy),
+                     "--rpm", "300", "--fs", "8000"]) == 1      # the default band: too high
+    assert "give --band LOW,HIGH below it, or --band kurtogram" in capsys.readouterr().err
 
 
 def test_recordings_at_different_rates_are_refused(tmp_path, capsys):

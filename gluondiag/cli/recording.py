@@ -77,6 +77,10 @@ def diagnose_recording(args) -> int:
                              f"{args.recording} at {recording.fs:g} Hz: give recordings at "
                              "one rate")
         band = args.band
+        if band == DEFAULT_BAND_HZ and band[1] >= recording.fs / 2:
+            raise ValueError(f"the default band {band[0]:g}-{band[1]:g} Hz does not fit below "
+                             f"the Nyquist frequency of {args.recording} ({recording.fs / 2:g} "
+                             "Hz): give --band LOW,HIGH below it, or --band kurtogram")
         if band == KURTOGRAM:
             from ..features.spectral_kurtosis import resonance_band
 
