@@ -48,10 +48,10 @@ def add_recording_options(parser, run_group) -> None:
 
 
 def diagnose_recording(args) -> int:
-    """Fit a ``BearingDiagnoser`` on the healthy recording and judge the other one."""
+    """Fit a ``BearingDiagnoser`` on the healthy recording (or load a saved one) and judge
+    the other one."""
     import numpy as np
 
-    from ..pipeline import BearingDiagnoser
     from ..recordings import read_recording
 
     if (args.healthy is None) == (args.model is None):
@@ -71,35 +71,7 @@ def diagnose_recording(args) -> int:
             args.usage_error(f"{args.model} reads windows of "
                              f"{model.n_features_in_ / model.fs:g} s: leave --window out")
     else:
-        healthy = read_recording(args.healthy, **speed)
-        if not np.isclose(healthy.fs, recording.fs, rtol=1e-6):
-            raise ValueError(f"{args.healthy} is sampled at {healthy.fs:g} Hz and "
-                             f"{args.recording} at {recording.fs:g} Hz: give recordings at "
-                             "one rate")
-        band = args.band
-        if band == DEFAULT_BAND_HZ and band[1] >= recording.fs / 2:
-            raise ValueError(f"the default band {band[0]:g}-{band[1]:g} Hz does not fit below "
-                             f"the Nyquist frequency of {args.recording} ({recording.fs / 2:g} "
-                             "Hz): give --band LOW,HIGH below it, or --band kurtogram")
-        if band == KURTOGRAM:
-            from ..features.spectral_kurtosis import resonance_band
-
-            band = resonance_band(recording.channel(channel), recording.fs)
-            print(f"band from the kurtogram of {args.recording}: {band[0]:g}-{band[1]:g} Hz")
-        model = BearingDiagnoser(fs=recording.fs, bearing=BEARINGS[args.bearing],
-                                 band=band, false_alarm_rate=args.false_alarm_rate)
-        window_s = args.window or max(DEFAULT_WINDOW_S, WINDOW_REVOLUTIONS / healthy.speed_hz)
-        if args.window is None and window_s > DEFAULT_WINDOW_S:
-            print(f"windows of {window_s:.3g} s: {WINDOW_REVOLUTIONS:g} revolutions of the "
-                  f"shaft at {60 * healthy.speed_hz:.0f} rpm")
-        model.fit(healthy.windows(window_s, channel))
-        baseline = args.healthy
-        if args.save_model:
-            from .. import persist
-
-            persist.save(model, args.save_model, metadata={"healthy": str(args.healthy),
-                                                           "channel": channel})
-            print(f"saved the diagnoser to {args.save_model}")
+        model, baseline = _fitted_diagnoser(args, recording, channel, speed), args.healthy
     window_s = model.n_features_in_ / model.fs
     verdict = model.verdict(recording.windows(window_s, channel))
     label = recording.label
@@ -122,6 +94,47 @@ def diagnose_recording(args) -> int:
                                 "unreadable": verdict.unreadable,
                                 "n_windows": verdict.n_windows})
     return EXIT_OK
+
+
+def _fitted_diagnoser(args, recording, channel: str, speed: dict):
+    """A ``BearingDiagnoser`` fitted on ``--healthy`` in the band asked (``kurtogram``: the
+    recording's most impulsive), in windows of ``--window`` (default: 1 s, or
+    ``WINDOW_REVOLUTIONS`` of a slower shaft), saved with ``--save-model``."""
+    import numpy as np
+
+    from ..pipeline import BearingDiagnoser
+    from ..recordings import read_recording
+
+    healthy = read_recording(args.healthy, **speed)
+    if not np.isclose(healthy.fs, recording.fs, rtol=1e-6):
+        raise ValueError(f"{args.healthy} is sampled at {healthy.fs:g} Hz and "
+                         f"{args.recording} at {recording.fs:g} Hz: give recordings at one rate")
+    band = args.band
+    if band == DEFAULT_BAND_HZ and band[1] >= recording.fs / 2:
+        raise ValueError(f"the default band {band[0]:g}-{band[1]:g} Hz does not fit below the "
+                         f"Nyquist frequency of {args.recording} ({recording.fs / 2:g} Hz): "
+                         "give --band LOW,HIGH below it, or --band kurtogram")
+    if band == KURTOGRAM:
+        from ..features.spectral_kurtosis import resonance_band
+
+        band = resonance_band(recording.channel(channel), recording.fs)
+        print(f"band from the kurtogram of {args.recording}: {band[0]:g}-{band[1]:g} Hz")
+    window_s = args.window
+    if window_s is None:
+        window_s = max(DEFAULT_WINDOW_S, WINDOW_REVOLUTIONS / healthy.speed_hz)
+        if window_s > DEFAULT_WINDOW_S:
+            print(f"windows of {window_s:.3g} s: {WINDOW_REVOLUTIONS:g} revolutions of the "
+                  f"shaft at {60 * healthy.speed_hz:.0f} rpm")
+    model = BearingDiagnoser(fs=recording.fs, bearing=BEARINGS[args.bearing], band=band,
+                             false_alarm_rate=args.false_alarm_rate)
+    model.fit(healthy.windows(window_s, channel))
+    if args.save_model:
+        from .. import persist
+
+        persist.save(model, args.save_model, metadata={"healthy": str(args.healthy),
+                                                       "channel": channel})
+        print(f"saved the diagnoser to {args.save_model}")
+    return model
 
 
 def _saved_diagnoser(path, fs: float):
