@@ -262,8 +262,8 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         X = validate_windows(self, X, reset=True)
         front = OrderTrackingFeatures(self.fs, channels=self.channels, n_jobs=self.n_jobs) \
             if self.features is None else self.features
-        units = (labels.N_JOINTS if front.gear_ratio is None
-                 else np.size(front.gear_ratio))   # the front end's units
+        ratio = getattr(front, "gear_ratio", None)
+        units = labels.N_JOINTS if ratio is None else np.size(ratio)   # the front end's units
         Y = check_fault_codes(Y, labels.N_PLANT_FAULT_TYPES, units)
         self.reads_ball_ = bool(np.any(Y == labels.BALL_FAULT.code))
         check_consistent_length(X, Y)
