@@ -306,8 +306,6 @@ def _matrix_text(names, matrix) -> str:
     return "\n".join(lines)
 
 
-
-
 # --- diagnose ---------------------------------------------------------------------------------
 
 

@@ -42,8 +42,8 @@ def names_label(verdict, fault: str) -> bool:
     """Whether a verdict names a record's labelled fault: its strongest location for a race,
     a rolling-element defect among its locations for a ball (the 0.021 in ball records show
     inner-race lines too), no location for a normal record."""
-    if fault == "ball":
-        return "ball" in verdict.locations
+    if fault == BALL:
+        return BALL in verdict.locations
     if fault == NORMAL:
         return not verdict.locations
     return bool(verdict.locations) and verdict.locations[0] == fault

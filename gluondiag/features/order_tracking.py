@@ -405,14 +405,32 @@ def pair_contrast(orders, spectrum, pair_order: float, halfwidth: float = PAIR_H
     return np.exp(np.average(logs, axis=0, weights=1.0 / np.arange(1, harmonics + 1)))
 
 
+def line_search(order, tolerance: float = 0.02, width: float = 0.1):
+    """Half-width [orders] of a line's search: ``tolerance`` × its order (slip), at least
+    ``width`` (one band)."""
+    return np.maximum(tolerance * np.asarray(order, dtype=np.float64), width)
+
+
+def lines_overlap(order, other, tolerance: float = 0.02, width: float = 0.1):
+    """Whether two lines' searches (:func:`line_search`) overlap: they cannot be told apart.
+
+    Examples
+    --------
+    >>> bool(lines_overlap(3.053, 3.0)), bool(lines_overlap(3.585, 3.0))   # 6203 BPFO, 6205
+    (True, False)
+    """
+    return (np.abs(np.asarray(order, dtype=np.float64) - other)
+            <= line_search(order, tolerance, width) + line_search(other, tolerance, width))
+
+
 def remove_lines(centres, spectrum, orders, keep=(), tolerance: float = 0.02,
                  width: float = 0.1) -> np.ndarray:
     """The spectrum with the bands at other sources' ``orders`` (the shaft's harmonics, a
     neighbouring bearing's lines) replaced by the straight line between the bands beside them,
     so that a line that is not this bearing's raises neither a floor nor a pair region.
 
-    An order within its search (``tolerance`` × the order, at least ``width``) of one of the
-    bearing's own ``keep`` orders is left alone: there the two cannot be told apart.
+    An order whose search overlaps that of one of the bearing's own ``keep`` orders
+    (:func:`lines_overlap`) is left alone: there the two cannot be told apart.
 
     Parameters
     ----------
@@ -443,10 +461,9 @@ def remove_lines(centres, spectrum, orders, keep=(), tolerance: float = 0.02,
     keep = np.asarray(keep, dtype=np.float64)
     removed = np.zeros(len(centres), dtype=bool)
     for order in orders:
-        search = max(tolerance * order, width)
-        if np.any(np.abs(keep - order) <= search + np.maximum(tolerance * keep, width)):
+        if np.any(lines_overlap(keep, order, tolerance, width)):
             continue
-        removed |= np.abs(centres - order) <= search
+        removed |= np.abs(centres - order) <= line_search(order, tolerance, width)
     if removed.any() and not removed.all():
         for column in range(spectrum.shape[1]):
             spectrum[removed, column] = np.interp(centres[removed], centres[~removed],

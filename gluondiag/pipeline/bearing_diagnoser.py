@@ -44,7 +44,8 @@ from sklearn.utils.validation import check_is_fitted
 
 from ..bearing import BEARING_6205_2RS, BallBearing
 from ..features.order_tracking import (LEVEL_FLOOR, angle_domain, band_power,
-                                       bearing_orders, line_levels, motor_revolutions, order_bands,
+                                       bearing_orders, line_levels, lines_overlap,
+                                       motor_revolutions, order_bands,
                                        order_spectrum, pair_contrast, remove_lines,
                                        PAIR_HALFWIDTH, PAIR_HARMONICS)
 from ..labels import FAULT_LOCATIONS, INNER_RACE, OUTER_RACE
@@ -273,7 +274,7 @@ class BearingDiagnoser(BaseEstimator):
         X = validate_windows(self, X, reset=False)
         bands, bins = self._spectra(X)
         seen = bins > 0
-        centres = (np.arange(bands.shape[1]) + 0.5) * BAND_WIDTH_ORDERS
+        centres = _band_centres(bands.shape[1])
         if not seen.any():
             return centres, np.full(bands.shape[1], np.nan), 0.0, 0
         return (centres, np.average(bands[seen], axis=0, weights=bins[seen]),
@@ -287,7 +288,7 @@ class BearingDiagnoser(BaseEstimator):
             nan = dict.fromkeys(names, float("nan"))
             return BearingVerdict((), nan, nan, float("nan"), 0, dict(self.unreadable_),
                                   *spectrum)
-        threshold = self.threshold()
+        threshold = self.threshold_
         shown = sorted((k for k in range(len(LOCATIONS))
                         if z[k] > threshold and LOCATIONS[k] not in self.unreadable_),
                        key=lambda k: -z[k])
@@ -356,7 +357,7 @@ class BearingDiagnoser(BaseEstimator):
     def _read(self, bands, bins: float) -> np.ndarray:
         """The statistics (``STATISTICS``) of one order-band spectrum whose bands average
         ``bins`` spectral bins each."""
-        centres = (np.arange(len(bands)) + 0.5) * BAND_WIDTH_ORDERS
+        centres = _band_centres(len(bands))
         bands = remove_lines(centres, bands[:, None], self.removed_orders_, self.own_lines_,
                              LINE_TOLERANCE, BAND_WIDTH_ORDERS)
         lines = [self.orders_["bpfo"], self.orders_["bpfi"], self.orders_["2bsf"]]
@@ -365,6 +366,11 @@ class BearingDiagnoser(BaseEstimator):
         pairs = log_excess(pair_contrast(centres, bands, self.orders_["2bsf"])[0],
                            2 * PAIR_HALFWIDTH / BAND_WIDTH_ORDERS * bins)
         return np.array([excess[0], excess[1], pairs, excess[2]])
+
+
+def _band_centres(n_bands: int) -> np.ndarray:
+    """Centres [orders] of the order bands a spectrum is read in (as :func:`order_bands`)."""
+    return (np.arange(n_bands) + 0.5) * BAND_WIDTH_ORDERS
 
 
 def _other_sources(highest: float, shaft_orders: bool, other_bearings) -> dict:
@@ -384,16 +390,13 @@ def _other_sources(highest: float, shaft_orders: bool, other_bearings) -> dict:
 
 
 def _confounded(lines: dict, sources: dict) -> dict:
-    """Location -> why: each of ``lines`` (location -> order) whose search overlaps a
-    source's (name -> order), as :func:`~gluondiag.features.order_tracking.remove_lines`
-    judges it."""
-    def search(order):
-        return max(LINE_TOLERANCE * order, BAND_WIDTH_ORDERS)
-
+    """Location -> why: each of ``lines`` (location -> order) that cannot be told from a
+    source's (name -> order) line (:func:`~gluondiag.features.order_tracking.lines_overlap`,
+    as :func:`~gluondiag.features.order_tracking.remove_lines` judges it)."""
     found = {}
     for location, line in lines.items():
         near = [(abs(order - line), name, order) for name, order in sources.items()
-                if abs(order - line) <= search(order) + search(line)]
+                if lines_overlap(line, order, LINE_TOLERANCE, BAND_WIDTH_ORDERS)]
         if near:
             _, name, order = min(near)
             found[location] = (f"its line at order {line:.3f} lies within slip of "
