@@ -42,6 +42,28 @@ def test_the_staleness_check_sees_a_changed_source(tmp_path):
     assert build.source_hash(copy, FMU_DIR) != before
 
 
+def test_the_fmu_goes_stale_with_a_plant_constant_not_with_a_catalogue_entry(tmp_path,
+                                                                             monkeypatch):
+    from gluondiag import bearing
+
+    copy = tmp_path / "modelica"
+    shutil.copytree(MODELICA_DIR, copy)
+    before = build.source_hash(copy, FMU_DIR)
+    other = bearing.BallBearing(pitch_diameter_m=0.05, ball_diameter_m=0.01, n_balls=10,
+                                name="test bearing")
+    monkeypatch.setitem(bearing.BEARINGS, other.name, other)   # a new bearing by name
+    modelica_data.write_generated(copy / "GluonRobot")
+    assert build.source_hash(copy, FMU_DIR) == before
+    assert all(path.parent.name == "plant" or path.suffix in (".mo", ".c")
+               for path in build.source_files(copy, FMU_DIR))
+    plant_bearing = bearing.BallBearing(pitch_diameter_m=39.1e-3, ball_diameter_m=7.94e-3,
+                                        n_balls=9, name="6205-2RS")
+    monkeypatch.setattr(bearing, "BEARING_6205_2RS", plant_bearing)   # the robot's bearing
+    monkeypatch.setattr(modelica_data.bearing_constants, "__defaults__", (plant_bearing,))
+    modelica_data.write_generated(copy / "GluonRobot")
+    assert build.source_hash(copy, FMU_DIR) != before
+
+
 def test_fmpy_validate_reports_no_problems():
     result = fmpy_cli("validate", str(FMU_PATH))
     assert result.returncode == 0, result.stderr

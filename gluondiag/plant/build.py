@@ -30,8 +30,6 @@ PACKAGE_ROOT = Path(__file__).resolve().parents[1]
 REPOSITORY_ROOT = PACKAGE_ROOT.parent
 MODEL_NAME = "GluonRobot.FaultRobot"
 TABLE_RATE_HZ = 1000.0
-ROBOT_MODULES_OUTSIDE_FMU = ("programs.py",)
-"""Modules of ``gluondiag.robot`` that nothing in the FMU's build reads (user programs)."""
 # x86-64-v2 (SSE4.2, 2009 on) gives single-instruction floor(), which the model uses a lot.
 # -fno-math-errno and -fno-trapping-math let loops with sqrt() and guarded divisions vectorise
 # (the same values: the model reads neither errno nor floating-point exception flags; a host
@@ -64,20 +62,29 @@ EXPORTER_MODULES = ("build", "codegen", "explicit_ode", "gated_c", "model_descri
 
 
 def source_files(modelica_dir: Path, fmu_dir: Path) -> list[Path]:
-    """Every file the FMU is built from: the Modelica package, the C wrapper, the exporter and
-    the Python sources of the robot, bearing and fault-table constants and the motion tables."""
-    python = [*sorted(path for path in (PACKAGE_ROOT / "robot").glob("*.py")
-                      if path.name not in ROBOT_MODULES_OUTSIDE_FMU),
-              *(PACKAGE_ROOT / "plant" / f"{name}.py" for name in EXPORTER_MODULES),
-              PACKAGE_ROOT / "bearing.py", PACKAGE_ROOT / "labels.py"]
-    return [*sorted(Path(modelica_dir).rglob("*.mo")), *sorted(Path(fmu_dir).glob("*.c")), *python]
+    """The files the FMU is built from: the Modelica package (its generated constants too),
+    the C wrapper and the exporter's modules."""
+    exporter = [PACKAGE_ROOT / "plant" / f"{name}.py" for name in EXPORTER_MODULES]
+    return [*sorted(Path(modelica_dir).rglob("*.mo")), *sorted(Path(fmu_dir).glob("*.c")),
+            *exporter]
 
 
 def source_hash(modelica_dir: Path, fmu_dir: Path) -> str:
+    """Hash of what the FMU is built from: :func:`source_files`, the embedded motions' tables
+    and the joint count the C code is generated for.
+
+    The Python sources of the robot, bearing and label constants are not hashed as files:
+    what the plant reads of them is in the generated Modelica constants
+    (:mod:`~gluondiag.plant.modelica_data`, checked current by the tests) and in the motion
+    tables, so a docstring or a bearing catalogue entry leaves the FMU current while a
+    changed plant constant makes it stale."""
     digest = hashlib.sha256()
     for path in source_files(modelica_dir, fmu_dir):
         digest.update(path.name.encode())
         digest.update(path.read_bytes())
+    for motion_id in codegen.MOTION_IDS:
+        digest.update(motion_table(motion_id).tobytes())
+    digest.update(f"joints={codegen.N_JOINTS}".encode())
     return digest.hexdigest()
 
 
