@@ -25,7 +25,8 @@ import numpy as np
 from cwru_options import cwru_parser, finish
 from gluondiag import bearing
 from gluondiag.features.envelope import squared_envelope_spectrum
-from gluondiag.recordings import CWRU_RECORDS, read_recording
+from gluondiag.recordings import read_recording, rig_bearings
+from gluondiag.recordings.cwru import SHARED_RECORDS as CWRU_RECORDS
 
 BAND_HZ = (2000.0, 5000.0)
 SEGMENT_S = 1.0
@@ -82,12 +83,12 @@ def main() -> None:
         margins = {name: median[name] - thresholds[name] for name in LINES}
         best = max(margins, key=margins.get)
         verdict = best if margins[best] > 0 else "normal"
-        size = label["diameter_m"] / 0.0254
+        size = label.diameter_m / 0.0254
         print(f"{number:<5} {label['fault']:<16} {size:7.3f}  {label['load_hp']:4d}  "
               f"{median['outer race']:7.1f}  {median['inner race']:7.1f}  {median['ball']:8.1f}  "
-              f"{orders[number]:15.2f}  {verdict}" + ("" if verdict == label["fault"] else
+              f"{orders[number]:15.2f}  {verdict}" + ("" if verdict == label.fault else
                                                       "  <- differs"))
-        found.setdefault(label["fault"], []).append(verdict == label["fault"])
+        found.setdefault(label.fault, []).append(verdict == label.fault)
         rows.append({"file": number, **label, "levels_db": median, "verdict": verdict,
                      "strongest_order": orders[number]})
     normal_flags = [bool(np.any([levels[n][name] > thresholds[name] for name in LINES]))

@@ -30,10 +30,11 @@ import numpy as np
 from scipy import fft
 
 from cwru_options import cwru_parser, finish
-from gluondiag.experiments.real_report import names_label, rig_bearings
+from gluondiag.experiments.real_report import names_label
 from gluondiag.features import resonance_band
 from gluondiag.pipeline import BearingDiagnoser
-from gluondiag.recordings import CWRU_RECORDS, read_recording
+from gluondiag.recordings import read_recording, rig_bearings
+from gluondiag.recordings.cwru import SHARED_RECORDS as CWRU_RECORDS
 from gluondiag.recordings.recording import Recording
 
 WINDOW_S = 1.0
@@ -109,10 +110,10 @@ def main() -> None:
         named = {}
         for number, verdict in drive["verdicts"].items():
             label = records[number].label
-            cell = (label["fault"], round(label["diameter_m"] / 0.0254, 3))
+            cell = (label.fault, round(label.diameter_m / 0.0254, 3))
             if cell != ODD_CELL:
-                named[label["fault"]] = named.get(label["fault"], 0) + names_label(
-                    verdict, label["fault"])
+                named[label.fault] = named.get(label.fault, 0) + names_label(
+                    verdict, label.fault)
         flagged = [n for n, v in fan["verdicts"].items() if v.locations]
         results[name] = {"named": named, "fan_end_flagged": flagged,
                          "normal_halves": {"DE": drive["halves"], "FE": fan["halves"]},

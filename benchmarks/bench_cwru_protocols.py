@@ -38,10 +38,11 @@ from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
 
 from cwru_options import cwru_parser, finish
-from gluondiag.experiments.real_report import diagnose_records, rig_bearings
+from gluondiag.experiments.real_report import diagnose_records
 from gluondiag.leakage import SampleMemoriser
 from gluondiag.pipeline import BearingDiagnoser
-from gluondiag.recordings import CWRU_RECORDS, read_recording
+from gluondiag.recordings import read_recording, rig_bearings
+from gluondiag.recordings.cwru import SHARED_RECORDS as CWRU_RECORDS
 
 WINDOW_S = 1.0
 NORMAL_RECORD = 97
@@ -76,7 +77,7 @@ def held_out(records: dict, test_numbers, fs: float) -> dict:
     normal = records[NORMAL_RECORD][1]
     half = len(normal) // 2
     physics = BearingDiagnoser(fs=fs, **rig_bearings()).fit(normal[:half])
-    train = [(windows, label["fault"]) for n, (label, windows, _) in records.items()
+    train = [(windows, label.fault) for n, (label, windows, _) in records.items()
              if n != NORMAL_RECORD and n not in test_numbers]
     tests = [("97 (second half)", normal[half:], "normal")] + [
         (str(n), records[n][1], records[n][0]["fault"]) for n in test_numbers]
@@ -101,7 +102,7 @@ def random_windows(records: dict, fs: float, seed: int = 0) -> dict:
     """The usual protocol: overlapping windows of every record split at random, and the sample
     memoriser on the same split."""
     windows = np.concatenate([overlapping for _, _, overlapping in records.values()])
-    truth = np.concatenate([[label["fault"]] * len(overlapping)
+    truth = np.concatenate([[label.fault] * len(overlapping)
                             for label, _, overlapping in records.values()])
     test = np.random.default_rng(seed).permutation(len(windows)) < len(windows) // 2
     physics = BearingDiagnoser(fs=fs, **rig_bearings()).fit(records[NORMAL_RECORD][1])
@@ -139,14 +140,15 @@ def main() -> None:
     # the records whose physics-only verdict (fitted on the whole normal record) names another
     # location than their label's: what a physics reading cannot call right
     physics = diagnose_records(args.cwru)["records"]
-    showing_another = {str(row["file"]) for row in physics if not row["diagnosable"]}
+    showing_another = {row["file"].removesuffix(".mat") for row in physics
+                       if not row["diagnosable"]}
     print("records whose spectra show another location than their label's: "
           + ", ".join(sorted(showing_another)))
     results = {}
-    for protocol, key in (("held-out size", "diameter_m"), ("held-out load", "load_hp")):
+    for protocol, key in (("held-out size", "diameter_m"), ("held-out load", "load")):
         folds = {}
-        for value in sorted({label[key] for label in faults.values()}):
-            test = [n for n, label in faults.items() if label[key] == value]
+        for value in sorted({getattr(label, key) for label in faults.values()}):
+            test = [n for n, label in faults.items() if getattr(label, key) == value]
             folds[str(value)] = held_out(records, test, fs)
         results[protocol] = folds
         report(protocol, folds, showing_another)

@@ -35,10 +35,11 @@ from scipy.signal import resample_poly
 from bench_cwru_protocols import classifier  # the protocols' location model
 from cwru_options import cwru_parser
 from gluondiag import labels
-from gluondiag.experiments.real_report import names_label, rig_bearings
+from gluondiag.experiments.real_report import names_label
 from gluondiag.pipeline import BearingDiagnoser
 from gluondiag.plant import Scenario, simulate
-from gluondiag.recordings import CWRU_RECORDS, read_recording
+from gluondiag.recordings import read_recording, rig_bearings
+from gluondiag.recordings.cwru import SHARED_RECORDS as CWRU_RECORDS
 from gluondiag.robot import GLUON_6L3, constant_speed
 
 JOINT = 6
@@ -104,9 +105,9 @@ def main() -> None:
         probability = locator.predict_proba(physics.standardised(windows)[0]).mean(axis=0)
         located = (str(locator.classes_[np.argmax(probability)]) if verdict.locations
                    else "normal")
-        fault = recording.label["fault"]
+        fault = recording.label.fault
         rows.append({"file": number, "fault": fault,
-                     "size_in": round(recording.label["diameter_m"] / 0.0254, 3),
+                     "size_in": round(recording.label.diameter_m / 0.0254, 3),
                      "physics": verdict.label, "physics_named": names_label(verdict, fault),
                      "located": located, "located_named": located == fault,
                      "z": verdict.z})

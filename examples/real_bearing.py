@@ -16,7 +16,8 @@ the script says where to put them and stops.
 import argparse
 from pathlib import Path
 
-from gluondiag.experiments.real_report import order_spectrum_figure, rig_bearings
+from gluondiag.experiments.real_report import order_spectrum_figure
+from gluondiag.recordings import rig_bearings
 from gluondiag.features import resonance_band
 from gluondiag.pipeline import BearingDiagnoser
 from gluondiag.recordings import read_recording

@@ -205,8 +205,51 @@ BEARING_6203_2RS = BallBearing(
     name="6203-2RS"
 )
 """The fan-end bearing of the CWRU rig (1.122 in pitch, 0.2656 in balls)."""
-BEARINGS = {bearing.name: bearing for bearing in (BEARING_6205_2RS, BEARING_6203_2RS)}
-"""The bearings known by name (the robot's motors' and the paper's 6205-2RS, and the 6203-2RS)."""
+BEARING_NICE = BallBearing(
+    pitch_diameter_m=1.245 * 25.4e-3, ball_diameter_m=0.235 * 25.4e-3, n_balls=8, name="NICE"
+)
+"""The MFPT rig's NICE bearing (its data set's NiceBearing.m: 1.245 in pitch, 8 rollers of
+0.235 in, contact angle 0)."""
+BEARINGS = {bearing.name: bearing
+            for bearing in (BEARING_6205_2RS, BEARING_6203_2RS, BEARING_NICE)}
+"""The bearings known by name (the robot's motors' and the paper's 6205-2RS, the CWRU rig's
+fan-end 6203-2RS, the MFPT rig's NICE)."""
+
+
+def parse_bearing(text: str) -> BallBearing:
+    """A bearing by its name in :data:`BEARINGS` or by its dimensions: ``"d,D,Z[,alpha]"``,
+    the ball diameter and the pitch diameter [mm], the number of balls and the contact angle
+    [deg] (default 0).
+
+    Examples
+    --------
+    >>> parse_bearing("6205-2RS") is BEARING_6205_2RS
+    True
+    >>> round(parse_bearing("5.969,31.623,8").bpfo_ratio, 3)        # the NICE bearing
+    3.245
+    """
+    text = str(text).strip()
+    if text in BEARINGS:
+        return BEARINGS[text]
+    parts = text.split(",")
+    if len(parts) == 1:
+        raise ValueError(f"unknown bearing {text!r}: give one of {', '.join(sorted(BEARINGS))} "
+                         "or its dimensions d,D,Z[,alpha] (ball and pitch diameter [mm], "
+                         "number of balls, contact angle [deg])")
+    try:
+        if len(parts) not in (3, 4):
+            raise ValueError
+        ball_mm, pitch_mm = float(parts[0]), float(parts[1])
+        n_balls = int(parts[2])
+        angle_deg = float(parts[3]) if len(parts) == 4 else 0.0
+        return BallBearing(pitch_diameter_m=pitch_mm * 1e-3, ball_diameter_m=ball_mm * 1e-3,
+                           n_balls=n_balls, contact_angle_rad=np.deg2rad(angle_deg),
+                           name=f"bearing {text}")
+    except ValueError as error:
+        why = f" ({error})" if str(error) else ""
+        raise ValueError(f"bad bearing dimensions {text!r}{why}: give d,D,Z[,alpha], the ball "
+                         "and pitch diameter [mm], the number of balls (an integer) and the "
+                         "contact angle [deg], e.g. 7.94,39.04,9") from None
 GCR15 = BearingMaterial(name="GCr15", youngs_modulus_pa=207e9, poisson_ratio=0.29)
 
 

@@ -195,13 +195,14 @@ def _recording_csv(path, windows: np.ndarray, fs: float = FS) -> Path:
 def test_the_command_line_diagnoses_a_recording_against_a_healthy_one(tmp_path, capsys):
     healthy = _recording_csv(tmp_path / "healthy.csv", _windows("healthy", 12, seed=20))
     faulty = _recording_csv(tmp_path / "faulty.csv", _windows("outer", 6, seed=21))
+    speed = ["--rpm", str(60 * SHAFT_HZ), "--healthy-rpm", str(60 * SHAFT_HZ)]
     code = cli.main(["diagnose", "--recording", str(faulty), "--healthy", str(healthy),
-                     "--rpm", str(60 * SHAFT_HZ), "--json", str(tmp_path / "v.json")])
+                     *speed, "--json", str(tmp_path / "v.json")])
     out = capsys.readouterr().out
     assert code == 0 and "verdict: outer race from 6 windows of 1 s" in out
-    assert "thresholds from 12 windows" in out
+    assert "thresholds from 12 healthy windows of" in out
     assert cli.main(["diagnose", "--recording", str(faulty), "--healthy", str(healthy),
-                     "--rpm", str(60 * SHAFT_HZ), "--bearing", "6203-2RS"]) == 0
+                     *speed, "--bearing", "6203-2RS"]) == 0
     assert "verdict: outer race" not in capsys.readouterr().out   # another bearing's orders
     content = (tmp_path / "v.json").read_text()
     assert '"verdict": "outer race"' in content and '"locations": [' in content
@@ -212,22 +213,25 @@ def test_a_saved_diagnoser_judges_the_next_recording(tmp_path, capsys):
     faulty = _recording_csv(tmp_path / "faulty.csv", _windows("inner", 6, seed=25))
     speed = ["--rpm", str(60 * SHAFT_HZ)]
     assert cli.main(["diagnose", "--recording", str(healthy), "--healthy", str(healthy),
-                     "--save-model", str(tmp_path / "bearing.zip"), *speed]) == 0
+                     "--save-model", str(tmp_path / "bearing.zip"), *speed,
+                     "--healthy-rpm", str(60 * SHAFT_HZ)]) == 0
     assert "verdict: normal" in capsys.readouterr().out
     assert cli.main(["diagnose", "--recording", str(faulty), "--model",
                      str(tmp_path / "bearing.zip"), *speed]) == 0
     out = capsys.readouterr().out
     assert "verdict: inner race from 6 windows of 1 s" in out and "bearing.zip" in out
-    other = _recording_csv(tmp_path / "other.csv", _windows("healthy", 3, seed=26), fs=2 * FS)
-    assert cli.main(["diagnose", "--recording", str(other), "--model",
-                     str(tmp_path / "bearing.zip"), "--rpm", "1800"]) == 1
-    assert "fitted at 12000 Hz" in capsys.readouterr().err
+    faster = _recording_csv(tmp_path / "fast.csv", _resampled(_windows("inner", 6, seed=26)),
+                            fs=2 * FS)                  # the same shaft, sampled at 24 kHz
+    assert cli.main(["diagnose", "--recording", str(faster), "--model",
+                     str(tmp_path / "bearing.zip"), *speed]) == 0
+    out = capsys.readouterr().out
+    assert "resampled from 24000 to 12000 Hz" in out and "verdict: inner race" in out
 
 
 def test_the_command_line_reads_the_band_the_kurtogram_finds(tmp_path, capsys):
     healthy = _recording_csv(tmp_path / "healthy.csv", _windows("healthy", 12, seed=27))
     faulty = _recording_csv(tmp_path / "faulty.csv", _windows("outer", 6, seed=28))
-    speed = ["--rpm", str(60 * SHAFT_HZ)]
+    speed = ["--rpm", str(60 * SHAFT_HZ), "--healthy-rpm", str(60 * SHAFT_HZ)]
     assert cli.main(["diagnose", "--recording", str(faulty), "--healthy", str(healthy),
                      "--band", "kurtogram", "--save-model", str(tmp_path / "b.zip"),
                      *speed]) == 0
@@ -235,9 +239,8 @@ def test_the_command_line_reads_the_band_the_kurtogram_finds(tmp_path, capsys):
     band = out.split("band from the kurtogram of")[1].split(": ")[1].split(" Hz")[0]
     low, high = (float(edge) for edge in band.split("-"))
     assert low <= 3_500.0 <= high and "verdict: outer race" in out     # rings at 3.5 kHz
-    with pytest.raises(SystemExit):
-        cli.main(["diagnose", "--recording", str(faulty), "--model", str(tmp_path / "b.zip"),
-                  "--band", "kurtogram", *speed])
+    assert cli.main(["diagnose", "--recording", str(faulty), "--model", str(tmp_path / "b.zip"),
+                     "--band", "kurtogram", "--rpm", str(60 * SHAFT_HZ)]) == 1
     assert "a saved diagnoser keeps its band" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         cli.main(["diagnose", "--recording", str(faulty), "--healthy", str(healthy),
@@ -265,29 +268,48 @@ def test_a_slow_shaft_is_read_in_windows_long_enough_to_turn_it(tmp_path, capsys
     healthy = _slow_recording(tmp_path / "healthy.npz", "healthy", 40.0, 5.0, seed=30)
     faulty = _slow_recording(tmp_path / "faulty.npz", "outer", 18.0, 5.0, seed=31)
     options = ["--rpm", "300", "--fs", str(FS)]
-    assert cli.main(["diagnose", "--recording", str(faulty), "--healthy", str(healthy),
+    reference = ["--healthy", str(healthy), "--healthy-rpm", "300", "--healthy-fs", str(FS)]
+    assert cli.main(["diagnose", "--recording", str(faulty), *reference,
                      "--save-model", str(tmp_path / "slow.zip"), *options]) == 0
     out = capsys.readouterr().out
     assert "windows of 4 s: 20 revolutions of the shaft at 300 rpm" in out
     assert "verdict: outer race from 4 windows of 4 s" in out
-    with pytest.raises(SystemExit):
-        cli.main(["diagnose", "--recording", str(faulty), "--model", str(tmp_path / "slow.zip"),
-                  "--window", "1", *options])
+    assert cli.main(["diagnose", "--recording", str(faulty), "--model",
+                     str(tmp_path / "slow.zip"), "--window", "1", *options]) == 1
     assert "reads windows of 4 s: leave --window out" in capsys.readouterr().err
-    assert cli.main(["diagnose", "--recording", str(faulty), "--healthy", str(healthy),
+    assert cli.main(["diagnose", "--recording", str(faulty), *reference,
                      "--window", "1", *options]) == 1
     assert "whose shaft turned 10 revolutions" in capsys.readouterr().err
-    assert cli.main(["diagnose", "--recording", str(faulty), "--healthy", str(healthy),
-                     "--rpm", "300", "--fs", "8000"]) == 1      # the default band: too high
-    assert "give --band LOW,HIGH below it, or --band kurtogram" in capsys.readouterr().err
+    assert cli.main(["diagnose", "--recording", str(faulty), "--rpm", "300",
+                     "--fs", "8000"]) == 1      # the default band: too high
+    assert "past its Nyquist frequency (4000 Hz): give a --band below it" in \
+        capsys.readouterr().err
 
 
-def test_recordings_at_different_rates_are_refused(tmp_path, capsys):
-    healthy = _recording_csv(tmp_path / "healthy.csv", _windows("healthy", 6, seed=22))
-    other = _recording_csv(tmp_path / "other.csv", _windows("healthy", 6, seed=23), fs=2 * FS)
-    code = cli.main(["diagnose", "--recording", str(other), "--healthy", str(healthy),
-                     "--rpm", "1800"])
-    assert code == 1 and "give recordings at one rate" in capsys.readouterr().err
+def _resampled(windows: np.ndarray) -> np.ndarray:
+    """Windows at 12 kHz brought to 24 kHz (the vibration by polyphase resampling)."""
+    from scipy.signal import resample_poly
+
+    vibration = resample_poly(windows[:, :, 0], 2, 1, axis=1)
+    return np.stack([vibration, np.zeros_like(vibration)], axis=2)
+
+
+def test_a_recording_and_its_reference_each_at_its_own_rate_and_speed(tmp_path, capsys):
+    """A 24 kHz faulty record against a 12 kHz healthy one of a slower shaft: each read with
+    its own --fs / --rpm and --healthy-fs / --healthy-rpm, met in the order domain."""
+    healthy = _recording_csv(tmp_path / "healthy.csv", _windows("healthy", 12, seed=22,
+                                                                 speed_hz=25.0))
+    faulty = _recording_csv(tmp_path / "faulty.csv", _resampled(_windows("outer", 6, seed=23)),
+                            fs=2 * FS)
+    assert cli.main(["diagnose", "--recording", str(faulty), "--rpm", str(60 * SHAFT_HZ),
+                     "--healthy", str(healthy), "--healthy-rpm", "1500"]) == 0
+    out = capsys.readouterr().out
+    assert "faulty.csv resampled from 24000 to 12000 Hz" in out
+    assert "verdict: outer race from 6 windows of 1 s" in out and "thresholds from 12" in out
+    assert cli.main(["diagnose", "--recording", str(faulty), "--rpm", str(60 * SHAFT_HZ),
+                     "--healthy", str(healthy)]) == 1
+    assert "healthy.csv: the shaft speed is not known (the file does not say it): give " \
+        "--healthy-rpm" in capsys.readouterr().err
 
 
 def test_the_bearing_diagnoser_imports_without_the_nets():

@@ -1,7 +1,7 @@
-"""Reading real recordings: the CWRU drive-end files and generic CSV / NPZ / WAV files."""
+"""Reading recordings as users bring them: every format's reader under one contract, the CWRU
+and MFPT files, generic CSV / NPZ / WAV / MAT files, rates and speeds each file's own."""
 
 import csv
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -9,34 +9,92 @@ from scipy.io import savemat, wavfile
 
 from gluondiag import bearing
 from gluondiag.features.envelope import squared_envelope_spectrum
-from gluondiag.recordings import (CWRU_RECORDS, RecordingError, angle_from_tachometer,
-                                  read_cwru, read_recording)
+from gluondiag.recordings import (CWRU_RECORDS, READERS, Recording, RecordingError,
+                                  RecordingLabel, angle_from_tachometer, read_recording)
+from gluondiag.recordings.cwru import SHARED_RECORDS
+from recording_helpers import CWRU_DIR, FORMATS, HOLDS_RATE, HOLDS_SPEED, MFPT_DIR, write
 
-CWRU_DIR = Path(__file__).resolve().parents[2] / "shared" / "cwru"
 needs_cwru = pytest.mark.skipif(not (CWRU_DIR / "index.csv").is_file(),
                                 reason=f"the CWRU recordings are not in {CWRU_DIR}")
+needs_mfpt = pytest.mark.skipif(not (MFPT_DIR / "index.csv").is_file(),
+                                reason=f"the MFPT recordings are not in {MFPT_DIR}")
 FAULTS = {"normal": "normal", "inner_race": "inner race", "ball": "ball",
-          "outer_race_6": "outer race"}
+          "outer_race_6": "outer race", "outer_race": "outer race"}
 
 
-def _index():
-    with open(CWRU_DIR / "index.csv", newline="") as handle:
+@pytest.mark.parametrize("fmt", sorted(FORMATS))
+def test_every_reader_keeps_the_contract(tmp_path, fmt):
+    """What every format's reader promises: the samples as written, the rate and speed the
+    file holds (or the caller's, said so in ``origin``), a rate that contradicts the file's
+    refused, a missing speed asked for by its argument, a record too short for a window
+    said so, and non-finite samples refused."""
+    fs, rpm = 8_000.0, 1_500.0
+    signal = np.sin(2 * np.pi * 300 * np.arange(4_000) / fs)
+    path = write(tmp_path / f"4242{FORMATS[fmt]}", fmt, signal, fs, rpm)
+    speed = {} if fmt in HOLDS_SPEED else {"rpm": rpm}
+    speed |= {} if fmt in HOLDS_RATE else {"fs": fs}
+    recording = read_recording(path, **speed)
+    assert isinstance(recording, Recording) and recording.fs == fs
+    assert recording.speed_hz == pytest.approx(rpm / 60)
+    scale = 1.0 if fmt != "wav" else np.abs(recording.signals).max()
+    np.testing.assert_allclose(recording.signals[:, 0] / scale, signal, atol=1e-3)
+    assert recording.origin["fs"] and recording.origin["speed"]
+    assert isinstance(recording.label, RecordingLabel)
+    if fmt in HOLDS_RATE:
+        with pytest.raises(RecordingError, match="contradicts"):
+            read_recording(path, fs=2 * fs, **speed)
+    if fmt not in HOLDS_SPEED:
+        with pytest.raises(RecordingError, match="the shaft speed is not known .*give rpm="):
+            read_recording(path)
+    with pytest.raises(RecordingError, match="shorter than one window of 1 s"):
+        recording.windows(1.0)
+    broken = write(tmp_path / f"4243{FORMATS[fmt]}", fmt, np.r_[signal[:10], np.nan,
+                                                                  signal[11:]], fs, rpm) \
+        if fmt != "wav" else None
+    if broken is not None:
+        with pytest.raises(RecordingError, match="not finite at sample 10"):
+            read_recording(broken, **speed)
+
+
+@pytest.mark.parametrize("fmt", ["csv", "npz", "mat", "mfpt"])
+def test_a_file_without_its_rate_is_read_at_the_rate_given(tmp_path, fmt):
+    signal = np.random.default_rng(0).normal(size=3_000)
+    path = write(tmp_path / f"run{FORMATS[fmt]}", fmt, signal, 6_000.0, 900.0,
+                 with_rate=False)
+    speed = {} if fmt in HOLDS_SPEED else {"rpm": 900.0}
+    with pytest.raises(RecordingError, match="sampling rate is not known.*give fs="):
+        read_recording(path, **speed)
+    recording = read_recording(path, fs=6_000.0, **speed)
+    assert recording.fs == 6_000.0 and recording.origin["fs"] == "given"
+
+
+def test_errors_name_what_the_caller_can_give_in_its_own_words():
+    error = RecordingError("x.csv: the sampling rate is not known: give {fs} [Hz]")
+    assert str(error).endswith("give fs= [Hz]")
+    assert error.worded({"fs": "--healthy-fs"}).endswith("give --healthy-fs [Hz]")
+
+
+def _index(directory):
+    with open(directory / "index.csv", newline="") as handle:
         return list(csv.DictReader(handle))
 
 
 @needs_cwru
-def test_every_cwru_file_reads_with_its_label_speed_and_channels():
-    rows = _index()
-    assert len(rows) == len(CWRU_RECORDS) == 37
+def test_every_shared_cwru_file_reads_with_its_label_rate_speed_and_channels():
+    rows = _index(CWRU_DIR)
+    assert sorted(int(row["file"].split(".")[0]) for row in rows) == sorted(SHARED_RECORDS)
     for row in rows:
         recording = read_recording(CWRU_DIR / row["file"])
-        assert recording.label["fault"] == FAULTS[row["fault"]], row["file"]
+        label = recording.label
+        assert label.fault == FAULTS[row["fault"]], row["file"]
         diameter = 0.0 if row["diam_in"] == "-" else float(row["diam_in"]) * 0.0254
-        assert recording.label["diameter_m"] == pytest.approx(diameter)
-        assert recording.label["load_hp"] == int(row["load_hp"])
+        assert label.diameter_m == pytest.approx(diameter)
+        assert label.load == int(row["load_hp"]) and label.load_unit == "hp"
         assert recording.fs == float(row["fs_hz"]) and len(recording.signals) == int(row["samples"])
         assert "+".join(recording.channels) == row["channels"]
         assert recording.speed_hz * 60 == pytest.approx(float(row["rpm_file"]))
+        assert recording.bearings["DE"].bearing is bearing.BEARING_6205_2RS
+        assert recording.bearings["DE"].others == (bearing.BEARING_6203_2RS,)
 
 
 @needs_cwru
@@ -56,30 +114,52 @@ def test_the_read_speed_and_rate_put_the_faults_line_where_the_bearing_says(numb
     assert line_over_floor(race) > 50 and line_over_floor(other) < 10
 
 
+def test_the_cwru_table_knows_the_48_khz_set_and_the_files_without_a_speed(tmp_path):
+    assert CWRU_RECORDS[109][0] == 48_000.0 and CWRU_RECORDS[109][1].fault == "inner race"
+    assert CWRU_RECORDS[144][1].position == "@3" and CWRU_RECORDS[3005][1].fault == "ball"
+    rng = np.random.default_rng(0)
+    savemat(tmp_path / "3002.mat", {"X3002_DE_time": rng.normal(size=(5000, 1))})
+    recording = read_recording(tmp_path / "3002.mat")          # 0.028 in, 1 hp: no RPM
+    assert recording.fs == 12_000.0 and recording.speed_hz * 60 == pytest.approx(1772)
+    assert "table's speed at 1 hp" in recording.origin["speed"]
+    assert read_recording(tmp_path / "3002.mat", rpm=1790).speed_hz * 60 == pytest.approx(1790)
+    savemat(tmp_path / "110.mat", {"X110_DE_time": rng.normal(size=(5000, 1)),
+                                   "X110RPM": np.array([[1772]])})
+    assert read_recording(tmp_path / "110.mat").fs == 48_000.0
+    with pytest.raises(RecordingError, match="sampled at 48000 Hz .* file 110.*contradicts"):
+        read_recording(tmp_path / "110.mat", fs=12_000.0)
+    with pytest.raises(RecordingError, match="turns at 1772 rpm .*contradicts"):
+        read_recording(tmp_path / "110.mat", rpm=1500)
+
+
 def test_a_mat_file_outside_the_table_needs_its_rate_and_keeps_no_label(tmp_path):
     path = tmp_path / "4242.mat"
     rng = np.random.default_rng(0)
     savemat(path, {"X4242_DE_time": rng.normal(size=(5000, 1)), "X4242RPM": np.array([[1750]])})
-    with pytest.raises(RecordingError, match="sampling rate of CWRU file '4242' is not known"):
+    with pytest.raises(RecordingError, match="sampling rate is not known"):
         read_recording(path)
     recording = read_recording(path, fs=48_000)
-    assert recording.channels == ("DE",) and recording.fs == 48_000 and recording.label == {}
+    assert recording.channels == ("DE",) and recording.fs == 48_000 and not recording.label
     assert recording.speed_hz == pytest.approx(1750 / 60)
+    savemat(tmp_path / "run.mat", {"X4242_DE_time": rng.normal(size=(5000, 1))})
+    with pytest.raises(RecordingError, match="shaft speed is not known"):
+        read_recording(tmp_path / "run.mat", fs=12_000.0)
 
 
 @pytest.mark.parametrize("variables, message", [
-    ({"X105_FOO": np.ones((100, 1)), "X105RPM": np.array([[1797]])}, "no vibration channel"),
-    ({"X105_DE_time": np.ones((100, 1))}, "no shaft speed"),
+    ({"X105_FOO": np.ones((2, 3)), "X105RPM": np.array([[1797]])}, "no vibration channel"),
     ({"X105_DE_time": np.r_[np.ones(50), np.nan, np.ones(49)][:, None],
       "X105RPM": np.array([[1797]])}, "channel 'DE' is not finite at sample 50"),
     ({"X105_DE_time": np.ones((100, 1)), "X105_FE_time": np.ones((90, 1)),
-      "X105RPM": np.array([[1797]])}, "channels of different lengths"),
+      "X105RPM": np.array([[1797]])}, "one column of the same length"),
+    ({"X105_DE_time": np.ones((100, 1)), "X105RPM": np.array([["fast"]])},
+     "RPM is not a number"),
 ])
 def test_bad_mat_files_are_refused_with_the_reason(tmp_path, variables, message):
     path = tmp_path / "105.mat"
     savemat(path, variables)
     with pytest.raises(RecordingError, match=message):
-        read_cwru(path)
+        read_recording(path)
 
 
 def test_a_file_carrying_a_neighbour_records_variables_is_read_by_its_own_number(tmp_path):
@@ -87,14 +167,14 @@ def test_a_file_carrying_a_neighbour_records_variables_is_read_by_its_own_number
     path = tmp_path / "99.mat"
     savemat(path, {"X098_DE_time": np.zeros((100, 1)), "X099_DE_time": np.ones((100, 1)),
                    "X098RPM": np.array([[1772]]), "X099RPM": np.array([[1750]])})
-    recording = read_cwru(path, fs=12_000.0)
+    recording = read_recording(path, fs=12_000.0)
     assert recording.channels == ("DE",) and np.all(recording.channel("DE") == 1.0)
     assert recording.speed_hz == pytest.approx(1750 / 60)
     other = tmp_path / "77.mat"
     savemat(other, {"X098_DE_time": np.zeros((100, 1)), "X099_DE_time": np.ones((100, 1)),
                     "X099RPM": np.array([[1750]])})
     with pytest.raises(RecordingError, match="several _DE_time variables .* none named by"):
-        read_cwru(other, fs=12_000.0)
+        read_recording(other, fs=12_000.0)
 
 
 def test_a_corrupt_mat_file_is_refused(tmp_path):
@@ -102,6 +182,48 @@ def test_a_corrupt_mat_file_is_refused(tmp_path):
     path.write_bytes(b"MATLAB 5.0 MAT-file, not really" + bytes(200))
     with pytest.raises(RecordingError, match="not a readable MATLAB file"):
         read_recording(path)
+
+
+@needs_mfpt
+def test_every_mfpt_file_reads_with_its_rate_speed_load_and_bearing():
+    for row in _index(MFPT_DIR):
+        recording = read_recording(MFPT_DIR / row["file"])
+        assert recording.fs == float(row["fs_hz"]) and recording.channels == ("gs",)
+        assert len(recording.signals) == int(row["n_samples"])
+        assert recording.speed_hz == pytest.approx(float(row["shaft_hz"]))
+        assert recording.label.fault == FAULTS[row["fault"]]
+        assert recording.label.load == float(row["load_lbs"]) and recording.label.dataset == "MFPT"
+        assert recording.bearings["gs"].bearing is bearing.BEARING_NICE
+
+
+def test_an_mfpt_struct_with_its_rate_as_uint16_and_its_load_as_text(tmp_path):
+    signal = np.random.default_rng(1).normal(size=48_828)
+    path = write(tmp_path / "OuterRaceFault_3.mat", "mfpt", signal, 48_828.0, 1500.0)
+    recording = read_recording(path)
+    assert recording.fs == 48_828.0 and recording.label.fault == "outer race"
+    assert recording.label.load == 150.0 and recording.speed_hz == pytest.approx(25.0)
+    savemat(tmp_path / "bad.mat", {"bearing": {"gs": signal[:, None], "sr": 48828,
+                                               "load": "heavy", "rate": 25}})
+    with pytest.raises(RecordingError, match="load field is not a number"):
+        read_recording(tmp_path / "bad.mat")
+
+
+def test_resampling_keeps_the_shaft_and_the_band(tmp_path):
+    fs, speed = 48_000.0, 29.0
+    t = np.arange(int(fs)) / fs
+    recording = Recording(np.sin(2 * np.pi * 3_000 * t)[:, None], ("acc",), fs,
+                          2 * np.pi * speed * t)
+    down = recording.resampled(12_000.0)
+    assert down.fs == 12_000.0 and len(down.signals) == 12_000
+    assert down.speed_hz == pytest.approx(speed, rel=1e-9)
+    freqs = np.fft.rfftfreq(12_000, 1 / 12_000.0)
+    assert freqs[np.argmax(np.abs(np.fft.rfft(down.signals[:, 0])))] == pytest.approx(3_000)
+    assert "resampled from 48000 Hz" in down.origin["fs"]
+    assert recording.resampled(fs) is recording
+
+
+def test_every_format_has_a_reader():
+    assert set(READERS) == {".mat", ".csv", ".npz", ".wav"}
 
 
 def _csv(path, columns: dict):
@@ -132,9 +254,11 @@ def test_windows_cut_one_channel_beside_the_angle_from_each_start(tmp_path):
     np.testing.assert_allclose(windows[1, :, 1], 2 * np.pi * 10 * (T[1500:3000] - T[1500]),
                                atol=1e-9)
     assert recording.windows(0.75)[0, 10, 0] == pytest.approx(np.sin(T[10]))
-    for bad in (0.0, 10.0, float("nan")):
-        with pytest.raises(RecordingError, match="windows of"):
+    for bad in (0.0, float("nan")):
+        with pytest.raises(RecordingError, match="fewer than 2 samples"):
             recording.windows(bad)
+    with pytest.raises(RecordingError, match="lasts 2 s, shorter than one window of 10 s"):
+        recording.windows(10.0)
     with pytest.raises(RecordingError, match="no channel 'z'"):
         recording.windows(0.5, "z")
 
@@ -171,7 +295,7 @@ def test_a_wav_file_carries_its_rate(tmp_path):
 
 
 @pytest.mark.parametrize("columns, kwargs, message", [
-    ({"acc": np.sin(T)}, {"fs": FS}, "the shaft speed is needed"),
+    ({"acc": np.sin(T)}, {"fs": FS}, "the shaft speed is not known"),
     ({"acc": np.sin(T)}, {"rpm": 600}, "sampling rate is not known"),
     ({"acc": np.sin(T)}, {"fs": -1.0, "rpm": 600}, "positive number of Hz"),
     ({"acc": np.sin(T)}, {"fs": FS, "rpm": 0}, "positive number of rpm"),

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 from pathlib import Path
 
 from ..labels import N_PLANT_FAULT_TYPES, PLANT_FAULT_TYPES
@@ -89,9 +90,9 @@ def write_json(path, content: dict) -> None:
 
 
 def finite(value):
-    """``value`` with NaN floats as None, for strict JSON."""
+    """``value`` with NaN and infinite floats as None, for strict JSON."""
     if isinstance(value, dict):
         return {key: finite(item) for key, item in value.items()}
     if isinstance(value, list):
         return [finite(item) for item in value]
-    return None if isinstance(value, float) and value != value else value
+    return None if isinstance(value, float) and not math.isfinite(value) else value

@@ -1,11 +1,15 @@
-"""The real-data report: every CWRU drive-end record diagnosed physics only, a table a reader
-can check and one order spectrum per record with the fault lines marked.
+"""The real-data report: every recording of a folder (CWRU, MFPT, or both) diagnosed physics
+only, a table a reader can check and one order spectrum per record with the fault lines
+marked.
 
-A :class:`~gluondiag.pipeline.BearingDiagnoser` is fitted on the normal record's windows
-alone (the set's only healthy record) and gives each fault record one verdict from all its
-windows. A record is *diagnosable by the physics-only method* when its verdict names its
-label (:func:`names_label`). The false alarms on healthy data are measured on windows the fit
-did not see (:func:`healthy_false_alarms`).
+Each record is read as it is (:func:`~gluondiag.recordings.read_recording`) and judged by
+:func:`~gluondiag.recording_diagnosis.diagnose_recording`, as ``gluondiag diagnose
+--recording`` judges it: against the normal record of its data set where the folder holds one
+(a :class:`~gluondiag.pipeline.BearingDiagnoser` fitted on its windows alone), else against its
+own background (MFPT has no healthy record). A record is *diagnosable by the physics-only
+method* when its verdict names its label (:func:`names_label`), *exactly* when it names
+nothing else (:func:`names_exactly`). The false alarms on the healthy records are measured on
+windows the fit did not see (:func:`healthy_false_alarms`).
 """
 
 from __future__ import annotations
@@ -16,37 +20,32 @@ from pathlib import Path
 
 import numpy as np
 
-from ..pipeline import BearingDiagnoser
-from ..bearing import BEARING_6203_2RS, BEARING_6205_2RS
 from ..features.order_tracking import PAIR_HALFWIDTH, PAIR_HARMONICS
-from ..labels import BALL, INNER_RACE, OUTER_RACE
-from ..recordings import CWRU_RECORDS, read_recording
+from ..labels import BALL
+from ..pipeline import BearingDiagnoser
+from ..recording_diagnosis import bearings_of, diagnose_recording
+from ..recordings import READERS, RecordingError, read_recording
 
 WINDOW_S = 1.0
-CHANNEL = "DE"
-RIG_BEARINGS = {"DE": BEARING_6205_2RS, "FE": BEARING_6203_2RS}
-"""The CWRU rig's bearings by the channel beside them: both on the motor's shaft, so each
-sensor hears the other's lines too."""
 NORMAL = "normal"
 INCH = 0.0254
 
 
-def rig_bearings(channel: str = CHANNEL) -> dict:
-    """``BearingDiagnoser`` parameters for the rig's bearing beside ``channel``: its geometry,
-    and the other bearing on the shaft, whose lines that sensor hears too."""
-    return {"bearing": RIG_BEARINGS[channel],
-            "other_bearings": tuple(b for c, b in RIG_BEARINGS.items() if c != channel)}
-
-
 def names_label(verdict, fault: str) -> bool:
     """Whether a verdict names a record's labelled fault: its strongest location for a race,
-    a rolling-element defect among its locations for a ball (the 0.021 in ball records show
-    inner-race lines too), no location for a normal record."""
+    a rolling-element defect among its locations for a ball, no location for a normal
+    record."""
     if fault == BALL:
         return BALL in verdict.locations
     if fault == NORMAL:
         return not verdict.locations
     return bool(verdict.locations) and verdict.locations[0] == fault
+
+
+def names_exactly(verdict, fault: str) -> bool:
+    """Whether a verdict names the label's location and nothing else (or nothing for a normal
+    record)."""
+    return tuple(verdict.locations) == (() if fault == NORMAL else (fault,))
 
 
 def healthy_false_alarms(windows: np.ndarray, fs: float, **params) -> dict:
@@ -62,97 +61,162 @@ def healthy_false_alarms(windows: np.ndarray, fs: float, **params) -> dict:
             "half_records": records}
 
 
-def diagnose_records(directory, *, window_s: float = WINDOW_S, channel: str = CHANNEL,
-                     **params) -> dict:
-    """Fit on the normal record of ``directory`` and diagnose every known CWRU fault record in
-    it: the bearing beside ``channel`` (``RIG_BEARINGS``), the other one's lines left out.
-
-    Returns a dict: ``model`` (the fitted diagnoser), ``normal`` (its file number),
-    ``healthy`` (:func:`healthy_false_alarms`), ``records`` (one row per record: file, fault,
-    size [in], load [hp], verdict, z and p per location, diagnosable, seconds) and
-    ``spectra`` (file -> the record's mean order spectrum, see
-    :meth:`BearingDiagnoser.record_spectrum`).
-    """
+def read_folder(directory) -> tuple[list, dict]:
+    """Every recording in ``directory`` that reads without a rate or speed given (those that
+    do not: file -> why)."""
     directory = Path(directory)
-    normal = next(n for n, label in CWRU_RECORDS.items() if label["fault"] == NORMAL)
-    present = sorted(n for n in CWRU_RECORDS if n != normal
-                     and (directory / f"{n}.mat").is_file())
-    if not (directory / f"{normal}.mat").is_file() or not present:
-        raise FileNotFoundError(f"{directory} must hold the CWRU normal record {normal}.mat and "
-                                f"at least one drive-end fault record ({min(present or [105])}"
-                                f".mat ...): the thresholds come from the normal record")
-    params = {**rig_bearings(channel), **params}
-    healthy_recording = read_recording(directory / f"{normal}.mat")
-    healthy = healthy_recording.windows(window_s, channel)
-    model = BearingDiagnoser(fs=healthy_recording.fs, **params).fit(healthy)
-    rows, spectra = [], {normal: model.record_spectrum(healthy)[:2]}
-    for number in present:
+    recordings, unread = [], {}
+    for path in sorted(p for p in directory.iterdir() if p.suffix.lower() in READERS):
+        try:
+            recordings.append(read_recording(path))
+        except RecordingError as error:
+            unread[path.name] = str(error)
+    if not recordings:
+        raise FileNotFoundError(f"{directory} holds no recording that reads as it is (CWRU or "
+                                f"MFPT .mat files{', ' if unread else ''}"
+                                + "; ".join(f"{n}: {why}" for n, why in unread.items()) + ")")
+    return recordings, unread
+
+
+def rig(recording) -> str:
+    """The data set a recording comes from (the first word of its label's, ``CWRU``, ``MFPT``),
+    or its file name where nothing is known."""
+    dataset = recording.label.dataset
+    return dataset.split()[0] if dataset else Path(recording.source).name
+
+
+def diagnose_records(directory, *, window_s: float = WINDOW_S, channel: str | None = None,
+                     **options) -> dict:
+    """Diagnose every recording of ``directory``: against its data set's normal record where
+    the folder holds one, else against its own background.
+
+    Parameters
+    ----------
+    directory : path-like
+    window_s : float
+    channel : str or None
+        The channel read (default: the first beside a bearing its data set knows, CWRU's
+        ``DE``, MFPT's ``gs``).
+    **options
+        Passed to :func:`~gluondiag.recording_diagnosis.diagnose_recording` (``band``,
+        ``false_alarm_rate``, ``bearing``, ``other_bearings``).
+
+    Returns
+    -------
+    dict
+        ``records`` (one row per fault record: file, data set, fault, position, size [in],
+        load, reading, verdict, z and z after the stronger locations' lines per location, p,
+        diagnosable, exact, seconds), ``healthy`` (normal record file -> its
+        :func:`healthy_false_alarms`, and its verdict against its own background),
+        ``models`` (row file -> the diagnoser), ``spectra`` (file -> the record's mean order
+        spectrum) and ``unread`` (file -> why).
+    """
+    recordings, unread = read_folder(directory)
+    normals = {}
+    for recording in recordings:
+        if recording.label.fault == NORMAL:
+            normals.setdefault(rig(recording), recording)
+    rows, spectra, models, healthy = [], {}, {}, {}
+    for recording in recordings:
         started = time.perf_counter()
-        recording = read_recording(directory / f"{number}.mat")
-        windows = recording.windows(window_s, channel)
-        verdict = model.verdict(windows)
-        spectra[number] = verdict.orders, verdict.spectrum
-        seconds = time.perf_counter() - started
-        label = recording.label
-        rows.append({"file": number, "fault": label["fault"],
-                     "size_in": round(label["diameter_m"] / INCH, 3),
-                     "load_hp": label["load_hp"], "verdict": verdict.label,
-                     **{f"z {name}": verdict.z[name] for name in verdict.z},
-                     **{f"p {name}": verdict.p[name] for name in verdict.p},
-                     "diagnosable": names_label(verdict, label["fault"]),
-                     "seconds": seconds})
-    return {"model": model, "normal": normal,
-            "healthy": healthy_false_alarms(healthy, healthy_recording.fs, **params),
-            "records": rows, "spectra": spectra}
+        name = Path(recording.source).name
+        read_channel = channel or _bearing_channel(recording)
+        if recording.label.fault == NORMAL:
+            windows = recording.windows(window_s, read_channel)
+            bearing, others = bearings_of(recording, read_channel, options.get("bearing"),
+                                          options.get("other_bearings"))
+            free = diagnose_recording(recording, channel=read_channel, window_s=window_s,
+                                      **options)
+            healthy[name] = {**healthy_false_alarms(windows, recording.fs, bearing=bearing,
+                                                    other_bearings=others),
+                             "own background": free.verdict.label}
+            spectra[name] = free.verdict.orders, free.verdict.spectrum
+            continue
+        reference = normals.get(rig(recording))
+        diagnosis = diagnose_recording(recording, channel=read_channel, healthy=reference,
+                                       window_s=window_s, **options)
+        verdict, label = diagnosis.verdict, recording.label
+        spectra[name] = verdict.orders, verdict.spectrum
+        models[name] = diagnosis.model
+        rows.append({
+            "file": name, "dataset": label.dataset or "", "fault": label.fault or "unknown",
+            "position": label.position or "",
+            "size_in": round(label.diameter_m / INCH, 3) if label.diameter_m else None,
+            "load": "" if label.load is None else f"{label.load:g} {label.load_unit}",
+            "reading": (f"against {Path(reference.source).name}" if reference is not None
+                        else "own background"),
+            "verdict": verdict.label,
+            **{f"z {loc}": verdict.z[loc] for loc in verdict.z},
+            **{f"z after {loc}": verdict.z_after[loc] for loc in verdict.z_after},
+            **{f"p {loc}": verdict.p[loc] for loc in verdict.p},
+            "diagnosable": label.fault is not None and names_label(verdict, label.fault),
+            "exact": label.fault is not None and names_exactly(verdict, label.fault),
+            "seconds": time.perf_counter() - started})
+    return {"records": rows, "healthy": healthy, "models": models, "spectra": spectra,
+            "unread": unread, "normals": {r: Path(n.source).name for r, n in normals.items()}}
+
+
+def _bearing_channel(recording) -> str:
+    return next(iter(recording.bearings), recording.channels[0])
 
 
 def named_counts(rows) -> list[str]:
-    """Per fault type, how many of its records the verdicts name, overall and by size."""
+    """Per data set and fault type, how many of its records the verdicts name, exactly and
+    at all, by size."""
     lines = []
-    for fault in (INNER_RACE, OUTER_RACE, BALL):
-        cells = {}
-        for row in rows:
-            if row["fault"] == fault:
+    for dataset in sorted({row["dataset"] for row in rows}):
+        for fault in sorted({row["fault"] for row in rows if row["dataset"] == dataset}):
+            chosen = [row for row in rows if row["dataset"] == dataset and row["fault"] == fault]
+            cells = {}
+            for row in chosen:
                 cells.setdefault(row["size_in"], []).append(row["diagnosable"])
-        lines.append(f"{fault}: {sum(map(sum, cells.values()))} of "
-                     f"{sum(map(len, cells.values()))} ("
-                     + ", ".join(f"{size:.3f} in {sum(v)}/{len(v)}"
-                                 for size, v in sorted(cells.items())) + ")")
+            sizes = ", ".join(f"{size:.3f} in {sum(v)}/{len(v)}" for size, v in
+                              sorted(cells.items()) if size is not None)
+            lines.append(f"{dataset or 'unlabelled'}, {fault}: named {sum(r['diagnosable'] for r in chosen)} "
+                         f"of {len(chosen)}, exactly {sum(r['exact'] for r in chosen)}"
+                         + (f" ({sizes})" if sizes else ""))
     return lines
 
 
-def real_report(directory, out, **params) -> Path:
+def real_report(directory, out, **options) -> Path:
     """Write ``records.csv``, one figure per record and ``real_report.md`` into ``out``."""
     started = time.perf_counter()
     out = Path(out)
     (out / "figures").mkdir(parents=True, exist_ok=True)
-    result = diagnose_records(directory, **params)
-    rows, model = result["records"], result["model"]
-    with open(out / "records.csv", "w", newline="") as handle:
-        writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
-    normal_spectrum = result["spectra"][result["normal"]]
+    result = diagnose_records(directory, **options)
+    rows = result["records"]
+    if rows:
+        with open(out / "records.csv", "w", newline="") as handle:
+            writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
+            writer.writeheader()
+            writer.writerows(rows)
     for row in rows:
-        order_spectrum_figure(out / "figures" / f"{row['file']}.png",
-                              result["spectra"][row["file"]], normal_spectrum, model.orders_,
-                              title=f"{row['file']}.mat: {row['fault']} {row['size_in']} in, "
-                              f"{row['load_hp']} hp; verdict: {row['verdict']}")
+        reference = row["reading"].removeprefix("against ")
+        normal = result["spectra"].get(reference)
+        order_spectrum_figure(out / "figures" / f"{Path(row['file']).stem}.png",
+                              result["spectra"][row["file"]], normal,
+                              result["models"][row["file"]].orders_,
+                              title=f"{row['file']}: {row['fault']} {row['size_in'] or ''} in, "
+                              f"{row['load']}; verdict: {row['verdict']} ({row['reading']})")
     (out / "real_report.md").write_text(_markdown(result, time.perf_counter() - started))
     return out / "real_report.md"
 
 
 def order_spectrum_figure(path, spectrum, normal, orders: dict, *, title: str) -> Path:
-    """A record's mean order spectrum of the log band power beside the normal record's, with
-    the outer-race (BPFO), inner-race (BPFI) and ball (2 x BSF) orders and the pairs' regions
-    marked."""
+    """A record's mean order spectrum of the log band power (beside the normal record's, where
+    there is one), with the outer-race (BPFO), inner-race (BPFI) and ball (2 x BSF) orders and
+    the pairs' regions marked."""
     from .figures import _pyplot, _save
 
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7.0, 3.2))
-    for (centres, values), name, style in ((normal, "normal record", dict(color="0.6")),
-                                           (spectrum, "this record", dict(color="k"))):
-        ax.plot(centres, 10 * np.log10(np.maximum(values, 1e-30)), lw=0.9, label=name, **style)
+    curves = ((normal, "normal record", dict(color="0.6")),
+              (spectrum, "this record", dict(color="k")))
+    for curve, name, style in curves:
+        if curve is not None:
+            centres, values = curve
+            ax.plot(centres, 10 * np.log10(np.maximum(values, 1e-30)), lw=0.9, label=name,
+                    **style)
     marks = (("bpfo", 3, "tab:blue", "BPFO"), ("bpfi", 2, "tab:red", "BPFI"),
              ("2bsf", PAIR_HARMONICS, "tab:green", "2×BSF"))
     for key, harmonics, color, name in marks:
@@ -173,28 +237,41 @@ def order_spectrum_figure(path, spectrum, normal, orders: dict, *, title: str) -
 
 
 def _markdown(result: dict, seconds: float) -> str:
-    model, rows, healthy = result["model"], result["records"], result["healthy"]
-    lines = ["# Real bearings: the CWRU drive-end records, physics only", "",
-             f"Fitted on the {model.n_healthy_} windows of {result['normal']}.mat alone; a "
-             f"location is shown where its statistic exceeds {model.threshold_:.2f} "
-             f"(false-alarm rate {model.false_alarm_rate} per window or record, Student's t). "
-             f"Healthy windows the fit did not see: {healthy['windows_flagged']} of "
-             f"{healthy['windows']} flagged (each by a model fitted on the others); the normal "
-             f"record's halves, each judged by a model fitted on the other: "
-             f"{', '.join(healthy['half_records'])}.", "",
-             *(line for location, why in model.unreadable_.items() for line in
-               (f"Unreadable on this machine, never shown: {location} ({why}).", "")),
-             "| file | fault | size in | load hp | verdict | z outer | z inner | z ball | "
-             "z 2×BSF line | p (strongest) | diagnosable |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    rows, healthy = result["records"], result["healthy"]
+    lines = ["# Real bearings, physics only", "",
+             "Each record is judged against its data set's normal record where this folder "
+             "holds one (a diagnoser fitted on its windows alone), else against its own "
+             "background; the reading column says which. A location is shown where its "
+             "evidence exceeds the threshold (false-alarm rate 1 % per record, shared among "
+             "the three locations); a second only where it still does once the first's "
+             "lines, harmonics and sidebands are left out and a second line of its own "
+             "confirms it (z after).", ""]
+    for name, alarms in healthy.items():
+        lines += [f"Normal record {name}: {alarms['windows_flagged']} of {alarms['windows']} "
+                  "windows flagged, each by a diagnoser fitted on the others; its halves, each "
+                  f"judged by one fitted on the other: {', '.join(alarms['half_records'])}; "
+                  f"against its own background: {alarms['own background']}.", ""]
+    unreadable = {why for model in result["models"].values()
+                  for why in (f"{loc} ({reason})" for loc, reason in model.unreadable_.items())}
+    lines += [f"Unreadable on this machine, never shown: {why}." for why in sorted(unreadable)]
+    if result["unread"]:
+        lines += ["", "Not read (give the rate or speed with `gluondiag diagnose --recording`):",
+                  *(f"- {name}: {why}" for name, why in result["unread"].items())]
+    lines += ["", "| file | fault | size in | load | reading | verdict | z outer | z inner | "
+              "z ball | z after (not first) | exact |",
+              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for row in rows:
-        p = min(row["p outer race"], row["p inner race"], row["p ball"])
-        lines.append(f"| [{row['file']}](figures/{row['file']}.png) | {row['fault']} | "
-                     f"{row['size_in']:.3f} | {row['load_hp']} | {row['verdict']} | "
-                     f"{row['z outer race']:.1f} | {row['z inner race']:.1f} | "
-                     f"{row['z ball']:.1f} | {row['z 2bsf line']:.1f} | {p:.2g} | "
-                     f"{'yes' if row['diagnosable'] else 'no'} |")
-    lines += ["", "Named by type and size:", "", *(f"- {line}" for line in named_counts(rows))]
-    lines += ["", f"Written in {seconds:.1f} s; one record read and diagnosed in "
-              f"{max(row['seconds'] for row in rows):.2f} s at most.", ""]
+        first = row["verdict"].split(" + ")[0]
+        after = ", ".join(f"{loc} {row[f'z after {loc}']:.1f}" for loc in
+                          ("outer race", "inner race", "ball") if loc != first)
+        lines.append(f"| [{row['file']}](figures/{Path(row['file']).stem}.png) | {row['fault']} "
+                     f"{row['position']} | {row['size_in'] or ''} | {row['load']} | "
+                     f"{row['reading']} | {row['verdict']} | {row['z outer race']:.1f} | "
+                     f"{row['z inner race']:.1f} | {row['z ball']:.1f} | {after} | "
+                     f"{'yes' if row['exact'] else ('named' if row['diagnosable'] else 'no')} |")
+    lines += ["", "Named by data set and fault type:", "",
+              *(f"- {line}" for line in named_counts(rows))]
+    if rows:
+        lines += ["", f"Written in {seconds:.1f} s; one record read and diagnosed in "
+                  f"{max(row['seconds'] for row in rows):.2f} s at most.", ""]
     return "\n".join(lines)

@@ -3,17 +3,15 @@
 A window holds the bearing housing's vibration and the shaft's angle. The resonance band's
 short-time power (:func:`~gluondiag.features.order_tracking.band_power`) is resampled in the
 shaft's angle (:func:`~gluondiag.features.order_tracking.angle_domain`), and the order
-spectrum of its logarithm is read where each defect shows (the order-tracking core the robot's
-per-joint diagnoser reads too):
+spectrum of its logarithm, averaged in bands of ``BAND_WIDTH_ORDERS``, is read where each
+defect shows (:data:`STATISTICS`, read by :mod:`~gluondiag.pipeline.bearing_lines`):
 
-- **outer race**: the line at BPFO against its local floor
-  (its logarithm, scaled by the bins averaged: :func:`log_excess`);
-- **inner race**: the line at BPFI;
-- **rolling element**: the pairs of strikes
-  (:func:`~gluondiag.features.order_tracking.pair_contrast`): a ball defect strikes both
-  races once in each spin that puts it on the contact track, and those pairs, at random
-  spins, raise the spectrum broadly at the multiples of 2 × BSF. The line at 2 × BSF itself
-  is reported but not used: outer-race defects raise it too.
+- **outer race**: the line at BPFO against its local floor (2 x BPFO confirms it);
+- **inner race**: the line at BPFI (its shaft sidebands BPFI +- 1x and 2 x BPFI confirm it);
+- **rolling element**: the line at 2 x BSF (a ball meets both races once a spin) and the
+  pairs of strikes (:func:`~gluondiag.features.order_tracking.pair_contrast`): a ball defect
+  strikes both races in the spins that put it on the contact track, and those pairs, at random
+  spins, raise the spectrum broadly at the multiples of 2 x BSF.
 
 Before it is read, the spectrum loses the other sources the sensor hears
 (:func:`~gluondiag.features.order_tracking.remove_lines`): the shaft's own orders and the
@@ -22,16 +20,27 @@ There the two cannot be told apart (slip lets either wander by 2 %), and that ra
 **unreadable** on this machine: never shown, and the verdict says why (the fan-end 6203 of the
 CWRU rig: its BPFO, 3.053, beside the shaft's 3rd order, its BPFI, 4.947, beside the 5th).
 
-Nothing is learned from faulty data: ``fit`` takes healthy windows only and standardises each
-statistic by their mean and spread. A record of k windows (:meth:`verdict`) averages its
-windows' order spectra (in bands of fixed width, as Welch's method) and reads the statistics
-once: each is scaled by the square root of the bins it averages, so a healthy record's has
-the distribution of a healthy window's, and a defect's grows with the revolutions. A location
-is shown where its standardised statistic exceeds the prediction bound of a new healthy
-record, Student's t with n - 1 degrees of freedom at the false-alarm rate shared among the
-three statistics, times sqrt(1 + 1 / n) (the mean and spread come from n healthy windows,
-which a Gaussian quantile would ignore). It holds if the healthy statistics are about
-Gaussian, and it is checked on healthy windows and records that ``fit`` did not see.
+**Two references.** Fitted on healthy windows (``fit(X)``), each statistic is standardised by
+their mean and spread, and a location is shown where it exceeds the prediction bound of a new
+healthy record (Student's t with n - 1 degrees of freedom, times sqrt(1 + 1 / n)). Fitted
+without them (``fit()``), each record is read against its own background: a line's ratio over
+its floor has a known distribution where there is no line (the bands of a tapered periodogram
+are Gamma distributed about the local level, :func:`~gluondiag.pipeline.bearing_lines.
+line_log_p`), and the pairs, which a spectrum's broad colour mimics, are judged against the
+same contrast read at surrogate pair orders of the record itself (``SURROGATE_SCALES``). Both
+share the false-alarm rate among the three locations, and within the ball between its two
+statistics (Bonferroni).
+
+**One defect, one location.** The strongest location is shown first (a line's evidence before
+the pairs', which a race's comb of lines can raise); another is shown only where its evidence
+still stands once the lines of the locations shown before it (their harmonics, shaft and cage
+sidebands, :func:`~gluondiag.pipeline.bearing_lines.family_orders`) are left out, and where a
+second of its own statistics confirms it (a single line can be a member of the first
+location's comb: the 6205's BPFO is the 9th shaft sideband of its BPFI, folded).
+
+A record of k windows (:meth:`verdict`) averages its windows' band spectra (as Welch's method)
+and reads the statistics once: each is scaled by the bins it averages, so a healthy record's
+has the distribution of a healthy window's, and a defect's grows with the revolutions.
 """
 
 from __future__ import annotations
@@ -39,29 +48,62 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy import fft
 from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 
 from ..bearing import BEARING_6205_2RS, BallBearing
-from ..features.order_tracking import (LEVEL_FLOOR, angle_domain, band_power,
-                                       bearing_orders, line_levels, lines_overlap,
-                                       motor_revolutions, order_bands,
-                                       order_spectrum, pair_contrast, remove_lines,
-                                       PAIR_HALFWIDTH, PAIR_HARMONICS)
-from ..labels import FAULT_LOCATIONS, INNER_RACE, OUTER_RACE
-from .calibration import PredictionBound
+from ..features.order_tracking import (LEVEL_FLOOR, PAIR_HALFWIDTH, PAIR_HARMONICS,
+                                       angle_domain, band_power, bearing_orders,
+                                       lines_overlap, motor_revolutions, order_bands,
+                                       order_spectrum, remove_lines)
+from ..labels import BALL, FAULT_LOCATIONS, INNER_RACE, OUTER_RACE
 from ..validation import check_band, check_positive_int, check_sampling_rate, validate_windows
+from . import bearing_lines as lines
+from .calibration import PredictionBound
 
 LOCATIONS = FAULT_LOCATIONS
-"""The defect locations (``gluondiag.labels``), in the order of the statistics that show them."""
-STATISTICS = ("bpfo_z", "bpfi_z", "pairs_z", "2bsf_z")
-"""Per window: the BPFO and BPFI lines' excess, the pairs' and the 2 x BSF line's."""
+"""The defect locations (``gluondiag.labels``)."""
 NORMAL = "normal"
 NOT_OBSERVABLE = "not observable"
 MIN_HEALTHY_WINDOWS = 5
 BAND_WIDTH_ORDERS = 0.1  # order bands a line is read in (as the robot's order tracking)
 LINE_TOLERANCE = 0.02    # relative search half-width of a line (slip)
 FLOOR_HALFWIDTH = 1.0    # orders around a line whose median is its floor
+SURROGATE_SCALES = (0.70, 0.76, 0.82, 0.88, 1.12, 1.18, 1.24, 1.30)
+"""Pair orders, as multiples of 2 x BSF, where a record's own pair contrast is read to judge
+the real one against (far enough from 1 that their regions differ, near enough that the
+spectrum's colour is the same)."""
+SURROGATE_HARMONICS = 2
+"""Multiples of the pair order read against the surrogates."""
+
+
+@dataclass(frozen=True)
+class Statistic:
+    """One statistic a verdict reads: its name, the location it speaks for, whether it shows
+    the location (``shows``) or only confirms a second one, how it is read (``"line"`` or
+    ``"pairs"``) and at which of :func:`~gluondiag.features.order_tracking.bearing_orders`."""
+
+    name: str
+    location: str
+    shows: bool
+    kind: str
+    order: str
+
+
+STATISTICS = (
+    Statistic("bpfo", OUTER_RACE, True, "line", "bpfo"),
+    Statistic("bpfi", INNER_RACE, True, "line", "bpfi"),
+    Statistic("pairs", BALL, True, "pairs", "2bsf"),
+    Statistic("2bsf", BALL, True, "line", "2bsf"),
+    Statistic("2bpfo", OUTER_RACE, False, "line", "2bpfo"),
+    Statistic("bpfi-1x", INNER_RACE, False, "line", "bpfi-1x"),
+    Statistic("bpfi+1x", INNER_RACE, False, "line", "bpfi+1x"),
+    Statistic("2bpfi", INNER_RACE, False, "line", "2bpfi"),
+)
+"""Every statistic, by name: the verdicts, the kept lines and the unreadable locations follow
+from this table (a location's order in ``LOCATIONS`` plays no part)."""
+STATISTIC_NAMES = tuple(statistic.name for statistic in STATISTICS)
 
 
 @dataclass(frozen=True)
@@ -73,20 +115,27 @@ class BearingVerdict:
     locations : tuple of str
         The defect locations shown (``LOCATIONS``), strongest first; empty when none.
     z : dict
-        Each location's standardised statistic over the record (read on its windows' mean
-        order spectrum), and the 2 x BSF line's (``"2bsf line"``).
+        Each location's evidence over the record as first read (all lines in): its strongest
+        showing statistic, on the scale of ``threshold``.
     p : dict
-        Each statistic's one-sided p-value against healthy records (Student's t, see
-        :meth:`BearingDiagnoser.threshold`).
+        Each location's one-sided p-value (the false-alarm probability of that evidence).
     threshold : float
-        The combined statistic above which a location is shown (NaN where no window is
-        observable).
+        The evidence above which a location is shown (NaN where no window is observable).
     n_windows : int
         Observable windows the verdict read (a window where the shaft turned less than
         ``min_revolutions`` is not read).
     unreadable : dict
         Location -> why it cannot be read on this machine (its line coincides with another
         source's, :attr:`BearingDiagnoser.unreadable_`): never shown, its z reported.
+    z_after : dict
+        Each location's evidence once the lines of the locations shown before it are left
+        out (for the first shown, as read; for one not shown, with every shown location's
+        lines left out): what a second location must show on its own.
+    statistics : dict
+        Each statistic's value (``STATISTICS``) as first read, on the scale of ``threshold``.
+    reference : str
+        ``"healthy"`` (thresholds from healthy windows) or ``"record"`` (the record's own
+        background).
     orders, spectrum : ndarray
         The record's mean order spectrum it read (:meth:`BearingDiagnoser.record_spectrum`;
         empty for a single window's verdict).
@@ -98,6 +147,9 @@ class BearingVerdict:
     threshold: float
     n_windows: int
     unreadable: dict = field(default_factory=dict)
+    z_after: dict = field(default_factory=dict)
+    statistics: dict = field(default_factory=dict)
+    reference: str = "healthy"
     orders: np.ndarray = field(default_factory=lambda: np.empty(0))
     spectrum: np.ndarray = field(default_factory=lambda: np.empty(0))
 
@@ -117,6 +169,17 @@ def log_excess(ratio, bins: float) -> np.ndarray:
     return np.log(np.maximum(np.asarray(ratio, dtype=float), LEVEL_FLOOR)) * np.sqrt(bins)
 
 
+@dataclass(frozen=True)
+class _Record:
+    """A spectrum to read: its bands (other sources removed), the bins each averages, its
+    bands' Gamma shape and the windows it holds."""
+
+    bands: np.ndarray
+    bins: float
+    shape: float
+    n_windows: int
+
+
 class BearingDiagnoser(BaseEstimator):
     """Physics-only diagnosis of one bearing from windows of its vibration and shaft angle.
 
@@ -129,7 +192,8 @@ class BearingDiagnoser(BaseEstimator):
     band : (float, float), default=(2000.0, 5000.0)
         Resonance band [Hz] the impacts ring in, below the Nyquist frequency.
     false_alarm_rate : float, default=0.01
-        Share of healthy windows called faulty, in (0, 1), shared among the three locations.
+        Share of healthy records (or windows) called faulty, in (0, 1), shared among the
+        three locations.
     min_revolutions : float, default=10.0
         Shaft revolutions a window must turn to be read (a line's floor needs a few orders'
         resolution; below it the window is not observable).
@@ -149,10 +213,13 @@ class BearingDiagnoser(BaseEstimator):
 
     Attributes
     ----------
+    reference_ : str
+        ``"healthy"`` (``fit(X)``) or ``"record"`` (``fit()``: each record against its own
+        background).
     orders_ : dict
         The bearing's orders (:func:`~gluondiag.features.order_tracking.bearing_orders`).
     highest_order_ : float
-        The highest order read (a line's floor, the pairs' third multiple).
+        The highest order read.
     removed_orders_ : list of float
         The other sources' orders left out of the spectrum (``shaft_orders``,
         ``other_bearings``).
@@ -161,19 +228,23 @@ class BearingDiagnoser(BaseEstimator):
         the search of a shaft order or another bearing's line (slip lets either wander by
         ``LINE_TOLERANCE``; e.g. the 6203's BPFO, 3.053, beside the shaft's 3rd order). Such a
         location is never shown (the other source would raise it), and the verdict says so.
-    reference_ : PredictionBound
+    confounded_ : dict
+        Statistic -> why, for every showing statistic whose line lies so (the 6203's 2 x BSF
+        line beside the 4th shaft order: its ball is read by its pairs alone).
+    healthy_ : PredictionBound or None
         Mean and spread of each statistic (``STATISTICS``) over the healthy windows, and the
-        bound a new healthy window or record exceeds.
+        bound a new healthy window or record exceeds (None without healthy windows).
     threshold_ : float
-        The standardised statistic above which a window or a record shows a defect
-        (:meth:`threshold`).
+        The evidence above which a window or a record shows a defect (:meth:`threshold`).
     n_healthy_ : int
-        Observable healthy windows ``fit`` read.
+        Observable healthy windows ``fit`` read (0 without them).
 
     Notes
     -----
     ``X`` is (n_windows, n_steps, 2): channel 0 the vibration, channel 1 the shaft angle
     [rad] (:meth:`gluondiag.recordings.Recording.windows` cuts a recording into them).
+    Fitted on healthy windows, the diagnoser reads windows of their length; fitted without,
+    any length.
 
     Examples
     --------
@@ -181,8 +252,9 @@ class BearingDiagnoser(BaseEstimator):
     >>> t = np.arange(12_000) / 12_000.0
     >>> X = np.stack([np.column_stack([rng.normal(size=t.size), 2 * np.pi * 30.0 * t])
     ...               for _ in range(8)])                    # healthy, 30 rev/s
-    >>> model = BearingDiagnoser(fs=12_000.0).fit(X)
-    >>> model.verdict(X).label
+    >>> BearingDiagnoser(fs=12_000.0).fit(X).verdict(X).label
+    'normal'
+    >>> BearingDiagnoser(fs=12_000.0).fit().verdict(X).label      # against its own background
     'normal'
     """
 
@@ -200,13 +272,15 @@ class BearingDiagnoser(BaseEstimator):
         self.hop = hop
         self.samples_per_rev = samples_per_rev
 
-    def fit(self, X, y=None):
-        """Standardise the statistics on healthy windows.
+    def fit(self, X=None, y=None):
+        """Standardise the statistics on healthy windows, or (``X`` None) set the diagnoser to
+        read each record against its own background.
 
         Parameters
         ----------
-        X : array-like of shape (n_windows, n_steps, 2)
-            Windows of a healthy bearing: vibration and shaft angle [rad].
+        X : array-like of shape (n_windows, n_steps, 2) or None
+            Windows of a healthy bearing: vibration and shaft angle [rad]; None: no healthy
+            record (baseline-free).
         y : None
             Physics only: no labels (faulty windows would teach the threshold their defects).
 
@@ -217,62 +291,78 @@ class BearingDiagnoser(BaseEstimator):
         if y is not None:
             raise ValueError("BearingDiagnoser learns from healthy windows only (physics "
                              "only): call fit(X) with windows of a healthy bearing, no labels")
+        self.reference_ = "record" if X is None else "healthy"
         self._check_params()
-        X = validate_windows(self, X, reset=True)
-        if X.shape[2] != 2:
-            raise ValueError(f"X must hold 2 channels (vibration, shaft angle [rad]), got "
-                             f"{X.shape[2]}")
-        bands, bins = self._spectra(X)
-        observable = bins > 0
-        if observable.sum() < MIN_HEALTHY_WINDOWS:
+        if X is None:
+            self.n_channels_in_, self.n_healthy_, self.healthy_ = 2, 0, None
+            self.threshold_ = self.threshold()
+            return self
+        X = self._validated(X, reset=True)
+        bands, bins, _ = self._spectra(X)
+        observable = np.flatnonzero(bins > 0)
+        if observable.size < MIN_HEALTHY_WINDOWS:
             raise ValueError(f"fit needs at least {MIN_HEALTHY_WINDOWS} healthy windows whose "
                              f"shaft turned {self.min_revolutions:g} revolutions, got "
-                             f"{int(observable.sum())}: cut longer windows of a slow shaft")
-        healthy = np.stack([self._read(bands[k], bins[k]) for k in np.flatnonzero(observable)])
-        self.reference_ = PredictionBound().fit(healthy)
-        self.n_healthy_ = int(observable.sum())
+                             f"{observable.size}: cut longer windows of a slow shaft")
+        raw = np.stack([self._raw(self._cleaned(bands[k]), bins[k]) for k in observable])
+        self.healthy_ = PredictionBound().fit(raw)
+        self.n_healthy_ = int(observable.size)
         self.threshold_ = self.threshold()
         return self
 
     def threshold(self) -> float:
-        """The standardised statistic that a healthy window or record exceeds with
-        probability ``false_alarm_rate`` / 3: t(n - 1) × sqrt(1 + 1 / n)."""
-        check_is_fitted(self, "n_healthy_")
-        return self.reference_.bound(self.false_alarm_rate / len(LOCATIONS))
+        """The evidence that a healthy window or record exceeds with probability
+        ``false_alarm_rate`` / 3: fitted on healthy windows, t(n - 1) × sqrt(1 + 1 / n); read
+        against the record's own background, the standard normal quantile."""
+        check_is_fitted(self, "reference_")
+        return self._z_of(np.log(self.false_alarm_rate / len(LOCATIONS)))
 
     def standardised(self, X) -> tuple[np.ndarray, np.ndarray]:
-        """Each window's standardised statistics (n, 4, in ``STATISTICS`` order; NaN where
-        not observable) and whether it is observable (n,)."""
-        check_is_fitted(self)
-        X = validate_windows(self, X, reset=False)
-        bands, bins = self._spectra(X)
+        """Each window's statistics (n, ``len(STATISTICS)``, in that order, on the scale of
+        the threshold; NaN where not observable) and whether it is observable (n,)."""
+        check_is_fitted(self, "reference_")
+        X = self._validated(X, reset=False)
+        bands, bins, shapes = self._spectra(X)
         z = np.full((len(X), len(STATISTICS)), np.nan)
         for k in np.flatnonzero(bins > 0):
-            z[k] = self.reference_.standardise(self._read(bands[k], bins[k]))
+            record = _Record(self._cleaned(bands[k]), bins[k], shapes[k], 1)
+            z[k] = [self._z_of(log_p) for log_p in self._log_p(record).values()]
         return z, bins > 0
 
     def predict(self, X) -> np.ndarray:
         """Each window's label: ``"normal"``, ``"not observable"`` or its locations joined by
         ``" + "`` (strongest first)."""
-        z, observable = self.standardised(X)
-        return np.asarray([self._verdict(row, int(seen)).label
-                           for row, seen in zip(z, observable)], dtype=object)
+        check_is_fitted(self, "reference_")
+        X = self._validated(X, reset=False)
+        bands, bins, shapes = self._spectra(X)
+        labels = []
+        for k in range(len(X)):
+            record = (_Record(self._cleaned(bands[k]), bins[k], shapes[k], 1) if bins[k] > 0
+                      else None)
+            labels.append(self._verdict(record).label)
+        return np.asarray(labels, dtype=object)
 
     def verdict(self, X) -> BearingVerdict:
         """One verdict for windows of one record: their order spectra averaged (weighted by
         the bins each holds) and read once."""
-        orders, mean, bins, n_windows = self.record_spectrum(X)
-        z = (self.reference_.standardise(self._read(mean, bins)) if n_windows
-             else np.full(len(STATISTICS), np.nan))
-        return self._verdict(z, n_windows, orders, mean)
+        check_is_fitted(self, "reference_")
+        X = self._validated(X, reset=False)
+        bands, bins, shapes = self._spectra(X)
+        seen = bins > 0
+        centres = _band_centres(bands.shape[1])
+        if not seen.any():
+            return self._verdict(None, centres, np.full(bands.shape[1], np.nan))
+        mean = np.average(bands[seen], axis=0, weights=bins[seen])
+        record = _Record(self._cleaned(mean), float(bins[seen].sum()),
+                         lines.record_shape(shapes[seen], bins[seen]), int(seen.sum()))
+        return self._verdict(record, centres, mean)
 
     def record_spectrum(self, X) -> tuple[np.ndarray, np.ndarray, float, int]:
         """The order spectrum a verdict reads: band centres [orders], the observable windows'
         mean spectrum of the log band power in bands of ``BAND_WIDTH_ORDERS`` (NaN where none
         is observable), the spectral bins each band averages and the windows used."""
-        check_is_fitted(self)
-        X = validate_windows(self, X, reset=False)
-        bands, bins = self._spectra(X)
+        check_is_fitted(self, "reference_")
+        bands, bins, _ = self._spectra(self._validated(X, reset=False))
         seen = bins > 0
         centres = _band_centres(bands.shape[1])
         if not seen.any():
@@ -280,23 +370,137 @@ class BearingDiagnoser(BaseEstimator):
         return (centres, np.average(bands[seen], axis=0, weights=bins[seen]),
                 float(bins[seen].sum()), int(seen.sum()))
 
-    def _verdict(self, z, n_windows: int, *spectrum) -> BearingVerdict:
-        """The verdict of standardised statistics ``z`` (``STATISTICS`` order: the three
-        locations', then the 2 x BSF line's) read on ``n_windows`` windows."""
-        names = LOCATIONS + ("2bsf line",)
-        if n_windows == 0:
-            nan = dict.fromkeys(names, float("nan"))
-            return BearingVerdict((), nan, nan, float("nan"), 0, dict(self.unreadable_),
+    def _verdict(self, record, *spectrum) -> BearingVerdict:
+        """The verdict of one record (None: nothing observable): the locations shown one by
+        one, each with the lines of those before it left out."""
+        reference, unreadable = self.reference_, dict(self.unreadable_)
+        if record is None:
+            nan = dict.fromkeys(LOCATIONS, float("nan"))
+            return BearingVerdict((), nan, nan, float("nan"), 0, unreadable, dict(nan),
+                                  dict.fromkeys(STATISTIC_NAMES, float("nan")), reference,
                                   *spectrum)
-        threshold = self.threshold_
-        shown = sorted((k for k in range(len(LOCATIONS))
-                        if z[k] > threshold and LOCATIONS[k] not in self.unreadable_),
-                       key=lambda k: -z[k])
+        limit = np.log(self.false_alarm_rate / len(LOCATIONS))
+        first = self._log_p(record)
+        evidence, shown, after, current = self._evidence(first), [], {}, record
+        while True:
+            candidates = [location for location, (log_p, confirmed, _) in evidence.items()
+                          if location not in shown and location not in self.unreadable_
+                          and log_p < limit and (confirmed or not shown)]
+            if not candidates:
+                after.update({loc: evidence[loc][0] for loc in LOCATIONS if loc not in shown})
+                break
+            best = min(candidates, key=lambda loc: (not evidence[loc][2], evidence[loc][0]))
+            after[best] = evidence[best][0]
+            shown.append(best)
+            bands = lines.masked(_band_centres(len(current.bands)), current.bands,
+                                 lines.family_orders(self.orders_, best, self.highest_order_),
+                                 LINE_TOLERANCE, BAND_WIDTH_ORDERS)
+            current = _Record(bands, record.bins, record.shape, record.n_windows)
+            evidence = self._evidence(self._log_p(current))
+        first_evidence = self._evidence(first)
         return BearingVerdict(
-            tuple(LOCATIONS[k] for k in shown),
-            {name: float(v) for name, v in zip(names, z)},
-            {name: float(p) for name, p in zip(names, self.reference_.p_value(z))},
-            threshold, n_windows, dict(self.unreadable_), *spectrum)
+            tuple(shown),
+            {loc: self._z_of(log_p) for loc, (log_p, _, _) in first_evidence.items()},
+            {loc: float(np.exp(log_p)) for loc, (log_p, _, _) in first_evidence.items()},
+            self.threshold_, record.n_windows, unreadable,
+            {loc: self._z_of(after[loc]) for loc in LOCATIONS},
+            {name: self._z_of(log_p) for name, log_p in first.items()}, reference, *spectrum)
+
+    def _evidence(self, log_p: dict) -> dict:
+        """Location -> (log p of its evidence, whether a second statistic of its own confirms
+        it, whether a line shows it): the strongest of its showing statistics that can be
+        read, Bonferroni among them, and the strongest of the rest, among those."""
+        found = {}
+        for location in LOCATIONS:
+            own = [s for s in STATISTICS if s.location == location]
+            readable = [s for s in own if s.shows and s.name not in self.confounded_]
+            # an unreadable location's evidence is reported as read (it is never shown)
+            showing = sorted((log_p[s.name], s.name, s) for s in readable
+                             or [s for s in own if s.shows])
+            best, _, statistic = showing[0]
+            rest = sorted(log_p[s.name] for s in own if s is not statistic)
+            limit = np.log(self.false_alarm_rate / len(LOCATIONS))
+            confirmed = bool(rest) and rest[0] + np.log(len(rest)) < limit
+            line = any(s.kind == "line" and p + np.log(len(showing)) < limit
+                       for p, _, s in showing)
+            # Bonferroni among the showing statistics; one that shows nothing is reported as
+            # read (its adjusted p-value would be 1 and its z minus infinity)
+            adjusted = best + np.log(len(showing)) if best < np.log(0.5) else best
+            found[location] = (min(adjusted, 0.0), confirmed, line)
+        return found
+
+    def _log_p(self, record: _Record) -> dict:
+        """Statistic name -> log of its one-sided p-value, read on ``record``."""
+        if self.reference_ == "healthy":
+            z = self.healthy_.standardise(self._raw(record.bands, record.bins))
+            return dict(zip(STATISTIC_NAMES, np.minimum(self.healthy_.log_p_value(z), 0.0)))
+        centres = _band_centres(len(record.bands))
+        found = {}
+        for statistic in STATISTICS:
+            order = self.orders_[statistic.order]
+            if statistic.kind == "line":
+                ratio, searched, floor = lines.line_ratio(centres, record.bands, order,
+                                                          LINE_TOLERANCE, FLOOR_HALFWIDTH)
+                found[statistic.name] = lines.line_log_p(ratio, record.shape, searched, floor)
+            else:
+                found[statistic.name] = self._pairs_against_surrogates(centres, record.bands,
+                                                                       order)
+        return found
+
+    def _pairs_against_surrogates(self, centres, bands, pair_order: float) -> float:
+        """Log p of the pairs' contrast against the record's own contrasts at surrogate pair
+        orders (their mean and spread, Student's t: the record's colour, not a model of it)."""
+        real = lines.detrended_pair_contrast(centres, bands, pair_order, SURROGATE_HARMONICS)
+        surrogates = [lines.detrended_pair_contrast(centres, bands, scale * pair_order,
+                                                    SURROGATE_HARMONICS)
+                      for scale in SURROGATE_SCALES]
+        surrogates = np.asarray([value for value in surrogates if np.isfinite(value)])
+        if not np.isfinite(real) or surrogates.size < 5:
+            return 0.0
+        bound = PredictionBound().fit(surrogates[:, None])
+        return float(min(bound.log_p_value(bound.standardise([real]))[0], 0.0))
+
+    def _z_of(self, log_p: float) -> float:
+        """A log p-value on the scale of the threshold: the healthy reference's Student-t
+        bound, or the standard normal quantile."""
+        if self.reference_ == "healthy":
+            from scipy.stats import t
+
+            return float(t.isf(np.exp(log_p), self.healthy_.n_ - 1)
+                         * np.sqrt(1.0 + 1.0 / self.healthy_.n_)) if log_p > -700 \
+                else float("inf")
+        return lines.normal_z(log_p)
+
+    def _raw(self, bands, bins: float) -> np.ndarray:
+        """The statistics (``STATISTICS`` order) of one order-band spectrum whose bands average
+        ``bins`` spectral bins each, before standardisation: log excesses of the lines over
+        their floors and of the pairs over their troughs (NaN bands left out)."""
+        centres = _band_centres(len(bands))
+        values = []
+        for statistic in STATISTICS:
+            order = self.orders_[statistic.order]
+            if statistic.kind == "line":
+                ratio = lines.line_ratio(centres, bands, order, LINE_TOLERANCE,
+                                         FLOOR_HALFWIDTH)[0]
+                values.append(log_excess(ratio, bins) if np.isfinite(ratio) else 0.0)
+            else:
+                contrast = lines.pair_log_contrast(centres, bands, order, PAIR_HARMONICS)
+                values.append(contrast * np.sqrt(2 * PAIR_HALFWIDTH / BAND_WIDTH_ORDERS * bins)
+                              if np.isfinite(contrast) else 0.0)
+        return np.asarray(values, dtype=float)
+
+    def _cleaned(self, bands) -> np.ndarray:
+        """One spectrum with the other sources' lines removed (:func:`remove_lines`)."""
+        centres = _band_centres(len(bands))
+        return remove_lines(centres, np.asarray(bands)[:, None], self.removed_orders_,
+                            self.own_lines_, LINE_TOLERANCE, BAND_WIDTH_ORDERS)[:, 0]
+
+    def _validated(self, X, *, reset: bool) -> np.ndarray:
+        X = validate_windows(self, X, reset=reset)
+        if X.shape[2] != 2:
+            raise ValueError(f"X must hold 2 channels (vibration, shaft angle [rad]), got "
+                             f"{X.shape[2]}")
+        return X
 
     def _check_params(self) -> None:
         fs = check_sampling_rate(self.fs)
@@ -313,34 +517,46 @@ class BearingDiagnoser(BaseEstimator):
         if not isinstance(bearing, BallBearing):
             raise ValueError(f"bearing must be a gluondiag.bearing.BallBearing, got "
                              f"{bearing!r}")
-        self.orders_ = bearing_orders(bearing)
         for other in self.other_bearings:
             if not isinstance(other, BallBearing):
                 raise ValueError(f"other_bearings must hold gluondiag.bearing.BallBearing, got "
                                  f"{other!r}")
-        highest = max(self.orders_["bpfi"] * (1 + LINE_TOLERANCE) + FLOOR_HALFWIDTH,
-                      PAIR_HARMONICS * self.orders_["2bsf"] + PAIR_HALFWIDTH)
+        self.orders_ = {**bearing_orders(bearing), "ftf": bearing.ftf_ratio}
+        ball = self.orders_["2bsf"]
+        highest = max(max(self.orders_[s.order] for s in STATISTICS if s.kind == "line")
+                      * (1 + LINE_TOLERANCE) + FLOOR_HALFWIDTH,
+                      PAIR_HARMONICS * ball + PAIR_HALFWIDTH)
+        if self.reference_ == "record":
+            highest = max(highest, (SURROGATE_HARMONICS + 0.5) * max(SURROGATE_SCALES) * ball
+                          + PAIR_HALFWIDTH)
         self.highest_order_ = highest
         self.own_lines_ = [k * self.orders_[name] for name in ("bpfo", "bpfi") for k in (1, 2, 3)]
         sources = _other_sources(highest, self.shaft_orders, self.other_bearings)
         self.removed_orders_ = list(sources.values())
-        self.unreadable_ = _confounded({OUTER_RACE: self.orders_["bpfo"],
-                                        INNER_RACE: self.orders_["bpfi"]}, sources)
+        self.confounded_ = _confounded({s.name: self.orders_[s.order] for s in STATISTICS
+                                        if s.shows and s.kind == "line"}, sources)
+        self.unreadable_ = {
+            location: next(self.confounded_[s.name] for s in STATISTICS
+                           if s.location == location and s.shows)
+            for location in LOCATIONS
+            if all(s.name in self.confounded_ for s in STATISTICS
+                   if s.location == location and s.shows)}
         if self.samples_per_rev / 2 <= highest:
             raise ValueError(f"samples_per_rev={self.samples_per_rev} resolves orders up to "
                              f"{self.samples_per_rev / 2:g}; this bearing's lines reach "
                              f"{highest:.2f}: use at least {int(2 * highest) + 1}")
 
-    def _spectra(self, X) -> tuple[np.ndarray, np.ndarray]:
+    def _spectra(self, X) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Each window's order spectrum of the log band power in bands of
-        ``BAND_WIDTH_ORDERS`` (n, n_bands) and the spectral bins each band averages (n,; 0
-        where the shaft turned less than ``min_revolutions``)."""
+        ``BAND_WIDTH_ORDERS`` (n, n_bands), the spectral bins each band averages (n,; 0 where
+        the shaft turned less than ``min_revolutions``) and the Gamma shape of its bands
+        (:func:`~gluondiag.pipeline.bearing_lines.band_shape`, n,)."""
         power, centres, _ = band_power(X[:, :, :1], self.fs, self.band, self.frame, self.hop)
         total = power[:, :, 0].sum(axis=2)                      # (n, frames)
         revolutions = motor_revolutions(X[:, centres, 1:], [1.0])[:, :, 0]
         n_bands = int(np.floor(self.highest_order_ / BAND_WIDTH_ORDERS)) + 1
         bands = np.full((len(X), n_bands), np.nan)
-        bins = np.zeros(len(X))
+        bins, shapes = np.zeros(len(X)), np.ones(len(X))
         for k in range(len(X)):
             moving = np.gradient(revolutions[k]) > 0
             if not moving.any() or np.ptp(revolutions[k][moving]) < self.min_revolutions:
@@ -352,20 +568,9 @@ class BearingDiagnoser(BaseEstimator):
             _, banded, bins[k] = order_bands(orders, spectrum, BAND_WIDTH_ORDERS,
                                              self.highest_order_)
             bands[k] = banded[:, 0]
-        return bands, bins
-
-    def _read(self, bands, bins: float) -> np.ndarray:
-        """The statistics (``STATISTICS``) of one order-band spectrum whose bands average
-        ``bins`` spectral bins each."""
-        centres = _band_centres(len(bands))
-        bands = remove_lines(centres, bands[:, None], self.removed_orders_, self.own_lines_,
-                             LINE_TOLERANCE, BAND_WIDTH_ORDERS)
-        lines = [self.orders_["bpfo"], self.orders_["bpfi"], self.orders_["2bsf"]]
-        peak, floor = line_levels(centres, bands, lines, LINE_TOLERANCE, FLOOR_HALFWIDTH)
-        excess = log_excess(peak[:, 0] / floor[:, 0], bins)
-        pairs = log_excess(pair_contrast(centres, bands, self.orders_["2bsf"])[0],
-                           2 * PAIR_HALFWIDTH / BAND_WIDTH_ORDERS * bins)
-        return np.array([excess[0], excess[1], pairs, excess[2]])
+            shapes[k] = lines.band_shape(len(envelope), fft.next_fast_len(len(envelope),
+                                                                         real=True), bins[k])
+        return bands, bins, shapes
 
 
 def _band_centres(n_bands: int) -> np.ndarray:
@@ -389,16 +594,16 @@ def _other_sources(highest: float, shaft_orders: bool, other_bearings) -> dict:
     return sources
 
 
-def _confounded(lines: dict, sources: dict) -> dict:
-    """Location -> why: each of ``lines`` (location -> order) that cannot be told from a
-    source's (name -> order) line (:func:`~gluondiag.features.order_tracking.lines_overlap`,
-    as :func:`~gluondiag.features.order_tracking.remove_lines` judges it)."""
+def _confounded(lines_at: dict, sources: dict) -> dict:
+    """Name -> why: each of ``lines_at`` (name -> order) that cannot be told from a source's
+    (name -> order) line (:func:`~gluondiag.features.order_tracking.lines_overlap`, as
+    :func:`~gluondiag.features.order_tracking.remove_lines` judges it)."""
     found = {}
-    for location, line in lines.items():
-        near = [(abs(order - line), name, order) for name, order in sources.items()
+    for name, line in lines_at.items():
+        near = [(abs(order - line), source, order) for source, order in sources.items()
                 if lines_overlap(line, order, LINE_TOLERANCE, BAND_WIDTH_ORDERS)]
         if near:
-            _, name, order = min(near)
-            found[location] = (f"its line at order {line:.3f} lies within slip of "
-                               f"{name} ({order:.3f})")
+            _, source, order = min(near)
+            found[name] = (f"its line at order {line:.3f} lies within slip of "
+                           f"{source} ({order:.3f})")
     return found

@@ -143,6 +143,12 @@ class PredictionBound:
         """One-sided p-values of standardised statistics against new healthy samples."""
         return stdtr(self.n_ - 1, -np.asarray(z, dtype=float) / self._widening())
 
+    def log_p_value(self, z) -> np.ndarray:
+        """Log of :meth:`p_value`, finite far into the tail (where the p-value underflows)."""
+        from scipy.stats import t
+
+        return t.logsf(np.asarray(z, dtype=float) / self._widening(), self.n_ - 1)
+
     def _widening(self) -> float:
         return float(np.sqrt(1.0 + 1.0 / self.n_))
 

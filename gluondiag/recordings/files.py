@@ -1,17 +1,21 @@
-"""Reading a recording from a file: CWRU ``.mat``, or CSV, NPZ and WAV given a rate and a speed."""
+"""Reading a recording from a file of any known format, each file as it is: its own rate and
+speed where it carries them, the caller's where it does not, and a refusal where the two
+contradict."""
 
 from __future__ import annotations
 
-import csv
 from pathlib import Path
 
 import numpy as np
 
-from .cwru import read_cwru
+from .formats import READERS, TIME_COLUMNS
 from .recording import Recording, RecordingError, angle_from_rpm, angle_from_tachometer
 
-TIME_COLUMNS = ("time", "t", "time_s")
-"""A CSV column or NPZ array of one of these names is the time [s] of each sample."""
+RATE_TOLERANCE = 1e-3
+"""Relative difference above which a given rate contradicts the file's."""
+SPEED_TOLERANCE = 0.02
+"""Relative difference above which a given speed contradicts one measured in the file (slip
+moves an induction motor's speed by a few per cent with its load, not more)."""
 
 
 def read_recording(path, *, fs: float | None = None, rpm: float | None = None,
@@ -22,28 +26,35 @@ def read_recording(path, *, fs: float | None = None, rpm: float | None = None,
     Parameters
     ----------
     path : path-like
-        ``.mat`` (a CWRU file: rate, speed and label from the file and its number), ``.csv``
-        (a header row of channel names), ``.npz`` (one array per channel, an ``fs`` scalar
-        optional) or ``.wav`` (its rate, channels ``ch1``, ``ch2``, ...).
+        ``.mat`` (the CWRU or MFPT layout, or numeric vectors as channels), ``.csv`` (a
+        header row of channel names), ``.npz`` (one array per channel, an ``fs`` scalar
+        optional) or ``.wav`` (its rate, channels ``ch1``, ``ch2``, ...); the formats of
+        :data:`gluondiag.recordings.formats.READERS`.
     fs : float or None
-        Sampling rate [Hz]; None: the file's (WAV, an NPZ ``fs``, a CSV/NPZ time column, a
-        known CWRU number).
-    rpm, tachometer, angle : one of them, except for a CWRU file
-        The shaft's speed: a constant ``rpm``; the name of a tachometer channel with
-        ``pulses_per_rev`` marks per revolution; or the name of a channel holding the shaft
-        angle [rad]. The channel named is not a vibration channel.
-    channels : sequence of str or None
-        The vibration channels to keep (None: every other column).
+        Sampling rate [Hz] where the file does not give it (a known CWRU number, an MFPT
+        ``sr``, a WAV header, an NPZ ``fs``, a time column). A rate that contradicts the
+        file's is refused.
+    rpm, tachometer, angle : at most one of them
+        The shaft's speed where the file does not give it: a constant ``rpm``; the name of a
+        tachometer channel with ``pulses_per_rev`` marks per revolution; or the name of a
+        channel holding the shaft angle [rad] (the channel named is not a vibration channel).
+        A given ``rpm`` that contradicts a speed measured in the file (CWRU's ``RPM``, MFPT's
+        ``rate``) by more than :data:`SPEED_TOLERANCE` is refused; it replaces a data set's
+        nominal speed (CWRU's table, for files without ``RPM``).
+    channels : str, sequence of str or None
+        The vibration channels to keep (None: all).
 
     Returns
     -------
     Recording
+        With ``origin`` saying where its rate and speed came from.
 
     Raises
     ------
     RecordingError
         A file that cannot be read, without a vibration channel, with values that are not
-        finite, without a rate or a speed where one is needed.
+        finite, without a rate or a speed, or with a rate or speed given that contradicts the
+        file's.
 
     Examples
     --------
@@ -53,117 +64,78 @@ def read_recording(path, *, fs: float | None = None, rpm: float | None = None,
     >>> np.savetxt(path, np.column_stack([t, np.sin(300 * t)]), delimiter=",",
     ...            header="time,acc", comments="")
     >>> rec = read_recording(path, rpm=1500)
-    >>> rec.channels, rec.fs, round(rec.speed_hz, 3)
-    (('acc',), 1000.0, 25.0)
+    >>> rec.channels, rec.fs, round(rec.speed_hz, 3), rec.origin["fs"]
+    (('acc',), 1000.0, 25.0, 'its time column')
     """
     path = Path(path)
     if not path.is_file():
         raise RecordingError(f"{path}: no such file")
-    suffix = path.suffix.lower()
     speeds = [name for name, value in (("rpm", rpm), ("tachometer", tachometer),
                                        ("angle", angle)) if value is not None]
     if len(speeds) > 1:
-        raise RecordingError(f"give one shaft speed (rpm, tachometer or angle), got "
-                             f"{' and '.join(speeds)}")
-    if suffix == ".mat":
-        recording = read_cwru(path, fs=fs)
-        if not speeds:
-            return _kept(recording, channels)
-        raise RecordingError(f"{path}: a CWRU file carries its own speed (RPM); "
-                             "give no rpm, tachometer or angle")
-    readers = {".csv": _read_csv, ".npz": _read_npz, ".wav": _read_wav}
-    if suffix not in readers:
-        raise RecordingError(f"{path}: unknown recording format {suffix!r} (expected "
-                             f".mat, {', '.join(readers)})")
-    columns, file_fs = readers[suffix](path)
-    fs = _rate(path, fs, file_fs, columns)
-    if not speeds:
-        raise RecordingError(f"{path}: the shaft speed is needed: give rpm=, tachometer= "
-                             "(a pulse channel) or angle= (an angle channel [rad])")
+        raise RecordingError("give one shaft speed ({rpm}, {tachometer} or {angle}), got "
+                             + " and ".join(f"{{{name}}}" for name in speeds))
+    reader = READERS.get(path.suffix.lower())
+    if reader is None:
+        raise RecordingError(f"{path}: unknown recording format {path.suffix!r} (expected "
+                             f"{', '.join(READERS)})")
+    contents = reader(path)
+    rate, rate_origin = _rate(path, fs, contents)
+    columns = dict(contents.columns)
     named = tachometer or angle
     if named is not None and named not in columns:
         raise RecordingError(f"{path} has no channel {named!r}; it has {', '.join(columns)}")
-    n_samples = len(next(iter(columns.values())))
-    if rpm is not None:
-        shaft = angle_from_rpm(rpm, n_samples, fs)
-    elif tachometer is not None:
-        shaft = angle_from_tachometer(columns.pop(tachometer), fs, pulses_per_rev)
-    else:
+    n_samples = len(next(iter(columns.values()))) if columns else 0
+    if tachometer is not None:
+        shaft = angle_from_tachometer(columns.pop(tachometer), rate, pulses_per_rev)
+        speed_origin = f"the tachometer channel {tachometer!r}"
+    elif angle is not None:
         shaft = np.unwrap(columns.pop(angle))
-        shaft = shaft - shaft[0]
+        shaft, speed_origin = shaft - shaft[0], f"the angle channel {angle!r}"
+    else:
+        speed, speed_origin = _speed(path, rpm, contents)
+        shaft = angle_from_rpm(speed, n_samples, rate)
     if not columns:
         raise RecordingError(f"{path}: no vibration channel beside the speed channel")
-    recording = Recording(np.column_stack(list(columns.values())), tuple(columns), fs, shaft,
-                          source=str(path))
-    return _kept(recording, channels)
+    recording = Recording(np.column_stack(list(columns.values())), tuple(columns), rate, shaft,
+                          contents.label, str(path), contents.bearings,
+                          {"fs": rate_origin, "speed": speed_origin})
+    return recording if channels is None else recording.kept(channels)
 
 
-def _kept(recording: Recording, channels) -> Recording:
-    if channels is None:
-        return recording
-    channels = [channels] if isinstance(channels, str) else list(channels)
-    if not channels:
-        raise RecordingError("channels must name at least one channel")
-    signals = np.column_stack([recording.channel(name) for name in channels])
-    return Recording(signals, tuple(channels), recording.fs, recording.shaft_angle,
-                     recording.label, recording.source)
-
-
-def _rate(path, fs, file_fs, columns) -> float:
-    """The sampling rate: given, the file's, or from a uniform time column (removed)."""
-    times = next((columns.pop(name) for name in TIME_COLUMNS if name in columns), None)
-    if fs is None and file_fs is not None:
-        fs = file_fs
-    if fs is None and times is not None:
-        steps = np.diff(times)
-        if steps.size == 0 or not np.all(steps > 0) or np.ptp(steps) > 1e-3 * steps.mean():
-            raise RecordingError(f"{path}: the time column is not uniformly increasing; "
-                                 "give fs=")
-        fs = 1.0 / steps.mean()
+def _rate(path, fs, contents) -> tuple[float, str]:
+    """The sampling rate and where it came from: the file's (a given one must agree with it)
+    or the caller's."""
+    if fs is not None and not (isinstance(fs, (int, float, np.number)) and np.isfinite(fs)
+                               and fs > 0):
+        raise RecordingError(f"{path}: the sampling rate ({{fs}}) must be a positive number "
+                             f"of Hz, got {fs!r}")
+    if contents.fs is not None:
+        if fs is not None and abs(fs - contents.fs) > RATE_TOLERANCE * contents.fs:
+            raise RecordingError(f"{path} is sampled at {contents.fs:g} Hz ({contents.fs_origin})"
+                                 f": the rate given, {fs:g} Hz ({{fs}}), contradicts it; leave "
+                                 "it out")
+        return float(contents.fs), contents.fs_origin
     if fs is None:
-        raise RecordingError(f"{path}: the sampling rate is not known: give fs= [Hz] (or a "
-                             f"time column named {', '.join(TIME_COLUMNS)})")
-    if not (isinstance(fs, (int, float, np.floating)) and np.isfinite(fs) and fs > 0):
-        raise RecordingError(f"{path}: the sampling rate must be a positive number of Hz, "
-                             f"got {fs!r}")
-    return float(fs)
+        raise RecordingError(f"{path}: the sampling rate is not known (the file does not say "
+                             f"it, nor a time column named {', '.join(TIME_COLUMNS)}): give "
+                             "{fs} [Hz]")
+    return float(fs), "given"
 
 
-def _read_csv(path):
-    with open(path, newline="") as handle:
-        header = next(csv.reader(handle), None)
-    if not header or not all(name.strip() for name in header):
-        raise RecordingError(f"{path}: the first row must name every column")
-    try:
-        values = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-    except ValueError as error:
-        raise RecordingError(f"{path}: not a table of numbers ({error})") from None
-    if values.shape[1] != len(header):
-        raise RecordingError(f"{path}: {len(header)} names for {values.shape[1]} columns")
-    return {name.strip(): values[:, k] for k, name in enumerate(header)}, None
-
-
-def _read_npz(path):
-    try:
-        with np.load(path, allow_pickle=False) as archive:
-            arrays = {name: np.asarray(archive[name]) for name in archive.files}
-    except (OSError, ValueError) as error:
-        raise RecordingError(f"{path}: not a readable NPZ file ({error})") from None
-    file_fs = arrays.pop("fs", None)
-    file_fs = None if file_fs is None else float(np.ravel(file_fs)[0])
-    lengths = {name: array.size for name, array in arrays.items()}
-    if any(array.ndim != 1 for array in arrays.values()) or len(set(lengths.values())) > 1:
-        raise RecordingError(f"{path}: each array must be one channel of the same length, got "
-                             + ", ".join(f"{n} {a.shape}" for n, a in arrays.items()))
-    return {name: array.astype(float) for name, array in arrays.items()}, file_fs
-
-
-def _read_wav(path):
-    from scipy.io import wavfile
-
-    try:
-        rate, data = wavfile.read(path)
-    except (OSError, ValueError) as error:
-        raise RecordingError(f"{path}: not a readable WAV file ({error})") from None
-    data = data.reshape(len(data), -1).astype(float)
-    return {f"ch{k + 1}": data[:, k] for k in range(data.shape[1])}, float(rate)
+def _speed(path, rpm, contents) -> tuple[float, str]:
+    """A constant shaft speed [rpm] and where it came from."""
+    if rpm is not None and not (isinstance(rpm, (int, float, np.number)) and np.isfinite(rpm)
+                                and rpm > 0):
+        raise RecordingError(f"{path}: the shaft speed ({{rpm}}) must be a positive number of "
+                             f"rpm, got {rpm!r}")
+    if contents.rpm is not None and (rpm is None or contents.rpm_measured):
+        if rpm is not None and abs(rpm - contents.rpm) > SPEED_TOLERANCE * contents.rpm:
+            raise RecordingError(f"{path}: its shaft turns at {contents.rpm:g} rpm "
+                                 f"({contents.rpm_origin}): the speed given, {rpm:g} rpm ({{rpm}}), "
+                                 "contradicts it; leave it out")
+        return contents.rpm, contents.rpm_origin
+    if rpm is None:
+        raise RecordingError(f"{path}: the shaft speed is not known (the file does not say "
+                             "it): give {speed}")
+    return float(rpm), "given"

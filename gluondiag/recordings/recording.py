@@ -1,14 +1,100 @@
-"""A vibration recording of one machine: its channels, its rate and its shaft's angle."""
+"""A vibration recording of one machine: its channels, its rate, its shaft's angle and what is
+known of it."""
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..bearing import BallBearing
+
+ARGUMENT_NAMES = {"fs": "fs=", "rpm": "rpm=", "tachometer": "tachometer=", "angle": "angle=",
+                  "speed": "rpm= (a constant speed), tachometer= (a pulse channel) or angle= "
+                  "(an angle channel [rad])", "channels": "channels=", "window": "window_s=",
+                  "band": "band="}
+"""How an error names what the caller can give: the Python arguments of the readers (the
+command line passes its own flags to :meth:`RecordingError.worded`)."""
+_PLACEHOLDER = re.compile(r"\{(" + "|".join(ARGUMENT_NAMES) + r")\}")
+
 
 class RecordingError(ValueError):
-    """A recording that cannot be read as asked: the message says what is missing or wrong."""
+    """A recording that cannot be read as asked: the message says what is missing or wrong.
+
+    The message is written with placeholders (``{fs}``, ``{rpm}``, ...) for what the caller
+    can give; ``str(error)`` names the Python arguments, :meth:`worded` any other spelling (a
+    command's flags).
+
+    Examples
+    --------
+    >>> error = RecordingError("run.csv: the sampling rate is not known: give {fs}")
+    >>> str(error), error.worded({"fs": "--fs HZ"})
+    ('run.csv: the sampling rate is not known: give fs=', 'run.csv: the sampling rate is not known: give --fs HZ')
+    """
+
+    def __init__(self, template: str):
+        self.template = template
+        super().__init__(self.worded())
+
+    def worded(self, names: dict | None = None) -> str:
+        """The message with each placeholder replaced by ``names`` (default: the Python
+        arguments, :data:`ARGUMENT_NAMES`)."""
+        names = {**ARGUMENT_NAMES, **(names or {})}
+        return _PLACEHOLDER.sub(lambda match: names[match.group(1)], self.template)
+
+
+@dataclass(frozen=True)
+class RecordingLabel:
+    """What a data set says of a recording's bearing (every field None where it says nothing).
+
+    Attributes
+    ----------
+    fault : str or None
+        ``"normal"`` or a defect location of :data:`gluondiag.labels.FAULT_LOCATIONS`.
+    diameter_m : float or None
+        The seeded defect's diameter [m] (0 for a normal record).
+    load : float or None
+        The machine's load, in ``load_unit``.
+    load_unit : str or None
+        ``"hp"`` (CWRU's motor load), ``"lbs"`` (MFPT's radial load).
+    position : str or None
+        An outer-race defect's clock position relative to the load zone (CWRU: ``"@6"``
+        centred in it, ``"@3"`` orthogonal, ``"@12"`` opposite).
+    dataset : str or None
+        The data set and its part (``"CWRU 12 kHz drive end"``, ``"MFPT"``).
+    """
+
+    fault: str | None = None
+    diameter_m: float | None = None
+    load: float | None = None
+    load_unit: str | None = None
+    position: str | None = None
+    dataset: str | None = None
+
+    def __bool__(self) -> bool:
+        return self.fault is not None
+
+    def describe(self) -> str:
+        """One line: ``"inner race, 0.178 mm, 2 hp (CWRU 12 kHz drive end)"``; empty if
+        nothing is known."""
+        if not self:
+            return ""
+        parts = [self.fault + (f" {self.position}" if self.position else "")]
+        if self.diameter_m:
+            parts.append(f"{self.diameter_m * 1e3:.3f} mm")
+        if self.load is not None:
+            parts.append(f"{self.load:g} {self.load_unit}")
+        return ", ".join(parts) + (f" ({self.dataset})" if self.dataset else "")
+
+
+@dataclass(frozen=True)
+class SensorBearing:
+    """The bearing a sensor sits beside and the other bearings on its shaft, whose lines it
+    hears too (a data set's rig: ``BearingDiagnoser(bearing=..., other_bearings=...)``)."""
+
+    bearing: BallBearing
+    others: tuple = ()
 
 
 @dataclass(frozen=True)
@@ -18,7 +104,7 @@ class Recording:
     Attributes
     ----------
     signals : ndarray of shape (n_samples, n_channels)
-        The vibration channels (acceleration, in the file's unit: g for CWRU).
+        The vibration channels (acceleration, in the file's unit: g for CWRU and MFPT).
     channels : tuple of str
         Their names (``"DE"``, ``"FE"``, ``"BA"`` for CWRU).
     fs : float
@@ -26,19 +112,24 @@ class Recording:
     shaft_angle : ndarray of shape (n_samples,)
         The shaft's angle [rad], unwrapped (from a constant speed, tachometer pulses or an
         angle channel).
-    label : dict
-        What is known of the bearing (CWRU: ``fault``, ``diameter_m``, ``load_hp``); empty when
-        nothing is.
+    label : RecordingLabel
+        What is known of the bearing (empty, ``bool(label)`` false, when nothing is).
     source : str
         The file it was read from.
+    bearings : dict
+        Channel -> :class:`SensorBearing`, where the data set knows its rig.
+    origin : dict
+        Where the rate (``"fs"``) and the speed (``"speed"``) came from, in words.
     """
 
     signals: np.ndarray
     channels: tuple
     fs: float
     shaft_angle: np.ndarray
-    label: dict = field(default_factory=dict)
+    label: RecordingLabel = field(default_factory=RecordingLabel)
     source: str = ""
+    bearings: dict = field(default_factory=dict)
+    origin: dict = field(default_factory=dict)
 
     def __post_init__(self):
         name = self.source or "recording"
@@ -61,6 +152,9 @@ class Recording:
             raise RecordingError(f"{name}: the shaft angle must be finite, "
                                  f"one value per sample ({signals.shape[0]}), got shape "
                                  f"{angle.shape}")
+        if not isinstance(self.label, RecordingLabel):
+            raise RecordingError(f"{name}: label must be a RecordingLabel, got "
+                                 f"{type(self.label).__name__}")
         object.__setattr__(self, "signals", signals)
         object.__setattr__(self, "channels", tuple(self.channels))
         object.__setattr__(self, "fs", float(self.fs))
@@ -81,10 +175,15 @@ class Recording:
         beside the shaft angle, as ``BearingDiagnoser`` reads them: (n_windows, n_steps, 2),
         the angle counted from each window's start [rad]; the tail shorter than a window is
         left out."""
-        n_steps = int(round(window_s * self.fs)) if np.isfinite(window_s) else 0
-        if n_steps < 2 or n_steps > len(self.signals):
-            raise RecordingError(f"{self.source or 'recording'}: windows of {window_s!r} s "
-                                 f"must hold 2 to {len(self.signals)} samples at {self.fs:g} Hz")
+        name = self.source or "recording"
+        n_steps = int(round(window_s * self.fs)) if np.isfinite(window_s) and window_s > 0 else 0
+        if n_steps < 2:
+            raise RecordingError(f"{name}: windows of {window_s!r} s hold fewer than 2 samples "
+                                 f"at {self.fs:g} Hz: give a longer {{window}}")
+        if n_steps > len(self.signals):
+            raise RecordingError(f"{name} lasts {self.duration_s:.3g} s, shorter than one "
+                                 f"window of {window_s:g} s: give {{window}} of at most "
+                                 f"{self.duration_s:.3g} s, or a longer recording")
         values = self.channel(self.channels[0] if channel is None else channel)
         n = len(values) // n_steps * n_steps
         angle = self.shaft_angle[:n].reshape(-1, n_steps)
@@ -94,14 +193,51 @@ class Recording:
         """One channel's samples."""
         if name not in self.channels:
             raise RecordingError(f"{self.source or 'recording'} has no channel {name!r}; it has "
-                                 f"{', '.join(self.channels)}")
+                                 f"{', '.join(self.channels)}: choose one with {{channels}}")
         return self.signals[:, self.channels.index(name)]
+
+    def kept(self, channels) -> "Recording":
+        """The recording with only ``channels`` (a name or names), in that order."""
+        channels = [channels] if isinstance(channels, str) else list(channels)
+        if not channels:
+            raise RecordingError(f"{self.source or 'recording'}: {{channels}} must name at "
+                                 "least one channel")
+        signals = np.column_stack([self.channel(name) for name in channels])
+        return Recording(signals, tuple(channels), self.fs, self.shaft_angle, self.label,
+                         self.source, {c: b for c, b in self.bearings.items() if c in channels},
+                         self.origin)
+
+    def resampled(self, fs: float) -> "Recording":
+        """The recording at another rate: polyphase resampling (anti-aliased, scipy's
+        ``resample_poly`` with the ratio of the two rates to 1 ppm), the shaft angle
+        interpolated at the new samples' times."""
+        from fractions import Fraction
+
+        from scipy.signal import resample_poly
+
+        if not (np.isfinite(fs) and fs > 0):
+            raise RecordingError(f"the rate to resample to must be a positive number of Hz, "
+                                 f"got {fs!r}")
+        if np.isclose(fs, self.fs, rtol=1e-9):
+            return self
+        ratio = Fraction(fs / self.fs).limit_denominator(1_000_000)
+        signals = resample_poly(self.signals, ratio.numerator, ratio.denominator, axis=0)
+        times = np.arange(len(signals)) / fs
+        original = np.arange(len(self.signals)) / self.fs
+        angle = np.interp(times, original, self.shaft_angle)
+        after = times > original[-1]      # the last samples' times: on at the last speed
+        angle[after] = self.shaft_angle[-1] + (times[after] - original[-1]) * (
+            self.shaft_angle[-1] - self.shaft_angle[-2]) * self.fs
+        origin = {**self.origin, "fs": f"resampled from {self.fs:g} Hz"}
+        return Recording(signals, self.channels, fs, angle, self.label, self.source,
+                         self.bearings, origin)
 
 
 def angle_from_rpm(rpm: float, n_samples: int, fs: float) -> np.ndarray:
     """Shaft angle [rad] of a constant speed ``rpm``, zero at the first sample."""
-    if not (np.isfinite(rpm) and rpm > 0):
-        raise RecordingError(f"the shaft speed must be a positive number of rpm, got {rpm!r}")
+    if not (isinstance(rpm, (int, float, np.number)) and np.isfinite(rpm) and rpm > 0):
+        raise RecordingError(f"the shaft speed must be a positive number of rpm ({{rpm}}), "
+                             f"got {rpm!r}")
     return 2 * np.pi * rpm / 60.0 * np.arange(n_samples) / fs
 
 
