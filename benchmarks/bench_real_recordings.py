@@ -20,7 +20,9 @@ rig's channel (MFPT), the rig's bearings (CWRU: the other end's lines left out).
   second; false alarms on healthy recordings: 97's windows one by one, its halves and the
   whole record, on the drive-end and the fan-end channels; the fan end's 6203 on each of the
   36 fault records (a healthy bearing that hears the drive end's defect; its races are
-  unreadable there, its ball is read).
+  unreadable there, its ball is read); healthy runs of the plant (``--plant-runs``, joint 6's
+  motor at the rig's speeds, 3 s each, as ``bench_cwru_sim_to_real.py`` simulates them), each
+  run and each of its windows.
 """
 
 from __future__ import annotations
@@ -31,6 +33,9 @@ from pathlib import Path
 
 import numpy as np
 
+from joblib import Parallel, delayed
+
+from bench_cwru_sim_to_real import simulated_windows
 from gluondiag.pipeline import BearingDiagnoser
 from gluondiag.recording_diagnosis import diagnose_recording
 from gluondiag.recordings import CWRU_RECORDS, read_recording
@@ -103,6 +108,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cwru", type=Path, default=SHARED / "cwru")
     parser.add_argument("--mfpt", type=Path, default=SHARED / "mfpt")
+    parser.add_argument("--plant-runs", type=int, default=24,
+                        help="healthy plant runs judged against their own background")
+    parser.add_argument("-j", "--jobs", type=int, default=2)
     parser.add_argument("--json", type=Path)
     args = parser.parse_args()
     started = time.perf_counter()
@@ -144,6 +152,18 @@ def main() -> None:
         results[f"mfpt {part}"] = {fault: counted(rows, fault)
                                    for fault in ("outer race", "inner race")}
         print(f"MFPT {part}: {results[f'mfpt {part}']}")
+    if args.plant_runs:
+        runs = Parallel(n_jobs=args.jobs)(delayed(simulated_windows)("normal", 0.0, 5000 + k)
+                                          for k in range(args.plant_runs))
+        free = BearingDiagnoser(fs=12_000.0).fit()
+        records = [free.verdict(windows).label for windows in runs]
+        windows = np.concatenate([free.predict(w) for w in runs])
+        results["plant healthy"] = {
+            "runs": len(runs), "runs flagged": int(sum(v != "normal" for v in records)),
+            "windows": int(windows.size),
+            "windows flagged": int(np.sum(windows != "normal"))}
+        print(f"healthy plant runs (joint 6, 1720-1800 rpm, 3 s) against their own background: "
+              f"{results['plant healthy']}")
     print(f"all in {time.perf_counter() - started:.0f} s")
     if args.json:
         import json

@@ -225,7 +225,7 @@ def parse_bearing(text: str) -> BallBearing:
     --------
     >>> parse_bearing("6205-2RS") is BEARING_6205_2RS
     True
-    >>> round(parse_bearing("5.969,31.623,8").bpfo_ratio, 3)        # the NICE bearing
+    >>> round(float(parse_bearing("5.969,31.623,8").bpfo_ratio), 3)  # the NICE bearing
     3.245
     """
     text = str(text).strip()

@@ -383,12 +383,12 @@ def test_incompatible_package_versions_are_refused_unless_allowed(artifact):
 
 
 def test_artifacts_of_an_earlier_series_are_refused(artifact):
-    """0.8 changed what a fitted bearing diagnoser reads (other bearings' inner-race
-    sidebands left out): an artifact of 0.7 is stopped by the release check."""
+    """0.9 changed what a fitted bearing diagnoser holds and reads (statistics by name, its
+    healthy reference in ``healthy_``): an artifact of 0.8 is stopped by the release check."""
     path, _ = artifact
-    assert persist._release_series(gluondiag.__version__) == (0, 8)
-    edit_manifest(path, lambda m: m["versions"].update(gluondiag="0.7.0"))
-    with pytest.raises(persist.ArtifactError, match=r"gluondiag 0\.7\.0 \(running 0\.8"):
+    assert persist._release_series(gluondiag.__version__) == (0, 9)
+    edit_manifest(path, lambda m: m["versions"].update(gluondiag="0.8.0"))
+    with pytest.raises(persist.ArtifactError, match=r"gluondiag 0\.8\.0 \(running 0\.9"):
         persist.load(path)
 
 

@@ -130,6 +130,8 @@ def normal_z(log_p: float) -> float:
     """
     if log_p > -700:
         return float(-special.ndtri(np.exp(log_p)))
+    if not np.isfinite(log_p):
+        return float("inf")
     return float(np.sqrt(-2 * log_p - np.log(-4 * np.pi * log_p)))  # the tail's expansion
 
 
