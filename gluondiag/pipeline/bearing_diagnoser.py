@@ -27,9 +27,10 @@ without them (``fit()``), each record is read against its own background: a line
 its floor has a known distribution where there is no line (the bands of a tapered periodogram
 are Gamma distributed about the local level, :func:`~gluondiag.pipeline.bearing_lines.
 line_log_p`), and the pairs, which a spectrum's broad colour mimics, are judged against the
-same contrast read at surrogate pair orders of the record itself (``SURROGATE_SCALES``). Both
-share the false-alarm rate among the three locations, and within the ball between its two
-statistics (Bonferroni).
+same contrast read at surrogate pair orders of the record itself (``SURROGATE_SCALES``), and
+count only beside the 2 x BSF line (a ball is named where both stand). Both share the
+false-alarm rate among the three locations; against healthy windows the ball's two statistics
+share its part (Bonferroni).
 
 **One defect, one location.** The strongest location is shown first (a line's evidence before
 the pairs', which a race's comb of lines can raise); another is shown only where its evidence
@@ -408,26 +409,40 @@ class BearingDiagnoser(BaseEstimator):
 
     def _evidence(self, log_p: dict) -> dict:
         """Location -> (log p of its evidence, whether a second statistic of its own confirms
-        it, whether a line shows it): the strongest of its showing statistics that can be
-        read, Bonferroni among them, and the strongest of the rest, among those."""
+        it, whether a line shows it). Against healthy windows, the evidence is the strongest
+        of its showing statistics (Bonferroni among them); against the record's own
+        background, all of them must stand (the weakest is the evidence: the ball's pairs,
+        a broad contrast that a real record's colour mimics more often than the surrogates
+        say, count only beside its 2 x BSF line). The confirmation: the strongest of its
+        other statistics, Bonferroni among those."""
         found = {}
+        limit = np.log(self.false_alarm_rate / len(LOCATIONS))
         for location in LOCATIONS:
             own = [s for s in STATISTICS if s.location == location]
-            readable = [s for s in own if s.shows and s.name not in self.confounded_]
             # an unreadable location's evidence is reported as read (it is never shown)
-            showing = sorted((log_p[s.name], s.name, s) for s in readable
+            showing = sorted((log_p[s.name], s.name, s) for s in self._showing(location)
                              or [s for s in own if s.shows])
-            best, _, statistic = showing[0]
+            if self.reference_ == "record":
+                evidence, _, statistic = showing[-1]
+            else:
+                evidence, _, statistic = showing[0]
+                # Bonferroni; one that shows nothing is reported as read (its adjusted
+                # p-value would be 1 and its z minus infinity)
+                if evidence < np.log(0.5):
+                    evidence += np.log(len(showing))
             rest = sorted(log_p[s.name] for s in own if s is not statistic)
-            limit = np.log(self.false_alarm_rate / len(LOCATIONS))
             confirmed = bool(rest) and rest[0] + np.log(len(rest)) < limit
             line = any(s.kind == "line" and p + np.log(len(showing)) < limit
                        for p, _, s in showing)
-            # Bonferroni among the showing statistics; one that shows nothing is reported as
-            # read (its adjusted p-value would be 1 and its z minus infinity)
-            adjusted = best + np.log(len(showing)) if best < np.log(0.5) else best
-            found[location] = (min(adjusted, 0.0), confirmed, line)
+            found[location] = (min(evidence, 0.0), confirmed, line)
         return found
+
+    def _showing(self, location: str) -> list:
+        """The statistics that can show ``location`` on this machine: those not confounded with
+        another source's line; against the record's own background, all of them or none."""
+        showing = [s for s in STATISTICS if s.location == location and s.shows]
+        readable = [s for s in showing if s.name not in self.confounded_]
+        return readable if self.reference_ == "healthy" or readable == showing else []
 
     def _log_p(self, record: _Record) -> dict:
         """Statistic name -> log of its one-sided p-value, read on ``record``."""
@@ -537,10 +552,8 @@ class BearingDiagnoser(BaseEstimator):
                                         if s.shows and s.kind == "line"}, sources)
         self.unreadable_ = {
             location: next(self.confounded_[s.name] for s in STATISTICS
-                           if s.location == location and s.shows)
-            for location in LOCATIONS
-            if all(s.name in self.confounded_ for s in STATISTICS
-                   if s.location == location and s.shows)}
+                           if s.location == location and s.shows and s.name in self.confounded_)
+            for location in LOCATIONS if not self._showing(location)}
         if self.samples_per_rev / 2 <= highest:
             raise ValueError(f"samples_per_rev={self.samples_per_rev} resolves orders up to "
                              f"{self.samples_per_rev / 2:g}; this bearing's lines reach "
