@@ -443,7 +443,8 @@ def register(commands) -> None:
         "gluondiag diagnose --model sf.zip --motion cell7.csv --speed-override 0.6 --fault "
         "2=OFY; "
         "gluondiag diagnose --model sf.zip --signals run.csv; "
-        "gluondiag diagnose --recording 105.mat --healthy 97.mat")
+        "gluondiag diagnose --recording 105.mat --healthy 97.mat; "
+        "gluondiag diagnose --recording OuterRaceFault_vload_1.mat (against its own background)")
     diagnose.add_argument("--model", help="artifact file (gluondiag train; with --recording: "
                           "a bearing diagnoser saved by --save-model)")
     run = diagnose.add_mutually_exclusive_group(required=True)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 
 from ..recording_diagnosis import DEFAULT_BAND_HZ, KURTOGRAM
 from .common import EXIT_OK, write_json
@@ -140,8 +141,9 @@ def _report(args, diagnosis, recording) -> None:
           f"{diagnosis.window_s:.3g} s")
     for name, z in verdict.z.items():
         after = verdict.z_after[name]
+        after_text = f"z {after:.2f}" if math.isfinite(after) else "nothing left to read"
         second = ("" if not verdict.locations or name == verdict.locations[0]
-                  else f"  once {verdict.locations[0]}'s lines are out: z {after:.2f}")
+                  else f"  once {verdict.locations[0]}'s lines are out: {after_text}")
         print(f"  {name:<10} z {z:7.2f}  p {verdict.p[name]:.2g}" + second
               + (f"  unreadable: {verdict.unreadable[name]}" if name in verdict.unreadable
                  else ""))
