@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -172,12 +173,9 @@ def main() -> None:
 
 
 def _first_second(recording):
-    from gluondiag.recordings import Recording
-
     n = int(round(recording.fs))
-    return Recording(recording.signals[:n], recording.channels, recording.fs,
-                     recording.shaft_angle[:n], recording.label, recording.source,
-                     recording.bearings, recording.origin)
+    return replace(recording, signals=recording.signals[:n],
+                   shaft_angle=recording.shaft_angle[:n])
 
 
 if __name__ == "__main__":

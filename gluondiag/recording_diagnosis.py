@@ -124,10 +124,12 @@ def diagnose_recording(recording: Recording, *, channel: str | None = None,
     if band == KURTOGRAM:
         from .features.spectral_kurtosis import resonance_band
 
-        band = resonance_band(_at_rate(recording, rate, None, []).channel(channel), rate)
+        recording = _at_rate(recording, rate, None, notes)
+        band = resonance_band(recording.channel(channel), rate)
         notes.append(f"band from the kurtogram of {recording.source or 'the recording'}: "
                      f"{band[0]:g}-{band[1]:g} Hz")
-    recording = _at_rate(recording, rate, band, notes)
+    else:
+        recording = _at_rate(recording, rate, band, notes)
     bearing, other_bearings = bearings_of(recording, channel, bearing, other_bearings)
     model = BearingDiagnoser(fs=rate, bearing=bearing, other_bearings=other_bearings,
                              band=tuple(band), false_alarm_rate=false_alarm_rate)
@@ -157,7 +159,7 @@ def _reference_of(model: BearingDiagnoser, healthy: Recording | None = None) -> 
 def _at_rate(recording: Recording, fs: float, band, notes: list) -> Recording:
     """``recording`` at ``fs``, refused where the band reaches past its own Nyquist frequency
     (resampling up adds nothing the recording did not hold)."""
-    if band is not None and band != KURTOGRAM and max(band) >= recording.fs / 2:
+    if band is not None and max(band) >= recording.fs / 2:
         raise RecordingError(f"{recording.source or 'the recording'} is sampled at "
                              f"{recording.fs:g} Hz: the band {band[0]:g}-{band[1]:g} Hz "
                              f"reaches past its Nyquist frequency ({recording.fs / 2:g} Hz): "

@@ -93,7 +93,6 @@ def _diagnosis(args):
 
     recording = read_recording(args.recording, fs=args.fs, rpm=args.rpm)
     channel = args.channel or recording.channels[0]
-    recording.channel(channel)
     bearing = _parsed(parse_bearing, "--bearing", args.bearing) if args.bearing else None
     others = ([_parsed(parse_bearing, "--other-bearing", text) for text in args.other_bearing]
               if args.other_bearing else None)
@@ -101,7 +100,6 @@ def _diagnosis(args):
     if args.healthy is not None:
         try:
             healthy = read_recording(args.healthy, fs=args.healthy_fs, rpm=args.healthy_rpm)
-            healthy.channel(channel)
         except RecordingError as error:
             raise ValueError(error.worded(HEALTHY_FLAGS)) from None
     if args.model is not None:

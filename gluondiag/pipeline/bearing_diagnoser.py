@@ -316,7 +316,11 @@ class BearingDiagnoser(BaseEstimator):
         ``false_alarm_rate`` / 3: fitted on healthy windows, t(n - 1) × sqrt(1 + 1 / n); read
         against the record's own background, the standard normal quantile."""
         check_is_fitted(self, "reference_")
-        return self._z_of(np.log(self.false_alarm_rate / len(LOCATIONS)))
+        return self._z_of(self._log_limit())
+
+    def _log_limit(self) -> float:
+        """Log of each location's share of the false-alarm rate."""
+        return float(np.log(self.false_alarm_rate / len(LOCATIONS)))
 
     def standardised(self, X) -> tuple[np.ndarray, np.ndarray]:
         """Each window's statistics (n, ``len(STATISTICS)``, in that order, on the scale of
@@ -346,30 +350,30 @@ class BearingDiagnoser(BaseEstimator):
     def verdict(self, X) -> BearingVerdict:
         """One verdict for windows of one record: their order spectra averaged (weighted by
         the bins each holds) and read once."""
-        check_is_fitted(self, "reference_")
-        X = self._validated(X, reset=False)
-        bands, bins, shapes = self._spectra(X)
-        seen = bins > 0
-        centres = _band_centres(bands.shape[1])
-        if not seen.any():
-            return self._verdict(None, centres, np.full(bands.shape[1], np.nan))
-        mean = np.average(bands[seen], axis=0, weights=bins[seen])
-        record = _Record(self._cleaned(mean), float(bins[seen].sum()),
-                         lines.record_shape(shapes[seen], bins[seen]), int(seen.sum()))
+        centres, mean, record = self._mean_record(X)
         return self._verdict(record, centres, mean)
 
     def record_spectrum(self, X) -> tuple[np.ndarray, np.ndarray, float, int]:
         """The order spectrum a verdict reads: band centres [orders], the observable windows'
         mean spectrum of the log band power in bands of ``BAND_WIDTH_ORDERS`` (NaN where none
         is observable), the spectral bins each band averages and the windows used."""
+        centres, mean, record = self._mean_record(X)
+        return (centres, mean, 0.0, 0) if record is None else (
+            centres, mean, record.bins, record.n_windows)
+
+    def _mean_record(self, X) -> tuple[np.ndarray, np.ndarray, "_Record | None"]:
+        """Band centres, the observable windows' mean band spectrum (NaN where none is) and
+        the record to read (None where no window is observable)."""
         check_is_fitted(self, "reference_")
-        bands, bins, _ = self._spectra(self._validated(X, reset=False))
+        bands, bins, shapes = self._spectra(self._validated(X, reset=False))
         seen = bins > 0
         centres = _band_centres(bands.shape[1])
         if not seen.any():
-            return centres, np.full(bands.shape[1], np.nan), 0.0, 0
-        return (centres, np.average(bands[seen], axis=0, weights=bins[seen]),
-                float(bins[seen].sum()), int(seen.sum()))
+            return centres, np.full(bands.shape[1], np.nan), None
+        mean = np.average(bands[seen], axis=0, weights=bins[seen])
+        return centres, mean, _Record(self._cleaned(mean), float(bins[seen].sum()),
+                                      lines.record_shape(shapes[seen], bins[seen]),
+                                      int(seen.sum()))
 
     def _verdict(self, record, *spectrum) -> BearingVerdict:
         """The verdict of one record (None: nothing observable): the locations shown one by
@@ -380,9 +384,10 @@ class BearingDiagnoser(BaseEstimator):
             return BearingVerdict((), nan, nan, float("nan"), 0, unreadable, dict(nan),
                                   dict.fromkeys(STATISTIC_NAMES, float("nan")), reference,
                                   *spectrum)
-        limit = np.log(self.false_alarm_rate / len(LOCATIONS))
+        limit = self._log_limit()
         first = self._log_p(record)
-        evidence, shown, after, current = self._evidence(first), [], {}, record
+        first_evidence = evidence = self._evidence(first)
+        shown, after, current = [], {}, record
         while True:
             candidates = [location for location, (log_p, confirmed, _) in evidence.items()
                           if location not in shown and location not in self.unreadable_
@@ -398,7 +403,6 @@ class BearingDiagnoser(BaseEstimator):
                                  LINE_TOLERANCE, BAND_WIDTH_ORDERS)
             current = _Record(bands, record.bins, record.shape, record.n_windows)
             evidence = self._evidence(self._log_p(current))
-        first_evidence = self._evidence(first)
         return BearingVerdict(
             tuple(shown),
             {loc: self._z_of(log_p) for loc, (log_p, _, _) in first_evidence.items()},
@@ -416,7 +420,7 @@ class BearingDiagnoser(BaseEstimator):
         say, count only beside its 2 x BSF line). The confirmation: the strongest of its
         other statistics, Bonferroni among those."""
         found = {}
-        limit = np.log(self.false_alarm_rate / len(LOCATIONS))
+        limit = self._log_limit()
         for location in LOCATIONS:
             own = [s for s in STATISTICS if s.location == location]
             # an unreadable location's evidence is reported as read (it is never shown)
@@ -479,11 +483,7 @@ class BearingDiagnoser(BaseEstimator):
         """A log p-value on the scale of the threshold: the healthy reference's Student-t
         bound, or the standard normal quantile."""
         if self.reference_ == "healthy":
-            from scipy.stats import t
-
-            return float(t.isf(np.exp(log_p), self.healthy_.n_ - 1)
-                         * np.sqrt(1.0 + 1.0 / self.healthy_.n_)) if log_p > -700 \
-                else float("inf")
+            return self.healthy_.bound_of_log(log_p)
         return lines.normal_z(log_p)
 
     def _raw(self, bands, bins: float) -> np.ndarray:

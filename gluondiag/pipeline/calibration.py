@@ -149,6 +149,15 @@ class PredictionBound:
 
         return t.logsf(np.asarray(z, dtype=float) / self._widening(), self.n_ - 1)
 
+    def bound_of_log(self, log_rate: float) -> float:
+        """:meth:`bound` at the rate exp(``log_rate``), the inverse of :meth:`log_p_value`
+        (infinite where the rate underflows)."""
+        from scipy.stats import t
+
+        if log_rate <= -700:
+            return float("inf")
+        return float(t.isf(np.exp(log_rate), self.n_ - 1) * self._widening())
+
     def _widening(self) -> float:
         return float(np.sqrt(1.0 + 1.0 / self.n_))
 

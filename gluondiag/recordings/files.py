@@ -9,7 +9,8 @@ from pathlib import Path
 import numpy as np
 
 from .formats import READERS, TIME_COLUMNS
-from .recording import Recording, RecordingError, angle_from_rpm, angle_from_tachometer
+from .recording import (Recording, RecordingError, angle_from_rpm, angle_from_tachometer,
+                        is_positive_number)
 
 RATE_TOLERANCE = 1e-3
 """Relative difference above which a given rate contradicts the file's."""
@@ -106,8 +107,7 @@ def read_recording(path, *, fs: float | None = None, rpm: float | None = None,
 def _rate(path, fs, contents) -> tuple[float, str]:
     """The sampling rate and where it came from: the file's (a given one must agree with it)
     or the caller's."""
-    if fs is not None and not (isinstance(fs, (int, float, np.number)) and np.isfinite(fs)
-                               and fs > 0):
+    if fs is not None and not is_positive_number(fs):
         raise RecordingError(f"{path}: the sampling rate ({{fs}}) must be a positive number "
                              f"of Hz, got {fs!r}")
     if contents.fs is not None:
@@ -125,8 +125,7 @@ def _rate(path, fs, contents) -> tuple[float, str]:
 
 def _speed(path, rpm, contents) -> tuple[float, str]:
     """A constant shaft speed [rpm] and where it came from."""
-    if rpm is not None and not (isinstance(rpm, (int, float, np.number)) and np.isfinite(rpm)
-                                and rpm > 0):
+    if rpm is not None and not is_positive_number(rpm):
         raise RecordingError(f"{path}: the shaft speed ({{rpm}}) must be a positive number of "
                              f"rpm, got {rpm!r}")
     if contents.rpm is not None and (rpm is None or contents.rpm_measured):

@@ -4,7 +4,7 @@ known of it."""
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -203,9 +203,8 @@ class Recording:
             raise RecordingError(f"{self.source or 'recording'}: {{channels}} must name at "
                                  "least one channel")
         signals = np.column_stack([self.channel(name) for name in channels])
-        return Recording(signals, tuple(channels), self.fs, self.shaft_angle, self.label,
-                         self.source, {c: b for c, b in self.bearings.items() if c in channels},
-                         self.origin)
+        return replace(self, signals=signals, channels=tuple(channels),
+                       bearings={c: b for c, b in self.bearings.items() if c in channels})
 
     def resampled(self, fs: float) -> "Recording":
         """The recording at another rate: polyphase resampling (anti-aliased, scipy's
@@ -215,7 +214,7 @@ class Recording:
 
         from scipy.signal import resample_poly
 
-        if not (np.isfinite(fs) and fs > 0):
+        if not is_positive_number(fs):
             raise RecordingError(f"the rate to resample to must be a positive number of Hz, "
                                  f"got {fs!r}")
         if np.isclose(fs, self.fs, rtol=1e-9):
@@ -228,14 +227,19 @@ class Recording:
         after = times > original[-1]      # the last samples' times: on at the last speed
         angle[after] = self.shaft_angle[-1] + (times[after] - original[-1]) * (
             self.shaft_angle[-1] - self.shaft_angle[-2]) * self.fs
-        origin = {**self.origin, "fs": f"resampled from {self.fs:g} Hz"}
-        return Recording(signals, self.channels, fs, angle, self.label, self.source,
-                         self.bearings, origin)
+        return replace(self, signals=signals, fs=fs, shaft_angle=angle,
+                       origin={**self.origin, "fs": f"resampled from {self.fs:g} Hz"})
+
+
+def is_positive_number(value) -> bool:
+    """Whether ``value`` is a finite number above 0 (a rate, a speed)."""
+    return (isinstance(value, (int, float, np.number)) and not isinstance(value, bool)
+            and bool(np.isfinite(value)) and value > 0)
 
 
 def angle_from_rpm(rpm: float, n_samples: int, fs: float) -> np.ndarray:
     """Shaft angle [rad] of a constant speed ``rpm``, zero at the first sample."""
-    if not (isinstance(rpm, (int, float, np.number)) and np.isfinite(rpm) and rpm > 0):
+    if not is_positive_number(rpm):
         raise RecordingError(f"the shaft speed must be a positive number of rpm ({{rpm}}), "
                              f"got {rpm!r}")
     return 2 * np.pi * rpm / 60.0 * np.arange(n_samples) / fs
