@@ -54,6 +54,7 @@ from gluondiag.data.programs import PAYLOAD_RANGE_KG, SPEED_OVERRIDE_RANGE
 from gluondiag.experiments import held_out
 from gluondiag.metrics import detection_curves, interval_scores, width_error_mm
 from gluondiag.pipeline import JointDiagnoser
+from gluondiag.pipeline.joint_diagnoser import _beside_faulty
 
 SCORES = ("joint_observed", "exact_observed", "false_alarm_rate", "detection_rate", "stage2",
           "not_observable", "exact_match")
@@ -173,6 +174,7 @@ def judge(model, evidences, scenarios, *, curves: bool) -> dict:
         healthy = truth == 0
         scores["false_alarms_per_joint"] = [float(np.mean(codes[healthy[:, j], j] > 0))
                                             for j in range(labels.N_JOINTS)]
+        scores["false_alarms_where"] = false_alarms_where(codes, truth, model.neighbours_)
         scores["type_right_by_fault"] = {
             labels.code_name(code): float(np.mean(codes[detected & (truth == code)] == code))
             for code in np.unique(truth[detected])}
@@ -182,6 +184,18 @@ def judge(model, evidences, scenarios, *, curves: bool) -> dict:
             for code in np.unique(truth[observed & (truth > 0)])}
         entry[f"{n_windows}_windows"] = scores
     return entry
+
+
+def false_alarms_where(codes, truth, neighbours) -> dict:
+    """False alarms (flagged, observable slots) among the healthy joints beside a faulty
+    one, the other healthy joints of faulty runs, and the joints of all-healthy runs."""
+    healthy = (truth == 0) & (codes != labels.NOT_OBSERVABLE)
+    beside = _beside_faulty(truth > 0, neighbours)
+    all_healthy = ~(truth > 0).any(axis=1, keepdims=True)
+    parts = {"beside a faulty joint": beside, "elsewhere in faulty runs": ~beside & ~all_healthy,
+             "all-healthy runs": np.broadcast_to(all_healthy, truth.shape)}
+    return {name: {"flagged": int(np.sum((codes > 0) & healthy & part)),
+                   "slots": int(np.sum(healthy & part))} for name, part in parts.items()}
 
 
 def coverage(inside, counted, resamples: int = 500) -> dict:
@@ -214,6 +228,8 @@ def report(name: str, model_name: str, source: str, entry: dict) -> None:
               f"{values}; width coverage {covered}, MAE {scores['width_mae_mm']:.3f} mm; "
               f"false alarms per "
               f"joint {np.round(scores['false_alarms_per_joint'], 3).tolist()}; "
+              + ", ".join(f"{where} {c['flagged']}/{c['slots']}"
+                          for where, c in scores["false_alarms_where"].items()) + "; "
               + "; ".join(f"{key.replace('_', ' ')} "
                           f"{({k: round(v, 3) for k, v in scores[key].items()})}"
                           for key in ("detected_by_fault", "type_right_by_fault")), flush=True)

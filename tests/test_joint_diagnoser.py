@@ -4,6 +4,8 @@ angle-locked impacts (joint_helpers), then on the FMU's own runs."""
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 import pytest
 from sklearn.base import clone
@@ -11,7 +13,7 @@ from sklearn.base import clone
 from gluondiag import labels, persist
 from gluondiag.channels import ACCELEROMETERS
 from gluondiag.features import OrderTrackingFeatures
-from gluondiag.pipeline import JointDiagnoser, JointVerdict
+from gluondiag.pipeline import JointDiagnoser, JointEvidence, JointVerdict
 from gluondiag.pipeline.joint_diagnoser import DEFAULT_CYCLE_CORRELATION, joint_scores
 from gluondiag.plant import Scenario, simulate
 from joint_helpers import FS, impact_windows, shaft_windows
@@ -188,6 +190,61 @@ def test_the_cycle_correlation_is_measured_on_windows_of_a_run_that_share_no_sam
     assert fixed.cycle_correlation_ == 0.6 and fixed.cycle_correlation_slots_ == 0
     # a higher correlation keeps the threshold of many windows higher
     assert fixed.thresholds_[-1] > unknown.thresholds_[-1]
+
+
+def leaky_runs(n_runs, seed, windows=3, leak=0.3):
+    """Runs of ``windows`` windows apart (no shared samples), two in three with one faulty
+    joint whose impacts its neighbours hear at ``leak`` of its sensor in every cycle (the
+    motors turn in step: the leak falls on the neighbours' orders)."""
+    rng = np.random.default_rng(seed)
+    faults = np.zeros((n_runs, 6), dtype=int)
+    faulty = np.arange(n_runs) % 3 > 0
+    faults[faulty, rng.integers(6, size=faulty.sum())] = rng.integers(1, 6, size=faulty.sum())
+    widths = np.where(faults > 0, rng.uniform(0.35, 0.7, size=(n_runs, 6)), 0.0)
+    X = np.concatenate([impact_windows(faults, widths_mm=widths, seed=100 * seed + k,
+                                       leak=(leak, leak)) for k in range(windows)])
+    runs = np.tile(np.arange(n_runs), windows)
+    starts = np.repeat(np.arange(windows) * float(X.shape[1]), n_runs)
+    return X, np.tile(faults, (windows, 1)), runs, starts
+
+
+def test_the_thresholds_beside_a_faulty_joint_come_from_the_healthy_joints_beside_one():
+    X, Y, runs, starts = leaky_runs(60, seed=1)
+    model = JointDiagnoser(fs=FS).fit(X, Y, groups=runs, window_start=starts)
+    assert model.cycle_correlation_beside_slots_ >= 20
+    assert model.cycle_correlation_beside_ >= model.cycle_correlation_
+    assert model.thresholds_beside_[0] == model.thresholds_[0]      # one window: unchanged
+    assert np.all(model.thresholds_beside_ >= model.thresholds_)
+    assert np.all(np.diff(model.thresholds_beside_) <= 0)
+    # few healthy slots beside a faulty joint (all faults at the ends): nothing to tell
+    ends = Y * np.isin(np.arange(6), [0, 5])
+    sparse = JointDiagnoser(fs=FS).fit(X[:60], ends[:60], groups=runs[:60])
+    np.testing.assert_array_equal(sparse.thresholds_beside_, sparse.thresholds_)
+
+
+def test_a_joint_beside_a_stronger_faulty_one_is_held_to_the_thresholds_beside_one(model):
+    """Six windows in which joint 3 is loud (faulty) and joints 2 and 6 sit between the
+    thresholds of six windows for a healthy joint and for one beside a faulty joint: joint 2,
+    beside joint 3, is not flagged, joint 6 (beside none) is; two loud neighbours both are."""
+    model = copy.deepcopy(model)
+    model.thresholds_beside_ = np.r_[model.thresholds_[0], model.thresholds_[1:] + 1.0]
+    quiet = model.evidence(impact_windows(np.zeros((6, 6), dtype=int), seed=5))
+
+    def judged(z, windows=6):
+        return model.verdict(JointEvidence(quiet.score, z, np.ones((6, 6), bool),
+                                           quiet.type_log_proba, quiet.width_m)[:windows])
+
+    between, loud = model.thresholds_[5] + 0.5, 3 * model.thresholds_[0]
+    z = np.zeros((6, 6))
+    z[:, 2], z[:, 1], z[:, 5] = loud, between, between
+    verdict = judged(z)
+    assert (verdict.codes > 0).tolist() == [False, False, True, False, False, True]
+    assert verdict.threshold[1] == pytest.approx(model.thresholds_beside_[5])
+    assert verdict.threshold[5] == pytest.approx(model.thresholds_[5])
+    z[:, 1] = loud                              # a faulty neighbour of its own: both stand
+    assert (judged(z).codes > 0).tolist() == [False, True, True, False, False, True]
+    z[:, 1] = model.thresholds_[0] + 0.1        # one window: one window's threshold
+    assert judged(z, windows=1).codes[1] > 0
 
 
 def test_the_width_interval_follows_whether_a_neighbour_is_found_faulty(model, data):

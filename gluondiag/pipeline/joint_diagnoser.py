@@ -79,7 +79,12 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
     ``window_start``) and hold a whole cycle of their program (``cycle_s``: such windows
     repeat what the program does to a healthy joint, as a robot repeating its program does),
     as an upper bound at ``false_alarm_confidence``, so that six cycles do not raise the
-    false-alarm rate above one cycle's.
+    false-alarm rate above one cycle's. A healthy joint beside a faulty one repeats more: its
+    neighbour's lines fall on its orders in every cycle where a program moves the two in step.
+    The joints found faulty are confirmed strongest first, and one beside a joint already
+    confirmed is held to thresholds of several windows measured the same way on the healthy
+    training joints beside a faulty one (``thresholds_beside_``): it is flagged only where
+    its own evidence stands once what its neighbour explains is left out.
 
     Parameters
     ----------
@@ -142,6 +147,11 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         which standardise the scores.
     thresholds_ : ndarray of shape (max_windows,)
         Threshold of the mean standardised score of 1 … ``max_windows`` windows.
+    thresholds_beside_ : ndarray of shape (max_windows,)
+        The same for a joint beside one found faulty (the same for one window; from the
+        healthy training slots beside a faulty joint for several, never lower).
+    cycle_correlation_beside_, cycle_correlation_beside_slots_ : float, int
+        The correlation those assume and the slots it was measured on (0: ``cycle_correlation_``).
     cycle_correlation_ : float
         The correlation the thresholds of several windows assume.
     cycle_correlation_slots_ : int
@@ -290,9 +300,11 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
             raise ValueError("fit needs healthy and faulty joints that turned at least "
                              f"min_revolutions={self.min_revolutions} in their windows")
         slot_starts = None if starts is None else np.repeat(starts, self.n_units_)[observable]
+        beside = _beside_faulty(Y != 0, self.neighbours_).ravel()
         self._fit_detector(self._detection_design(rows, joint)[observable], faulty[observable],
                            slot_groups[observable], joint[observable], slot_starts,
-                           self._reference_covariates(rows, joint)[observable])
+                           self._reference_covariates(rows, joint)[observable],
+                           beside[observable])
         typed = observable & faulty
         codes = Y.ravel()[typed]
         self.band_templates_ = _band_templates(rows[typed][:, self._columns("shares")],
@@ -307,7 +319,7 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         found = np.zeros(len(rows), dtype=bool)  # out of fold, from one window
         found[observable] = self.oof_scores_["z"] > self.thresholds_[0]
         self._fit_sizer(rows, joint, typed, codes, widths, slot_groups,
-                        _beside_faulty(Y != 0, self.neighbours_).ravel(), found[typed],
+                        beside, found[typed],
                         None if starts is None else np.repeat(starts, self.n_units_)[typed])
         self.stage1_classes_ = np.arange(1, self.n_units_ + 1)
         self.classes_ = np.arange(labels.N_PLANT_FAULT_TYPES)
@@ -338,7 +350,8 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         if not (np.isfinite(self.C) and self.C > 0):
             raise ValueError(f"C must be positive, got {self.C!r}")
 
-    def _fit_detector(self, design, faulty, groups, joint, starts, covariates) -> None:
+    def _fit_detector(self, design, faulty, groups, joint, starts, covariates,
+                      beside) -> None:
         n_folds = min(self.cv, np.unique(groups).size)
         if n_folds < 2:
             raise ValueError("fit needs windows of at least 2 runs (groups) to set the "
@@ -359,6 +372,9 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
             z[healthy], self.false_alarm_rate, self.max_windows, self.cycle_correlation_,
             self.random_state, confidence=self.false_alarm_confidence,
             n_independent=len(slots))
+        near = healthy & beside
+        self._fit_beside_thresholds(z[near], groups[near], joint[near],
+                                    None if starts is None else starts[near])
         platt = LogisticRegression(C=1e6).fit(z[:, None], faulty)
         self.calibration_ = (float(platt.coef_[0, 0]), float(platt.intercept_[0]))
         self.prior_log_odds_ = float(np.log(faulty.mean() / (1.0 - faulty.mean())))
@@ -375,6 +391,32 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         measured = None if starts is None else self._slot_correlation(z, groups, joint, starts)
         if measured is not None:
             self.cycle_correlation_, self.cycle_correlation_slots_ = measured
+
+    def _fit_beside_thresholds(self, z, groups, joint, starts) -> None:
+        """``thresholds_beside_`` from the healthy slots beside a faulty joint: a faulty
+        neighbour whose shaft turns in step rings at this joint's orders in every cycle, so
+        its healthy scores repeat from cycle to cycle more than a healthy robot's
+        (``cycle_correlation_beside_``, measured on them as ``cycle_correlation_`` is, never
+        below it) and the mean of several windows keeps more of their spread. The one-window
+        threshold stays that of all healthy joints; the thresholds of several windows are
+        those of these scores, never below the others (``thresholds_`` where fewer than
+        ``MIN_CORRELATION_SLOTS`` such slots were trained on)."""
+        self.thresholds_beside_ = self.thresholds_.copy()
+        self.cycle_correlation_beside_ = self.cycle_correlation_
+        self.cycle_correlation_beside_slots_ = 0
+        slots = np.unique(np.column_stack([np.unique(groups, return_inverse=True)[1], joint]),
+                          axis=0)
+        if len(slots) < MIN_CORRELATION_SLOTS:
+            return
+        measured = (None if starts is None or self.cycle_correlation != "auto"
+                    else self._slot_correlation(z, groups, joint, starts))
+        if measured is not None:
+            self.cycle_correlation_beside_ = max(measured[0], self.cycle_correlation_)
+            self.cycle_correlation_beside_slots_ = measured[1]
+        self.thresholds_beside_ = np.maximum(self.thresholds_, false_alarm_thresholds(
+            z, self.false_alarm_rate, self.max_windows, self.cycle_correlation_beside_,
+            self.random_state, confidence=self.false_alarm_confidence,
+            n_independent=len(slots), single=self.thresholds_[0]))
 
     def _slot_correlation(self, values, groups, joint, starts):
         """(upper bound at ``false_alarm_confidence``, slots) of the correlation of a (run,
@@ -461,7 +503,8 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
 
         The mean standardised score of the windows that observed a joint (each capped at the
         one-window threshold where there are several) is tested against the threshold of that
-        many windows, and turned into a probability as one window's statistic at the same
+        many windows (``thresholds_beside_`` for a joint beside a stronger one found
+        faulty), and turned into a probability as one window's statistic at the same
         distance from its threshold (for a joint found faulty, from the uncapped mean: many
         loud cycles are more certain than one); the type is the one most probable over those
         windows, the width the mean of their estimates for that type.
@@ -483,8 +526,10 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         counts = observed.sum(axis=0)
         seen = counts > 0
         mean_score = combined_statistic(recent.z, observed, self.thresholds_[0])
-        threshold = np.where(seen, self.thresholds_[np.maximum(counts, 1) - 1], np.nan)
-        detected = seen & (mean_score > threshold)
+        length = np.maximum(counts, 1) - 1
+        threshold, detected = self._explained_away(
+            mean_score, np.where(seen, self.thresholds_[length], np.nan),
+            np.where(seen, self.thresholds_beside_[length], np.nan))
         type_log = np.sum(np.where(observed[..., None], recent.type_log_proba, 0.0), axis=0)
         likeliest = np.argmax(type_log, axis=1) + 1
         codes = np.where(detected, likeliest, 0)
@@ -511,6 +556,24 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         return JointVerdict(codes=codes, p_faulty=p_faulty, proba=proba, width_m=width,
                             width_interval_m=interval, statistic=mean_score,
                             threshold=threshold, n_windows=counts)
+
+    def _explained_away(self, statistic, threshold, beside_threshold):
+        """(The threshold each unit is held to, whether it is found faulty.) The units over
+        their threshold are confirmed strongest first (by how far they exceed it); a unit
+        beside one already confirmed is held to ``thresholds_beside_`` instead: a neighbour's
+        defect that rings at its orders in every cycle is left out of its evidence, and it
+        is flagged only where its own evidence stands above that."""
+        bar = threshold.copy()
+        detected = np.zeros(len(statistic), dtype=bool)
+        margin = np.where(statistic > threshold, statistic - threshold, -np.inf)
+        for unit in np.argsort(-margin, kind="stable"):
+            if np.isneginf(margin[unit]):
+                break
+            if detected[list(self.neighbours_[unit])].any():
+                bar[unit] = beside_threshold[unit]
+            detected[unit] = statistic[unit] > bar[unit]
+        beside = _beside_faulty(detected[None], self.neighbours_)[0] & ~detected
+        return np.where(beside, beside_threshold, bar), detected
 
     def _calibrated(self, score):
         slope, intercept = self.calibration_
