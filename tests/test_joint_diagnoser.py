@@ -14,7 +14,8 @@ from gluondiag import labels, persist
 from gluondiag.channels import ACCELEROMETERS
 from gluondiag.features import OrderTrackingFeatures
 from gluondiag.pipeline import JointDiagnoser, JointEvidence, JointVerdict
-from gluondiag.pipeline.joint_diagnoser import DEFAULT_CYCLE_CORRELATION, joint_scores
+from gluondiag.pipeline.joint_diagnoser import (DEFAULT_CYCLE_CORRELATION, _beside_faulty,
+                                                joint_scores)
 from gluondiag.plant import Scenario, simulate
 from joint_helpers import FS, impact_windows, shaft_windows
 
@@ -208,26 +209,36 @@ def leaky_runs(n_runs, seed, windows=3, leak=0.3):
     return X, np.tile(faults, (windows, 1)), runs, starts
 
 
-def test_the_thresholds_beside_a_faulty_joint_come_from_the_healthy_joints_beside_one():
+def test_the_thresholds_beside_a_faulty_joint_follow_how_its_healthy_scores_repeat():
     X, Y, runs, starts = leaky_runs(60, seed=1)
     model = JointDiagnoser(fs=FS).fit(X, Y, groups=runs, window_start=starts)
     assert model.cycle_correlation_beside_slots_ >= 20
-    assert model.cycle_correlation_beside_ >= model.cycle_correlation_
-    assert model.thresholds_beside_[0] == model.thresholds_[0]      # one window: unchanged
-    assert np.all(model.thresholds_beside_ >= model.thresholds_)
+    assert model.cycle_correlation_beside_ > model.cycle_correlation_
+    assert np.all(model.thresholds_beside_[1:] > model.thresholds_[1:])
+    assert model.thresholds_beside_[0] >= model.thresholds_[0]
+    # one window's: no larger share of the healthy scores beside a faulty joint above it
+    # than of all healthy scores above the threshold of all
+    oof, beside = model.oof_scores_, _beside_faulty(Y > 0, model.neighbours_).ravel()
+    healthy = ~oof["faulty"]
+    near = beside[model._rows(X)[2]][healthy]
+    z = oof["z"][healthy]
+    assert np.mean(z[near] > model.thresholds_beside_[0]) <= np.mean(z > model.thresholds_[0])
     assert np.all(np.diff(model.thresholds_beside_) <= 0)
-    # few healthy slots beside a faulty joint (all faults at the ends): nothing to tell
-    ends = Y * np.isin(np.arange(6), [0, 5])
-    sparse = JointDiagnoser(fs=FS).fit(X[:60], ends[:60], groups=runs[:60])
-    np.testing.assert_array_equal(sparse.thresholds_beside_, sparse.thresholds_)
+    # without windows apart (or with the correlation given) their correlation is not told
+    for unmeasured in (JointDiagnoser(fs=FS).fit(X, Y, groups=runs),
+                       JointDiagnoser(fs=FS, cycle_correlation=0.3).fit(
+                           X, Y, groups=runs, window_start=starts)):
+        assert unmeasured.cycle_correlation_beside_slots_ == 0
+        np.testing.assert_array_equal(unmeasured.thresholds_beside_[1:],
+                                      unmeasured.thresholds_[1:])
 
 
 def test_a_joint_beside_a_stronger_faulty_one_is_held_to_the_thresholds_beside_one(model):
-    """Six windows in which joint 3 is loud (faulty) and joints 2 and 6 sit between the
-    thresholds of six windows for a healthy joint and for one beside a faulty joint: joint 2,
-    beside joint 3, is not flagged, joint 6 (beside none) is; two loud neighbours both are."""
+    """Windows in which joint 3 is loud (faulty) and joints 2 and 6 sit between the
+    thresholds for a healthy joint and for one beside a faulty joint: joint 2, beside joint 3,
+    is not flagged, joint 6 (beside none) is; two loud neighbours both are."""
     model = copy.deepcopy(model)
-    model.thresholds_beside_ = np.r_[model.thresholds_[0], model.thresholds_[1:] + 1.0]
+    model.thresholds_beside_ = model.thresholds_ + 1.0
     quiet = model.evidence(impact_windows(np.zeros((6, 6), dtype=int), seed=5))
 
     def judged(z, windows=6):
@@ -243,8 +254,8 @@ def test_a_joint_beside_a_stronger_faulty_one_is_held_to_the_thresholds_beside_o
     assert verdict.threshold[5] == pytest.approx(model.thresholds_[5])
     z[:, 1] = loud                              # a faulty neighbour of its own: both stand
     assert (judged(z).codes > 0).tolist() == [False, True, True, False, False, True]
-    z[:, 1] = model.thresholds_[0] + 0.1        # one window: one window's threshold
-    assert judged(z, windows=1).codes[1] > 0
+    z[:, 1] = z[:, 5] = model.thresholds_[0] + 0.5        # one window: one window's
+    assert (judged(z, windows=1).codes > 0).tolist() == [False, False, True, False, False, True]
 
 
 def test_the_width_interval_follows_whether_a_neighbour_is_found_faulty(model, data):

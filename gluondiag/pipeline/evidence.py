@@ -26,8 +26,7 @@ MONTE_CARLO_DRAWS = 20_000
 def false_alarm_thresholds(healthy_scores, rate: float, max_windows: int,
                            correlation: float = 0.0, random_state=0, *,
                            confidence: float | None = None,
-                           n_independent: int | None = None,
-                           single: float | None = None) -> np.ndarray:
+                           n_independent: int | None = None) -> np.ndarray:
     """Thresholds of the mean score of 1 … ``max_windows`` windows at a false-alarm rate.
 
     Parameters
@@ -55,10 +54,6 @@ def false_alarm_thresholds(healthy_scores, rate: float, max_windows: int,
     n_independent : int or None, default=None
         With ``confidence``: how many of the scores are independent (e.g. the healthy
         (run, joint) slots, where the windows of a run overlap); None: all ``n``.
-    single : float or None, default=None
-        The one-window threshold (and cap) to keep, e.g. that of all healthy joints where
-        these scores are those of some (the joints beside a faulty one): only the thresholds of
-        several windows then follow these scores. None: the scores' own.
 
     Returns
     -------
@@ -82,8 +77,6 @@ def false_alarm_thresholds(healthy_scores, rate: float, max_windows: int,
     [2.3, 2.0, 1.9, 1.8]
     >>> np.round(false_alarm_thresholds(scores, 0.01, 1, confidence=0.9, n_independent=1_000), 1)
     array([2.5])
-    >>> np.round(false_alarm_thresholds(scores, 0.01, 3, correlation=0.9, single=2.3), 1).tolist()
-    [2.3, 2.2, 2.2]
     """
     scores = np.sort(np.asarray(healthy_scores, dtype=float))
     if scores.ndim != 1 or scores.size == 0 or not np.all(np.isfinite(scores)):
@@ -99,7 +92,7 @@ def false_alarm_thresholds(healthy_scores, rate: float, max_windows: int,
         rate = _tolerance_rate(rate, confidence, n)
         rank = min(max(int(np.ceil(scores.size * (1.0 - rate))), 1), scores.size)
         rate = max(rate, 1.0 / (n + 1))  # none: the largest score's own rate for k > 1
-    single = scores[rank - 1] if single is None else float(single)
+    single = scores[rank - 1]
     rng = np.random.default_rng(random_state)
     shared = rng.choice(scores, size=(MONTE_CARLO_DRAWS, 1))
     windows = np.sqrt(correlation) * shared + np.sqrt(1.0 - correlation) * rng.choice(

@@ -82,9 +82,10 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
     false-alarm rate above one cycle's. A healthy joint beside a faulty one repeats more: its
     neighbour's lines fall on its orders in every cycle where a program moves the two in step.
     The joints found faulty are confirmed strongest first, and one beside a joint already
-    confirmed is held to thresholds of several windows measured the same way on the healthy
-    training joints beside a faulty one (``thresholds_beside_``): it is flagged only where
-    its own evidence stands once what its neighbour explains is left out.
+    confirmed is held to the thresholds of several windows that the correlation of the
+    healthy training joints beside a faulty one gives, measured the same way
+    (``thresholds_beside_``): it is flagged only where its own evidence stands once what its
+    neighbour repeats in every cycle is left out.
 
     Parameters
     ----------
@@ -148,10 +149,10 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
     thresholds_ : ndarray of shape (max_windows,)
         Threshold of the mean standardised score of 1 … ``max_windows`` windows.
     thresholds_beside_ : ndarray of shape (max_windows,)
-        The same for a joint beside one found faulty (the same for one window; from the
-        healthy training slots beside a faulty joint for several, never lower).
+        The same for a joint beside one found faulty: the same for one window, for several
+        from the correlation of the healthy training joints beside a faulty one (never lower).
     cycle_correlation_beside_, cycle_correlation_beside_slots_ : float, int
-        The correlation those assume and the slots it was measured on (0: ``cycle_correlation_``).
+        That correlation and the slots it was measured on (0: ``cycle_correlation_``).
     cycle_correlation_ : float
         The correlation the thresholds of several windows assume.
     cycle_correlation_slots_ : int
@@ -373,7 +374,7 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
             self.random_state, confidence=self.false_alarm_confidence,
             n_independent=len(slots))
         near = healthy & beside
-        self._fit_beside_thresholds(z[near], groups[near], joint[near],
+        self._fit_beside_thresholds(z[healthy], len(slots), z[near], groups[near], joint[near],
                                     None if starts is None else starts[near])
         platt = LogisticRegression(C=1e6).fit(z[:, None], faulty)
         self.calibration_ = (float(platt.coef_[0, 0]), float(platt.intercept_[0]))
@@ -392,31 +393,33 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         if measured is not None:
             self.cycle_correlation_, self.cycle_correlation_slots_ = measured
 
-    def _fit_beside_thresholds(self, z, groups, joint, starts) -> None:
-        """``thresholds_beside_`` from the healthy slots beside a faulty joint: a faulty
-        neighbour whose shaft turns in step rings at this joint's orders in every cycle, so
-        its healthy scores repeat from cycle to cycle more than a healthy robot's
-        (``cycle_correlation_beside_``, measured on them as ``cycle_correlation_`` is, never
-        below it) and the mean of several windows keeps more of their spread. The one-window
-        threshold stays that of all healthy joints; the thresholds of several windows are
-        those of these scores, never below the others (``thresholds_`` where fewer than
-        ``MIN_CORRELATION_SLOTS`` such slots were trained on)."""
+    def _fit_beside_thresholds(self, healthy_z, n_slots, z, groups, joint, starts) -> None:
+        """``thresholds_beside_``, from the healthy training slots beside a faulty joint
+        (``z`` …): a faulty neighbour whose shaft turns in step rings at this joint's orders,
+        so their scores reach higher, and in every cycle, so they repeat more from cycle to
+        cycle than a healthy robot's. One window's threshold leaves above it no larger share
+        of their scores than ``thresholds_[0]`` leaves of all healthy ones (``healthy_z``, of
+        ``n_slots`` independent slots); those of several windows follow from the healthy
+        scores with their correlation (``cycle_correlation_beside_``, measured as
+        ``cycle_correlation_`` is, never below it). Each never below ``thresholds_``, which
+        it is where fewer than ``MIN_CORRELATION_SLOTS`` such slots were trained on."""
         self.thresholds_beside_ = self.thresholds_.copy()
         self.cycle_correlation_beside_ = self.cycle_correlation_
         self.cycle_correlation_beside_slots_ = 0
-        slots = np.unique(np.column_stack([np.unique(groups, return_inverse=True)[1], joint]),
-                          axis=0)
-        if len(slots) < MIN_CORRELATION_SLOTS:
+        runs = np.unique(groups, return_inverse=True)[1]
+        if np.unique(np.column_stack([runs, joint]), axis=0).shape[0] < MIN_CORRELATION_SLOTS:
             return
+        share = np.mean(healthy_z > self.thresholds_[0])
+        rank = min(int(np.ceil((z.size + 1) * (1.0 - share))), z.size)
+        self.thresholds_beside_[0] = max(np.sort(z)[rank - 1], self.thresholds_[0])
         measured = (None if starts is None or self.cycle_correlation != "auto"
                     else self._slot_correlation(z, groups, joint, starts))
-        if measured is not None:
-            self.cycle_correlation_beside_ = max(measured[0], self.cycle_correlation_)
-            self.cycle_correlation_beside_slots_ = measured[1]
-        self.thresholds_beside_ = np.maximum(self.thresholds_, false_alarm_thresholds(
-            z, self.false_alarm_rate, self.max_windows, self.cycle_correlation_beside_,
-            self.random_state, confidence=self.false_alarm_confidence,
-            n_independent=len(slots), single=self.thresholds_[0]))
+        if measured is not None and measured[0] > self.cycle_correlation_:
+            self.cycle_correlation_beside_, self.cycle_correlation_beside_slots_ = measured
+            self.thresholds_beside_[1:] = np.maximum(self.thresholds_, false_alarm_thresholds(
+                healthy_z, self.false_alarm_rate, self.max_windows,
+                self.cycle_correlation_beside_, self.random_state,
+                confidence=self.false_alarm_confidence, n_independent=n_slots))[1:]
 
     def _slot_correlation(self, values, groups, joint, starts):
         """(upper bound at ``false_alarm_confidence``, slots) of the correlation of a (run,
