@@ -132,7 +132,7 @@ def save(estimator, path, *, metadata=None) -> dict:
     return manifest
 
 
-def load(path, *, expected_sha256=None, allow_version_mismatch=False):
+def load(path, *, expected_sha256=None, allow_version_mismatch=False, trusted=False):
     """Read an artifact written by :func:`save`, verifying it before unpickling.
 
     The checks, in order, all before the payload is unpickled: the file is a zip with a
@@ -155,6 +155,10 @@ def load(path, *, expected_sha256=None, allow_version_mismatch=False):
         an artifact whose members hash to anything else is refused.
     allow_version_mismatch : bool, default=False
         Load despite incompatible package versions, with a warning instead of an error.
+    trusted : bool, default=False
+        The caller vouches for the file: a plain joblib file (``*.joblib``, which ``save``
+        writes without a manifest: nothing to verify) is opened with ``joblib.load``. An
+        artifact is verified as always.
 
     Returns
     -------
@@ -183,7 +187,13 @@ def load(path, *, expected_sha256=None, allow_version_mismatch=False):
     ...
     gluondiag.persist.ArtifactError: ... does not match the pinned expected_sha256 ...
     """
-    manifest, members = _read(Path(path))
+    path = Path(path)
+    if trusted and path.suffix == PLAIN_JOBLIB_SUFFIX and not zipfile.is_zipfile(path):
+        if expected_sha256 is not None:
+            raise ArtifactError(f"{path} is a plain joblib file: it has no content hash to "
+                                "compare with expected_sha256")
+        return joblib.load(path)
+    manifest, members = _read(path)
     _check_members(path, manifest, members, expected_sha256)
     _check_versions(path, manifest, allow_version_mismatch)
     return _deserialise(path, manifest["format_version"], members)
@@ -429,8 +439,8 @@ def _open_archive(path: Path) -> zipfile.ZipFile:
         if path.suffix == PLAIN_JOBLIB_SUFFIX:
             raise ArtifactError(
                 f"{path} is a plain joblib file (gluondiag.persist.save wrote it without a "
-                f"manifest or hashes): there is nothing to verify; open it with joblib.load "
-                f"if you trust its source") from None
+                f"manifest or hashes): there is nothing to verify; if you trust its source, "
+                f"open it with persist.load(path, trusted=True) or joblib.load") from None
         raise ArtifactError(
             f"{path} is not a gluondiag artifact (not a zip archive, or a truncated one); "
             f"artifacts are written by gluondiag.persist.save"

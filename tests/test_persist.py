@@ -420,10 +420,17 @@ def test_truncated_file_is_refused(artifact):
         persist.load(path)
 
 
-def test_plain_joblib_file_is_refused(tmp_path):
-    joblib.dump({"a": 1}, tmp_path / "model.joblib")
-    with pytest.raises(persist.ArtifactError, match="plain joblib file .* open it with joblib"):
+def test_plain_joblib_file_is_refused_unless_the_caller_trusts_it(tmp_path, artifact):
+    persist.save({"a": 1}, tmp_path / "model.joblib")
+    with pytest.raises(persist.ArtifactError, match=r"plain joblib file .* trusted=True"):
         persist.load(tmp_path / "model.joblib")
+    assert persist.load(tmp_path / "model.joblib", trusted=True) == {"a": 1}
+    with pytest.raises(persist.ArtifactError, match="no content hash"):
+        persist.load(tmp_path / "model.joblib", trusted=True, expected_sha256="0" * 64)
+    # an artifact is verified as always, trusted or not
+    path, _ = artifact
+    with pytest.raises(persist.ArtifactError, match="expected_sha256"):
+        persist.load(path, trusted=True, expected_sha256="0" * 64)
     joblib.dump({"a": 1}, tmp_path / "model.bin")
     with pytest.raises(persist.ArtifactError, match="not a zip archive"):
         persist.load(tmp_path / "model.bin")
