@@ -82,10 +82,10 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
     false-alarm rate above one cycle's. A healthy joint beside a faulty one repeats more: its
     neighbour's lines fall on its orders in every cycle where a program moves the two in step.
     The joints found faulty are confirmed strongest first, and one beside a joint already
-    confirmed is held to the thresholds of several windows that the correlation of the
-    healthy training joints beside a faulty one gives, measured the same way
-    (``thresholds_beside_``): it is flagged only where its own evidence stands once what its
-    neighbour repeats in every cycle is left out.
+    confirmed is held to thresholds set on the healthy training joints beside a faulty one
+    (``thresholds_beside_``: their scores' heavier tail for one window, their cycles'
+    correlation for several): it is flagged only where its own evidence stands once what its
+    neighbour puts at its orders is left out.
 
     Parameters
     ----------
@@ -149,8 +149,10 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
     thresholds_ : ndarray of shape (max_windows,)
         Threshold of the mean standardised score of 1 … ``max_windows`` windows.
     thresholds_beside_ : ndarray of shape (max_windows,)
-        The same for a joint beside one found faulty: the same for one window, for several
-        from the correlation of the healthy training joints beside a faulty one (never lower).
+        The same for a joint beside one found faulty, from the healthy training joints beside
+        a faulty one: for one window, the share of their scores above it at most the share of
+        all healthy scores above ``thresholds_[0]``; for several, from their correlation.
+        Never lower than ``thresholds_``.
     cycle_correlation_beside_, cycle_correlation_beside_slots_ : float, int
         That correlation and the slots it was measured on (0: ``cycle_correlation_``).
     cycle_correlation_ : float
@@ -364,17 +366,16 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         self.healthy_reference_ = HealthyReference(n_indicators=self.n_units_).fit(
             scores[healthy], covariates[healthy])
         # the windows of one run overlap: the independent healthy scores are (run, joint) slots
-        slots = np.unique(np.column_stack([np.unique(groups, return_inverse=True)[1],
-                                           joint])[healthy], axis=0)
+        n_slots = np.unique(_slot_ids(groups, joint)[healthy]).size
         z = self.healthy_reference_.standardise(scores, covariates)
         self._fit_cycle_correlation(z[healthy], groups[healthy], joint[healthy],
                                     None if starts is None else starts[healthy])
         self.thresholds_ = false_alarm_thresholds(
             z[healthy], self.false_alarm_rate, self.max_windows, self.cycle_correlation_,
             self.random_state, confidence=self.false_alarm_confidence,
-            n_independent=len(slots))
+            n_independent=n_slots)
         near = healthy & beside
-        self._fit_beside_thresholds(z[healthy], len(slots), z[near], groups[near], joint[near],
+        self._fit_beside_thresholds(z[healthy], n_slots, z[near], groups[near], joint[near],
                                     None if starts is None else starts[near])
         platt = LogisticRegression(C=1e6).fit(z[:, None], faulty)
         self.calibration_ = (float(platt.coef_[0, 0]), float(platt.intercept_[0]))
@@ -406,12 +407,11 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         self.thresholds_beside_ = self.thresholds_.copy()
         self.cycle_correlation_beside_ = self.cycle_correlation_
         self.cycle_correlation_beside_slots_ = 0
-        runs = np.unique(groups, return_inverse=True)[1]
-        if np.unique(np.column_stack([runs, joint]), axis=0).shape[0] < MIN_CORRELATION_SLOTS:
+        if np.unique(_slot_ids(groups, joint)).size < MIN_CORRELATION_SLOTS:
             return
         share = np.mean(healthy_z > self.thresholds_[0])
-        rank = min(int(np.ceil((z.size + 1) * (1.0 - share))), z.size)
-        self.thresholds_beside_[0] = max(np.sort(z)[rank - 1], self.thresholds_[0])
+        single = np.max(z) if share == 0 else false_alarm_thresholds(z, share, 1)[0]
+        self.thresholds_beside_[0] = max(single, self.thresholds_[0])
         measured = (None if starts is None or self.cycle_correlation != "auto"
                     else self._slot_correlation(z, groups, joint, starts))
         if measured is not None and measured[0] > self.cycle_correlation_:
@@ -427,8 +427,7 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         start is known (NaN: one that does not hold a whole cycle); None from fewer than
         ``MIN_CORRELATION_SLOTS`` slots."""
         kept = np.isfinite(starts)
-        units = np.unique(np.column_stack([np.unique(groups, return_inverse=True)[1], joint]),
-                          axis=0, return_inverse=True)[1].ravel()
+        units = _slot_ids(groups, joint)
         value, n_slots = cycle_correlation(values[kept], units[kept], starts[kept],
                                           self.n_features_in_,
                                           confidence=self.false_alarm_confidence,
@@ -785,6 +784,12 @@ def _beside_faulty(faulty, neighbours) -> np.ndarray:
     faulty = np.asarray(faulty, dtype=bool)
     return np.column_stack([faulty[:, list(near)].any(axis=1) if near
                             else np.zeros(len(faulty), dtype=bool) for near in neighbours])
+
+
+def _slot_ids(groups, joint) -> np.ndarray:
+    """The (run, joint) slot of each row, numbered 0, 1, ..."""
+    runs = np.unique(groups, return_inverse=True)[1].ravel()
+    return np.unique(np.column_stack([runs, joint]), axis=0, return_inverse=True)[1].ravel()
 
 
 def _compressed(values) -> np.ndarray:
