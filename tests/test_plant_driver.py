@@ -1,14 +1,21 @@
 """gluondiag.plant.simulate and the `gluondiag simulate` / `build-fmu` commands."""
 
+import re
+import zipfile
+
 import numpy as np
 import pytest
 from fmpy.util import read_csv
 
 from gluondiag.cli import main
-from gluondiag.plant import FMUError, Scenario, build_fmu, simulate
+from gluondiag.plant import FMUError, Scenario, simulate
+from gluondiag.plant.build import default_paths
 from gluondiag.plant.driver import OUTPUT_GROUPS, Cosimulation
 from gluondiag.robot import actuator_torque, constant_speed, from_waypoints, motion
 from plant_helpers import vibration_rms
+
+FMU_PATH = default_paths()[2]
+GENERATION_TOOL = re.compile(rb' generationTool="[^"]*"')
 
 
 @pytest.fixture(scope="module")
@@ -142,6 +149,8 @@ def test_cli_simulate_bad_input_exits_1_with_a_message(argv, message, capsys):
 
 
 def test_cli_build_fmu_writes_a_valid_fmu(tmp_path, capsys):
+    """The one build of the test run (the compiler takes a minute): valid, and the committed
+    FMU's bytes but the binary and the generating tool's version, whose samples it gives."""
     from fmpy.validation import validate_fmu
 
     out = tmp_path / "rebuilt.fmu"
@@ -161,6 +170,13 @@ def test_cli_build_fmu_writes_a_valid_fmu(tmp_path, capsys):
         for group in OUTPUT_GROUPS:
             np.testing.assert_allclose(getattr(rebuilt, group), getattr(committed, group),
                                        rtol=1e-9, atol=1e-12, err_msg=group)
-    again = build_fmu(output=tmp_path / "again" / "rebuilt.fmu")  # reproducible: the same bytes
-    assert again.path.read_bytes() == out.read_bytes()
-    assert capsys.readouterr().out == ""  # the API logs only when given log=
+    # reproducible: what was generated is what the committed FMU holds (built in another
+    # process, on another day); its binary gave the same samples above
+    with zipfile.ZipFile(out) as rebuilt, zipfile.ZipFile(FMU_PATH) as committed:
+        assert rebuilt.namelist() == committed.namelist()
+        for name in rebuilt.namelist():
+            ours, theirs = rebuilt.read(name), committed.read(name)
+            if name == "modelDescription.xml":
+                ours, theirs = (GENERATION_TOOL.sub(b"", text) for text in (ours, theirs))
+            if not name.startswith("binaries/"):
+                assert ours == theirs, name

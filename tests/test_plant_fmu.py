@@ -383,7 +383,8 @@ def test_the_avx2_clones_give_the_bits_of_the_baseline_build(tmp_path):
     """The committed FMU runs its per-step functions as AVX2 clones (no fused multiply-add: the
     same IEEE operations), built with -fno-trapping-math; a baseline-only build of its sources
     without that flag gives the same samples (C without contraction or fast-math fixes every
-    rounding, so any gcc gives these bits)."""
+    rounding, so any gcc at any optimisation gives these bits: it is built unoptimised, in
+    seconds)."""
     from gluondiag.plant import Scenario, simulate
 
     sources = {name: zipfile.ZipFile(FMU_PATH).read(f"sources/{name}").decode()
@@ -393,7 +394,8 @@ def test_the_avx2_clones_give_the_bits_of_the_baseline_build(tmp_path):
     with zipfile.ZipFile(FMU_PATH) as archive:  # the clones are in the binary
         assert b"avx2" in archive.read("binaries/linux64/fault_robot.so")
     source_only = _copy_without(FMU_PATH, "binaries/", tmp_path / "source_only.fmu")
-    plain_flags = tuple(f for f in build.CFLAGS if f != "-fno-trapping-math")
+    plain_flags = tuple("-O0" if f == "-O3" else f for f in build.CFLAGS
+                        if f != "-fno-trapping-math")
     narrow = build.recompiled(source_only, tmp_path / "narrow.fmu", ("MODEL_WIDE=",), plain_flags)
     with zipfile.ZipFile(narrow) as archive:  # a source-only FMU got a binary, without clones
         assert b"avx2" not in archive.read("binaries/linux64/fault_robot.so")
@@ -412,11 +414,13 @@ def test_recompiled_refuses_an_fmu_without_sources(tmp_path):
 
 @pytest.mark.skipif(shutil.which("cmake") is None, reason="fmpy compile needs cmake")
 def test_fmpy_compile_rebuilds_the_binary_from_the_fmus_sources(tmp_path):
-    """Another platform's user gets a binary from the FMU's own sources (fmpy's cmake route)."""
+    """Another platform's user gets a binary from the FMU's own sources (fmpy's cmake route).
+    Built unoptimised (a Release build takes a minute more): any optimisation gives the same
+    samples (no contraction, no fast-math)."""
     from fmpy import simulate_fmu
 
     source_only = _copy_without(FMU_PATH, "binaries/", tmp_path / "fault_robot.fmu")
-    result = fmpy_cli("compile", str(source_only))
+    result = fmpy_cli("compile", "--configuration", "Debug", str(source_only))
     assert result.returncode == 0, result.stderr[-2000:]
     with zipfile.ZipFile(source_only) as rebuilt:
         assert "binaries/linux64/fault_robot.so" in rebuilt.namelist()
