@@ -12,6 +12,8 @@ from numbers import Integral, Real
 import numpy as np
 from sklearn.utils.validation import validate_data
 
+from .mapped import file_position, read_rows
+
 
 def validate_windows(estimator, X, *, reset: bool, allow_2d: bool = False) -> np.ndarray:
     """Validate a batch of windows and return it as a float (n_windows, n_steps, n_channels) array.
@@ -19,6 +21,8 @@ def validate_windows(estimator, X, *, reset: bool, allow_2d: bool = False) -> np
     Runs scikit-learn's ``validate_data`` (numeric, finite, non-empty, dense; sets or checks
     ``n_features_in_``, which for windows is the number of time steps ``X.shape[1]``), then
     checks the rank and sets (``reset=True``) or checks ``estimator.n_channels_in_``.
+    Memory-mapped windows (a stored dataset's) are checked finite a batch at a time, read
+    from their file (:mod:`gluondiag.mapped`): the check maps none of them into memory.
 
     Parameters
     ----------
@@ -42,7 +46,11 @@ def validate_windows(estimator, X, *, reset: bool, allow_2d: bool = False) -> np
         On a wrong rank, NaN or infinite values, empty axes, or a time-step or channel count
         that differs from the one seen in ``fit``.
     """
-    X = validate_data(estimator, X, reset=reset, allow_nd=True, dtype=(np.float64, np.float32))
+    mapped = file_position(X) is not None  # its finiteness is read a few windows at a time
+    X = validate_data(estimator, X, reset=reset, allow_nd=True, dtype=(np.float64, np.float32),
+                      ensure_all_finite=not mapped)
+    if mapped:
+        _check_finite_in_batches(X)
     if X.ndim == 2 and allow_2d:
         X = X[:, :, np.newaxis]
     if X.ndim != 3:
@@ -63,6 +71,17 @@ def validate_windows(estimator, X, *, reset: bool, allow_2d: bool = False) -> np
             f"{estimator.n_channels_in_} channels"
         )
     return X
+
+
+def _check_finite_in_batches(X, batch: int = 16) -> None:
+    """The finiteness check of memory-mapped windows, read a batch at a time
+    (:func:`gluondiag.mapped.read_rows`), so that it maps none of them into this process."""
+    for start in range(0, len(X), batch):
+        windows = read_rows(X, slice(start, start + batch))
+        bad = ~np.isfinite(windows.reshape(len(windows), -1)).all(axis=1)
+        if bad.any():
+            first = start + int(np.flatnonzero(bad)[0])
+            raise ValueError(f"Input X contains NaN or infinity (window {first})")
 
 
 def check_positive_int(name: str, value, minimum: int = 1) -> int:

@@ -10,11 +10,13 @@ Layout of a dataset directory::
 
 While a generation runs, ``generation.json`` (its config) and a work directory ``runs/`` are
 there too: ``runs/X.npy``, the windows file at its final size, into which each finished run's
-windows go at their place, and ``runs/run_00042.done``, written once run 42's windows are
-flushed to it, holding the fingerprint of the run's plan. At the end the windows file is renamed
-to X.npy: nothing is copied. The windows file is allocated on disk when it is made, so a
-full disk shows at the start (as a DatasetError naming the size needed and the space free),
-not as a crash while a run is stored; a failed allocation leaves no file behind.
+windows are written at their place (positioned writes: the generating process does not map
+the file, so its memory does not grow with the dataset), and ``runs/run_00042.done``, written
+once run 42's windows are flushed to it, holding the fingerprint of the run's plan. At the end
+the windows file is renamed to X.npy: nothing is copied. The windows file is allocated on disk
+when it is made, so a full disk shows at the start (as a DatasetError naming the size needed
+and the space free), not as a crash while a run is stored; a failed allocation leaves no file
+behind.
 Every other file is written to a temporary name in the same
 directory and renamed into place, so it is either whole or missing; ``meta.json`` is removed
 before the arrays are replaced and written after them, so a directory with ``meta.json`` is
@@ -27,6 +29,7 @@ import json
 import os
 import shutil
 from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -39,6 +42,8 @@ RUNS = "runs"
 ARRAYS = ("X", "y", "y_label", "groups")
 _TEMPORARY = ".tmp-"
 WINDOW_DTYPE = np.dtype(np.float32)
+_HEADER_READERS = {(1, 0): np.lib.format.read_array_header_1_0,
+                   (2, 0): np.lib.format.read_array_header_2_0}
 
 
 class DatasetError(ValueError):
@@ -127,7 +132,43 @@ def _prepare(out: Path, config: dict, overwrite: bool) -> bool:
     return False
 
 
-def open_work(out: Path, shape: tuple) -> np.memmap:
+@dataclass(frozen=True)
+class WindowsFile:
+    """The windows file of an unfinished generation: an ``.npy`` of float32 windows of
+    ``shape``, its data ``offset`` bytes in. Runs are written at their place with positioned
+    writes, not through a mapping, so the writing process's memory does not grow with the
+    file."""
+
+    path: Path
+    shape: tuple
+    offset: int
+
+    @classmethod
+    def opened(cls, path: Path) -> "WindowsFile":
+        """The windows file at ``path``; ValueError (or OSError) if it is no float32 ``.npy``."""
+        with open(path, "rb") as handle:
+            version = np.lib.format.read_magic(handle)
+            if version not in _HEADER_READERS:
+                raise ValueError(f"{path} is an .npy of format {version}")
+            shape, fortran, dtype = _HEADER_READERS[version](handle)
+            if fortran or np.dtype(dtype) != WINDOW_DTYPE:
+                raise ValueError(f"{path} does not hold C-ordered {WINDOW_DTYPE} windows")
+            return cls(Path(path), tuple(shape), handle.tell())
+
+    def write(self, start: int, windows: np.ndarray) -> None:
+        """Put ``windows`` at row ``start`` and flush them to the disk."""
+        data = np.ascontiguousarray(windows, dtype=WINDOW_DTYPE)
+        if data.shape[1:] != self.shape[1:] or not 0 <= start <= self.shape[0] - len(data):
+            raise ValueError(f"windows of shape {data.shape} do not fit at row {start} of a "
+                             f"windows file of shape {self.shape}")
+        with open(self.path, "rb+") as handle:
+            handle.seek(self.offset + start * data[0].nbytes if len(data) else self.offset)
+            handle.write(memoryview(data).cast("B"))
+            handle.flush()
+            os.fsync(handle.fileno())
+
+
+def open_work(out: Path, shape: tuple) -> WindowsFile:
     """The windows file of an unfinished generation, opened for writing.
 
     It is reused when it has ``shape``; otherwise it is made anew (zeros) and the run markers
@@ -143,15 +184,19 @@ def open_work(out: Path, shape: tuple) -> np.memmap:
             _check_space(out, path, np.prod(shape, dtype=np.int64) * WINDOW_DTYPE.itemsize)
             for marker in (Path(out) / RUNS).glob("run_*.done"):
                 marker.unlink()
-            windows = np.lib.format.open_memmap(path, mode="w+", dtype=WINDOW_DTYPE,
-                                                shape=tuple(shape))
+            with open(path, "wb") as handle:
+                np.lib.format.write_array_header_1_0(handle, {
+                    "descr": np.lib.format.dtype_to_descr(WINDOW_DTYPE),
+                    "fortran_order": False, "shape": tuple(shape)})
+                handle.truncate(handle.tell() + np.prod(shape, dtype=np.int64)
+                                * WINDOW_DTYPE.itemsize)
+            windows = WindowsFile.opened(path)
         if hasattr(os, "posix_fallocate"):  # Linux; elsewhere the file stays sparse
             try:
                 with open(path, "rb+") as handle:
                     os.posix_fallocate(handle.fileno(), 0, path.stat().st_size)
             except OSError:
                 if made:  # it holds no run yet; some file systems keep a failed allocation
-                    del windows
                     path.unlink()
                 raise
     return windows
@@ -170,12 +215,12 @@ def _size(n_bytes: int) -> str:
     return f"{n_bytes / 1e9:.1f} GB" if n_bytes >= 1e8 else f"{n_bytes / 1e6:.1f} MB"
 
 
-def _reusable(path: Path, shape: tuple) -> np.memmap | None:
+def _reusable(path: Path, shape: tuple) -> WindowsFile | None:
     try:
-        windows = np.load(path, mmap_mode="r+")
+        windows = WindowsFile.opened(path)
     except (OSError, ValueError, EOFError):
         return None
-    return windows if windows.shape == tuple(shape) and windows.dtype == WINDOW_DTYPE else None
+    return windows if windows.shape == tuple(shape) else None
 
 
 def _marker(out: Path, run: int) -> Path:
@@ -190,26 +235,25 @@ def has_run(out: Path, run: int, fingerprint: str) -> bool:
         return False
 
 
-def write_run(work: np.memmap, out: Path, run: int, start: int, windows: np.ndarray,
+def write_run(work: WindowsFile, out: Path, run: int, start: int, windows: np.ndarray,
               fingerprint: str) -> None:
     """Put a finished run's windows at ``start`` in the windows file, then mark the run done."""
     with writing(out):
-        work[start:start + len(windows)] = windows
-        work.flush()
+        work.write(start, windows)
         marker = _marker(out, run)
         temporary = _temporary(marker)
         temporary.write_text(fingerprint, encoding="ascii")
         _commit(temporary, marker)
 
 
-def finish(out: Path, work: np.memmap, arrays: dict, meta: dict) -> None:
+def finish(out: Path, work: WindowsFile, arrays: dict, meta: dict) -> None:
     """Turn a generation whose runs are all done into the dataset; meta.json is written last.
 
     Parameters
     ----------
     out : Path
-    work : numpy.memmap
-        The windows file (``open_work``); it becomes X.npy.
+    work : WindowsFile
+        The windows file (``open_work``), every run written; it becomes X.npy.
     arrays : dict
         ``y``, ``y_label`` and ``groups`` arrays, one row per window.
     meta : dict
@@ -223,8 +267,7 @@ def finish(out: Path, work: np.memmap, arrays: dict, meta: dict) -> None:
             with open(temporary, "wb") as handle:
                 np.save(handle, array, allow_pickle=False)
             _commit(temporary, out / f"{name}.npy")
-        work.flush()  # last: a failure before this point leaves the stored runs resumable
-        _commit(Path(work.filename), out / "X.npy")
+        _commit(work.path, out / "X.npy")  # last: a failure before leaves the runs resumable
         meta["files"] = {name: describe_array(out / f"{name}.npy") for name in ARRAYS}
         write_json(out / META, meta)
     remove_work(out)

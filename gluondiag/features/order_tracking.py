@@ -63,6 +63,7 @@ from sklearn.utils.validation import check_is_fitted
 
 from .. import channels as layouts
 from ..bearing import BEARING_6205_2RS, RESONANCE_BAND_HZ, BallBearing
+from ..mapped import read_rows
 from ..progress import progress_bar
 from ._base import WindowTransformer
 from ..validation import check_band, check_positive_int, check_sampling_rate
@@ -770,7 +771,7 @@ class OrderTrackingFeatures(WindowTransformer):
         ratios = [[] for _ in range(self.n_units_)]
         for start in range(0, len(picked), BATCH_WINDOWS):
             batch = picked[start:start + BATCH_WINDOWS]
-            total = self._total_power(X[batch])
+            total = self._total_power(read_rows(X, batch))
             for frames, source in zip(total, np.argmax(y[batch] != 0, axis=1)):
                 struck = impact_frames(frames[:, [source]])[:, 0]
                 if struck.sum() >= MIN_IMPACT_FRAMES:
@@ -807,15 +808,15 @@ class OrderTrackingFeatures(WindowTransformer):
         """
         check_is_fitted(self)
         X = self._validate_windows(X, reset=False)
-        starts = range(0, len(X), BATCH_WINDOWS)
-        batches = (X[start:start + BATCH_WINDOWS] for start in starts)
+        parts = [slice(start, start + BATCH_WINDOWS) for start in range(0, len(X), BATCH_WINDOWS)]
         with progress_bar(total=len(X), unit="window", desc="order tracking", enabled=progress,
                           leave=False) as bar:
             if self.n_jobs in (None, 1) or len(X) <= BATCH_WINDOWS:
-                computed = map(self._batch, batches)
-            else:
+                # memory-mapped windows read a batch at a time, none left mapped
+                computed = (self._batch(read_rows(X, part)) for part in parts)
+            else:  # the workers map their batches of a memory-mapped X, and let them go
                 parallel = Parallel(n_jobs=self.n_jobs, return_as="generator")
-                computed = parallel(delayed(self._batch)(b) for b in batches)
+                computed = parallel(delayed(self._batch)(X[part]) for part in parts)
             parts = []
             for part in computed:
                 parts.append(part)
