@@ -6,6 +6,7 @@ import numpy as np
 from scipy import signal
 from sklearn.utils.validation import check_is_fitted
 
+from ..mapped import read_rows
 from ._base import BATCH_WINDOWS, WindowTransformer
 from ..validation import check_positive_int, check_sampling_rate
 from .envelope import bandpass_sos
@@ -106,7 +107,8 @@ class BandEnergyProfile(WindowTransformer):
         usable = steps // self.n_segments * self.n_segments
         features = np.empty((n, channels, self.n_segments), dtype=np.float32)
         for start in range(0, n, BATCH_WINDOWS):
-            band = signal.sosfilt(self.sos_, X[start : start + BATCH_WINDOWS], axis=1)[:, :usable]
+            batch = read_rows(X, slice(start, start + BATCH_WINDOWS))
+            band = signal.sosfilt(self.sos_, batch, axis=1)[:, :usable]
             energy = (band**2).reshape(len(band), self.n_segments, -1, channels).mean(axis=2)
             log_energy = np.log(np.maximum(energy, ENERGY_FLOOR))
             log_energy -= np.median(log_energy, axis=(1, 2), keepdims=True)

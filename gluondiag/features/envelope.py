@@ -6,6 +6,7 @@ import numpy as np
 from scipy import fft, signal
 from sklearn.utils.validation import check_is_fitted
 
+from ..mapped import read_rows
 from ._base import BATCH_WINDOWS, WindowTransformer
 from ..validation import check_band, check_positive_int, check_sampling_rate
 
@@ -136,7 +137,7 @@ class EnvelopeDemodulator(WindowTransformer):
         n_out = X.shape[1] // self.decimate
         envelopes = np.empty((X.shape[0], n_out, X.shape[2]), dtype=np.float32)
         for start in range(0, X.shape[0], BATCH_WINDOWS):
-            batch = X[start : start + BATCH_WINDOWS]
+            batch = read_rows(X, slice(start, start + BATCH_WINDOWS))
             envelope = np.abs(signal.hilbert(signal.sosfiltfilt(self.sos_, batch, axis=1), axis=1))
             if self.mean_free:
                 envelope -= envelope.mean(axis=1, keepdims=True)

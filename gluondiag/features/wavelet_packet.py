@@ -9,6 +9,7 @@ import pywt
 from scipy.special import entr
 from sklearn.utils.validation import check_is_fitted
 
+from ..mapped import read_rows
 from ._base import BATCH_WINDOWS, WindowTransformer
 from ..validation import check_positive_int
 
@@ -121,7 +122,7 @@ class WaveletPacketEnergy(WindowTransformer):
         X = self._validate_windows(X, reset=False)
         energy = np.empty((len(X), self.n_channels_in_, self.n_bands_))
         for start in range(0, len(X), BATCH_WINDOWS):  # the packets are windows-sized per level
-            batch = X[start : start + BATCH_WINDOWS]
+            batch = read_rows(X, slice(start, start + BATCH_WINDOWS))
             signals = np.moveaxis(batch, 1, 2).astype(np.float64)  # (n, C, T): pywt's last axis
             energy[start : start + BATCH_WINDOWS] = band_energies(signals, self.wavelet,
                                                                   self.level, self.mode)
