@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
-import resource
+import os
 import subprocess
 import sys
 import time
@@ -38,19 +38,22 @@ def measure(command: list[str], interval: float = 0.2) -> dict:
     child = subprocess.Popen(command)
     main = psutil.Process(child.pid)
     peak_tree = peak_main = peak_main_file = 0
-    while child.poll() is None:
+    while True:
+        finished, status, usage = os.wait4(child.pid, os.WNOHANG)
+        if finished:
+            break
         try:
             family = [main, *main.children(recursive=True)]
         except psutil.NoSuchProcess:
-            break
+            family = []
         sizes = [_resident(process) for process in family]
         peak_tree = max(peak_tree, sum(rss for rss, _ in sizes))
-        if sizes[0][0] > peak_main:
+        if sizes and sizes[0][0] > peak_main:
             peak_main, peak_main_file = sizes[0]
         time.sleep(interval)
-    returncode = child.wait()
-    largest = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024  # Linux: kB
-    return {"command": command, "returncode": returncode,
+    child.returncode = os.waitstatus_to_exitcode(status)
+    largest = usage.ru_maxrss * 1024  # Linux: kB; the command or its largest descendant
+    return {"command": command, "returncode": child.returncode,
             "wall_s": round(time.perf_counter() - start, 1),
             "peak_tree_gb": round(peak_tree / 1e9, 3), "peak_main_gb": round(peak_main / 1e9, 3),
             "main_file_pages_gb_at_peak": round(peak_main_file / 1e9, 3),

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import copy
 import io
 import itertools
 import re
@@ -424,3 +425,28 @@ def test_held_out_scenarios_draw_the_fault_types_asked():
     for bad in ([0], [], [9]):
         with pytest.raises(ValueError, match="fault"):
             held_out.held_out_scenarios(1, motion=1, cycles=1, seed=0, fault_types=bad)
+
+
+def test_judged_runs_cache_their_features_and_judge_them_again_alike(joint_model, tmp_path):
+    """The cache keeps a run's features (kilobytes, not its samples) under a key of the
+    model's front end: judged again, the same evidence with nothing simulated; another
+    front end misses it."""
+    from gluondiag.experiments import held_out
+
+    model = persist.load(joint_model)
+    scenarios = held_out.held_out_scenarios(1, motion=1, cycles=2, seed=0, cycle_s=4.0,
+                                            label_names=("Norm", "SF3"))
+    fresh = held_out.judge_runs(model, scenarios, cache=tmp_path)
+    cached = sorted(tmp_path.glob("*.npy"))
+    assert len(cached) == 2 and all(path.stat().st_size < 20_000 for path in cached)
+    again = held_out.judge_runs(model, scenarios, cache=tmp_path)
+    for first, second in zip(fresh, again):
+        np.testing.assert_array_equal(first.z, second.z)
+        np.testing.assert_array_equal(first.type_log_proba, second.type_log_proba)
+    np.testing.assert_array_equal(fresh[1].z, held_out.judge_runs(model, scenarios[1:])[0].z)
+    other = copy.deepcopy(model)
+    other.features_.set_params(tolerance=2 * model.features_.tolerance)
+    held_out.judge_runs(other, scenarios[:1], cache=tmp_path)
+    assert len(list(tmp_path.glob("*.npy"))) == 3
+    with pytest.raises(ValueError, match=r"features must be \(n_windows, 6, "):
+        model.evidence_of_features(np.zeros((2, 6, 3)))

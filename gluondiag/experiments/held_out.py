@@ -18,6 +18,7 @@ from dataclasses import asdict, replace
 from pathlib import Path
 
 import numpy as np
+import joblib
 from joblib import Parallel, delayed
 
 from .. import labels
@@ -98,8 +99,10 @@ def judge_runs(model, scenarios, *, n_jobs=None, progress: bool = False, cache=N
         Parallel simulations (joblib).
     progress : bool
     cache : path-like or None
-        Folder keeping each run's windows (``.npy``, named by the scenario, the FMU and the
-        windows), so that judging the same runs again (another model) simulates nothing.
+        Folder keeping each run's features (``.npy``, named by the scenario, the FMU, the
+        windows and the model's fitted front end: about 8 kB a window), so that judging the
+        same runs again with a model of the same front end (another detector, other
+        thresholds) simulates nothing.
 
     Returns
     -------
@@ -120,16 +123,16 @@ def _judge(model, scenario, cache):
         return model.evidence(_windows(scenario, spec))
     described = asdict(replace(scenario, motion=None)) | {
         "motion": program_source(scenario.motion).config}
-    key = json.dumps({"scenario": described, "fmu": fmu_digest(), "spec": asdict(spec)},
-                     sort_keys=True, default=str)
-    path = Path(cache) / f"run_{hashlib.sha256(key.encode()).hexdigest()[:24]}.npy"
+    key = json.dumps({"scenario": described, "fmu": fmu_digest(), "spec": asdict(spec),
+                      "front end": joblib.hash(model.features_)}, sort_keys=True, default=str)
+    path = Path(cache) / f"features_{hashlib.sha256(key.encode()).hexdigest()[:24]}.npy"
     if not path.is_file():
         path.parent.mkdir(parents=True, exist_ok=True)
         partial = path.with_suffix(f".{os.getpid()}.tmp")
         with open(partial, "wb") as handle:
-            np.save(handle, _windows(scenario, spec))
+            np.save(handle, model.features_.joint_features(_windows(scenario, spec)))
         os.replace(partial, path)
-    return model.evidence(np.load(path))
+    return model.evidence_of_features(np.load(path))
 
 
 def _windows(scenario, spec):

@@ -480,8 +480,29 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         """
         check_is_fitted(self)
         X = validate_windows(self, X, reset=False)
-        rows, joint, observable = self._rows(X)
-        shape = (len(X), self.n_units_)
+        return self.evidence_of_features(self.features_.joint_features(X))
+
+    def evidence_of_features(self, features) -> JointEvidence:
+        """:meth:`evidence` of windows whose features are given:
+        ``features_.joint_features(X)`` (what a cache of judged runs keeps: 47 kB for six
+        10 s windows of the arm, whose samples take 58 MB as float64).
+
+        Parameters
+        ----------
+        features : array-like of shape (n_windows, n_units_, n_joint_features_)
+
+        Returns
+        -------
+        JointEvidence
+        """
+        check_is_fitted(self)
+        features = np.asarray(features, dtype=float)
+        expected = (self.n_units_, self.features_.n_joint_features_)
+        if features.ndim != 3 or features.shape[1:] != expected:
+            raise ValueError(f"features must be (n_windows, {expected[0]}, {expected[1]}) "
+                             f"(features_.joint_features), got {features.shape}")
+        rows, joint, observable = self._rows_of(features)
+        shape = (len(features), self.n_units_)
         score = self.detector_.decision_function(self._detection_design(rows, joint))
         type_log_proba = np.full((len(rows), N_TYPES), -np.inf)
         known = self.stage2_classes_ - 1
@@ -653,8 +674,12 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
 
     def _rows(self, X, progress: bool = False):
         """Per-slot feature rows (n * n_units_, F), joint index and observability of windows X."""
-        rows = self.features_.joint_features(X, progress).reshape(len(X) * self.n_units_, -1)
-        joint = np.tile(np.arange(self.n_units_), len(X))
+        return self._rows_of(self.features_.joint_features(X, progress))
+
+    def _rows_of(self, features):
+        """:meth:`_rows` of the windows' features (n, n_units_, F)."""
+        rows = features.reshape(len(features) * self.n_units_, -1)
+        joint = np.tile(np.arange(self.n_units_), len(features))
         observable = rows[:, self._columns("revolutions")[0]] >= self.min_revolutions
         return rows, joint, observable
 
