@@ -224,10 +224,13 @@ def test_the_thresholds_beside_a_faulty_joint_follow_how_its_healthy_scores_repe
     z = oof["z"][healthy]
     assert np.mean(z[near] > model.thresholds_beside_[0]) <= np.mean(z > model.thresholds_[0])
     assert np.all(np.diff(model.thresholds_beside_) <= 0)
-    # without windows apart (or with the correlation given) their correlation is not told
-    for unmeasured in (JointDiagnoser(fs=FS).fit(X, Y, groups=runs),
+    # without windows apart (or with the correlation given) their correlation is not told:
+    # the first window of each run, and the first two
+    once, twice = slice(0, 60), slice(0, 120)
+    for unmeasured in (JointDiagnoser(fs=FS).fit(X[once], Y[once], groups=runs[once]),
                        JointDiagnoser(fs=FS, cycle_correlation=0.3).fit(
-                           X, Y, groups=runs, window_start=starts)):
+                           X[twice], Y[twice], groups=runs[twice],
+                           window_start=starts[twice])):
         assert unmeasured.cycle_correlation_beside_slots_ == 0
         np.testing.assert_array_equal(unmeasured.thresholds_beside_[1:],
                                       unmeasured.thresholds_[1:])
