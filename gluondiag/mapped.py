@@ -10,10 +10,11 @@ holds one batch; any other array is indexed as it is.
 from __future__ import annotations
 
 import mmap
+import os
 
 import numpy as np
 
-__all__ = ["file_position", "read_rows"]
+__all__ = ["file_position", "read_only_identity", "read_rows"]
 
 
 def file_position(X) -> tuple[str, int] | None:
@@ -29,6 +30,20 @@ def file_position(X) -> tuple[str, int] | None:
     mapped_from = base.offset - base.offset % mmap.ALLOCATIONGRANULARITY
     address = np.frombuffer(base._mmap, dtype=np.uint8).ctypes.data
     return str(base.filename), X.ctypes.data - address + mapped_from
+
+
+def read_only_identity(X) -> tuple | None:
+    """What identifies the windows of a read-only memory map (its file, where they start,
+    their shape and type, and the file's size and modification time), so that a check of
+    them holds until the file changes; None for anything else."""
+    position = file_position(X)
+    base = X
+    while position is not None and not isinstance(base, np.memmap):
+        base = base.base
+    if position is None or base.mode != "r":
+        return None
+    status = os.stat(position[0])
+    return (*position, X.shape, X.dtype.str, status.st_size, status.st_mtime_ns)
 
 
 def read_rows(X, index) -> np.ndarray:

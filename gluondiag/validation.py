@@ -7,12 +7,16 @@ positive integers), each with an error that names the parameter.
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from numbers import Integral, Real
 
 import numpy as np
 from sklearn.utils.validation import validate_data
 
-from .mapped import file_position, read_rows
+from .mapped import file_position, read_only_identity, read_rows
+
+_FOUND_FINITE: OrderedDict = OrderedDict()   # read_only_identity of maps found finite
+_FOUND_FINITE_KEPT = 32
 
 
 def validate_windows(estimator, X, *, reset: bool, allow_2d: bool = False) -> np.ndarray:
@@ -75,13 +79,22 @@ def validate_windows(estimator, X, *, reset: bool, allow_2d: bool = False) -> np
 
 def _check_finite_in_batches(X, batch: int = 16) -> None:
     """The finiteness check of memory-mapped windows, read a batch at a time
-    (:func:`gluondiag.mapped.read_rows`), so that it maps none of them into this process."""
+    (:func:`gluondiag.mapped.read_rows`), so that it maps none of them into this process.
+    Read-only maps found finite are not read again until their file changes (a fit checks
+    its windows once, not in each of its estimators)."""
+    identity = read_only_identity(X)
+    if identity is not None and identity in _FOUND_FINITE:
+        return
     for start in range(0, len(X), batch):
         windows = read_rows(X, slice(start, start + batch))
         bad = ~np.isfinite(windows.reshape(len(windows), -1)).all(axis=1)
         if bad.any():
             first = start + int(np.flatnonzero(bad)[0])
             raise ValueError(f"Input X contains NaN or infinity (window {first})")
+    if identity is not None:
+        _FOUND_FINITE[identity] = True
+        while len(_FOUND_FINITE) > _FOUND_FINITE_KEPT:
+            _FOUND_FINITE.popitem(last=False)
 
 
 def check_positive_int(name: str, value, minimum: int = 1) -> int:

@@ -1,6 +1,7 @@
 """Memory-mapped windows read without being mapped: the rows asked for, and no page left."""
 
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -90,3 +91,17 @@ def test_the_windows_file_takes_runs_at_their_place_and_refuses_what_does_not_fi
             work.write(start, windows)
     assert store.open_work(tmp_path, (5, 4, 3)).offset == work.offset   # reused: runs kept
     np.testing.assert_array_equal(np.load(work.path)[3:], run)
+
+
+def test_a_read_only_map_found_finite_is_read_again_once_its_file_changes(tmp_path):
+    windows = np.zeros((30, 100, 2), np.float32)
+    np.save(tmp_path / "X.npy", windows)
+    estimator = JointDiagnoser(fs=1e4)
+    validate_windows(estimator, np.load(tmp_path / "X.npy", mmap_mode="r"), reset=True)
+    time.sleep(0.05)   # past the file system's clock tick
+    mapped = np.load(tmp_path / "X.npy", mmap_mode="r")
+    with open(tmp_path / "X.npy", "rb+") as handle:   # window 7 becomes NaN
+        handle.seek(file_position(mapped)[1] + 7 * windows[0].nbytes)
+        handle.write(np.full(3, np.nan, np.float32).tobytes())
+    with pytest.raises(ValueError, match=r"\(window 7\)"):
+        validate_windows(estimator, np.load(tmp_path / "X.npy", mmap_mode="r"), reset=True)
