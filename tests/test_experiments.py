@@ -216,7 +216,7 @@ def test_demo_saves_an_undefined_score_as_null_and_prints_n_a(demo, tmp_path):
     test = load_dataset(out / "data" / "all_random").train_test()[1]
     healthy = test.subset(np.all(test.y == 0, axis=1))
     for predicted, part in ((model.predict(healthy.X), healthy), (np.zeros_like(test.y), test)):
-        scores = demo_module._scores(model, predicted, part)
+        scores = demo_module._scores(predicted, model.predict_width(part.X)[0], part)
         assert scores["type_right"] is None and scores["width_mae_mm"] is None
         assert "type_right n/a" in demo_module._scores_text(scores)
         persist.save(model, tmp_path / "model.zip", metadata={"scores": scores})

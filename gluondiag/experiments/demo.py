@@ -137,8 +137,10 @@ def run_demo(out="gluondiag-demo", *, scale: str = "small", seed: int = 0,
     diagnoser.fit(np.asarray(train.X), train.y, defect_width=train.defect_width,
                   groups=train.groups, window_start=train.window_start,
                   cycle_s=train.cycle_s)
-    predicted = diagnoser.predict(test.X)
-    scores = _scores(diagnoser, predicted, test)
+    evidence = diagnoser.evidence(test.X)      # the test windows' features, once
+    verdicts = [diagnoser.verdict(evidence[k]) for k in range(len(evidence))]
+    predicted = np.stack([verdict.codes for verdict in verdicts])
+    scores = _scores(predicted, np.stack([verdict.width_m for verdict in verdicts]), test)
     log("   held-out runs of other programs, each window alone (accuracies over the joints "
         "that turned enough to be judged): " + _scores_text(scores))
     if scores.get("width_mae_mm") is not None:
@@ -177,10 +179,9 @@ def _type_counts(part) -> dict:
     return {code: int(np.sum(codes == code)) for code in range(1, labels.N_FAULT_TYPES)}
 
 
-def _scores(diagnoser, predicted, test) -> dict:
-
+def _scores(predicted, width, test) -> dict:
+    """The held-out scores of the codes ``predicted`` and widths ``width`` [m] of ``test``."""
     scores = joint_scores(predicted, test.y)
-    width, _ = diagnoser.predict_width(test.X)
     # a joint that did not turn enough in its window is not observable by any method: the
     # accuracies are over the observable joints, and their share is given beside them
     named = {"per_joint_accuracy": scores["joint_observed"],

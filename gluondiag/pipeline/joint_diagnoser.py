@@ -489,7 +489,9 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
 
         Parameters
         ----------
-        features : array-like of shape (n_windows, n_units_, n_joint_features_)
+        features : array-like of shape (n_windows, n_units, n_features)
+            ``features_.joint_features(X)``: ``n_units_`` units of
+            ``features_.n_joint_features_`` features each.
 
         Returns
         -------
