@@ -17,12 +17,18 @@ import numpy as np
 __all__ = ["file_position", "read_only_identity", "read_rows"]
 
 
-def file_position(X) -> tuple[str, int] | None:
-    """(file name, byte offset of ``X[0]``) where ``X`` is a C-ordered view of a read-only or
-    shared :class:`numpy.memmap` (what its file holds is what it holds); None otherwise."""
+def _backing_map(X) -> np.memmap | None:
+    """The :class:`numpy.memmap` whose buffer ``X`` views, if any."""
     base = X
     while base is not None and not isinstance(base, np.memmap):
         base = getattr(base, "base", None)
+    return base
+
+
+def file_position(X) -> tuple[str, int] | None:
+    """(file name, byte offset of ``X[0]``) where ``X`` is a C-ordered view of a read-only or
+    shared :class:`numpy.memmap` (what its file holds is what it holds); None otherwise."""
+    base = _backing_map(X)
     if (base is None or getattr(base, "_mmap", None) is None or base.filename is None
             or base.mode == "c" or not isinstance(X, np.ndarray) or not X.flags.c_contiguous
             or X.size == 0):
@@ -37,10 +43,7 @@ def read_only_identity(X) -> tuple | None:
     their shape and type, and the file's size and modification time), so that a check of
     them holds until the file changes; None for anything else."""
     position = file_position(X)
-    base = X
-    while position is not None and not isinstance(base, np.memmap):
-        base = base.base
-    if position is None or base.mode != "r":
+    if position is None or _backing_map(X).mode != "r":
         return None
     status = os.stat(position[0])
     return (*position, X.shape, X.dtype.str, status.st_size, status.st_mtime_ns)

@@ -161,8 +161,9 @@ class WindowsFile:
         if data.shape[1:] != self.shape[1:] or not 0 <= start <= self.shape[0] - len(data):
             raise ValueError(f"windows of shape {data.shape} do not fit at row {start} of a "
                              f"windows file of shape {self.shape}")
+        row_bytes = int(np.prod(self.shape[1:])) * WINDOW_DTYPE.itemsize
         with open(self.path, "rb+") as handle:
-            handle.seek(self.offset + start * data[0].nbytes if len(data) else self.offset)
+            handle.seek(self.offset + start * row_bytes)
             handle.write(memoryview(data).cast("B"))
             handle.flush()
             os.fsync(handle.fileno())

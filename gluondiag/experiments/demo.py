@@ -137,8 +137,7 @@ def run_demo(out="gluondiag-demo", *, scale: str = "small", seed: int = 0,
     diagnoser.fit(np.asarray(train.X), train.y, defect_width=train.defect_width,
                   groups=train.groups, window_start=train.window_start,
                   cycle_s=train.cycle_s)
-    evidence = diagnoser.evidence(test.X)      # the test windows' features, once
-    verdicts = [diagnoser.verdict(evidence[k]) for k in range(len(evidence))]
+    verdicts = diagnoser.window_verdicts(test.X)      # the test windows' features, once
     predicted = np.stack([verdict.codes for verdict in verdicts])
     scores = _scores(predicted, np.stack([verdict.width_m for verdict in verdicts]), test)
     log("   held-out runs of other programs, each window alone (accuracies over the joints "

@@ -808,15 +808,16 @@ class OrderTrackingFeatures(WindowTransformer):
         """
         check_is_fitted(self)
         X = self._validate_windows(X, reset=False)
-        parts = [slice(start, start + BATCH_WINDOWS) for start in range(0, len(X), BATCH_WINDOWS)]
+        batches = [slice(start, start + BATCH_WINDOWS)
+                   for start in range(0, len(X), BATCH_WINDOWS)]
         with progress_bar(total=len(X), unit="window", desc="order tracking", enabled=progress,
                           leave=False) as bar:
             if self.n_jobs in (None, 1) or len(X) <= BATCH_WINDOWS:
                 # memory-mapped windows read a batch at a time, none left mapped
-                computed = (self._batch(read_rows(X, part)) for part in parts)
+                computed = (self._batch(read_rows(X, batch)) for batch in batches)
             else:  # the workers map their batches of a memory-mapped X, and let them go
                 parallel = Parallel(n_jobs=self.n_jobs, return_as="generator")
-                computed = parallel(delayed(self._batch)(X[part]) for part in parts)
+                computed = parallel(delayed(self._batch)(X[batch]) for batch in batches)
             parts = []
             for part in computed:
                 parts.append(part)

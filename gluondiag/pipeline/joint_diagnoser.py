@@ -619,7 +619,7 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
             Codes 0-6, or :data:`gluondiag.labels.NOT_OBSERVABLE` (-2) where the joint did not
             turn ``min_revolutions`` in the window.
         """
-        return np.stack([verdict.codes for verdict in self._window_verdicts(X)])
+        return np.stack([verdict.codes for verdict in self.window_verdicts(X)])
 
     def predict_proba(self, X):
         """Probability of each fault code 0-6 per window and joint, (n_windows, 6, 7).
@@ -630,7 +630,7 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         for several windows, their statistic mapped onto one window's by the ratio of the
         thresholds, so that every evidence length puts its threshold at the same probability.)
         """
-        return np.stack([verdict.proba for verdict in self._window_verdicts(X)])
+        return np.stack([verdict.proba for verdict in self.window_verdicts(X)])
 
     def predict_width(self, X):
         """Defect width [m] of each detected joint, (n_windows, 6), and its interval
@@ -638,11 +638,13 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         if self.sizer_ is None:
             raise ValueError("this JointDiagnoser was fitted without defect_width: it has no "
                              "width model")
-        verdicts = self._window_verdicts(X)
+        verdicts = self.window_verdicts(X)
         return (np.stack([v.width_m for v in verdicts]),
                 np.stack([v.width_interval_m for v in verdicts]))
 
-    def _window_verdicts(self, X) -> list[JointVerdict]:
+    def window_verdicts(self, X) -> list[JointVerdict]:
+        """The verdict of each window alone, from one pass of the features: what
+        :meth:`predict`, :meth:`predict_proba` and :meth:`predict_width` read."""
         evidence = self.evidence(X)
         return [self.verdict(evidence[i]) for i in range(len(evidence))]
 
