@@ -92,6 +92,23 @@ def test_line_levels_search_at_least_one_bin_and_read_the_local_floor():
     np.testing.assert_allclose(peak / floor, [[30.0, 1.0], [1.0, 1.0]])
 
 
+
+def test_line_levels_are_each_lines_largest_bin_and_the_median_of_its_neighbourhood():
+    # read for all lines at once: the same values as line by line, odd and even counts alike
+    rng = np.random.default_rng(3)
+    orders = np.arange(120) * 0.1 + 0.05
+    spectrum = rng.exponential(size=(120, 4))
+    targets = [0.5, 1.0, 3.5848, 5.4152, 7.23]
+    peak, floor = line_levels(orders, spectrum, targets, floor_halfwidth=0.6)
+    for k, order in enumerate(targets):
+        distance = np.abs(orders - order)
+        near = distance <= max(0.02 * order, 1.01 * 0.1)
+        assert peak[k].tolist() == spectrum[near].max(axis=0).tolist()
+        assert floor[k].tolist() == np.median(spectrum[(distance <= 0.6) & ~near],
+                                              axis=0).tolist()
+    with pytest.raises(ValueError, match="do not reach the lines at"):
+        line_levels(orders, spectrum, [3.5848, 40.0])
+
 def _bpfo_statistics(revolutions: int, seed: int, line: float = 0.0):
     """Raw peak over floor, and the line excess of fixed-width bands, at BPFO of a noise
     envelope (plus a line of amplitude ``line``) over ``revolutions`` turns."""
@@ -184,6 +201,8 @@ def test_remove_lines_bridges_other_sources_and_keeps_the_bearings_own():
     assert np.all(cleaned[[35, 36], 1] == 30.0)   # within its search: kept, not bridged
     assert np.all(cleaned[:28] == spectrum[:28])  # nothing else moves
     assert remove_lines(centres, spectrum, []).tolist() == spectrum.tolist()
+    ends = remove_lines(centres, spectrum, [0.0, 15.0])    # held at the nearest band kept
+    assert np.all(ends[0] == spectrum[1]) and np.all(ends[-1] == ends[-4]) and ends[-4, 0] < 1.1
 
 
 def test_order_bands_average_bins_and_fill_bands_coarser_than_the_resolution():
@@ -193,6 +212,12 @@ def test_order_bands_average_bins_and_fill_bands_coarser_than_the_resolution():
     assert per_band == 1.0 and bands.shape == (26, 1)
     np.testing.assert_allclose(np.interp(orders, centres, bands[:, 0])[1:-1], spectrum[1:-1, 0],
                                atol=0.2)
+    wide = np.column_stack([spectrum[:, 0], np.sqrt(spectrum[:, 0]) + 1.0])
+    both = order_bands(orders, wide, 0.1)[1]  # each column filled between its own bands, as interp
+    filled = np.floor(orders / 0.1 + 1e-9).astype(int)
+    for column in range(2):
+        assert both[:, column].tolist() == np.interp(centres, centres[filled],
+                                                     wide[:, column]).tolist()
     fine = np.arange(101) * 0.01
     centres, bands, per_band = order_bands(fine, np.ones((101, 2)), 0.1, highest=0.5)
     assert per_band == pytest.approx(10.0) and bands.shape == (6, 2) and np.all(bands == 1.0)

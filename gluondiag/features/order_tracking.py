@@ -333,8 +333,7 @@ def order_bands(orders, spectrum, width: float, highest: float | None = None):
     bands[filled] = np.add.reduceat(values, starts, axis=0) / counts[filled][:, None]
     centres = (np.arange(n_bands) + 0.5) * width
     if filled.size < n_bands:
-        for column in range(bands.shape[1]):
-            bands[:, column] = np.interp(centres, centres[filled], bands[filled, column])
+        bands = _interpolated(centres, centres[filled], bands[filled])
     return centres, bands, float(max(width / resolution, 1.0))
 
 
@@ -466,10 +465,24 @@ def remove_lines(centres, spectrum, orders, keep=(), tolerance: float = 0.02,
             continue
         removed |= np.abs(centres - order) <= line_search(order, tolerance, width)
     if removed.any() and not removed.all():
-        for column in range(spectrum.shape[1]):
-            spectrum[removed, column] = np.interp(centres[removed], centres[~removed],
-                                                  spectrum[~removed, column])
+        spectrum[removed] = _interpolated(centres[removed], centres[~removed], spectrum[~removed])
     return spectrum
+
+
+def _interpolated(x, known, values) -> np.ndarray:
+    """``np.interp(x, known, values[:, k])`` of every column k at once (the same operations,
+    the same bits): the rows ``values`` at the increasing positions ``known``, linearly
+    interpolated at ``x``, the end rows held beyond them."""
+    x, known = np.asarray(x, dtype=np.float64), np.asarray(known, dtype=np.float64)
+    values = np.asarray(values, dtype=np.float64)
+    if len(known) == 1:
+        return np.repeat(values, len(x), axis=0)
+    left = np.clip(np.searchsorted(known, x, side="right") - 1, 0, len(known) - 2)
+    slope = (values[left + 1] - values[left]) / (known[left + 1] - known[left])[:, None]
+    result = slope * (x - known[left])[:, None] + values[left]
+    result[x <= known[0]] = values[0]
+    result[x >= known[-1]] = values[-1]
+    return result
 
 
 def impact_frames(power, factor: float = IMPACT_FACTOR,
@@ -536,12 +549,43 @@ def line_levels(orders, spectrum, targets, tolerance: float = 0.02,
     [50.0, 1.0]
     """
     resolution = orders[1] - orders[0]
-    distance = np.abs(orders[:, None] - np.asarray(targets, dtype=np.float64))
-    near = distance <= np.maximum(tolerance * np.asarray(targets), 1.01 * resolution)
+    targets = np.asarray(targets, dtype=np.float64)
+    distance = np.abs(orders[:, None] - targets)
+    near = distance <= np.maximum(tolerance * targets, 1.01 * resolution)
+    if not near.any(axis=0).all():
+        raise ValueError(f"the spectrum's orders {orders[0]:g}-{orders[-1]:g} do not reach the "
+                         f"lines at {targets[~near.any(axis=0)].round(3).tolist()}")
     around = (distance <= floor_halfwidth) & ~near
-    peaks = np.stack([spectrum[near[:, k]].max(axis=0) for k in range(len(targets))])
-    floors = np.stack([np.median(spectrum[around[:, k]], axis=0) for k in range(len(targets))])
-    return peaks, floors
+    peaks = _rows_by_target(spectrum, near, -np.inf).max(axis=1)
+    return peaks, _median_by_target(spectrum, around)
+
+
+def _rows_by_target(values, mask, fill) -> np.ndarray:
+    """(n_targets, most rows, n_columns): for each column k of ``mask`` (n_rows, n_targets), the
+    rows of ``values`` it selects in order, then ``fill`` up to the most any target selects (one
+    array instead of a loop over the targets)."""
+    counts = mask.sum(axis=0)
+    target, row = np.nonzero(mask.T)
+    slot = np.arange(len(row)) - np.repeat(np.cumsum(counts) - counts, counts)
+    values = np.asarray(values)
+    dtype = values.dtype if np.issubdtype(values.dtype, np.floating) else np.float64
+    gathered = np.full((mask.shape[1], max(int(counts.max(initial=0)), 1), values.shape[1]), fill,
+                       dtype=dtype)
+    gathered[target, slot] = values[row]
+    return gathered
+
+
+def _median_by_target(values, mask) -> np.ndarray:
+    """Median of the rows of ``values`` each column of ``mask`` selects, (n_targets, n_columns):
+    the mean of the two middle values of the sorted rows (the one middle value twice), as
+    ``np.median`` gives; NaN where a target selects none."""
+    ordered = np.sort(_rows_by_target(values, mask, np.inf), axis=1)
+    counts = mask.sum(axis=0)
+    low, high = (np.maximum(middle, 0)[:, None, None] for middle in ((counts - 1) // 2, counts // 2))
+    median = (np.take_along_axis(ordered, low, axis=1)
+              + np.take_along_axis(ordered, high, axis=1))[:, 0] / 2
+    median[counts == 0] = np.nan
+    return median
 
 
 class OrderTrackingFeatures(WindowTransformer):

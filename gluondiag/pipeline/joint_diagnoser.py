@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from sklearn.base import BaseEstimator, clone
 from sklearn.dummy import DummyClassifier
@@ -690,10 +692,8 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
     def _columns(self, kind: str) -> list[int]:
         """Indices of one kind of feature (``_FEATURE_KINDS``) in a feature row, of the line
         families the model reads (``_families``)."""
-        select = _FEATURE_KINDS[kind]
-        unread = [family for family in LINE_FAMILIES if family not in self._families()]
-        return [i for i, name in enumerate(self.features_.feature_names_)
-                if select(name) and not any(family in name for family in unread)]
+        return list(_column_indices(tuple(self.features_.feature_names_), kind,
+                                    self._families()))
 
     def _families(self) -> tuple[str, ...]:
         """The line families the model reads: the races', and the ball's where its training
@@ -801,6 +801,16 @@ _FEATURE_KINDS = {
     "speed": lambda name: name == "log_speed",
 }
 """Which :class:`~gluondiag.features.OrderTrackingFeatures` columns feed which head."""
+
+
+@functools.lru_cache(maxsize=256)
+def _column_indices(names: tuple, kind: str, families: tuple) -> tuple[int, ...]:
+    """:meth:`JointDiagnoser._columns`, looked up once per layout (each call of ``predict`` asks
+    for a dozen kinds)."""
+    select = _FEATURE_KINDS[kind]
+    unread = [family for family in LINE_FAMILIES if family not in families]
+    return tuple(i for i, name in enumerate(names)
+                 if select(name) and not any(family in name for family in unread))
 
 
 def _logistic(C: float):
