@@ -6,10 +6,14 @@ from __future__ import annotations
 from importlib import import_module
 
 
-def lazy_attributes(package: str, where: dict[str, str]):
-    """A module's ``__getattr__`` and ``__dir__``: ``name`` is imported from the submodule
-    ``where[name]`` of ``package`` the first time it is asked for, and kept; ``dir()`` lists
-    it before that."""
+def lazy_attributes(package: str, names_by_module: dict[str, tuple[str, ...]]):
+    """A package's ``__getattr__``, ``__dir__`` and ``__all__`` from one table: each name in
+    ``names_by_module[submodule]`` is imported from that submodule of ``package`` the first
+    time it is asked for, and kept; ``dir()`` lists it before that; ``__all__`` is every name
+    of the table, sorted (so the public names cannot drift from what can be imported)."""
+    where = {name: module for module, names in names_by_module.items() for name in names}
+    if len(where) != sum(len(names) for names in names_by_module.values()):
+        raise ValueError(f"{package}: a name is listed under two submodules")
     namespace = import_module(package).__dict__
 
     def __getattr__(name: str):
@@ -22,4 +26,4 @@ def lazy_attributes(package: str, where: dict[str, str]):
     def __dir__():
         return sorted(set(namespace) | set(where))
 
-    return __getattr__, __dir__
+    return __getattr__, __dir__, sorted(where)

@@ -11,6 +11,8 @@ from .common import EXIT_ERROR, EXIT_OK
 
 COMMAND_GROUPS = (plant, dataset, models, monitor, experiments)
 
+__all__ = ["COMMAND_GROUPS", "build_parser", "main"]
+
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(

@@ -11,3 +11,5 @@ DEMO_SCALES = REPRODUCE_SCALES[:2]
 """Scales ``gluondiag demo`` runs at."""
 PROTOCOLS = ("ours", "paper")
 """Protocols of datasets and ``gluondiag reproduce``: :data:`gluondiag.data.PROTOCOLS`."""
+
+__all__ = ["DEMO_SCALES", "PROTOCOLS", "REPRODUCE_SCALES"]

@@ -17,27 +17,13 @@
 from .._lazy import lazy_attributes
 
 # each transformer is imported where first used (scipy.signal only where asked for)
-__getattr__, __dir__ = lazy_attributes(__name__, {
-    "BandEnergyProfile": "energy_profile", "EnvelopeDemodulator": "envelope",
-    "squared_envelope_spectrum": "envelope", "EnvelopeSpectrumFeatures": "envelope_spectrum",
-    "OrderTrackingFeatures": "order_tracking", "CWTScalogram": "scalogram",
-    "kurtogram": "spectral_kurtosis", "kurtogram_band": "spectral_kurtosis",
-    "resonance_band": "spectral_kurtosis",
-    "SelectChannels": "sequence", "SequenceScaler": "sequence",
-    "WaveletPacketEnergy": "wavelet_packet",
+__getattr__, __dir__, __all__ = lazy_attributes(__name__, {
+    "energy_profile": ("BandEnergyProfile",),
+    "envelope": ("EnvelopeDemodulator", "squared_envelope_spectrum"),
+    "envelope_spectrum": ("EnvelopeSpectrumFeatures",),
+    "order_tracking": ("OrderTrackingFeatures",),
+    "scalogram": ("CWTScalogram",),
+    "sequence": ("SelectChannels", "SequenceScaler"),
+    "spectral_kurtosis": ("kurtogram", "kurtogram_band", "resonance_band"),
+    "wavelet_packet": ("WaveletPacketEnergy",),
 })
-
-__all__ = [
-    "BandEnergyProfile",
-    "CWTScalogram",
-    "EnvelopeDemodulator",
-    "EnvelopeSpectrumFeatures",
-    "OrderTrackingFeatures",
-    "SelectChannels",
-    "SequenceScaler",
-    "WaveletPacketEnergy",
-    "kurtogram",
-    "kurtogram_band",
-    "resonance_band",
-    "squared_envelope_spectrum",
-]

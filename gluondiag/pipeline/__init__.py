@@ -18,26 +18,11 @@
 from .._lazy import lazy_attributes
 
 # each estimator is imported where first used (the nets' torch only where asked for)
-__getattr__, __dir__ = lazy_attributes(__name__, {
-    "BASELINES": "factories", "impact_band": "factories", "make_baseline": "factories",
-    "make_locator": "factories", "make_typer": "factories",
-    "BearingDiagnoser": "bearing_diagnoser", "BearingVerdict": "bearing_diagnoser",
-    "JointEvidence": "evidence", "JointVerdict": "evidence",
-    "JointDiagnoser": "joint_diagnoser", "JointMaskClassifier": "joint_mask",
-    "TwoStageDiagnoser": "two_stage",
+__getattr__, __dir__, __all__ = lazy_attributes(__name__, {
+    "bearing_diagnoser": ("BearingDiagnoser", "BearingVerdict"),
+    "evidence": ("JointEvidence", "JointVerdict"),
+    "factories": ("BASELINES", "impact_band", "make_baseline", "make_locator", "make_typer"),
+    "joint_diagnoser": ("JointDiagnoser",),
+    "joint_mask": ("JointMaskClassifier",),
+    "two_stage": ("TwoStageDiagnoser",),
 })
-
-__all__ = [
-    "BASELINES",
-    "BearingDiagnoser",
-    "BearingVerdict",
-    "JointDiagnoser",
-    "JointEvidence",
-    "JointVerdict",
-    "JointMaskClassifier",
-    "TwoStageDiagnoser",
-    "impact_band",
-    "make_baseline",
-    "make_locator",
-    "make_typer",
-]
