@@ -25,10 +25,11 @@ import numpy as np
 from cwru_options import cwru_parser, finish
 from gluondiag import bearing
 from gluondiag.features.envelope import squared_envelope_spectrum
-from gluondiag.recordings import read_recording, rig_bearings
+from gluondiag.pipeline.bearing_diagnoser import DEFAULT_BAND_HZ
+from gluondiag.recordings import read_recording
 from gluondiag.recordings.cwru import SHARED_RECORDS as CWRU_RECORDS
 
-BAND_HZ = (2000.0, 5000.0)
+BAND_HZ = DEFAULT_BAND_HZ
 SEGMENT_S = 1.0
 LINE_TOLERANCE = 0.01
 FLOOR_HALFWIDTH_HZ = 10.0

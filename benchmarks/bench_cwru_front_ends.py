@@ -33,12 +33,13 @@ from cwru_options import cwru_parser, finish
 from gluondiag.experiments.real_report import names_label
 from gluondiag.features import resonance_band
 from gluondiag.pipeline import BearingDiagnoser
+from gluondiag.pipeline.bearing_diagnoser import DEFAULT_BAND_HZ
 from gluondiag.recordings import read_recording, rig_bearings
 from gluondiag.recordings.cwru import SHARED_RECORDS as CWRU_RECORDS
 from gluondiag.recordings.recording import Recording
 
 WINDOW_S = 1.0
-FIXED_BAND = (2000.0, 5000.0)
+FIXED_BAND = DEFAULT_BAND_HZ
 WHOLE_BAND = (300.0, 5400.0)
 ODD_CELL = ("outer race", 0.014)   # 197-200: the inner race's lines, not the outer race's
 

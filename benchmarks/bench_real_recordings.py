@@ -37,12 +37,12 @@ import numpy as np
 from joblib import Parallel, delayed
 
 from bench_cwru_sim_to_real import simulated_windows
+from cwru_options import SHARED
 from gluondiag.pipeline import BearingDiagnoser
 from gluondiag.recording_diagnosis import diagnose_recording
-from gluondiag.recordings import CWRU_RECORDS, read_recording
+from gluondiag.recordings import read_recording
 from gluondiag.recordings.cwru import SHARED_RECORDS, rig_bearings
 
-SHARED = Path(__file__).resolve().parents[2] / "shared"
 NORMAL = 97
 WINDOW_S = 1.0
 

@@ -8,7 +8,9 @@ import json
 import time
 from pathlib import Path
 
-DEFAULT_CWRU = Path(__file__).resolve().parents[2] / "shared" / "cwru"
+SHARED = Path(__file__).resolve().parents[2] / "shared"
+"""The shared data beside the repository (``../shared``): the CWRU and MFPT records."""
+DEFAULT_CWRU = SHARED / "cwru"
 
 
 def cwru_parser(doc: str) -> argparse.ArgumentParser:

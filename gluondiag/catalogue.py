@@ -31,7 +31,7 @@ from .bearing import RESONANCE_BAND_HZ
 from .features import SelectChannels
 from .nets import CNN1DClassifier, DCNNClassifier, LSTMClassifier, RNNClassifier
 from .pipeline import impact_band, make_baseline, make_locator, make_typer
-from .pipeline.joint_diagnoser import DEFAULT_FALSE_ALARM_RATE
+from .pipeline.evidence import DEFAULT_FALSE_ALARM_RATE
 
 BUDGETS = ("tiny", "small", "paper")
 MEMORISER = "Memoriser"

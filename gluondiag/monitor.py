@@ -210,15 +210,8 @@ class _EvidenceChain:
         while key in self.by_end:
             chain.append(self.by_end[key])
             key -= self.n_steps
-        return self.estimator.verdict(chain[0] if len(chain) == 1 else _concatenate(chain[::-1]))
-
-
-def _concatenate(evidences):
-    from .pipeline import JointEvidence
-
-    return JointEvidence(*(np.concatenate([getattr(e, name) for e in evidences])
-                           for name in ("score", "z", "observable", "type_log_proba",
-                                        "width_m")))
+        return self.estimator.verdict(chain[0] if len(chain) == 1
+                                      else type(chain[0]).concatenate(chain[::-1]))
 
 
 def _per_joint_codes(prediction) -> np.ndarray:

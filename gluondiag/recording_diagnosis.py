@@ -19,9 +19,10 @@ import numpy as np
 
 from .bearing import BEARING_6205_2RS
 from .pipeline import BearingDiagnoser
+from .pipeline.bearing_diagnoser import DEFAULT_BAND_HZ
+from .pipeline.evidence import DEFAULT_FALSE_ALARM_RATE
 from .recordings import Recording, RecordingError
 
-DEFAULT_BAND_HZ = (2000.0, 5000.0)
 DEFAULT_WINDOW_S = 1.0
 WINDOW_REVOLUTIONS = 20.0
 """A default window turns the slowest shaft at least this much (twice ``min_revolutions``)."""
@@ -75,7 +76,7 @@ def diagnose_recording(recording: Recording, *, channel: str | None = None,
                        healthy: Recording | None = None, model: BearingDiagnoser | None = None,
                        bearing=None, other_bearings=None, band=DEFAULT_BAND_HZ,
                        window_s: float | None = None,
-                       false_alarm_rate: float = 0.01) -> RecordingDiagnosis:
+                       false_alarm_rate: float = DEFAULT_FALSE_ALARM_RATE) -> RecordingDiagnosis:
     """Judge one channel of ``recording``: against ``healthy`` (a recording of the same bearing
     in health, whose windows set the thresholds), by ``model`` (a fitted
     :class:`~gluondiag.pipeline.BearingDiagnoser`), or, with neither, against its own

@@ -54,6 +54,6 @@ def joint_model(joint_data, tmp_path_factory):
     from gluondiag import cli
 
     path = tmp_path_factory.mktemp("joint_model") / "joint.zip"
-    assert cli.main(["train", str(joint_data), "-o", str(path), "-q", "--false-alarm",
+    assert cli.main(["train", str(joint_data), "-o", str(path), "-q", "--false-alarm-rate",
                      "0.02"]) == 0
     return path

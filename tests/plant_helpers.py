@@ -3,10 +3,11 @@
 import numpy as np
 from scipy.signal import butter, sosfiltfilt
 
+from gluondiag.bearing import RESONANCE_BAND_HZ
 from gluondiag.plant.build import default_paths
 
 MODELICA_DIR, FMU_DIR, FMU_PATH = default_paths()
-HOUSING_BAND_HZ = (1500.0, 4500.0)
+HOUSING_BAND_HZ = RESONANCE_BAND_HZ
 
 
 EDGE_S = 0.02

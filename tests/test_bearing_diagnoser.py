@@ -13,10 +13,10 @@ from gluondiag import cli
 from gluondiag.bearing import BEARING_6203_2RS, BEARING_6205_2RS, BallBearing
 from gluondiag.pipeline import BearingDiagnoser
 from gluondiag.recordings import read_recording
+from recording_helpers import CWRU_DIR
 
 FS = 12_000.0
 SHAFT_HZ = 29.95
-CWRU = Path(__file__).resolve().parents[2] / "shared" / "cwru"
 
 
 def _windows(kind: str, n: int, seed: int, amplitude: float = 3.0,
@@ -175,12 +175,12 @@ def test_bad_windows_and_labels_are_refused(model):
         model.verdict(healthy[:, :6000])
 
 
-@pytest.mark.skipif(not CWRU.is_dir(), reason="the CWRU records are not in ../shared/cwru")
+@pytest.mark.skipif(not CWRU_DIR.is_dir(), reason="the CWRU records are not in ../shared/cwru")
 def test_real_records_of_the_cwru_rig():
-    normal = read_recording(CWRU / "97.mat")
+    normal = read_recording(CWRU_DIR / "97.mat")
     model = BearingDiagnoser(fs=normal.fs).fit(normal.windows(1.0, "DE"))
     for number, location in ((105, "inner race"), (130, "outer race"), (188, "ball")):
-        recording = read_recording(CWRU / f"{number}.mat")
+        recording = read_recording(CWRU_DIR / f"{number}.mat")
         assert model.verdict(recording.windows(1.0, "DE")).locations[0] == location
 
 

@@ -338,3 +338,17 @@ def test_a_model_of_angles_refuses_signals_without_them(joint_model, tmp_path, c
     csv.write_text("\n".join(",".join(row.split(",")[i] for i in keep) for row in lines) + "\n")
     code, _, err = run_cli(capsys, "diagnose", "--model", joint_model, "--signals", csv)
     assert code == 1 and "reads the joint angles q[1], q[2]" in err and "give q" in err
+
+
+def test_train_takes_the_false_alarm_rate_by_the_flag_diagnose_uses_and_the_old_one_with_a_line(
+        capsys):
+    parser = cli.build_parser()
+    new = parser.parse_args(["train", "data", "-o", "m.zip", "--false-alarm-rate", "0.02"])
+    assert new.false_alarm == 0.02 and capsys.readouterr().err == ""
+    old = parser.parse_args(["train", "data", "-o", "m.zip", "--false-alarm", "0.03"])
+    assert old.false_alarm == 0.03
+    assert "--false-alarm is renamed --false-alarm-rate" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        parser.parse_args(["train", "--help"])
+    shown = capsys.readouterr().out
+    assert "--false-alarm-rate RATE" in shown and "--false-alarm RATE" not in shown

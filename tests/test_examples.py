@@ -3,6 +3,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from recording_helpers import CWRU_DIR
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
@@ -28,13 +29,12 @@ def test_quickstart_example_fits_saves_loads_and_predicts(tmp_path):
     assert (tmp_path / "model.zip").is_file()
 
 
-CWRU = Path(__file__).resolve().parents[2] / "shared" / "cwru"
 
 
-@pytest.mark.skipif(not CWRU.is_dir(), reason="the CWRU records are not in ../shared/cwru")
+@pytest.mark.skipif(not CWRU_DIR.is_dir(), reason="the CWRU records are not in ../shared/cwru")
 def test_real_bearing_example_names_each_records_location_and_draws_them(tmp_path):
     result = subprocess.run([sys.executable, str(EXAMPLES / "real_bearing.py"), "--cwru",
-                             str(CWRU), "--out", str(tmp_path)], check=True,
+                             str(CWRU_DIR), "--out", str(tmp_path)], check=True,
                             capture_output=True, text=True)
     for number, location in ((105, "inner race"), (130, "outer race"), (188, "ball")):
         assert f"{number}.mat" in result.stdout and f"): {location};" in result.stdout

@@ -11,6 +11,7 @@ from gluondiag import bearing
 from gluondiag.features.envelope import squared_envelope_spectrum
 from gluondiag.recordings import (CWRU_RECORDS, READERS, Recording, RecordingError,
                                   RecordingLabel, angle_from_tachometer, read_recording)
+from gluondiag.pipeline.bearing_diagnoser import DEFAULT_BAND_HZ
 from gluondiag.recordings.cwru import SHARED_RECORDS
 from recording_helpers import CWRU_DIR, FORMATS, HOLDS_RATE, HOLDS_SPEED, MFPT_DIR, write
 
@@ -104,7 +105,7 @@ def test_the_read_speed_and_rate_put_the_faults_line_where_the_bearing_says(numb
     its order of the read speed (gluondiag.bearing), far above its surroundings and the other
     race's: a wrong rate or speed would move it."""
     recording = read_recording(CWRU_DIR / f"{number}.mat", channels="DE")
-    freqs, ses = squared_envelope_spectrum(recording.signals[:, 0], recording.fs, band=(2e3, 5e3))
+    freqs, ses = squared_envelope_spectrum(recording.signals[:, 0], recording.fs, band=DEFAULT_BAND_HZ)
 
     def line_over_floor(name):
         rate = getattr(bearing, name)(recording.speed_hz)

@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 from pathlib import Path
 
 from ..labels import N_PLANT_FAULT_TYPES, PLANT_FAULT_TYPES
@@ -17,6 +18,25 @@ MOTION_HELP = ("the robot program: 1 or 2 (the paper's motions), random (a rando
 FAULT_HELP = ("faults per joint, e.g. 3=IF or 2=OFY,3=JF4 (types: "
               + ", ".join(fault.short for fault in PLANT_FAULT_TYPES)
               + f" or JF0-JF{N_PLANT_FAULT_TYPES - 1}; BF, a ball defect, is beyond the paper)")
+
+
+class _Renamed(argparse.Action):
+    """A flag's old spelling: stores its value where the new one does and says it is renamed."""
+
+    def __init__(self, option_strings, dest, renamed_to: str, **kwargs):
+        self.renamed_to = renamed_to
+        super().__init__(option_strings, dest, **kwargs)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        print(f"gluondiag: {option_string} is renamed {self.renamed_to} (the old spelling goes "
+              "in 0.10)", file=sys.stderr)
+        setattr(namespace, self.dest, values)
+
+
+def add_renamed(parser: argparse.ArgumentParser, old: str, new: str, **kwargs) -> None:
+    """Accept ``old`` for the flag ``new`` (same ``dest`` and type), hidden from ``--help``, with
+    a line that says it is renamed."""
+    parser.add_argument(old, action=_Renamed, renamed_to=new, help=argparse.SUPPRESS, **kwargs)
 
 
 def add_program_options(parser: argparse.ArgumentParser, *, dataset: bool = False) -> None:

@@ -6,7 +6,8 @@ import time
 from pathlib import Path
 
 from ..bearing import DEFAULT_DEFECT_WIDTH_M
-from .common import (EXIT_OK, add_program_options, program_name, run_program,
+from ..pipeline.evidence import DEFAULT_FALSE_ALARM_RATE
+from .common import (EXIT_OK, add_program_options, add_renamed, program_name, run_program,
                      write_json)
 from .recording import add_recording_options, diagnose_recording
 
@@ -85,7 +86,7 @@ def _new_model(args, meta: dict):
     if args.mode is not None and name != TWO_STAGE:
         raise ValueError(f"--mode applies to the {TWO_STAGE} model only, not {name}")
     if args.false_alarm is not None and name != JOINT:
-        raise ValueError(f"--false-alarm applies to the {JOINT} model only, not {name}")
+        raise ValueError(f"--false-alarm-rate applies to the {JOINT} model only, not {name}")
     if name == JOINT:
         rate = {} if args.false_alarm is None else {"false_alarm_rate": args.false_alarm}
         return name, catalogue.make_diagnoser(fs=meta["fs"], channels=channels, **rate), \
@@ -403,9 +404,10 @@ def register(commands) -> None:
     train.add_argument("--mode", choices=("paper", "multilabel"),
                        help=f"{TWO_STAGE} stage 1: paper (Table 3 labels, default) or "
                        "multilabel (one decision per joint, any combination)")
-    train.add_argument("--false-alarm", type=float, metavar="RATE",
+    train.add_argument("--false-alarm-rate", dest="false_alarm", type=float, metavar="RATE",
                        help=f"{JOINT}: share of healthy joints allowed to be called faulty "
-                       "(default 0.01)")
+                       f"(default {DEFAULT_FALSE_ALARM_RATE:g}), as diagnose --recording's")
+    add_renamed(train, "--false-alarm", "--false-alarm-rate", dest="false_alarm", type=float)
     train.add_argument("-q", "--quiet", action="store_true",
                        help="no epoch lines of the nets, no progress bar")
     train.set_defaults(run=_train)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 
-from ..recording_diagnosis import DEFAULT_BAND_HZ, KURTOGRAM
+from ..recording_diagnosis import DEFAULT_BAND_HZ, DEFAULT_FALSE_ALARM_RATE, KURTOGRAM
 from .common import EXIT_OK, write_json
 
 RECORDING_FLAGS = {"fs": "--fs", "rpm": "--rpm", "speed": "--rpm (its constant speed)",
@@ -57,9 +57,9 @@ def add_recording_options(parser, run_group) -> None:
     parser.add_argument("--window", type=float, metavar="S",
                         help="with --recording: window length [s] (default 1, or as long as "
                         "20 revolutions of the slowest shaft)")
-    parser.add_argument("--false-alarm-rate", type=float, default=0.01,
+    parser.add_argument("--false-alarm-rate", type=float, default=DEFAULT_FALSE_ALARM_RATE,
                         help="with --recording: share of healthy records called faulty "
-                        "(default 0.01)")
+                        f"(default {DEFAULT_FALSE_ALARM_RATE:g})")
 
 
 def diagnose_recording(args) -> int:

@@ -68,6 +68,12 @@ from ..progress import progress_bar
 from ._base import WindowTransformer
 from ..validation import check_band, check_positive_int, check_sampling_rate
 
+LINE_TOLERANCE = 0.02
+"""Relative half-width of a line's search: slip jitters the ball passes by 1-2 % of their order."""
+LINE_BANDWIDTH_ORDERS = 0.1
+"""Width [orders] of the bands an order spectrum is read in: as wide as a slipping line."""
+FLOOR_HALFWIDTH_ORDERS = 1.0
+"""Half-width [orders] of the neighbourhood whose median is a line's floor."""
 BATCH_WINDOWS = 8  # windows whose short-time power is held at a time (~4.5 MB each at 10 kHz)
 FLOOR_BINS = 2.1  # a line's floor needs bins up to ~2 resolutions away: revolutions >= 2.1/half
 LEVEL_FLOOR = 1e-30  # power floor of log levels, so that a silent channel stays finite
@@ -405,13 +411,14 @@ def pair_contrast(orders, spectrum, pair_order: float, halfwidth: float = PAIR_H
     return np.exp(np.average(logs, axis=0, weights=1.0 / np.arange(1, harmonics + 1)))
 
 
-def line_search(order, tolerance: float = 0.02, width: float = 0.1):
+def line_search(order, tolerance: float = LINE_TOLERANCE, width: float = LINE_BANDWIDTH_ORDERS):
     """Half-width [orders] of a line's search: ``tolerance`` × its order (slip), at least
     ``width`` (one band)."""
     return np.maximum(tolerance * np.asarray(order, dtype=np.float64), width)
 
 
-def lines_overlap(order, other, tolerance: float = 0.02, width: float = 0.1):
+def lines_overlap(order, other, tolerance: float = LINE_TOLERANCE,
+                  width: float = LINE_BANDWIDTH_ORDERS):
     """Whether two lines' searches (:func:`line_search`) overlap: they cannot be told apart.
 
     Examples
@@ -423,8 +430,8 @@ def lines_overlap(order, other, tolerance: float = 0.02, width: float = 0.1):
             <= line_search(order, tolerance, width) + line_search(other, tolerance, width))
 
 
-def remove_lines(centres, spectrum, orders, keep=(), tolerance: float = 0.02,
-                 width: float = 0.1) -> np.ndarray:
+def remove_lines(centres, spectrum, orders, keep=(), tolerance: float = LINE_TOLERANCE,
+                 width: float = LINE_BANDWIDTH_ORDERS) -> np.ndarray:
     """The spectrum with the bands at other sources' ``orders`` (the shaft's harmonics, a
     neighbouring bearing's lines) replaced by the straight line between the bands beside them,
     so that a line that is not this bearing's raises neither a floor nor a pair region.
@@ -517,8 +524,8 @@ def impact_frames(power, factor: float = IMPACT_FACTOR,
     return power > factor * np.column_stack(local) if local else np.zeros(power.shape, bool)
 
 
-def line_levels(orders, spectrum, targets, tolerance: float = 0.02,
-                floor_halfwidth: float = 0.6):
+def line_levels(orders, spectrum, targets, tolerance: float = LINE_TOLERANCE,
+                floor_halfwidth: float = FLOOR_HALFWIDTH_ORDERS):
     """Peak and local floor of the spectrum at each target order.
 
     The peak is the largest bin within ``tolerance`` × the order (at least one bin: slip
@@ -531,9 +538,9 @@ def line_levels(orders, spectrum, targets, tolerance: float = 0.02,
     spectrum : ndarray of shape (n_orders, n_columns)
     targets : sequence of float
         Orders of the lines.
-    tolerance : float
+    tolerance : float, default=LINE_TOLERANCE (0.02)
         Relative search half-width.
-    floor_halfwidth : float
+    floor_halfwidth : float, default=FLOOR_HALFWIDTH_ORDERS (1.0)
         Half-width [orders] of the floor's neighbourhood.
 
     Returns
@@ -581,7 +588,8 @@ def _median_by_target(values, mask) -> np.ndarray:
     ``np.median`` gives; NaN where a target selects none."""
     ordered = np.sort(_rows_by_target(values, mask, np.inf), axis=1)
     counts = mask.sum(axis=0)
-    low, high = (np.maximum(middle, 0)[:, None, None] for middle in ((counts - 1) // 2, counts // 2))
+    low, high = (np.maximum(middle, 0)[:, None, None]
+                 for middle in ((counts - 1) // 2, counts // 2))
     median = (np.take_along_axis(ordered, low, axis=1)
               + np.take_along_axis(ordered, high, axis=1))[:, 0] / 2
     median[counts == 0] = np.nan
@@ -721,8 +729,9 @@ class OrderTrackingFeatures(WindowTransformer):
     _output_dtype = "float64"
 
     def __init__(self, fs, *, channels=layouts.WITH_ANGLES, band=RESONANCE_BAND_HZ, frame=64,
-                 hop=10, samples_per_rev=32, min_speed=1.0, tolerance=0.02,
-                 floor_halfwidth=1.0, line_bandwidth=0.1, gear_ratio=None, bearing=None,
+                 hop=10, samples_per_rev=32, min_speed=1.0, tolerance=LINE_TOLERANCE,
+                 floor_halfwidth=FLOOR_HALFWIDTH_ORDERS, line_bandwidth=LINE_BANDWIDTH_ORDERS,
+                 gear_ratio=None, bearing=None,
                  neighbours=None, neighbour_gate=True, n_jobs=None):
         self.fs = fs
         self.channels = channels

@@ -3,7 +3,7 @@
 A window holds the bearing housing's vibration and the shaft's angle. The resonance band's
 short-time power (:func:`~gluondiag.features.order_tracking.band_power`) is resampled in the
 shaft's angle (:func:`~gluondiag.features.order_tracking.angle_domain`), and the order
-spectrum of its logarithm, averaged in bands of ``BAND_WIDTH_ORDERS``, is read where each
+spectrum of its logarithm, averaged in bands of ``LINE_BANDWIDTH_ORDERS``, is read where each
 defect shows (:data:`STATISTICS`, read by :mod:`~gluondiag.pipeline.bearing_lines`):
 
 - **outer race**: the line at BPFO against its local floor (2 x BPFO confirms it);
@@ -54,23 +54,25 @@ from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 
 from ..bearing import BEARING_6205_2RS, BallBearing
-from ..features.order_tracking import (LEVEL_FLOOR, PAIR_HALFWIDTH, PAIR_HARMONICS,
-                                       angle_domain, band_power, bearing_orders,
+from ..features.order_tracking import (FLOOR_HALFWIDTH_ORDERS, LEVEL_FLOOR,
+                                       LINE_BANDWIDTH_ORDERS, LINE_TOLERANCE, PAIR_HALFWIDTH,
+                                       PAIR_HARMONICS, angle_domain, band_power, bearing_orders,
                                        lines_overlap, motor_revolutions, order_bands,
                                        order_spectrum, remove_lines)
 from ..labels import BALL, FAULT_LOCATIONS, INNER_RACE, OUTER_RACE
 from ..validation import check_band, check_positive_int, check_sampling_rate, validate_windows
 from . import bearing_lines as lines
 from .calibration import PredictionBound
+from .evidence import DEFAULT_FALSE_ALARM_RATE
 
 LOCATIONS = FAULT_LOCATIONS
 """The defect locations (``gluondiag.labels``)."""
 NORMAL = "normal"
 NOT_OBSERVABLE = "not observable"
 MIN_HEALTHY_WINDOWS = 5
-BAND_WIDTH_ORDERS = 0.1  # order bands a line is read in (as the robot's order tracking)
-LINE_TOLERANCE = 0.02    # relative search half-width of a line (slip)
-FLOOR_HALFWIDTH = 1.0    # orders around a line whose median is its floor
+DEFAULT_BAND_HZ = (2000.0, 5000.0)
+"""Resonance band [Hz] a recording is read in unless told otherwise (the rigs' housings ring in
+it: CWRU's drive end at 2.9-3.4 kHz)."""
 SURROGATE_SCALES = (0.70, 0.76, 0.82, 0.88, 1.12, 1.18, 1.24, 1.30)
 """Pair orders, as multiples of 2 x BSF, where a record's own pair contrast is read to judge
 the real one against (far enough from 1 that their regions differ, near enough that the
@@ -191,7 +193,8 @@ class BearingDiagnoser(BaseEstimator):
     bearing : BallBearing or None, default=None
         The bearing's geometry; None: the 6205-2RS of ``gluondiag.bearing``.
     band : (float, float), default=(2000.0, 5000.0)
-        Resonance band [Hz] the impacts ring in, below the Nyquist frequency.
+        Resonance band [Hz] the impacts ring in, below the Nyquist frequency
+        (``DEFAULT_BAND_HZ``).
     false_alarm_rate : float, default=0.01
         Share of healthy records (or windows) called faulty, in (0, 1), shared among the
         three locations.
@@ -259,7 +262,8 @@ class BearingDiagnoser(BaseEstimator):
     'normal'
     """
 
-    def __init__(self, fs, *, bearing=None, band=(2000.0, 5000.0), false_alarm_rate=0.01,
+    def __init__(self, fs, *, bearing=None, band=DEFAULT_BAND_HZ,
+                 false_alarm_rate=DEFAULT_FALSE_ALARM_RATE,
                  min_revolutions=10.0, shaft_orders=True, other_bearings=(), frame=64,
                  hop=10, samples_per_rev=40):
         self.fs = fs
@@ -355,7 +359,7 @@ class BearingDiagnoser(BaseEstimator):
 
     def record_spectrum(self, X) -> tuple[np.ndarray, np.ndarray, float, int]:
         """The order spectrum a verdict reads: band centres [orders], the observable windows'
-        mean spectrum of the log band power in bands of ``BAND_WIDTH_ORDERS`` (NaN where none
+        mean spectrum of the log band power in bands of ``LINE_BANDWIDTH_ORDERS`` (NaN where none
         is observable), the spectral bins each band averages and the windows used."""
         centres, mean, record = self._mean_record(X)
         return (centres, mean, 0.0, 0) if record is None else (
@@ -400,7 +404,7 @@ class BearingDiagnoser(BaseEstimator):
             shown.append(best)
             bands = lines.masked(_band_centres(len(current.bands)), current.bands,
                                  lines.family_orders(self.orders_, best, self.highest_order_),
-                                 LINE_TOLERANCE, BAND_WIDTH_ORDERS)
+                                 LINE_TOLERANCE, LINE_BANDWIDTH_ORDERS)
             current = _Record(bands, record.bins, record.shape, record.n_windows)
             evidence = self._evidence(self._log_p(current))
         return BearingVerdict(
@@ -459,7 +463,7 @@ class BearingDiagnoser(BaseEstimator):
             order = self.orders_[statistic.order]
             if statistic.kind == "line":
                 ratio, searched, floor = lines.line_ratio(centres, record.bands, order,
-                                                          LINE_TOLERANCE, FLOOR_HALFWIDTH)
+                                                          LINE_TOLERANCE, FLOOR_HALFWIDTH_ORDERS)
                 found[statistic.name] = lines.line_log_p(ratio, record.shape, searched, floor)
             else:
                 found[statistic.name] = self._pairs_against_surrogates(centres, record.bands,
@@ -496,11 +500,11 @@ class BearingDiagnoser(BaseEstimator):
             order = self.orders_[statistic.order]
             if statistic.kind == "line":
                 ratio = lines.line_ratio(centres, bands, order, LINE_TOLERANCE,
-                                         FLOOR_HALFWIDTH)[0]
+                                         FLOOR_HALFWIDTH_ORDERS)[0]
                 values.append(log_excess(ratio, bins) if np.isfinite(ratio) else 0.0)
             else:
                 contrast = lines.pair_log_contrast(centres, bands, order, PAIR_HARMONICS)
-                values.append(contrast * np.sqrt(2 * PAIR_HALFWIDTH / BAND_WIDTH_ORDERS * bins)
+                values.append(contrast * np.sqrt(2 * PAIR_HALFWIDTH / LINE_BANDWIDTH_ORDERS * bins)
                               if np.isfinite(contrast) else 0.0)
         return np.asarray(values, dtype=float)
 
@@ -508,7 +512,7 @@ class BearingDiagnoser(BaseEstimator):
         """One spectrum with the other sources' lines removed (:func:`remove_lines`)."""
         centres = _band_centres(len(bands))
         return remove_lines(centres, np.asarray(bands)[:, None], self.removed_orders_,
-                            self.own_lines_, LINE_TOLERANCE, BAND_WIDTH_ORDERS)[:, 0]
+                            self.own_lines_, LINE_TOLERANCE, LINE_BANDWIDTH_ORDERS)[:, 0]
 
     def _validated(self, X, *, reset: bool) -> np.ndarray:
         X = validate_windows(self, X, reset=reset)
@@ -539,7 +543,7 @@ class BearingDiagnoser(BaseEstimator):
         self.orders_ = {**bearing_orders(bearing), "ftf": bearing.ftf_ratio}
         ball = self.orders_["2bsf"]
         highest = max(max(self.orders_[s.order] for s in STATISTICS if s.kind == "line")
-                      * (1 + LINE_TOLERANCE) + FLOOR_HALFWIDTH,
+                      * (1 + LINE_TOLERANCE) + FLOOR_HALFWIDTH_ORDERS,
                       PAIR_HARMONICS * ball + PAIR_HALFWIDTH)
         if self.reference_ == "record":
             highest = max(highest, (SURROGATE_HARMONICS + 0.5) * max(SURROGATE_SCALES) * ball
@@ -561,13 +565,13 @@ class BearingDiagnoser(BaseEstimator):
 
     def _spectra(self, X) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Each window's order spectrum of the log band power in bands of
-        ``BAND_WIDTH_ORDERS`` (n, n_bands), the spectral bins each band averages (n,; 0 where
+        ``LINE_BANDWIDTH_ORDERS`` (n, n_bands), the spectral bins each band averages (n,; 0 where
         the shaft turned less than ``min_revolutions``) and the Gamma shape of its bands
         (:func:`~gluondiag.pipeline.bearing_lines.band_shape`, n,)."""
         power, centres, _ = band_power(X[:, :, :1], self.fs, self.band, self.frame, self.hop)
         total = power[:, :, 0].sum(axis=2)                      # (n, frames)
         revolutions = motor_revolutions(X[:, centres, 1:], [1.0])[:, :, 0]
-        n_bands = int(np.floor(self.highest_order_ / BAND_WIDTH_ORDERS)) + 1
+        n_bands = int(np.floor(self.highest_order_ / LINE_BANDWIDTH_ORDERS)) + 1
         bands = np.full((len(X), n_bands), np.nan)
         bins, shapes = np.zeros(len(X)), np.ones(len(X))
         for k in range(len(X)):
@@ -578,7 +582,7 @@ class BearingDiagnoser(BaseEstimator):
                                     self.samples_per_rev)
             orders, spectrum = order_spectrum(np.log(np.maximum(envelope, LEVEL_FLOOR)),
                                               self.samples_per_rev)
-            _, banded, bins[k] = order_bands(orders, spectrum, BAND_WIDTH_ORDERS,
+            _, banded, bins[k] = order_bands(orders, spectrum, LINE_BANDWIDTH_ORDERS,
                                              self.highest_order_)
             bands[k] = banded[:, 0]
             shapes[k] = lines.band_shape(len(envelope), fft.next_fast_len(len(envelope),
@@ -588,7 +592,7 @@ class BearingDiagnoser(BaseEstimator):
 
 def _band_centres(n_bands: int) -> np.ndarray:
     """Centres [orders] of the order bands a spectrum is read in (as :func:`order_bands`)."""
-    return (np.arange(n_bands) + 0.5) * BAND_WIDTH_ORDERS
+    return (np.arange(n_bands) + 0.5) * LINE_BANDWIDTH_ORDERS
 
 
 def _other_sources(highest: float, shaft_orders: bool, other_bearings) -> dict:
@@ -614,7 +618,7 @@ def _confounded(lines_at: dict, sources: dict) -> dict:
     found = {}
     for name, line in lines_at.items():
         near = [(abs(order - line), source, order) for source, order in sources.items()
-                if lines_overlap(line, order, LINE_TOLERANCE, BAND_WIDTH_ORDERS)]
+                if lines_overlap(line, order, LINE_TOLERANCE, LINE_BANDWIDTH_ORDERS)]
         if near:
             _, source, order = min(near)
             found[name] = (f"its line at order {line:.3f} lies within slip of "

@@ -12,7 +12,7 @@ fixed-sample test on the last ``k`` windows, the monitor's evidence growing as t
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 from scipy import stats
@@ -20,6 +20,8 @@ from scipy import stats
 from .. import labels
 from ..metrics.scores import finite_or_none
 
+DEFAULT_FALSE_ALARM_RATE = 0.01
+"""Share of healthy joints, windows or records the diagnosers call faulty by default."""
 MONTE_CARLO_DRAWS = 20_000
 
 
@@ -273,8 +275,16 @@ class JointEvidence:
         """The evidence of some windows (a slice or indices)."""
         if isinstance(index, (int, np.integer)):
             index = slice(index, index + 1 if index != -1 else None)
-        return JointEvidence(self.score[index], self.z[index], self.observable[index],
-                             self.type_log_proba[index], self.width_m[index])
+        return JointEvidence(*(values[index] for values in self._values()))
+
+    @staticmethod
+    def concatenate(evidences) -> "JointEvidence":
+        """The evidence of consecutive windows, in order."""
+        return JointEvidence(*(np.concatenate(parts)
+                               for parts in zip(*(evidence._values() for evidence in evidences))))
+
+    def _values(self) -> tuple:
+        return tuple(getattr(self, field.name) for field in fields(self))
 
 
 @dataclass(frozen=True)

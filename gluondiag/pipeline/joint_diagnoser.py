@@ -20,18 +20,14 @@ from ..features.order_tracking import LINE_FAMILIES
 from ..metrics.scores import joint_scores
 from ..validation import check_sampling_rate, validate_windows
 from .calibration import HealthyReference
-from .evidence import (JointEvidence, JointVerdict, combined_statistic, cycle_correlation,
-                       false_alarm_thresholds, mean_over)
+from .evidence import (DEFAULT_FALSE_ALARM_RATE, JointEvidence, JointVerdict, combined_statistic,
+                       cycle_correlation, false_alarm_thresholds, mean_over)
 from .per_joint import PerJointClassifierMixin, check_fault_codes
 
 N_TYPES = labels.N_PLANT_FAULT_TYPES - 1  # fault codes 1-6: Table 6 and the ball fault
 DEFAULT_CYCLE_CORRELATION = 0.25
 """``cycle_correlation="auto"`` where the training windows give too few runs to measure it."""
 MIN_CORRELATION_SLOTS = 20  # (run, joint) slots with two windows apart to measure it
-
-
-DEFAULT_FALSE_ALARM_RATE = 0.01
-"""The share of healthy joints a diagnoser may call faulty, unless told otherwise."""
 
 
 class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
