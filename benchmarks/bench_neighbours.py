@@ -14,7 +14,9 @@ six-cycle runs on programs no training run used:
   worst case, which the random programs rarely draw.
 
 Printed per source and evidence length: the false alarms among the healthy joints beside a
-faulty one, elsewhere in faulty runs and in all-healthy runs, and the faulty joints found.
+faulty one, elsewhere in faulty runs and in all-healthy runs, and the faulty joints found;
+for the model as fitted, with one set of thresholds for every joint (0.8's rule), and without
+the reading of motors in step (0.9.0's: no joint's lines taken for its neighbour's).
 
     python benchmarks/bench_neighbours.py --out bench-neighbours -j 2
 
@@ -73,6 +75,11 @@ def main() -> None:
     # healthy joints for every joint (what the verdict did in 0.8)
     ablated = copy.copy(model)
     ablated.thresholds_beside_ = model.thresholds_
+    # and without the in-step reading (what the verdict did in 0.9.0): no joint's lines are
+    # taken for its neighbour's
+    alone = copy.copy(model)
+    alone.features_ = copy.copy(model.features_)
+    alone.features_.heard_level_ = None
     used = {run["seed"] for run in data.meta["runs"]}
     sources = {name: held_out.held_out_scenarios(
         args.runs, motion=motion, cycles=6, seed=args.seed + 200 + k, width_m=WIDTHS_M,
@@ -84,7 +91,8 @@ def main() -> None:
         evidences = held_out.judge_runs(model, scenarios, n_jobs=args.jobs, progress=True,
                                         cache=args.out / "held_out_runs")
         truth, _ = held_out.truths(scenarios)
-        for rule, judge in (("", model), (" (one set of thresholds)", ablated)):
+        for rule, judge in (("", model), (" (one set of thresholds)", ablated),
+                            (" (no in-step reading)", alone)):
             results[name + rule] = {}
             for n_windows in (1, 6):
                 entry = counts(judge, evidences, truth, n_windows)

@@ -299,6 +299,9 @@ class RunDiagnosis:
             if evidence is not None:
                 line += (f"{evidence.p_faulty[joint]:>10.2f}"
                          f"{_width_text(evidence, joint):>21}{evidence.n_windows[joint]:>9}")
+                source = 0 if evidence.explained_by is None else evidence.explained_by[joint]
+                if source:
+                    line += f"  its lines are joint {source}'s (the two turn in step)"
             if truth is not None:
                 mark = "" if _agrees(code, truth[joint]) else "  <- differs"
                 line += f"  {fault_name(truth[joint])}{mark}"

@@ -261,6 +261,47 @@ def test_a_joint_beside_a_stronger_faulty_one_is_held_to_the_thresholds_beside_o
     assert (judged(z, windows=1).codes > 0).tolist() == [False, False, True, False, False, True]
 
 
+def test_of_two_motors_in_step_the_lines_are_the_defect_where_they_ring_louder_than_an_echo(
+        model):
+    """Joints 2 and 3 both over their thresholds in six windows; joint 2's outer-race lines
+    stand 1.5 decades below joint 3's at its own sensor. Where the two motors turn in step,
+    and joint 3's defect gives joint 2's sensor no less in training, joint 2's lines are
+    joint 3's: joint 2 is called healthy and joint 3 named; not in step, louder than the
+    echo, or with evidence that knows no motion, both are flagged."""
+    model = copy.deepcopy(model)
+    quiet = model.evidence(impact_windows(np.zeros((6, 6), dtype=int), seed=5))
+    loud = 3 * model.thresholds_[0]
+    z = np.zeros((6, 6))
+    z[:, 1] = z[:, 2] = loud
+    level = np.zeros((6, 6, 3))
+    level[:, 2] = 2.0
+    level[:, 1] = 0.5
+    type_log = np.full_like(quiet.type_log_proba, -5.0)
+    type_log[..., 2] = 0.0                                  # OFY (code 3) everywhere
+    heard = np.full((6, 6, 3), np.nan)
+    heard[2, 1] = heard[1, 2] = -1.0                        # a decade down, either way
+
+    def judged(revolutions, line_level=level, fields=True):
+        model.features_.heard_level_ = heard
+        motion = dict(revolutions=revolutions, log_speed=np.zeros((6, 6)),
+                      line_level=line_level) if fields else {}
+        return model.verdict(JointEvidence(quiet.score, z, np.ones((6, 6), bool), type_log,
+                                           quiet.width_m, **motion))
+
+    in_step = np.full((6, 6), 20.0)
+    verdict = judged(in_step)
+    assert verdict.codes.tolist() == [0, 0, 3, 0, 0, 0]
+    assert verdict.explained_by.tolist() == [0, 3, 0, 0, 0, 0]
+    assert verdict.p_faulty[1] < verdict.p_faulty[2]
+    apart = in_step.copy()
+    apart[:, 2] = 25.0                                       # joint 3 turns further
+    louder = level.copy()
+    louder[:, 1] = 1.5                                       # half a decade down: its own
+    for flagged in (judged(apart), judged(in_step, louder), judged(in_step, fields=False)):
+        assert flagged.codes.tolist() == [0, 3, 3, 0, 0, 0]
+        assert flagged.explained_by.tolist() == [0] * 6
+
+
 def test_the_width_interval_follows_whether_a_neighbour_is_found_faulty(model, data):
     *_, X, Y, W = data
     assert model.width_halfwidth_m_.shape == (2,) and np.all(model.width_halfwidth_m_ > 0)

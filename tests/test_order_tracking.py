@@ -411,6 +411,23 @@ def test_a_neighbours_impacts_heard_in_a_joints_channel_are_left_out_of_it(singl
     assert kept[3] > 10.0 and kept[3] > 0.8 * heard[3]   # joint 4 keeps its own
 
 
+def test_fit_measures_how_much_of_a_defects_lines_each_neighbours_sensor_hears():
+    # six OFY windows per joint; joint j's impacts reach sensor j + 1 at 0.5, sensor j - 1 at
+    # 0.2 of their amplitude: line power (of the power envelope) goes as its fourth power
+    faults = np.vstack([3 * np.eye(6, dtype=int)] * 6)
+    X = impact_windows(faults, seed=9, leak=LEAK, gain=8.0)
+    heard = OrderTrackingFeatures(fs=FS).fit(X, faults).heard_level_
+    assert heard.shape == (6, 6, 3)
+    outer = heard[..., 0]
+    for j in range(6):
+        near = [k for k in (j - 1, j + 1) if 0 <= k < 6]
+        assert np.all(np.isnan(np.delete(outer[j], near)))
+        assert np.all(outer[j, near] < -0.5)       # a neighbour hears less than the source
+    for j in range(5):
+        assert outer[j, j + 1] > outer[j + 1, j] + 0.5   # 0.5 of the amplitude beats 0.2
+    assert OrderTrackingFeatures(fs=FS).fit(X).heard_level_ is None
+
+
 def test_without_fault_codes_the_gate_is_not_learned(single_faults):
     X, faults = single_faults
     assert OrderTrackingFeatures(fs=FS).fit(X).gate_boundary_ is None

@@ -63,6 +63,7 @@ from sklearn.utils.validation import check_is_fitted
 
 from .. import channels as layouts
 from ..bearing import BEARING_6205_2RS, RESONANCE_BAND_HZ, BallBearing
+from ..labels import BALL, INNER_RACE, OUTER_RACE
 from ..mapped import read_rows
 from ..progress import progress_bar
 from ._base import WindowTransformer
@@ -87,6 +88,8 @@ LINE_FAMILIES = {"bpfo": ("bpfo", "2bpfo", "3bpfo"),
                  "bpfi": ("bpfi", "2bpfi", "bpfi-1x", "bpfi+1x"),
                  "bsf": ("2bsf", "2bsf-ftf", "2bsf+ftf", "bsf")}
 """Orders whose line power makes each family's sub-band shares and absolute level."""
+FAMILY_LOCATIONS = {"bpfo": OUTER_RACE, "bpfi": INNER_RACE, "bsf": BALL}
+"""The defect location (``gluondiag.labels``) whose lines each family holds."""
 
 
 def bearing_orders(bearing: BallBearing = BEARING_6205_2RS) -> dict[str, float]:
@@ -708,6 +711,10 @@ class OrderTrackingFeatures(WindowTransformer):
         ``[j, k]``: below this ratio of joint j's channel power to neighbour k's, an impact frame
         is k's; None where the gate is off or ``fit`` had no single-fault windows of every joint
         with impacts to measure it.
+    heard_level_ : ndarray of shape (n_units, n_units, n_families) or None
+        ``[k, j, family]``: log10 of the line power unit k's defect gives at neighbour j's
+        sensor over that at its own, in k's angle (:mod:`.line_coupling`); None where ``fit``
+        had no fault codes.
 
     Notes
     -----
@@ -754,6 +761,7 @@ class OrderTrackingFeatures(WindowTransformer):
         state.setdefault("neighbour_gate", False)
         state.setdefault("neighbours", None)
         if "gear_ratio_" in state:
+            state.setdefault("heard_level_", None)  # before 0.9.1: no in-step reading
             state.setdefault("n_units_", len(state["gear_ratio_"]))
             state.setdefault("neighbours_", _chain(state["n_units_"]))
         super().__setstate__(state)
@@ -808,9 +816,14 @@ class OrderTrackingFeatures(WindowTransformer):
             raise ValueError(f"windows of {X.shape[1]} steps are shorter than one frame "
                              f"({frame} steps)")
         self.gate_boundary_ = None
+        self.heard_level_ = None
         codes = None if y is None else np.asarray(y)
-        if self.neighbour_gate and codes is not None and codes.shape == (len(X), self.n_units_):
-            self.gate_boundary_ = self._gate_boundary(X, codes)
+        if codes is not None and codes.shape == (len(X), self.n_units_):
+            if self.neighbour_gate:
+                self.gate_boundary_ = self._gate_boundary(X, codes)
+            from .line_coupling import heard_levels
+
+            self.heard_level_ = heard_levels(self, X, codes)
         return self
 
     def _gate_boundary(self, X, y):
@@ -818,9 +831,7 @@ class OrderTrackingFeatures(WindowTransformer):
         sensor k over the impact frames of windows where only joint k is faulty: the geometric
         mean of the ratio k's impacts give at j and the one j's own give; None where a joint
         has no single-fault window with impacts."""
-        single = np.flatnonzero((y != 0).sum(axis=1) == 1)
-        picked = single[np.unique(np.linspace(0, len(single) - 1, COUPLING_WINDOWS).astype(int))] \
-            if len(single) else single
+        picked = single_fault_windows(y)
         ratios = [[] for _ in range(self.n_units_)]
         for start in range(0, len(picked), BATCH_WINDOWS):
             batch = picked[start:start + BATCH_WINDOWS]
@@ -1004,6 +1015,15 @@ class OrderTrackingFeatures(WindowTransformer):
         return np.concatenate([np.zeros(n_lines), np.full(n_families * n_bins, 1.0 / n_bins),
                                np.zeros(n_families * n_bins), [turned, log_speed],
                                np.full(n_families + 1, level)])
+
+
+def single_fault_windows(y) -> np.ndarray:
+    """Up to ``COUPLING_WINDOWS`` of the windows (rows of fault codes ``y``) where one unit alone
+    is faulty, spread evenly over them: what measures how impacts travel."""
+    single = np.flatnonzero((np.asarray(y) != 0).sum(axis=1) == 1)
+    if not len(single):
+        return single
+    return single[np.unique(np.linspace(0, len(single) - 1, COUPLING_WINDOWS).astype(int))]
 
 
 def _gear_ratio(gear_ratio) -> np.ndarray:

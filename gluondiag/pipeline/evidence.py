@@ -256,6 +256,13 @@ class JointEvidence:
     width_m : ndarray of shape (n_windows, 6, n_types)
         Defect width estimate [m] were the joint faulty with each fault type 1-6 (NaN without
         a width model).
+    revolutions, log_speed : ndarray of shape (n_windows, 6), or None
+        How far each motor turned in the window [rev] and log10 of its mean speed [rev/s]:
+        two motors that turn alike turn in step (None: not known).
+    line_level : ndarray of shape (n_windows, 6, n_families), or None
+        log10 of each line family's power at the joint's own sensor (``LINE_FAMILIES``:
+        outer race, inner race, ball): where two motors turn in step, the defect is where its
+        lines ring louder than its neighbour's would make them.
     """
 
     score: np.ndarray
@@ -263,6 +270,9 @@ class JointEvidence:
     observable: np.ndarray
     type_log_proba: np.ndarray
     width_m: np.ndarray
+    revolutions: np.ndarray | None = None
+    log_speed: np.ndarray | None = None
+    line_level: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.score)
@@ -275,12 +285,14 @@ class JointEvidence:
         """The evidence of some windows (a slice or indices)."""
         if isinstance(index, (int, np.integer)):
             index = slice(index, index + 1 if index != -1 else None)
-        return JointEvidence(*(values[index] for values in self._values()))
+        return JointEvidence(*(None if values is None else values[index]
+                               for values in self._values()))
 
     @staticmethod
     def concatenate(evidences) -> "JointEvidence":
-        """The evidence of consecutive windows, in order."""
-        return JointEvidence(*(np.concatenate(parts)
+        """The evidence of consecutive windows, in order (a field one of them lacks: None)."""
+        return JointEvidence(*(None if any(part is None for part in parts)
+                               else np.concatenate(parts)
                                for parts in zip(*(evidence._values() for evidence in evidences))))
 
     def _values(self) -> tuple:
@@ -312,6 +324,10 @@ class JointVerdict:
         The false-alarm threshold of that many windows.
     n_windows : ndarray of int, shape (6,)
         Windows that observed each joint.
+    explained_by : ndarray of int, shape (6,), or None
+        The neighbour (1-based) whose defect explains a joint's lines, which is then called
+        healthy: the two motors turn in step, and the joint's lines are no louder than the
+        neighbour's defect makes them at its sensor; 0 where none.
     """
 
     codes: np.ndarray
@@ -322,6 +338,7 @@ class JointVerdict:
     statistic: np.ndarray
     threshold: np.ndarray
     n_windows: np.ndarray
+    explained_by: np.ndarray | None = None
 
     @property
     def names(self) -> list[str]:
@@ -348,4 +365,6 @@ class JointVerdict:
                 "width_interval_mm": [clean(row) for row in (1e3 * self.width_interval_m)],
                 "statistic": clean(self.statistic.astype(float)),
                 "threshold": clean(self.threshold.astype(float)),
-                "n_windows": self.n_windows.tolist()}
+                "n_windows": self.n_windows.tolist(),
+                "explained_by": (None if self.explained_by is None
+                                 else self.explained_by.tolist())}

@@ -16,7 +16,7 @@ from sklearn.utils.validation import check_consistent_length, check_is_fitted
 from .. import channels as layouts
 from .. import labels
 from ..features import OrderTrackingFeatures
-from ..features.order_tracking import LINE_FAMILIES
+from ..features.order_tracking import FAMILY_LOCATIONS, LINE_FAMILIES
 from ..metrics.scores import joint_scores
 from ..validation import check_sampling_rate, validate_windows
 from .calibration import HealthyReference
@@ -28,6 +28,9 @@ N_TYPES = labels.N_PLANT_FAULT_TYPES - 1  # fault codes 1-6: Table 6 and the bal
 DEFAULT_CYCLE_CORRELATION = 0.25
 """``cycle_correlation="auto"`` where the training windows give too few runs to measure it."""
 MIN_CORRELATION_SLOTS = 20  # (run, joint) slots with two windows apart to measure it
+IN_STEP_TOLERANCE = 0.01
+"""Two motors turn in step in a window where their revolutions and mean speeds differ by at
+most this share (a program that moves them together by the same motor angle)."""
 
 
 class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
@@ -516,10 +519,15 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
                                        codes, np.tile(self._neighbour_lines(rows), (N_TYPES, 1)))
             width = 1e-3 * np.maximum(self.sizer_.predict(design), 0.0).reshape(N_TYPES, -1).T
         z = self.healthy_reference_.standardise(score, self._reference_covariates(rows, joint))
+        names = list(self.features_.feature_names_)
+        levels = rows[:, [names.index(f"{family}_level") for family in LINE_FAMILIES]]
         return JointEvidence(score=score.reshape(shape), z=z.reshape(shape),
                              observable=observable.reshape(shape),
                              type_log_proba=type_log_proba.reshape(shape + (N_TYPES,)),
-                             width_m=width.reshape(shape + (N_TYPES,)))
+                             width_m=width.reshape(shape + (N_TYPES,)),
+                             revolutions=rows[:, names.index("revolutions")].reshape(shape),
+                             log_speed=rows[:, names.index("log_speed")].reshape(shape),
+                             line_level=levels.reshape(shape + (len(LINE_FAMILIES),)))
 
     def verdict(self, evidence: JointEvidence) -> JointVerdict:
         """One diagnosis per joint from consecutive windows of a run (the last ``max_windows``).
@@ -555,12 +563,16 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
             np.where(seen, self.thresholds_beside_[length], np.nan))
         type_log = np.sum(np.where(observed[..., None], recent.type_log_proba, 0.0), axis=0)
         likeliest = np.argmax(type_log, axis=1) + 1
+        explained_by = self._in_step_explained(recent, detected, likeliest)
+        detected &= explained_by == 0
         codes = np.where(detected, likeliest, 0)
         codes[~seen] = labels.NOT_OBSERVABLE
         # k windows: the statistic rescaled so that the threshold of k maps onto that of one;
         # a joint found faulty reads its windows uncapped (many loud cycles are more certain
         # than one), a joint found healthy capped (one loud cycle does not make it likely faulty)
-        evidence_mean = np.where(detected, mean_over(observed, recent.z), mean_score)
+        evidence_mean = np.where(detected, mean_over(observed, recent.z),
+                                 np.where(explained_by > 0, np.minimum(mean_score, threshold),
+                                          mean_score))
         single_window = evidence_mean * self.thresholds_[0] / threshold
         log_odds = np.where(seen, self._calibrated(single_window), self.prior_log_odds_)
         p_faulty = 1.0 / (1.0 + np.exp(-log_odds))
@@ -578,7 +590,7 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         interval = np.column_stack([np.maximum(width - halfwidth, 0.0), width + halfwidth])
         return JointVerdict(codes=codes, p_faulty=p_faulty, proba=proba, width_m=width,
                             width_interval_m=interval, statistic=mean_score,
-                            threshold=threshold, n_windows=counts)
+                            threshold=threshold, n_windows=counts, explained_by=explained_by)
 
     def _explained_away(self, statistic, threshold, beside_threshold):
         """(The threshold each unit is held to, whether it is found faulty.) The units over
@@ -597,6 +609,35 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
             detected[unit] = statistic[unit] > bar[unit]
         beside = _beside_faulty(detected[None], self.neighbours_)[0] & ~detected
         return np.where(beside, beside_threshold, bar), detected
+
+    def _in_step_explained(self, evidence, detected, likeliest) -> np.ndarray:
+        """(n_units,) int: for each unit found faulty, the neighbour found faulty (1-based)
+        whose defect explains its lines; 0 where none. Two motors that turn in step (in every
+        window that observed both, revolutions and mean speed within ``IN_STEP_TOLERANCE``)
+        hear each other's defect at their own orders, in every cycle: a unit's lines are its
+        neighbour's where, in every line family of the two units' types, their power at its
+        sensor over that at the neighbour's (the mean over those windows) is no more than
+        the neighbour's defects gave there in training (``features_.heard_level_``)."""
+        explained = np.zeros(self.n_units_, dtype=int)
+        heard = getattr(self.features_, "heard_level_", None)
+        if heard is None or evidence.line_level is None or evidence.revolutions is None \
+                or evidence.log_speed is None:
+            return explained
+        for unit in np.flatnonzero(detected):
+            for other in self.neighbours_[unit]:
+                both = evidence.observable[:, unit] & evidence.observable[:, other]
+                if not detected[other] or not both.any() \
+                        or not _in_step(evidence, unit, other)[both].all():
+                    continue
+                families = [k for k, family in enumerate(LINE_FAMILIES)
+                            if any(FAMILY_LOCATIONS[family] in labels.fault_locations(code)
+                                   for code in (likeliest[unit], likeliest[other]))]
+                louder = (evidence.line_level[both][:, unit, families]
+                          - evidence.line_level[both][:, other, families]).mean(axis=0)
+                if np.all(louder <= heard[other, unit, families]):
+                    explained[unit] = other + 1
+                    break
+        return explained
 
     def _calibrated(self, score):
         slope, intercept = self.calibration_
@@ -807,6 +848,14 @@ def _column_indices(names: tuple, kind: str, families: tuple) -> tuple[int, ...]
     unread = [family for family in LINE_FAMILIES if family not in families]
     return tuple(i for i, name in enumerate(names)
                  if select(name) and not any(family in name for family in unread))
+
+
+def _in_step(evidence, unit: int, other: int) -> np.ndarray:
+    """(n_windows,) bool: whether the two units' motors turned alike in each window."""
+    turned = evidence.revolutions[:, [unit, other]]
+    speed = evidence.log_speed[:, [unit, other]]
+    return ((np.abs(turned[:, 0] - turned[:, 1]) <= IN_STEP_TOLERANCE * turned.max(axis=1))
+            & (np.abs(speed[:, 0] - speed[:, 1]) <= np.log10(1.0 + IN_STEP_TOLERANCE)))
 
 
 def _logistic(C: float):
