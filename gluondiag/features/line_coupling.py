@@ -1,10 +1,14 @@
-"""How a defect's lines reach the neighbours' sensors (``OrderTrackingFeatures.heard_level_``).
+"""How a defect's impacts reach the neighbours' sensors, measured on the training windows
+where one unit alone is faulty (``OrderTrackingFeatures.gate_boundary_`` and
+``heard_level_``).
 
-On training windows where one unit alone is faulty, each of its line families' power above the
-floor is read in its own shaft angle at its own sensor and at each neighbour's: their ratio is
-what the defect puts at a neighbour's sensor. Where two motors turn in step, a healthy unit's
-own lines are its neighbour's defect heard that way, and no louder
-(:meth:`gluondiag.pipeline.JointDiagnoser.verdict`).
+- Frame by frame: the power ratio of each sensor to the faulty unit's over its impact frames
+  sets the neighbour gate's boundary (a frame a unit's channel hears more quietly than that
+  is its neighbour's impact).
+- Line by line: each of the faulty unit's line families' power above the floor, read in its
+  own shaft angle at its own sensor and at each neighbour's: where two motors turn in step,
+  a healthy unit's own lines are its neighbour's defect heard that way, and no louder
+  (:meth:`gluondiag.pipeline.JointDiagnoser.verdict`).
 """
 
 from __future__ import annotations
@@ -23,26 +27,33 @@ MIN_HEARD_WINDOWS = 5
 """Single-fault windows of a unit with impacts needed to measure what its neighbours hear."""
 
 
-def heard_levels(features, X, y) -> np.ndarray:
-    """``[source, sensor, family]``: log10 of the line power of each family (``LINE_FAMILIES``)
-    at ``sensor`` over that at ``source``, in the source's shaft angle, its ``HEARD_QUANTILE``
-    over the windows of ``X`` where ``source`` alone is faulty (``y``, with impacts and turning
-    enough to read a line); NaN where ``sensor`` is not a neighbour of ``source`` or fewer
-    than ``MIN_HEARD_WINDOWS`` windows measure it.
+def measure_coupling(features, X, y):
+    """How impacts travel between the units' sensors, from the windows of ``X`` where one unit
+    alone is faulty (``y``; ``single_fault_windows``), in one pass over them.
 
     Parameters
     ----------
     features : OrderTrackingFeatures
-        Fitted but for this attribute (its layout, band, orders and neighbours).
+        Fitted but for these attributes (its layout, band, orders and neighbours).
     X : array-like of shape (n_windows, n_steps, n_channels)
     y : ndarray of int, shape (n_windows, n_units)
 
     Returns
     -------
-    ndarray of shape (n_units, n_units, len(LINE_FAMILIES))
+    gate_boundary : ndarray of shape (n_units, n_units) or None
+        ``b[j, k] = sqrt(c[k, j] / c[j, k])``, ``c[k, j]`` the median power ratio of sensor j
+        to sensor k over the impact frames of windows where only unit k is faulty: the
+        geometric mean of the ratio k's impacts give at j and the one j's own give; None
+        where a unit has no such window with impacts.
+    heard_level : ndarray of shape (n_units, n_units, len(LINE_FAMILIES))
+        ``[source, sensor, family]``: log10 of the family's line power at ``sensor`` over that
+        at ``source``, in the source's shaft angle, its ``HEARD_QUANTILE`` over the same
+        windows (those that turn enough to read a line); NaN where ``sensor`` is not a
+        neighbour of ``source`` or fewer than ``MIN_HEARD_WINDOWS`` windows measure it.
     """
     n_units = features.n_units_
-    ratios = [[[] for _ in range(n_units)] for _ in range(n_units)]
+    frame_ratios = [[] for _ in range(n_units)]
+    line_ratios = [[[] for _ in range(n_units)] for _ in range(n_units)]
     picked = single_fault_windows(y)
     for start in range(0, len(picked), BATCH_WINDOWS):
         batch = picked[start:start + BATCH_WINDOWS]
@@ -52,21 +63,29 @@ def heard_levels(features, X, y) -> np.ndarray:
         revolutions = motor_revolutions(windows[:, centres][:, :, features.angles_],
                                         features.gear_ratio_)
         for k, source in enumerate(np.argmax(y[batch] != 0, axis=1)):
-            struck = impact_frames(power[k, :, source].sum(axis=1)[:, None])[:, 0]
+            frames = power[k].sum(axis=2)
+            struck = impact_frames(frames[:, [source]])[:, 0]
             if struck.sum() < MIN_IMPACT_FRAMES:
                 continue
+            frame_ratios[source].append(np.median(frames[struck] / frames[struck, source, None],
+                                                  axis=0))
             sensors = [source, *features.neighbours_[source]]
             levels = _family_levels(features, power[k][:, sensors], revolutions[k, :, source])
             if levels is not None:
                 for sensor, heard in zip(sensors[1:], levels[1:] - levels[0]):
-                    ratios[source][sensor].append(heard)
+                    line_ratios[source][sensor].append(heard)
+    boundary = None
+    if all(frame_ratios):
+        # [source, sensor]
+        coupling = np.stack([np.median(found, axis=0) for found in frame_ratios])
+        boundary = np.sqrt(coupling.T / coupling).astype(np.float64)
     heard = np.full((n_units, n_units, len(LINE_FAMILIES)), np.nan)
     for source in range(n_units):
         for sensor in range(n_units):
-            if len(ratios[source][sensor]) >= MIN_HEARD_WINDOWS:
-                heard[source, sensor] = np.quantile(ratios[source][sensor], HEARD_QUANTILE,
-                                                    axis=0)
-    return heard
+            if len(line_ratios[source][sensor]) >= MIN_HEARD_WINDOWS:
+                heard[source, sensor] = np.quantile(line_ratios[source][sensor],
+                                                    HEARD_QUANTILE, axis=0)
+    return boundary, heard
 
 
 def _family_levels(features, power, revolutions):

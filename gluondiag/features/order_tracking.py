@@ -815,41 +815,14 @@ class OrderTrackingFeatures(WindowTransformer):
         if X.shape[1] < frame:
             raise ValueError(f"windows of {X.shape[1]} steps are shorter than one frame "
                              f"({frame} steps)")
-        self.gate_boundary_ = None
-        self.heard_level_ = None
+        self.gate_boundary_ = self.heard_level_ = None
         codes = None if y is None else np.asarray(y)
         if codes is not None and codes.shape == (len(X), self.n_units_):
-            if self.neighbour_gate:
-                self.gate_boundary_ = self._gate_boundary(X, codes)
-            from .line_coupling import heard_levels
+            from .line_coupling import measure_coupling
 
-            self.heard_level_ = heard_levels(self, X, codes)
+            boundary, self.heard_level_ = measure_coupling(self, X, codes)
+            self.gate_boundary_ = boundary if self.neighbour_gate else None
         return self
-
-    def _gate_boundary(self, X, y):
-        """b[j, k] = sqrt(c[k, j] / c[j, k]), c[k, j] the median power ratio of sensor j to
-        sensor k over the impact frames of windows where only joint k is faulty: the geometric
-        mean of the ratio k's impacts give at j and the one j's own give; None where a joint
-        has no single-fault window with impacts."""
-        picked = single_fault_windows(y)
-        ratios = [[] for _ in range(self.n_units_)]
-        for start in range(0, len(picked), BATCH_WINDOWS):
-            batch = picked[start:start + BATCH_WINDOWS]
-            total = self._total_power(read_rows(X, batch))
-            for frames, source in zip(total, np.argmax(y[batch] != 0, axis=1)):
-                struck = impact_frames(frames[:, [source]])[:, 0]
-                if struck.sum() >= MIN_IMPACT_FRAMES:
-                    ratios[source].append(np.median(frames[struck] / frames[struck, source, None],
-                                                    axis=0))
-        if any(not found for found in ratios):
-            return None
-        coupling = np.stack([np.median(found, axis=0) for found in ratios])  # [source, sensor]
-        return np.sqrt(coupling.T / coupling).astype(np.float64)
-
-    def _total_power(self, windows) -> np.ndarray:
-        """Band power of each frame and accelerometer, (n_windows, n_frames, n_units_)."""
-        return band_power(windows[:, :, self.accelerometers_], self.fs, self.band, self.frame,
-                          self.hop)[0].sum(axis=3)
 
     def transform(self, X):
         """Per-joint order features, joint by joint.
