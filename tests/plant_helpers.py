@@ -4,9 +4,12 @@ import numpy as np
 from scipy.signal import butter, sosfiltfilt
 
 from gluondiag.bearing import RESONANCE_BAND_HZ
-from gluondiag.plant.build import default_paths
+from gluondiag.plant.build import CFLAGS, default_paths
 
 MODELICA_DIR, FMU_DIR, FMU_PATH = default_paths()
+UNOPTIMISED_CFLAGS = tuple("-O0" if flag == "-O3" else flag for flag in CFLAGS)
+"""The FMU's compiler flags, unoptimised: the same bits (nothing contracts or reorders) in a
+fraction of the compile time."""
 HOUSING_BAND_HZ = RESONANCE_BAND_HZ
 
 

@@ -1,5 +1,6 @@
 """gluondiag.plant.simulate and the `gluondiag simulate` / `build-fmu` commands."""
 
+import functools
 import re
 import zipfile
 
@@ -9,10 +10,11 @@ from fmpy.util import read_csv
 
 from gluondiag.cli import main
 from gluondiag.plant import FMUError, Scenario, simulate
+from gluondiag.plant import build
 from gluondiag.plant.build import default_paths
 from gluondiag.plant.driver import OUTPUT_GROUPS, Cosimulation
 from gluondiag.robot import actuator_torque, constant_speed, from_waypoints, motion
-from plant_helpers import vibration_rms
+from plant_helpers import UNOPTIMISED_CFLAGS, vibration_rms
 
 FMU_PATH = default_paths()[2]
 GENERATION_TOOL = re.compile(rb' generationTool="[^"]*"')
@@ -148,11 +150,14 @@ def test_cli_simulate_bad_input_exits_1_with_a_message(argv, message, capsys):
     assert message in capsys.readouterr().err
 
 
-def test_cli_build_fmu_writes_a_valid_fmu(tmp_path, capsys):
-    """The one build of the test run (the compiler takes a minute): valid, and the committed
-    FMU's bytes but the binary and the generating tool's version, whose samples it gives."""
+def test_cli_build_fmu_writes_a_valid_fmu(tmp_path, capsys, monkeypatch):
+    """The one build of the test run: valid, and the committed FMU's bytes but the binary and
+    the generating tool's version, whose samples it gives. Compiled unoptimised (-O3 takes the
+    compiler a minute more; neither contracts nor reorders, so both give the same bits)."""
     from fmpy.validation import validate_fmu
 
+    monkeypatch.setattr(build, "_compile", functools.partial(build._compile,
+                                                             cflags=UNOPTIMISED_CFLAGS))
     out = tmp_path / "rebuilt.fmu"
     assert main(["build-fmu", "-o", str(out)]) == 0
     steps = capsys.readouterr().out.splitlines()

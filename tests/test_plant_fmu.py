@@ -16,7 +16,7 @@ from fmpy.util import read_csv
 from gluondiag.plant import build, modelica_data
 from gluondiag.plant.driver import _collecting_callbacks
 from gluondiag.robot import motion
-from plant_helpers import FMU_DIR, FMU_PATH, MODELICA_DIR, vibration_rms
+from plant_helpers import FMU_DIR, FMU_PATH, MODELICA_DIR, UNOPTIMISED_CFLAGS, vibration_rms
 
 
 def fmpy_cli(*args, cwd=None):
@@ -394,8 +394,7 @@ def test_the_avx2_clones_give_the_bits_of_the_baseline_build(tmp_path):
     with zipfile.ZipFile(FMU_PATH) as archive:  # the clones are in the binary
         assert b"avx2" in archive.read("binaries/linux64/fault_robot.so")
     source_only = _copy_without(FMU_PATH, "binaries/", tmp_path / "source_only.fmu")
-    plain_flags = tuple("-O0" if f == "-O3" else f for f in build.CFLAGS
-                        if f != "-fno-trapping-math")
+    plain_flags = tuple(f for f in UNOPTIMISED_CFLAGS if f != "-fno-trapping-math")
     narrow = build.recompiled(source_only, tmp_path / "narrow.fmu", ("MODEL_WIDE=",), plain_flags)
     with zipfile.ZipFile(narrow) as archive:  # a source-only FMU got a binary, without clones
         assert b"avx2" not in archive.read("binaries/linux64/fault_robot.so")
