@@ -139,6 +139,23 @@ def test_the_verdict_is_each_joints_most_frequent_code_with_its_agreement():
     assert diagnosis.describe(truth=[1, 0, 2, 0, 0, 0]) == table
 
 
+def test_the_table_says_where_a_joints_lines_are_its_neighbours():
+    from gluondiag.pipeline import JointVerdict
+
+    codes = np.array([0, 0, 3, 0, 0, 0])
+    verdict = JointVerdict(codes=codes, p_faulty=np.array([0.0, 0.2, 0.9, 0, 0, 0]),
+                           proba=np.zeros((6, 7)), width_m=np.full(6, np.nan),
+                           width_interval_m=np.full((6, 2), np.nan), statistic=np.zeros(6),
+                           threshold=np.ones(6), n_windows=np.full(6, 6),
+                           explained_by=np.array([0, 3, 0, 0, 0, 0]))
+    diagnosis = RunDiagnosis(np.tile(codes, (6, 1)), codes, np.ones(6), np.arange(6) * 10.0,
+                             verdict)
+    rows = diagnosis.describe().splitlines()[2:]
+    assert rows[1].endswith("its lines are joint 3's (the two turn in step)")
+    assert not any("its lines" in row for row in rows[:1] + rows[2:])
+    assert verdict.as_dict()["explained_by"] == [0, 3, 0, 0, 0, 0]
+
+
 def test_unknown_fault_types_vote_and_read_as_faulty():
     diagnosis = RunDiagnosis.from_window_codes([[UNKNOWN_FAULT, 0, 0, 0, 0, 0]] * 2, [0.0, 0.5])
     assert diagnosis.verdict[0] == UNKNOWN_FAULT
