@@ -1,11 +1,11 @@
-"""The experiments: model catalogue, scoring, report, and the demo and reproduce commands."""
+"""The experiments: model catalogue, scoring, report, and the demo; the reproduce command's
+checks (its reports are in ``test_reproduce.py`` and ``test_reproduce_paper.py``)."""
 
 from __future__ import annotations
 
 import contextlib
 import copy
 import io
-import itertools
 import re
 
 import joblib
@@ -15,7 +15,7 @@ from sklearn.base import clone
 
 from gluondiag import persist
 from gluondiag.cli import main
-from gluondiag.data import PAPER_CONDITIONS, load as load_dataset
+from gluondiag.data import load as load_dataset
 from gluondiag import catalogue
 from gluondiag.experiments import DEMO_SCALES, PROTOCOLS, REPRODUCE_SCALES
 from gluondiag.experiments import demo as demo_module
@@ -23,18 +23,7 @@ from gluondiag.experiments.demo import run_demo
 from gluondiag.experiments.evaluation import add_noise, count_parameters, fit_and_score
 from gluondiag.experiments.report import Report, markdown_table
 from gluondiag.experiments.reproduce import reproduce
-from gluondiag.experiments.run import ReportRun
-from gluondiag.experiments.seed_spread import seed_spread_sections
 from gluondiag.nets import LSTMClassifier
-
-REPORT_SECTIONS = (
-    "Fig. 10 analogue", "Table 5 analogue", "Table 9 analogue", "Table 8 analogue",
-    "train on motion 1, test on motion 2", "accuracy against added noise",
-    "100 Hz cycle windows against 10 kHz windows", "Both stages together",
-    "the per-joint diagnoser (computed order tracking)", "**Detection curves**",
-    "**Any robot program**", "random programs → motion 1",
-    "windows and runs per label and split", "Run time",
-)
 
 
 def test_false_alarm_rate_is_the_share_of_healthy_windows_called_faulty():
@@ -222,164 +211,6 @@ def test_demo_saves_an_undefined_score_as_null_and_prints_n_a(demo, tmp_path):
         persist.save(model, tmp_path / "model.zip", metadata={"scores": scores})
         assert persist.read_manifest(tmp_path / "model.zip")["metadata"]["scores"] == scores
     assert scores["detection_rate"] == 0.0  # detecting nothing is a rate, not undefined
-
-
-def test_reproduce_writes_every_section_at_tiny_scale(tmp_path):
-    lines = []
-    path = reproduce(tmp_path / "report", "tiny", n_jobs=2, progress=False, log=lines.append,
-                     model_seeds=2)
-    text = path.read_text()
-    for section in REPORT_SECTIONS:
-        assert section in text, section
-    for figure in re.findall(r"\]\((figures/[^)]+\.png)\)", text):
-        assert (path.parent / figure).stat().st_size > 10_000, figure
-    assert len(re.findall(r"\]\(figures/", text)) >= 10
-    assert any(line.startswith("wrote") for line in lines)
-    assert_seed_spread_rows(text.splitlines(), 2)
-    assert assert_cells_finite_and_in_range(text) >= 15
-
-
-LABEL_COLUMNS = {"dataset", "dataset (motion 1)", "model", "motion", "label", "stages",
-                 "sampling", "evidence", "faults", "step", "train → test", "test windows"}
-UNBOUNDED_COLUMN = re.compile(r"\[s\]|seconds|parameters|\[mm\]|runs|windows|labels|joints|≥")
-NUMBER = re.compile(r"\d[\d,]*(?:\.\d+)?(?:e[-+]?\d+)?|\bnan\b|\binf\b", re.IGNORECASE)
-
-
-def assert_cells_finite_and_in_range(text: str) -> int:
-    """Every number of every table finite and at least 0, scores (not counts, times, widths
-    or sizes) at most 1; the number of tables."""
-    lines = text.splitlines()
-    starts = [k for k in range(len(lines) - 1)
-              if lines[k].startswith("|") and lines[k + 1].startswith("|---")]
-    for k in starts:
-        header = [cell.strip() for cell in lines[k].split("|")[1:-1]]
-        for row in itertools.takewhile(lambda line: line.startswith("|"), lines[k + 2:]):
-            for name, cell in zip(header, row.split("|")[1:-1]):
-                if name in LABEL_COLUMNS:
-                    continue
-                top = np.inf if UNBOUNDED_COLUMN.search(name) else 1.0
-                for number in NUMBER.findall(cell):
-                    value = float(number.replace(",", ""))
-                    assert np.isfinite(value) and 0 <= value <= top, (name, row)
-    return len(starts)
-
-
-def assert_seed_spread_rows(lines: list, n_seeds: int) -> list:
-    """The spread section's rows: every headline net of Tables 5 and 9 over both motions, with
-    ``n_seeds`` mean recalls and their median, min, max and count at the tables' level."""
-    start = lines.index("## The headline nets over model seeds") + 1
-    end = next((k for k in range(start, len(lines)) if lines[k].startswith("## ")), len(lines))
-    rows = [line.split("|")[1:-1] for line in lines[start:end]
-            if re.match(r"\| j?f?-?[sm]f m", line)]
-    assert [(r[0].strip(), r[1].strip()) for r in rows] == [
-        (f"{preset} m{motion}", model) for preset, model in (
-            ("sf", "LSTM"), ("mf", "LSTM"), ("jf-sf", "DCNN"), ("jf-mf", "DCNN"))
-        for motion in (1, 2)]
-    for row in rows:
-        recalls = [float(v) for v in row[2].split(",")]
-        assert len(recalls) == n_seeds
-        assert [float(v) for v in row[3:6]] == pytest.approx(
-            [np.median(recalls), min(recalls), max(recalls)], abs=5e-4)
-        assert row[6].strip() == f"{sum(r >= 0.95 for r in recalls)} of {n_seeds}"
-    return rows
-
-
-def assert_settings_alone_rows(lines: list, n_seeds: int) -> list:
-    """The rows of the paper's LSTM settings alone: Table 5's datasets, ``n_seeds`` mean
-    recalls each, their count at the tables' level and the most false alarms among them."""
-    start = lines.index("## The paper's LSTM settings alone") + 1
-    assert "`warmup_epochs=0`, `n_init=1`" in lines[start + 1]  # tiny: no additions
-    end = next((k for k in range(start, len(lines)) if lines[k].startswith("## ")), len(lines))
-    rows = [line.split("|")[1:-1] for line in lines[start:end] if re.match(r"\| [sm]f m", line)]
-    assert [r[0].strip() for r in rows] == ["sf m1", "sf m2", "mf m1", "mf m2"]
-    for row in rows:
-        for recalls_cell, count, alarms in (row[1:4], row[4:7]):
-            recalls = [float(v) for v in recalls_cell.split(",")]
-            assert len(recalls) == n_seeds and all(0 <= r <= 1 for r in recalls)
-            assert count.strip() == f"{sum(r >= 0.95 for r in recalls)} of {n_seeds}"
-            assert 0 <= float(alarms) <= 1
-    return rows
-
-
-def test_one_model_seed_has_no_spread_section(tmp_path):
-    ctx = ReportRun(tmp_path, "tiny", 0, 1, False, print, "paper", model_seeds=1)
-    assert seed_spread_sections(ctx, Report(tmp_path, "T"), {}) == []
-
-
-PAPER_PROTOCOL_SECTIONS = (
-    "protocol paper", "Table 5 analogue", "Table 9 analogue", "DenseNet-121, from scratch "
-    "(DenseNet121Module)", "The same models under our protocol", "one condition at a time",
-    "new runs, the same conditions", "paper protocol at 10 kHz", "Memoriser",
-    "windows and runs per label and split", "accuracy against the overlap",
-    "The paper's LSTM settings alone",
-)
-
-
-def test_reproduce_under_the_paper_protocol_at_tiny_scale(tmp_path):
-    path = reproduce(tmp_path / "paper", "tiny", protocol="paper", n_jobs=2, progress=False,
-                     log=lambda line: None, model_seeds=3)
-    text = path.read_text()
-    for section in PAPER_PROTOCOL_SECTIONS:
-        assert section in text, section
-    assert assert_cells_finite_and_in_range(text) >= 15
-    lines = text.splitlines()
-    rows = assert_seed_spread_rows(lines, 3)
-    recall_column = lines[lines.index("**sf**") + 2].split("|").index(" recall ")
-    seed0 = np.mean([float(line.split("|")[recall_column]) for line in lines
-                     if line.startswith("| motion 1 |")][:7])  # Table 5, sf, motion 1
-    assert float(rows[0][2].split(",")[0]) == pytest.approx(seed0, abs=1e-3)
-    alone = assert_settings_alone_rows(lines, 3)
-    assert [row[4] for row in alone] == [row[2] for row in rows[:4]]  # beside the spread's fits
-    assert "did not run" in text  # no weights file: the transfer row says why it is missing
-    assert all((tmp_path / "paper" / "figures" / f"overlap_stage{k}.png").stat().st_size
-               for k in (1, 2))
-    # the memoriser scores 1.0 on the paper's split (its test windows share samples) ...
-    lines = text.splitlines()
-    header = next(line for line in lines if "Memoriser test acc" in line)
-    column = [cell.strip() for cell in header.split("|")].index("Memoriser test acc")
-    row = next(line for line in lines if line.startswith("| sf m1 |"))
-    assert float(row.split("|")[column]) == 1.0
-    # ... and raises no false alarm there; every stage-1 table has the false-alarm rates
-    header = next(line for line in lines if "Memoriser false alarms" in line)
-    column = [cell.strip() for cell in header.split("|")].index("Memoriser false alarms")
-    row = next(line for line in lines[lines.index(header):] if line.startswith("| sf m1 |"))
-    assert float(row.split("|")[column]) == 0.0
-    assert "false alarms, our protocol" in text
-    assert sum("LSTM false alarms" in line for line in lines) == 2  # stage 1 and its ablation
-    assert_split_by_run_ladder(tmp_path / "paper", lines)
-
-
-def assert_split_by_run_ladder(out, lines: list) -> None:
-    """The ablation's steps under our split by run: rows in both stages' tables, on datasets
-    split by run at the paper's conditions, then with only the defect widths varied."""
-    for row in ("split by run, the paper's conditions", "split by run, defect widths varied"):
-        assert sum(line.startswith(f"| {row}") for line in lines) == 2, row
-    for preset in ("sf", "jf-sf"):
-        fixed, widths = (load_dataset(out / "data" / f"{preset}_m1_{tag}")
-                         for tag in ("byrun", "byrun_widths"))
-        for dataset in (fixed, widths):
-            train, test = dataset.train_test()
-            assert dataset.protocol == "ours" and not set(train.groups) & set(test.groups)
-            assert {run["noise_std"] for run in dataset.meta["runs"]} == {0.02}
-            if preset == "sf":  # the type of every faulty joint is the paper's (JF1)
-                assert {code for run in dataset.meta["runs"] for code in run["fault_types"]
-                        if code} == {PAPER_CONDITIONS.fault_type}
-        faulty = fixed.defect_width[fixed.defect_width > 0]
-        assert faulty.size and np.all(faulty == 0.5e-3)
-        varied = widths.defect_width[widths.defect_width > 0]
-        assert varied.min() >= 0.3e-3 and varied.max() <= 0.7e-3 and np.ptp(varied) > 0
-
-
-def test_a_refit_with_another_model_seed_changes_the_model_seed_only(tmp_path):
-    lines = []
-    ctx = ReportRun(tmp_path, "tiny", 0, 1, False, lines.append, "paper")
-    name, dataset = ctx.dataset("sf", 1)
-    default, refit = ctx.fit(1, "LSTM", name, dataset), ctx.fit(1, "LSTM", name, dataset, seed=7)
-    assert default.estimator.named_steps["lstm"].random_state == 0
-    assert refit.estimator.named_steps["lstm"].random_state == 7
-    assert refit.estimator.get_params()["lstm__max_epochs"] == default.estimator.get_params()[
-        "lstm__max_epochs"]
-    assert "(model seed 7)" in lines[-1] and "model seed" not in lines[-2]
 
 
 @pytest.mark.parametrize("call, match", [
