@@ -1,5 +1,6 @@
 """The experiments: model catalogue, scoring, report, and the demo; the reproduce command's
-checks (its reports are in ``test_reproduce.py`` and ``test_reproduce_paper.py``)."""
+checks (its reports are in ``test_experiments_reproduce.py`` and
+``test_experiments_reproduce_paper.py``)."""
 
 from __future__ import annotations
 

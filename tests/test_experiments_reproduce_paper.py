@@ -1,5 +1,5 @@
 """``gluondiag reproduce`` under the paper's protocol at tiny scale (its own file, so that the
-test run can put it beside the other reproduce test)."""
+test run can put it beside the other reproduce test; both sort early, so they start early)."""
 
 from __future__ import annotations
 
