@@ -74,6 +74,8 @@ from typing import Literal
 
 import numpy as np
 
+from .labels import BALL, INNER_RACE, OUTER_RACE
+
 Race = Literal["inner", "outer"]
 RACES = ("inner", "outer")
 CONVENTIONS = ("si", "paper")
@@ -286,6 +288,37 @@ def bsf(shaft_frequency_hz, bearing: BallBearing = BEARING_6205_2RS):
     A defect on a ball strikes both races, so it rings at 2·BSF.
     """
     return bearing.bsf_ratio * _check_shaft_frequency(shaft_frequency_hz)
+
+
+LINE_FAMILIES = {"bpfo": ("bpfo", "2bpfo", "3bpfo"),
+                 "bpfi": ("bpfi", "2bpfi", "bpfi-1x", "bpfi+1x"),
+                 "bsf": ("2bsf", "2bsf-ftf", "2bsf+ftf", "bsf")}
+"""Orders whose line power makes each family's sub-band shares and absolute level."""
+FAMILY_LOCATIONS = {"bpfo": OUTER_RACE, "bpfi": INNER_RACE, "bsf": BALL}
+"""The defect location (``gluondiag.labels``) whose lines each family holds."""
+
+
+def bearing_orders(bearing: BallBearing = BEARING_6205_2RS) -> dict[str, float]:
+    """The orders [events per shaft revolution] where a defect of ``bearing`` shows.
+
+    Outer race: BPFO and two harmonics. Inner race: BPFI, its second harmonic and its sidebands
+    at ±1 shaft order (the defect turns through the load zone once per revolution). Ball: two
+    contacts per spin (2 × BSF), its sidebands at ± the cage order FTF (the cage carries the
+    ball through the load zone) and BSF itself (the two races' contacts differ in force).
+    Shaft orders 1 and 2 (the inner-race modulation itself).
+
+    Examples
+    --------
+    >>> {name: round(float(order), 3) for name, order in bearing_orders().items()}  # doctest: +NORMALIZE_WHITESPACE
+    {'bpfo': 3.585, '2bpfo': 7.17, '3bpfo': 10.754, 'bpfi': 5.415, '2bpfi': 10.83,
+     'bpfi-1x': 4.415, 'bpfi+1x': 6.415, '2bsf': 4.713, '2bsf-ftf': 4.315, '2bsf+ftf': 5.112,
+     'bsf': 2.357, '1x': 1.0, '2x': 2.0}
+    """
+    outer, inner, ball = bearing.bpfo_ratio, bearing.bpfi_ratio, 2 * bearing.bsf_ratio
+    return {"bpfo": outer, "2bpfo": 2 * outer, "3bpfo": 3 * outer, "bpfi": inner,
+            "2bpfi": 2 * inner, "bpfi-1x": inner - 1.0, "bpfi+1x": inner + 1.0, "2bsf": ball,
+            "2bsf-ftf": ball - bearing.ftf_ratio, "2bsf+ftf": ball + bearing.ftf_ratio,
+            "bsf": bearing.bsf_ratio, "1x": 1.0, "2x": 2.0}
 
 
 def defect_deformation(

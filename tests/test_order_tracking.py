@@ -9,13 +9,12 @@ import numpy as np
 import pytest
 from sklearn.base import clone
 
-from gluondiag.bearing import BEARING_6205_2RS
+from gluondiag.bearing import BEARING_6205_2RS, bearing_orders
 from gluondiag.channels import ACCELEROMETERS, WITH_ANGLES
 from gluondiag.features import OrderTrackingFeatures
-from gluondiag.features.order_tracking import (
+from gluondiag.orders import (
     angle_domain,
     band_power,
-    bearing_orders,
     line_excess,
     line_levels,
     motor_revolutions,

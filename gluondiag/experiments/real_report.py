@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..features.order_tracking import PAIR_HALFWIDTH, PAIR_HARMONICS
+from ..orders import PAIR_HALFWIDTH, PAIR_HARMONICS
 from ..labels import BALL
 from ..pipeline import BearingDiagnoser
 from ..recording_diagnosis import bearings_of, diagnose_recording

@@ -15,16 +15,20 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..bearing import LINE_FAMILIES
 from ..mapped import read_rows
-from .order_tracking import (BATCH_WINDOWS, FLOOR_BINS, LEVEL_FLOOR, LINE_FAMILIES,
-                             MIN_IMPACT_FRAMES, angle_domain, band_power, impact_frames,
-                             line_levels, motor_revolutions, order_bands, order_spectrum,
-                             single_fault_windows)
+from ..orders import (LEVEL_FLOOR, angle_domain, banded_order_spectrum, impact_frames,
+                      line_levels, shaft_band_power, shaft_motion)
+from .order_tracking import BATCH_WINDOWS, FLOOR_BINS
 
 HEARD_QUANTILE = 0.9
 """The share of single-fault windows whose ratio stays at or below ``heard_level_``."""
 MIN_HEARD_WINDOWS = 5
 """Single-fault windows of a unit with impacts needed to measure what its neighbours hear."""
+COUPLING_WINDOWS = 200
+"""Single-fault training windows that measure how impacts travel."""
+MIN_IMPACT_FRAMES = 20
+"""Impact frames of a window's faulty unit that measure its coupling."""
 
 
 def measure_coupling(features, X, y):
@@ -58,10 +62,10 @@ def measure_coupling(features, X, y):
     for start in range(0, len(picked), BATCH_WINDOWS):
         batch = picked[start:start + BATCH_WINDOWS]
         windows = read_rows(X, batch)
-        power, centres, _ = band_power(windows[:, :, features.accelerometers_], features.fs,
-                                       features.band, features.frame, features.hop)
-        revolutions = motor_revolutions(windows[:, centres][:, :, features.angles_],
-                                        features.gear_ratio_)
+        power, revolutions = shaft_band_power(windows, features.fs, features.band,
+                                              features.frame, features.hop,
+                                              features.accelerometers_, features.angles_,
+                                              features.gear_ratio_)
         for k, source in enumerate(np.argmax(y[batch] != 0, axis=1)):
             frames = power[k].sum(axis=2)
             struck = impact_frames(frames[:, [source]])[:, 0]
@@ -93,16 +97,14 @@ def _family_levels(features, power, revolutions):
     the band's bins, of each sensor's band power (n_frames, n_sensors, n_bins) in the shaft
     angle ``revolutions``, as ``OrderTrackingFeatures`` reads its ``{family}_level``; None
     where the shaft turned too little to read a line."""
-    speed = np.gradient(revolutions) * features.fs / features.hop
-    moving = speed > features.min_speed
-    if not moving.any() or np.ptp(revolutions[moving]) < FLOOR_BINS / features.floor_halfwidth:
+    _, moving, turned = shaft_motion(revolutions, features.fs, features.hop, features.min_speed)
+    if turned < FLOOR_BINS / features.floor_halfwidth:
         return None
     n_sensors, n_bins = power.shape[1:]
     envelope = angle_domain(power.reshape(len(power), -1), revolutions, moving,
                             features.samples_per_rev)
-    orders, spectrum = order_spectrum(envelope, features.samples_per_rev)
-    centres, bands, _ = order_bands(orders, spectrum, features.line_bandwidth,
-                                    features._highest_order())
+    centres, bands, _ = banded_order_spectrum(envelope, features.samples_per_rev,
+                                              features.line_bandwidth, features._highest_order())
     peak, floor = line_levels(centres, bands, list(features.orders_.values()),
                               features.tolerance, features.floor_halfwidth)
     excess = np.maximum(peak - np.maximum(floor, LEVEL_FLOOR), 0.0)
@@ -113,3 +115,12 @@ def _family_levels(features, power, revolutions):
         by_bin = excess[rows].reshape(len(rows), n_sensors, n_bins).sum(axis=0)
         levels[:, f] = np.log10(np.maximum(by_bin.sum(axis=1), LEVEL_FLOOR))
     return levels
+
+
+def single_fault_windows(y) -> np.ndarray:
+    """Up to ``COUPLING_WINDOWS`` of the windows (rows of fault codes ``y``) where one unit alone
+    is faulty, spread evenly over them: what measures how impacts travel."""
+    single = np.flatnonzero((np.asarray(y) != 0).sum(axis=1) == 1)
+    if not len(single):
+        return single
+    return single[np.unique(np.linspace(0, len(single) - 1, COUPLING_WINDOWS).astype(int))]

@@ -1,602 +1,54 @@
-"""Computed order tracking: each joint's impact envelope resampled in its motor shaft's angle.
+"""Computed order tracking of the arm (or any machine of geared shafts): per-joint bearing-order
+features of windows of accelerometers and joint angles, read by
+:class:`~gluondiag.pipeline.JointDiagnoser`.
 
-A bearing defect strikes once per ball pass, a fixed number of times per motor revolution
-(BPFO = 3.58, BPFI = 5.42 for the 6205-2RS; a ball defect 2 × BSF = 4.71, in a share of the
-spins), however the joint's speed varies; a robot joint never turns at constant speed, so in
-time the impact rate sweeps and its envelope-spectrum lines smear. Resampled in the shaft
-angle (gear ratio × joint angle, from the encoders) the impacts are periodic again, and their
-lines stand at fixed *orders* (events per revolution).
-
-The functional core, usable without ``fit``:
-
-- :func:`band_power`: short-time power of each channel in each frequency bin of the resonance
-  band, the squared envelope of each sub-band (frames of ``frame`` samples every ``hop``).
-- :func:`motor_revolutions`: the angle each motor shaft has turned through [rev], counting both
-  directions (a ball passes whichever way the shaft turns).
-- :func:`angle_domain`: frames averaged into bins of 1/``samples_per_rev`` revolution, using only
-  the frames where the shaft turns.
-- :func:`order_spectrum`, :func:`order_bands` and :func:`line_levels`: the power spectral
-  density over orders, averaged into bands of a fixed width in orders, and the level of each
-  bearing order (its largest band within a tolerance) against the local floor (the median of
-  the bands around it).
-- :func:`line_excess`: a line's level over its floor in units of the floor's own spread, which
-  a healthy shaft gives the same distribution however far it turned.
-- :func:`impact_frames`: the frames where a channel's band power stands far above its running
-  median (an impact).
+Each joint's impact envelope is resampled in its motor shaft's angle (gear ratio × joint
+angle, from the encoders) and its order spectrum read at the bearing's orders, with the order
+analysis of :mod:`gluondiag.orders` (a robot joint never turns at constant speed: in time its
+lines smear, in its shaft's angle they stand at fixed orders).
 
 Why a neighbour's impacts are taken out of a joint's channel: a defect's impacts travel along
 the arm and reach the neighbouring housings' sensors too, weaker. Not periodic in this joint's
 shaft angle, they raise its envelope's floor and bury a smaller defect of its own (the hard
 case of a multi-joint fault). Fitted on windows with their fault codes,
-:class:`OrderTrackingFeatures` measures how loud each joint's impacts are at each sensor (the
-median power ratio of the impact frames of the single-fault windows) and sets, for each pair of
-neighbours, the ratio between what either joint's impacts give; a frame of joint j's channel is
-then left out of j's own envelope where neighbour k's channel holds an impact and j's channel is
-quieter, against k's, than j's own impacts would make it.
+:class:`OrderTrackingFeatures` measures how loud each joint's impacts are at each sensor
+(:mod:`.line_coupling`) and sets, for each pair of neighbours, the ratio between what either
+joint's impacts give; a frame of joint j's channel is then left out of j's own envelope where
+neighbour k's channel holds an impact and j's channel is quieter, against k's, than j's own
+impacts would make it.
 
-Why bands of a fixed width: the order resolution of a window is one over the revolutions its
-shaft turned. Read in bins of that resolution, the largest of the bins within a line's slip
-tolerance is the largest of more noise bins the further the shaft turned, so a healthy line
-rose with the revolutions (by about 3 dB from 10 to 80 revolutions) and a model learned on one
-program raised false alarms on a faster one. Averaged over bands of a fixed width, a line is
-read in the same number of bands whatever the revolutions, and its noise shrinks as more bins
-are averaged; :func:`line_excess` scales it by that, so the healthy statistic keeps its
-distribution and a defect's grows with the square root of the revolutions (the evidence).
-
-
-:class:`OrderTrackingFeatures` turns windows of accelerometers and joint angles into per-joint
-features: line excesses of the bearing orders (:func:`bearing_orders`) in the joint's own
-channel, sub-band by sub-band and for the whole band, in its neighbours' channels, how the line
-power spreads over the sub-bands (which carries the direction of the defect force: the
-housing's modes answer a force along the sensor axis and one across it differently), the
-revolutions the shaft turned and its speed, and the absolute line levels (which grow with the
-defect width).
+A joint's features are laid out by one table (:data:`FEATURE_BLOCKS`, :meth:`OrderTrackingFeatures.
+columns`): their names, their neutral values and the columns a model selects follow from it.
 """
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from joblib import Parallel, delayed
-from numpy.lib.stride_tricks import sliding_window_view
-from scipy import fft, ndimage, sparse
 from sklearn.utils.validation import check_is_fitted
 
 from .. import channels as layouts
-from ..bearing import BEARING_6205_2RS, RESONANCE_BAND_HZ, BallBearing
-from ..labels import BALL, INNER_RACE, OUTER_RACE
+from ..bearing import BEARING_6205_2RS, LINE_FAMILIES, RESONANCE_BAND_HZ, bearing_orders
 from ..mapped import read_rows
+from ..orders import (FLOOR_HALFWIDTH_ORDERS, LEVEL_FLOOR, LINE_BANDWIDTH_ORDERS,
+                      LINE_TOLERANCE, PAIR_HALFWIDTH, angle_domain, band_frequencies,
+                      banded_order_spectrum,
+                      highest_order, impact_frames, line_excess, line_levels, pair_contrast,
+                      shaft_band_power, shaft_motion)
 from ..progress import progress_bar
+from ..validation import check_positive_int, check_sampling_rate
 from ._base import WindowTransformer
-from ..validation import check_band, check_positive_int, check_sampling_rate
 
-LINE_TOLERANCE = 0.02
-"""Relative half-width of a line's search: slip jitters the ball passes by 1-2 % of their order."""
-LINE_BANDWIDTH_ORDERS = 0.1
-"""Width [orders] of the bands an order spectrum is read in: as wide as a slipping line."""
-FLOOR_HALFWIDTH_ORDERS = 1.0
-"""Half-width [orders] of the neighbourhood whose median is a line's floor."""
 BATCH_WINDOWS = 8  # windows whose short-time power is held at a time (~4.5 MB each at 10 kHz)
 FLOOR_BINS = 2.1  # a line's floor needs bins up to ~2 resolutions away: revolutions >= 2.1/half
-LEVEL_FLOOR = 1e-30  # power floor of log levels, so that a silent channel stays finite
-IMPACT_FACTOR = 4.0  # a frame this many times louder than its running median: an impact
-IMPACT_MEDIAN_FRAMES = 51  # frames of that running median (51 ms at the default 1 ms hop)
-COUPLING_WINDOWS = 200  # single-fault training windows that measure how impacts travel
-MIN_IMPACT_FRAMES = 20  # impact frames of a window's faulty joint that measure its coupling
-PAIR_HALFWIDTH = 0.5  # orders: half-width of the regions a ball defect's pair spectrum is read in
-PAIR_HARMONICS = 3   # multiples of 2 x BSF whose pair-spectrum contrast is averaged
-LINE_FAMILIES = {"bpfo": ("bpfo", "2bpfo", "3bpfo"),
-                 "bpfi": ("bpfi", "2bpfi", "bpfi-1x", "bpfi+1x"),
-                 "bsf": ("2bsf", "2bsf-ftf", "2bsf+ftf", "bsf")}
-"""Orders whose line power makes each family's sub-band shares and absolute level."""
-FAMILY_LOCATIONS = {"bpfo": OUTER_RACE, "bpfi": INNER_RACE, "bsf": BALL}
-"""The defect location (``gluondiag.labels``) whose lines each family holds."""
-
-
-def bearing_orders(bearing: BallBearing = BEARING_6205_2RS) -> dict[str, float]:
-    """The orders [events per shaft revolution] where a defect of ``bearing`` shows.
-
-    Outer race: BPFO and two harmonics. Inner race: BPFI, its second harmonic and its sidebands
-    at ±1 shaft order (the defect turns through the load zone once per revolution). Ball: two
-    contacts per spin (2 × BSF), its sidebands at ± the cage order FTF (the cage carries the
-    ball through the load zone) and BSF itself (the two races' contacts differ in force).
-    Shaft orders 1 and 2 (the inner-race modulation itself).
-
-    Examples
-    --------
-    >>> {name: round(float(order), 3) for name, order in bearing_orders().items()}  # doctest: +NORMALIZE_WHITESPACE
-    {'bpfo': 3.585, '2bpfo': 7.17, '3bpfo': 10.754, 'bpfi': 5.415, '2bpfi': 10.83,
-     'bpfi-1x': 4.415, 'bpfi+1x': 6.415, '2bsf': 4.713, '2bsf-ftf': 4.315, '2bsf+ftf': 5.112,
-     'bsf': 2.357, '1x': 1.0, '2x': 2.0}
-    """
-    outer, inner, ball = bearing.bpfo_ratio, bearing.bpfi_ratio, 2 * bearing.bsf_ratio
-    return {"bpfo": outer, "2bpfo": 2 * outer, "3bpfo": 3 * outer, "bpfi": inner,
-            "2bpfi": 2 * inner, "bpfi-1x": inner - 1.0, "bpfi+1x": inner + 1.0, "2bsf": ball,
-            "2bsf-ftf": ball - bearing.ftf_ratio, "2bsf+ftf": ball + bearing.ftf_ratio,
-            "bsf": bearing.bsf_ratio, "1x": 1.0, "2x": 2.0}
-
-
-def band_power(x, fs: float, band, frame: int = 64, hop: int = 10):
-    """Short-time power of each channel in the frequency bins of ``band``.
-
-    Hann-windowed frames of ``frame`` samples every ``hop`` samples, transformed by the real DFT
-    rows of the bins inside ``band`` only (one float32 matrix product).
-
-    Parameters
-    ----------
-    x : array-like of shape (n_windows, n_steps, n_channels)
-    fs : float
-        Sampling rate [Hz].
-    band : (float, float)
-        ``(f_lo, f_hi)`` [Hz], below the Nyquist frequency.
-    frame, hop : int
-        Frame length and frame-to-frame step [samples].
-
-    Returns
-    -------
-    power : ndarray of float32, shape (n_windows, n_frames, n_channels, n_bins)
-        Power of each bin [unit of x squared, summed over the frame's Hann taper].
-    frame_centres : ndarray of int, shape (n_frames,)
-        Sample index at the centre of each frame.
-    frequencies : ndarray of shape (n_bins,)
-        The bins' frequencies [Hz].
-
-    Examples
-    --------
-    >>> t = np.arange(2_000) / 10_000.0
-    >>> x = np.sin(2 * np.pi * 2_500.0 * t)[None, :, None]
-    >>> power, centres, freqs = band_power(x, 10_000.0, (2_000.0, 3_000.0))
-    >>> float(freqs[np.argmax(power[0].mean(axis=(0, 1)))])
-    2500.0
-    """
-    x = np.asarray(x, dtype=np.float32)
-    if x.ndim != 3 or x.shape[1] < frame:
-        raise ValueError(f"x must be (n_windows, n_steps >= {frame}, n_channels), got {x.shape}")
-    frequencies, basis = _band_basis(fs, band, frame)
-    frames = sliding_window_view(x.transpose(0, 2, 1), frame, axis=2)[:, :, ::hop]
-    products = frames.reshape(-1, frame) @ basis
-    n_bins = frequencies.size
-    np.square(products, out=products)
-    power = products[:, :n_bins] + products[:, n_bins:]
-    n, n_channels, n_frames = frames.shape[:3]
-    power = power.reshape(n, n_channels, n_frames, n_bins).transpose(0, 2, 1, 3)
-    return power, np.arange(n_frames) * hop + frame // 2, frequencies
-
-
-def _band_basis(fs: float, band, frame: int):
-    """Frequencies of the DFT bins of a ``frame``-sample frame inside ``band``, and the
-    Hann-tapered cosine and sine rows of those bins, (frame, 2 * n_bins) float32."""
-    f_lo, f_hi = check_band(band, fs)
-    frequencies = np.fft.rfftfreq(frame, 1.0 / fs)
-    bins = np.flatnonzero((frequencies >= f_lo) & (frequencies <= f_hi))
-    if bins.size == 0:
-        raise ValueError(f"band ({f_lo:g}, {f_hi:g}) Hz holds no frequency bin of "
-                         f"{frame}-sample frames at {fs:g} Hz ({fs / frame:g} Hz apart)")
-    taper = np.hanning(frame + 1)[:-1]
-    phase = 2.0 * np.pi * np.outer(np.arange(frame), bins) / frame
-    basis = np.hstack([np.cos(phase), np.sin(phase)]) * taper[:, None]
-    return frequencies[bins], basis.astype(np.float32)
-
-
-def motor_revolutions(q, gear_ratio) -> np.ndarray:
-    """Angle each motor shaft has turned through since the first sample [rev].
-
-    ``gear_ratio`` × the cumulative absolute change of the joint angle, over 2π: it grows
-    whichever way the shaft turns, as the ball passes do.
-
-    Parameters
-    ----------
-    q : array-like of shape (..., n_steps, n_joints)
-        Joint angles [rad].
-    gear_ratio : array-like of shape (n_joints,)
-        Motor turns per joint turn.
-
-    Returns
-    -------
-    ndarray of float64, shape of ``q``
-
-    Examples
-    --------
-    >>> q = np.array([[0.0], [np.pi], [0.0]])   # half a turn out and back, gear ratio 2
-    >>> motor_revolutions(q, [2.0])[:, 0].tolist()
-    [0.0, 1.0, 2.0]
-    """
-    q = np.asarray(q, dtype=np.float64)
-    steps = np.abs(np.diff(q, axis=-2))
-    turned = np.concatenate([np.zeros_like(q[..., :1, :]), np.cumsum(steps, axis=-2)], axis=-2)
-    return turned * np.asarray(gear_ratio, dtype=np.float64) / (2.0 * np.pi)
-
-
-def angle_domain(power, revolutions, moving, samples_per_rev: int) -> np.ndarray:
-    """Frames averaged into equal steps of shaft angle, over the frames where the shaft turns.
-
-    Parameters
-    ----------
-    power : array-like of shape (n_frames, n_columns)
-        Frame values (e.g. sub-band powers) in time order.
-    revolutions : array-like of shape (n_frames,)
-        The shaft angle [rev] at each frame (non-decreasing, see :func:`motor_revolutions`).
-    moving : array-like of bool, shape (n_frames,)
-        Frames to use: those where the shaft turns.
-    samples_per_rev : int
-        Angle bins per revolution.
-
-    Returns
-    -------
-    ndarray of shape (n_bins, n_columns)
-        Bin k averages the moving frames whose angle, counted from the first moving frame, lies
-        in [k, k + 1) / ``samples_per_rev``; empty bins (a shaft turning faster than the frames
-        follow) are interpolated from their neighbours. Empty (0 bins) if no frame moves.
-
-    Examples
-    --------
-    >>> revs = np.array([0.0, 0.1, 0.5, 0.6, 0.6, 1.0])
-    >>> values = np.array([[1.0], [3.0], [5.0], [7.0], [9.0], [11.0]])
-    >>> angle_domain(values, revs, revs < 0.9, 2)[:, 0].tolist()
-    [2.0, 7.0]
-    """
-    power = np.asarray(power)
-    if not np.issubdtype(power.dtype, np.floating):
-        power = power.astype(np.float64)
-    used = np.flatnonzero(moving)
-    if used.size == 0:
-        return np.empty((0, power.shape[1]))
-    angle = np.asarray(revolutions, dtype=np.float64)[used]
-    index = np.floor((angle - angle[0]) * samples_per_rev).astype(np.intp)
-    if np.any(np.diff(index) < 0):
-        raise ValueError("revolutions must not decrease (the angle turned through, see "
-                         "motor_revolutions)")
-    n_bins = int(index[-1]) + 1
-    counts = np.bincount(index, minlength=n_bins)
-    # Bin means as one sparse product (bins x frames, weight 1/count): far faster than a
-    # reduceat over the rows of a wide array.
-    weights = (1.0 / counts[index]).astype(power.dtype)
-    averaging = sparse.csr_matrix((weights, (index, used)), shape=(n_bins, len(power)))
-    binned = np.asarray(averaging @ power, dtype=np.float64)
-    filled = np.flatnonzero(counts)
-    if filled.size < n_bins:
-        empty = np.flatnonzero(counts == 0)
-        right = np.searchsorted(filled, empty)
-        low, high = filled[right - 1], filled[right]
-        weight = ((empty - low) / (high - low))[:, None]
-        binned[empty] = (1.0 - weight) * binned[low] + weight * binned[high]
-    return binned
-
-
-def order_spectrum(envelope, samples_per_rev: int):
-    """Power spectral density over orders of angle-domain envelopes (mean removed, Hann taper).
-
-    The tapered envelope is zero-padded to the next length with small prime factors (a length
-    with a large prime factor would make the FFT several times slower). Scaled as a density
-    (by the taper's energy and the rate), its level does not depend on the envelope's length.
-
-    Parameters
-    ----------
-    envelope : array-like of shape (n_bins, n_columns)
-        Angle-domain values, ``samples_per_rev`` per revolution.
-    samples_per_rev : int
-
-    Returns
-    -------
-    orders : ndarray of shape (n_fft // 2 + 1,)
-        Events per revolution of each spectral bin (``samples_per_rev`` / n_fft apart, n_fft
-        the padded length).
-    spectrum : ndarray of shape (n_fft // 2 + 1, n_columns)
-        [unit of the envelope squared per order]
-
-    Examples
-    --------
-    >>> envelope = np.cos(2 * np.pi * 3.5 * np.arange(640) / 32)[:, None]  # 20 revolutions
-    >>> orders, spectrum = order_spectrum(envelope, 32)
-    >>> float(orders[np.argmax(spectrum[:, 0])])
-    3.5
-    """
-    envelope = np.asarray(envelope, dtype=np.float64)
-    centred = envelope - envelope.mean(axis=0)
-    n_fft = fft.next_fast_len(len(envelope), real=True)
-    taper = np.hanning(len(envelope))
-    transform = fft.rfft(centred * taper[:, None], n=n_fft, axis=0)
-    spectrum = (transform.real ** 2 + transform.imag ** 2) / (samples_per_rev * np.sum(taper**2))
-    return np.fft.rfftfreq(n_fft, 1.0 / samples_per_rev), spectrum
-
-
-def order_bands(orders, spectrum, width: float, highest: float | None = None):
-    """The spectrum averaged over bands of ``width`` orders (band k: [k, k + 1) × ``width``).
-
-    Parameters
-    ----------
-    orders : ndarray of shape (n_orders,)
-        Equally spaced, from 0 (see :func:`order_spectrum`).
-    spectrum : ndarray of shape (n_orders, n_columns)
-    width : float
-        Band width [orders].
-    highest : float, optional
-        Highest order needed (the bands above it are left out); default: all.
-
-    Returns
-    -------
-    centres : ndarray of shape (n_bands,)
-        Each band's centre [orders].
-    bands : ndarray of shape (n_bands, n_columns)
-        Mean of the bins in each band; a band that holds no bin (the resolution is coarser
-        than ``width``) is interpolated from its neighbours.
-    bins_per_band : float
-        How many bins of the spectrum a band averages (``width`` / resolution, at least 1).
-
-    Examples
-    --------
-    >>> orders = np.arange(41) * 0.05                # 20 revolutions: bins 0.05 apart
-    >>> centres, bands, m = order_bands(orders, np.ones((41, 1)), 0.2)
-    >>> centres[:3].round(2).tolist(), bands[:3, 0].tolist(), m
-    ([0.1, 0.3, 0.5], [1.0, 1.0, 1.0], 4.0)
-    """
-    resolution = orders[1] - orders[0]
-    top = orders[-1] if highest is None else min(highest, orders[-1])
-    n_bands = int(np.floor(top / width)) + 1
-    index = np.floor(orders / width + 1e-9).astype(np.intp)
-    keep = index < n_bands
-    index, values = index[keep], np.asarray(spectrum)[keep]
-    counts = np.bincount(index, minlength=n_bands)
-    starts = np.flatnonzero(np.r_[True, np.diff(index) > 0])
-    filled = index[starts]
-    bands = np.empty((n_bands, values.shape[1]))
-    bands[filled] = np.add.reduceat(values, starts, axis=0) / counts[filled][:, None]
-    centres = (np.arange(n_bands) + 0.5) * width
-    if filled.size < n_bands:
-        bands = _interpolated(centres, centres[filled], bands[filled])
-    return centres, bands, float(max(width / resolution, 1.0))
-
-
-def line_excess(peak, floor, bins_per_band: float) -> np.ndarray:
-    """A line's level over its floor in units of the noise of one band: (peak / floor - 1)
-    × sqrt(bins averaged per band). A band of m periodogram bins of noise spreads as about
-    1 / sqrt(m) of its level, so a healthy line gives the same excess whatever the revolutions
-    the spectrum spans, while a defect's grows with their square root."""
-    return (np.asarray(peak) / np.maximum(floor, LEVEL_FLOOR) - 1.0) * np.sqrt(bins_per_band)
-
-
-def pair_contrast(orders, spectrum, pair_order: float, halfwidth: float = PAIR_HALFWIDTH,
-                  harmonics: int = PAIR_HARMONICS) -> np.ndarray:
-    """How much higher a spectrum stands around the multiples of ``pair_order`` than halfway
-    between them: the broad trace of impacts that come in pairs, each pair at a random time.
-
-    A ball defect meets the outer and the inner race once each per spin revolution, 1 / (2 ×
-    BSF) of a shaft revolution apart, but only in the spins whose axis puts it on the contact
-    track (a random share p). The periodic part of its impact train, the line at 2 × BSF,
-    holds p² of their power; the random part, p (1 - p), spreads over the orders as the
-    spectrum of one pair, 1 + cos(2π f / (2 × BSF)): highest at the multiples of 2 × BSF,
-    lowest at the odd multiples of BSF, about one order wide. Where strikes are rare (p ~ 0.2)
-    that broad part holds several times the line's power, and it needs no phase kept over
-    the window (slip does not smear it). Read as the mean over regions of ±``halfwidth``
-    orders, so the line and its cage sidebands count too; each region holds one shaft order.
-    The k-th multiple weighs 1 / k: the frames and each impact's ring smooth the envelope, so
-    the pairs' power falls with the order (1 / k weights and means found more ball defects
-    than equal weights and medians in out-of-fold training scores of the ball benchmark).
-
-    Parameters
-    ----------
-    orders : ndarray of shape (n_orders,)
-        Equally spaced from 0 (:func:`order_spectrum` or :func:`order_bands`).
-    spectrum : ndarray of shape (n_orders, n_columns)
-    pair_order : float
-        Order of the pairs' repetition (2 × BSF).
-    halfwidth : float
-        Half-width [orders] of each region.
-    harmonics : int
-        Multiples k = 1 … ``harmonics`` of ``pair_order`` read; each against the geometric
-        mean of the regions at (k ∓ 1/2) × ``pair_order`` that the spectrum reaches.
-
-    Returns
-    -------
-    ndarray of shape (n_columns,)
-        The weighted geometric mean over the multiples of each peak region's mean over its
-        troughs' (about 1 without pairs).
-
-    Examples
-    --------
-    >>> orders = np.arange(321) * 0.05
-    >>> pairs = 1.0 + np.cos(2 * np.pi * orders / 4.71)[:, None]   # one pair's spectrum
-    >>> float(pair_contrast(orders, 1.0 + 0.5 * pairs, 4.71)[0].round(2))
-    1.9
-    >>> float(pair_contrast(orders, np.ones((321, 1)), 4.71)[0])
-    1.0
-    """
-    spectrum = np.maximum(np.asarray(spectrum, dtype=np.float64), LEVEL_FLOOR)
-
-    def log_mean_at(centre):
-        return np.log(spectrum[np.abs(orders - centre) <= halfwidth].mean(axis=0))
-
-    top = orders[-1] - halfwidth
-    logs = []
-    for k in range(1, harmonics + 1):
-        troughs = [log_mean_at(m * pair_order) for m in (k - 0.5, k + 0.5)
-                   if m * pair_order <= top]
-        logs.append(log_mean_at(k * pair_order) - np.mean(troughs, axis=0))
-    return np.exp(np.average(logs, axis=0, weights=1.0 / np.arange(1, harmonics + 1)))
-
-
-def line_search(order, tolerance: float = LINE_TOLERANCE, width: float = LINE_BANDWIDTH_ORDERS):
-    """Half-width [orders] of a line's search: ``tolerance`` × its order (slip), at least
-    ``width`` (one band)."""
-    return np.maximum(tolerance * np.asarray(order, dtype=np.float64), width)
-
-
-def lines_overlap(order, other, tolerance: float = LINE_TOLERANCE,
-                  width: float = LINE_BANDWIDTH_ORDERS):
-    """Whether two lines' searches (:func:`line_search`) overlap: they cannot be told apart.
-
-    Examples
-    --------
-    >>> bool(lines_overlap(3.053, 3.0)), bool(lines_overlap(3.585, 3.0))   # 6203 BPFO, 6205
-    (True, False)
-    """
-    return (np.abs(np.asarray(order, dtype=np.float64) - other)
-            <= line_search(order, tolerance, width) + line_search(other, tolerance, width))
-
-
-def remove_lines(centres, spectrum, orders, keep=(), tolerance: float = LINE_TOLERANCE,
-                 width: float = LINE_BANDWIDTH_ORDERS) -> np.ndarray:
-    """The spectrum with the bands at other sources' ``orders`` (the shaft's harmonics, a
-    neighbouring bearing's lines) replaced by the straight line between the bands beside them,
-    so that a line that is not this bearing's raises neither a floor nor a pair region.
-
-    An order whose search overlaps that of one of the bearing's own ``keep`` orders
-    (:func:`lines_overlap`) is left alone: there the two cannot be told apart.
-
-    Parameters
-    ----------
-    centres : ndarray of shape (n_bands,)
-        Band centres [orders], equally spaced (:func:`order_bands`).
-    spectrum : ndarray of shape (n_bands, n_columns)
-    orders : sequence of float
-        Orders to remove.
-    keep : sequence of float
-        The bearing's own line orders.
-    tolerance, width : float
-        Relative half-width of a line's search, and its least half-width [orders].
-
-    Returns
-    -------
-    ndarray of shape (n_bands, n_columns)
-
-    Examples
-    --------
-    >>> centres = np.arange(40) * 0.1 + 0.05
-    >>> spectrum = np.ones((40, 1)); spectrum[29] = 50.0          # a line at order 2.95
-    >>> float(remove_lines(centres, spectrum, [3.0])[29, 0])
-    1.0
-    >>> float(remove_lines(centres, spectrum, [3.0], keep=[3.05])[29, 0])   # too close to tell
-    50.0
-    """
-    spectrum = np.array(spectrum, dtype=np.float64)
-    keep = np.asarray(keep, dtype=np.float64)
-    removed = np.zeros(len(centres), dtype=bool)
-    for order in orders:
-        if np.any(lines_overlap(keep, order, tolerance, width)):
-            continue
-        removed |= np.abs(centres - order) <= line_search(order, tolerance, width)
-    if removed.any() and not removed.all():
-        spectrum[removed] = _interpolated(centres[removed], centres[~removed], spectrum[~removed])
-    return spectrum
-
-
-def _interpolated(x, known, values) -> np.ndarray:
-    """``np.interp(x, known, values[:, k])`` of every column k at once (the same operations,
-    the same bits): the rows ``values`` at the increasing positions ``known``, linearly
-    interpolated at ``x``, the end rows held beyond them."""
-    x, known = np.asarray(x, dtype=np.float64), np.asarray(known, dtype=np.float64)
-    values = np.asarray(values, dtype=np.float64)
-    if len(known) == 1:
-        return np.repeat(values, len(x), axis=0)
-    left = np.clip(np.searchsorted(known, x, side="right") - 1, 0, len(known) - 2)
-    slope = (values[left + 1] - values[left]) / (known[left + 1] - known[left])[:, None]
-    result = slope * (x - known[left])[:, None] + values[left]
-    result[x <= known[0]] = values[0]
-    result[x >= known[-1]] = values[-1]
-    return result
-
-
-def impact_frames(power, factor: float = IMPACT_FACTOR,
-                  median_frames: int = IMPACT_MEDIAN_FRAMES) -> np.ndarray:
-    """Frames where a channel's power stands ``factor`` times above its running median over
-    ``median_frames`` frames (an impact: the median follows the background, which changes
-    with the shaft's speed, and passes over the short impacts).
-
-    Against the window's median instead, a healthy channel's background in its fast moves
-    counts as impacts, and a healthy joint beside it loses those frames.
-
-    Parameters
-    ----------
-    power : array-like of shape (n_frames, n_channels)
-        Band power of each frame (e.g. :func:`band_power` summed over its bins).
-    factor : float
-    median_frames : int
-
-    Returns
-    -------
-    ndarray of bool, shape (n_frames, n_channels)
-
-    Examples
-    --------
-    >>> power = np.ones((100, 1)); power[[20, 60]] = 10.0
-    >>> np.flatnonzero(impact_frames(power)[:, 0]).tolist()
-    [20, 60]
-    """
-    power = np.asarray(power, dtype=np.float64)
-    local = [ndimage.median_filter(column, size=median_frames, mode="nearest")
-             for column in power.T]   # column by column: a (k, 1) filter is far slower
-    return power > factor * np.column_stack(local) if local else np.zeros(power.shape, bool)
-
-
-def line_levels(orders, spectrum, targets, tolerance: float = LINE_TOLERANCE,
-                floor_halfwidth: float = FLOOR_HALFWIDTH_ORDERS):
-    """Peak and local floor of the spectrum at each target order.
-
-    The peak is the largest bin within ``tolerance`` × the order (at least one bin: slip
-    spreads a line by about 1-2 % of its order); the floor the median of the other bins
-    within ``floor_halfwidth`` orders.
-
-    Parameters
-    ----------
-    orders : ndarray of shape (n_orders,)
-    spectrum : ndarray of shape (n_orders, n_columns)
-    targets : sequence of float
-        Orders of the lines.
-    tolerance : float, default=LINE_TOLERANCE (0.02)
-        Relative search half-width.
-    floor_halfwidth : float, default=FLOOR_HALFWIDTH_ORDERS (1.0)
-        Half-width [orders] of the floor's neighbourhood.
-
-    Returns
-    -------
-    peak, floor : ndarray of shape (n_targets, n_columns)
-
-    Examples
-    --------
-    >>> orders = np.arange(101) * 0.1
-    >>> spectrum = np.ones((101, 1)); spectrum[36] = 50.0   # a line at order 3.6
-    >>> peak, floor = line_levels(orders, spectrum, [3.585, 5.415])
-    >>> (peak / floor)[:, 0].tolist()
-    [50.0, 1.0]
-    """
-    resolution = orders[1] - orders[0]
-    targets = np.asarray(targets, dtype=np.float64)
-    distance = np.abs(orders[:, None] - targets)
-    near = distance <= np.maximum(tolerance * targets, 1.01 * resolution)
-    if not near.any(axis=0).all():
-        raise ValueError(f"the spectrum's orders {orders[0]:g}-{orders[-1]:g} do not reach the "
-                         f"lines at {targets[~near.any(axis=0)].round(3).tolist()}")
-    around = (distance <= floor_halfwidth) & ~near
-    peaks = _rows_by_target(spectrum, near, -np.inf).max(axis=1)
-    return peaks, _median_by_target(spectrum, around)
-
-
-def _rows_by_target(values, mask, fill) -> np.ndarray:
-    """(n_targets, most rows, n_columns): for each column k of ``mask`` (n_rows, n_targets), the
-    rows of ``values`` it selects in order, then ``fill`` up to the most any target selects (one
-    array instead of a loop over the targets)."""
-    counts = mask.sum(axis=0)
-    target, row = np.nonzero(mask.T)
-    slot = np.arange(len(row)) - np.repeat(np.cumsum(counts) - counts, counts)
-    values = np.asarray(values)
-    dtype = values.dtype if np.issubdtype(values.dtype, np.floating) else np.float64
-    gathered = np.full((mask.shape[1], max(int(counts.max(initial=0)), 1), values.shape[1]), fill,
-                       dtype=dtype)
-    gathered[target, slot] = values[row]
-    return gathered
-
-
-def _median_by_target(values, mask) -> np.ndarray:
-    """Median of the rows of ``values`` each column of ``mask`` selects, (n_targets, n_columns):
-    the mean of the two middle values of the sorted rows (the one middle value twice), as
-    ``np.median`` gives; NaN where a target selects none."""
-    ordered = np.sort(_rows_by_target(values, mask, np.inf), axis=1)
-    counts = mask.sum(axis=0)
-    low, high = (np.maximum(middle, 0)[:, None, None]
-                 for middle in ((counts - 1) // 2, counts // 2))
-    median = (np.take_along_axis(ordered, low, axis=1)
-              + np.take_along_axis(ordered, high, axis=1))[:, 0] / 2
-    median[counts == 0] = np.nan
-    return median
+LINE_NAMES = (*bearing_orders(), "2bsf_pairs")
+"""The lines a joint's features read: the bearing orders and the ball defect's pairs
+(:func:`~gluondiag.orders.pair_contrast`)."""
+FEATURE_BLOCKS = ("band lines", "full lines", "neighbour lines", "shares", "profiles",
+                  "revolutions", "speed", "levels", "floor level")
+"""The blocks of a joint's feature row, in order (:meth:`OrderTrackingFeatures.columns`)."""
 
 
 class OrderTrackingFeatures(WindowTransformer):
@@ -790,7 +242,7 @@ class OrderTrackingFeatures(WindowTransformer):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be positive, got {value!r}")
-        self.frequencies_, _ = _band_basis(fs, self.band, frame)
+        self.frequencies_ = band_frequencies(fs, self.band, frame)
         self.gear_ratio_ = _gear_ratio(self.gear_ratio)
         self.n_units_ = len(self.gear_ratio_)
         self.neighbours_ = _neighbours(self.neighbours, self.n_units_)
@@ -864,9 +316,9 @@ class OrderTrackingFeatures(WindowTransformer):
 
     def _batch(self, batch: np.ndarray) -> np.ndarray:
         """Features (len(batch), n_units_, n_joint_features_) of a few windows."""
-        power, centres, _ = band_power(batch[:, :, self.accelerometers_], self.fs, self.band,
-                                       self.frame, self.hop)
-        revolutions = motor_revolutions(batch[:, centres][:, :, self.angles_], self.gear_ratio_)
+        power, revolutions = shaft_band_power(batch, self.fs, self.band, self.frame, self.hop,
+                                              self.accelerometers_, self.angles_,
+                                              self.gear_ratio_)
         rows = []
         for k in range(len(batch)):
             heard = self._neighbour_impacts(power[k])
@@ -896,25 +348,21 @@ class OrderTrackingFeatures(WindowTransformer):
         return np.asarray([f"j{joint}_{name}" for joint in range(1, self.n_units_ + 1)
                            for name in self.feature_names_], dtype=object)
 
-    @staticmethod
-    def _line_names() -> tuple[str, ...]:
-        """The bearing orders' lines and the ball defect's pairs (:func:`pair_contrast`)."""
-        return tuple(bearing_orders()) + ("2bsf_pairs",)
+    def columns(self, blocks, families=None) -> tuple[int, ...]:
+        """Indices in a joint's feature row of the ``blocks`` named (:data:`FEATURE_BLOCKS`), in
+        row order, leaving out the columns of line families (``LINE_FAMILIES``) not among
+        ``families`` (None: every family)."""
+        check_is_fitted(self)
+        families = tuple(LINE_FAMILIES) if families is None else tuple(families)
+        return _layout_columns(len(self.frequencies_), tuple(blocks), families)
 
     def _names(self) -> tuple[str, ...]:
-        orders = self._line_names()
-        by_bin = tuple(f"{family}_{kind}_{k}" for kind in ("share", "bin_z")
-                       for family in LINE_FAMILIES for k in range(len(self.frequencies_)))
-        return (tuple(f"{order}_z" for order in orders)
-                + tuple(f"{order}_full_z" for order in orders)
-                + tuple(f"{order}_neighbour_z" for order in orders)
-                + by_bin + ("revolutions", "log_speed")
-                + tuple(f"{family}_level" for family in LINE_FAMILIES) + ("floor_level",))
+        return tuple(name for _, name, _ in _layout(len(self.frequencies_)))
 
     def _highest_order(self) -> float:
         """The highest order a line or its floor reaches."""
-        return max(max(self.orders_.values()) * (1 + self.tolerance) + self.floor_halfwidth,
-                   PAIR_HARMONICS * self.orders_["2bsf"] + PAIR_HALFWIDTH)
+        return highest_order(self.orders_.values(), self.orders_["2bsf"], self.tolerance,
+                             self.floor_halfwidth)
 
     def _joint(self, power: np.ndarray, revolutions: np.ndarray, joint: int,
                heard: np.ndarray) -> np.ndarray:
@@ -922,48 +370,70 @@ class OrderTrackingFeatures(WindowTransformer):
         joint's shaft angle at the frames [rev] and the frames its channel hears a neighbour's
         impact in."""
         n_bins = power.shape[2]
-        speed = np.gradient(revolutions) * self.fs / self.hop
-        moving = speed > self.min_speed
-        turned = float(np.ptp(revolutions[moving])) if moving.any() else 0.0
+        speed, moving, turned = shaft_motion(revolutions, self.fs, self.hop, self.min_speed)
         log_speed = float(np.log10(speed[moving].mean())) if moving.any() else 0.0
         if turned < FLOOR_BINS / self.floor_halfwidth:
             return self._neutral(turned, log_speed, n_bins)
-        neighbours = list(self.neighbours_[joint])
-        sensors = [joint] + neighbours
+        sensors = [joint, *self.neighbours_[joint]]
+        envelopes = self._envelopes(power, revolutions, sensors, moving, heard)
+        blocks = self._read(envelopes, len(sensors), n_bins)
+        blocks.update({"revolutions": [turned], "speed": [log_speed]})
+        return np.concatenate([blocks[block] for block in FEATURE_BLOCKS])
+
+    def _envelopes(self, power, revolutions, sensors, moving, heard) -> np.ndarray:
+        """Angle-domain band power of the joint's sensor and its neighbours' (n_angle_bins,
+        len(sensors) * n_bins); the joint's own read only where it hears no neighbour's impact,
+        unless that leaves fewer than half of the moving frames."""
+        n_bins = power.shape[2]
         envelopes = angle_domain(power[:, sensors].reshape(len(power), -1), revolutions, moving,
                                  self.samples_per_rev)
         kept = moving & ~heard
         if heard.any() and kept.sum() > moving.sum() / 2:
-            own = angle_domain(power[:, joint], revolutions, kept, self.samples_per_rev)
+            own = angle_domain(power[:, sensors[0]], revolutions, kept, self.samples_per_rev)
             length = min(len(own), len(envelopes))
             envelopes = np.hstack([own[:length], envelopes[:length, n_bins:]])
+        return envelopes
+
+    def _read(self, envelopes: np.ndarray, n_sensors: int, n_bins: int) -> dict:
+        """The line blocks of a joint's features (:data:`FEATURE_BLOCKS`) from its envelopes."""
         own = envelopes[:, :n_bins]
         # Lines are read in the log envelope: a louder neighbour's impacts, not periodic in this
         # shaft's angle, would otherwise raise the floor and mask a smaller defect here. The
         # absolute levels (and the band shares) come from the power envelope of the own channel.
         logs = np.hstack([envelopes, own.sum(axis=1, keepdims=True)])
         logs = np.log(np.maximum(logs, LEVEL_FLOOR))  # (order_spectrum removes the mean)
-        orders, spectrum = order_spectrum(np.hstack([logs, own]), self.samples_per_rev)
-        centres, bands, per_band = order_bands(orders, spectrum, self.line_bandwidth,
-                                               self._highest_order())
+        centres, bands, per_band = banded_order_spectrum(
+            np.hstack([logs, own]), self.samples_per_rev, self.line_bandwidth,
+            self._highest_order())
         targets = list(self.orders_.values())
-        peak, floor = line_levels(centres, bands, targets, self.tolerance,
-                                  self.floor_halfwidth)
+        peak, floor = line_levels(centres, bands, targets, self.tolerance, self.floor_halfwidth)
         floor = np.maximum(floor, LEVEL_FLOOR)
         n_logs = logs.shape[1]
-        ratio = peak[:, :n_logs] / floor[:, :n_logs]
-        power_peak, power_floor = peak[:, n_logs:], floor[:, n_logs:]
         # the ball defect's pairs of strikes, as one more "line" of each channel
-        pairs = pair_contrast(centres, bands[:, :n_logs], self.orders_["2bsf"])
-        ratio = np.vstack([ratio, pairs])
-        per_sensor = ratio[:, :-1].reshape(len(ratio), len(sensors), n_bins).mean(axis=2)
-        names = list(self.orders_)
+        ratio = np.vstack([peak[:, :n_logs] / floor[:, :n_logs],
+                           pair_contrast(centres, bands[:, :n_logs], self.orders_["2bsf"])])
+        per_sensor = ratio[:, :-1].reshape(len(ratio), n_sensors, n_bins).mean(axis=2)
         # the strongest of each line in the neighbours' channels: a defect here rings loudest
         # at this sensor, while a neighbour's defect whose shaft turns in step with this one
         # (its lines then fall at fixed orders of this angle too) rings loudest at its own
-        neighbour_ratio = per_sensor[:, 1:].max(axis=1) if neighbours else np.ones(len(ratio))
-        excess = np.maximum(power_peak - power_floor, 0.0)
-        own_excess = line_excess(ratio[:len(targets), :n_bins], 1.0, per_band)
+        beside = per_sensor[:, 1:].max(axis=1) if n_sensors > 1 else np.ones(len(ratio))
+        # a line is read in one band, the pairs' contrast in regions of 2 x PAIR_HALFWIDTH
+        averaged = np.r_[np.full(len(targets), per_band),
+                         2 * PAIR_HALFWIDTH / self.line_bandwidth * per_band]
+        blocks = {"band lines": line_excess(per_sensor[:, 0], 1.0, averaged),
+                  "full lines": line_excess(ratio[:, -1], 1.0, averaged),
+                  "neighbour lines": line_excess(beside, 1.0, averaged)}
+        power_peak, power_floor = peak[:, n_logs:], floor[:, n_logs:]
+        blocks.update(self._families(np.maximum(power_peak - power_floor, 0.0),
+                                     line_excess(ratio[:len(targets), :n_bins], 1.0, per_band)))
+        blocks["floor level"] = [np.log10(power_floor[list(self.orders_).index("bpfo")].sum())]
+        return blocks
+
+    def _families(self, excess: np.ndarray, own_excess: np.ndarray) -> dict:
+        """The family blocks: each family's share of the line power above the floor per bin,
+        its mean line excess per bin and its absolute level, from the lines' power excess and
+        log-envelope excess per bin (n_orders, n_bins)."""
+        names, n_bins = list(self.orders_), excess.shape[1]
         shares, profiles, levels = [], [], []
         for family in LINE_FAMILIES.values():
             rows = [names.index(name) for name in family]
@@ -972,31 +442,46 @@ class OrderTrackingFeatures(WindowTransformer):
             shares.append(power_by_bin / total if total > 0 else np.full(n_bins, 1.0 / n_bins))
             profiles.append(own_excess[rows].mean(axis=0))
             levels.append(np.log10(max(total, LEVEL_FLOOR)))
-        floor_level = np.log10(power_floor[names.index("bpfo")].sum())
-        lines = np.concatenate([per_sensor[:, 0], ratio[:, -1], neighbour_ratio])
-        # a line is read in one band, the pairs' contrast in regions of 2 x PAIR_HALFWIDTH
-        averaged = np.tile(np.r_[np.full(len(targets), per_band),
-                                 2 * PAIR_HALFWIDTH / self.line_bandwidth * per_band], 3)
-        return np.concatenate([
-            line_excess(lines, 1.0, averaged), *shares, *profiles, [turned, log_speed], levels,
-            [floor_level]])
+        return {"shares": np.concatenate(shares), "profiles": np.concatenate(profiles),
+                "levels": levels}
 
     def _neutral(self, turned: float, log_speed: float, n_bins: int) -> np.ndarray:
-        n_lines = 3 * len(self._line_names())
-        level = np.log10(LEVEL_FLOOR)
-        n_families = len(LINE_FAMILIES)
-        return np.concatenate([np.zeros(n_lines), np.full(n_families * n_bins, 1.0 / n_bins),
-                               np.zeros(n_families * n_bins), [turned, log_speed],
-                               np.full(n_families + 1, level)])
+        """The features of a joint that turned too little to read (:data:`FEATURE_BLOCKS`)."""
+        n_families, level = len(LINE_FAMILIES), np.log10(LEVEL_FLOOR)
+        blocks = dict.fromkeys(("band lines", "full lines", "neighbour lines"),
+                               np.zeros(len(LINE_NAMES)))
+        blocks.update({"shares": np.full(n_families * n_bins, 1.0 / n_bins),
+                       "profiles": np.zeros(n_families * n_bins), "revolutions": [turned],
+                       "speed": [log_speed], "levels": np.full(n_families, level),
+                       "floor level": [level]})
+        return np.concatenate([blocks[block] for block in FEATURE_BLOCKS])
 
 
-def single_fault_windows(y) -> np.ndarray:
-    """Up to ``COUPLING_WINDOWS`` of the windows (rows of fault codes ``y``) where one unit alone
-    is faulty, spread evenly over them: what measures how impacts travel."""
-    single = np.flatnonzero((np.asarray(y) != 0).sum(axis=1) == 1)
-    if not len(single):
-        return single
-    return single[np.unique(np.linspace(0, len(single) - 1, COUPLING_WINDOWS).astype(int))]
+def _layout(n_bins: int) -> tuple[tuple[str, str, str | None], ...]:
+    """(block, name, line family or None) of each column of a joint's features, in order."""
+    family_of = {line: family for family, lines in LINE_FAMILIES.items() for line in lines}
+    family_of["2bsf_pairs"] = "bsf"
+    columns = [(block, f"{line}{suffix}", family_of.get(line))
+               for block, suffix in (("band lines", "_z"), ("full lines", "_full_z"),
+                                     ("neighbour lines", "_neighbour_z"))
+               for line in LINE_NAMES]
+    columns += [(block, f"{family}_{kind}_{k}", family)
+                for block, kind in (("shares", "share"), ("profiles", "bin_z"))
+                for family in LINE_FAMILIES for k in range(n_bins)]
+    columns += [("revolutions", "revolutions", None), ("speed", "log_speed", None)]
+    columns += [("levels", f"{family}_level", family) for family in LINE_FAMILIES]
+    return (*columns, ("floor level", "floor_level", None))
+
+
+@functools.lru_cache(maxsize=256)
+def _layout_columns(n_bins: int, blocks: tuple, families: tuple) -> tuple[int, ...]:
+    """:meth:`OrderTrackingFeatures.columns`, looked up once per layout (a model's ``predict``
+    asks for a dozen selections)."""
+    unknown = set(blocks) - set(FEATURE_BLOCKS)
+    if unknown:
+        raise ValueError(f"unknown feature blocks {sorted(unknown)}; use {FEATURE_BLOCKS}")
+    return tuple(i for i, (block, _, family) in enumerate(_layout(n_bins))
+                 if block in blocks and (family is None or family in families))
 
 
 def _gear_ratio(gear_ratio) -> np.ndarray:

@@ -1,20 +1,20 @@
 """Diagnosis of one rolling-element bearing on one shaft, any machine: physics only.
 
 A window holds the bearing housing's vibration and the shaft's angle. The resonance band's
-short-time power (:func:`~gluondiag.features.order_tracking.band_power`) is resampled in the
-shaft's angle (:func:`~gluondiag.features.order_tracking.angle_domain`), and the order
+short-time power (:func:`~gluondiag.orders.band_power`) is resampled in the
+shaft's angle (:func:`~gluondiag.orders.angle_domain`), and the order
 spectrum of its logarithm, averaged in bands of ``LINE_BANDWIDTH_ORDERS``, is read where each
 defect shows (:data:`STATISTICS`, read by :mod:`~gluondiag.pipeline.bearing_lines`):
 
 - **outer race**: the line at BPFO against its local floor (2 x BPFO confirms it);
 - **inner race**: the line at BPFI (its shaft sidebands BPFI +- 1x and 2 x BPFI confirm it);
 - **rolling element**: the line at 2 x BSF (a ball meets both races once a spin) and the
-  pairs of strikes (:func:`~gluondiag.features.order_tracking.pair_contrast`): a ball defect
+  pairs of strikes (:func:`~gluondiag.orders.pair_contrast`): a ball defect
   strikes both races in the spins that put it on the contact track, and those pairs, at random
   spins, raise the spectrum broadly at the multiples of 2 x BSF.
 
 Before it is read, the spectrum loses the other sources the sensor hears
-(:func:`~gluondiag.features.order_tracking.remove_lines`): the shaft's own orders and the
+(:func:`~gluondiag.orders.remove_lines`): the shaft's own orders and the
 lines of other bearings on the shaft, except where one falls on this bearing's race lines.
 There the two cannot be told apart (slip lets either wander by 2 %), and that race is
 **unreadable** on this machine: never shown, and the verdict says why (the fan-end 6203 of the
@@ -53,12 +53,11 @@ from scipy import fft
 from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 
-from ..bearing import BEARING_6205_2RS, BallBearing
-from ..features.order_tracking import (FLOOR_HALFWIDTH_ORDERS, LEVEL_FLOOR,
-                                       LINE_BANDWIDTH_ORDERS, LINE_TOLERANCE, PAIR_HALFWIDTH,
-                                       PAIR_HARMONICS, angle_domain, band_power, bearing_orders,
-                                       lines_overlap, motor_revolutions, order_bands,
-                                       order_spectrum, remove_lines)
+from ..bearing import BEARING_6205_2RS, BallBearing, bearing_orders
+from ..orders import (FLOOR_HALFWIDTH_ORDERS, LEVEL_FLOOR, LINE_BANDWIDTH_ORDERS,
+                      LINE_TOLERANCE, PAIR_HALFWIDTH, PAIR_HARMONICS, angle_domain,
+                      banded_order_spectrum, highest_order, lines_overlap, remove_lines,
+                      shaft_band_power, shaft_motion)
 from ..labels import BALL, FAULT_LOCATIONS, INNER_RACE, OUTER_RACE
 from ..validation import check_band, check_positive_int, check_sampling_rate, validate_windows
 from . import bearing_lines as lines
@@ -85,7 +84,7 @@ SURROGATE_HARMONICS = 2
 class Statistic:
     """One statistic a verdict reads: its name, the location it speaks for, whether it shows
     the location (``shows``) or only confirms a second one, how it is read (``"line"`` or
-    ``"pairs"``) and at which of :func:`~gluondiag.features.order_tracking.bearing_orders`."""
+    ``"pairs"``) and at which of :func:`~gluondiag.bearing.bearing_orders`."""
 
     name: str
     location: str
@@ -204,7 +203,7 @@ class BearingDiagnoser(BaseEstimator):
     shaft_orders : bool, default=True
         Leave the shaft's own orders (1, 2, 3, ...: unbalance, misalignment, looseness) out
         of the spectrum before reading it
-        (:func:`~gluondiag.features.order_tracking.remove_lines`), except where one falls on
+        (:func:`~gluondiag.orders.remove_lines`), except where one falls on
         this bearing's race lines.
     other_bearings : sequence of BallBearing, default=()
         Bearings on the same shaft whose lines (BPFO, BPFI, 2 x BSF and their second and third
@@ -221,7 +220,7 @@ class BearingDiagnoser(BaseEstimator):
         ``"healthy"`` (``fit(X)``) or ``"record"`` (``fit()``: each record against its own
         background).
     orders_ : dict
-        The bearing's orders (:func:`~gluondiag.features.order_tracking.bearing_orders`).
+        The bearing's orders (:func:`~gluondiag.bearing.bearing_orders`).
     highest_order_ : float
         The highest order read.
     removed_orders_ : list of float
@@ -542,9 +541,8 @@ class BearingDiagnoser(BaseEstimator):
                                  f"{other!r}")
         self.orders_ = {**bearing_orders(bearing), "ftf": bearing.ftf_ratio}
         ball = self.orders_["2bsf"]
-        highest = max(max(self.orders_[s.order] for s in STATISTICS if s.kind == "line")
-                      * (1 + LINE_TOLERANCE) + FLOOR_HALFWIDTH_ORDERS,
-                      PAIR_HARMONICS * ball + PAIR_HALFWIDTH)
+        highest = highest_order((self.orders_[s.order] for s in STATISTICS if s.kind == "line"),
+                                ball)
         if self.reference_ == "record":
             highest = max(highest, (SURROGATE_HARMONICS + 0.5) * max(SURROGATE_SCALES) * ball
                           + PAIR_HALFWIDTH)
@@ -568,22 +566,22 @@ class BearingDiagnoser(BaseEstimator):
         ``LINE_BANDWIDTH_ORDERS`` (n, n_bands), the spectral bins each band averages (n,; 0 where
         the shaft turned less than ``min_revolutions``) and the Gamma shape of its bands
         (:func:`~gluondiag.pipeline.bearing_lines.band_shape`, n,)."""
-        power, centres, _ = band_power(X[:, :, :1], self.fs, self.band, self.frame, self.hop)
+        power, revolutions = shaft_band_power(X, self.fs, self.band, self.frame, self.hop, [0],
+                                              [1], [1.0])
         total = power[:, :, 0].sum(axis=2)                      # (n, frames)
-        revolutions = motor_revolutions(X[:, centres, 1:], [1.0])[:, :, 0]
+        revolutions = revolutions[:, :, 0]
         n_bands = int(np.floor(self.highest_order_ / LINE_BANDWIDTH_ORDERS)) + 1
         bands = np.full((len(X), n_bands), np.nan)
         bins, shapes = np.zeros(len(X)), np.ones(len(X))
         for k in range(len(X)):
-            moving = np.gradient(revolutions[k]) > 0
-            if not moving.any() or np.ptp(revolutions[k][moving]) < self.min_revolutions:
+            _, moving, turned = shaft_motion(revolutions[k], self.fs, self.hop)
+            if turned < self.min_revolutions:
                 continue
             envelope = angle_domain(total[k][:, None], revolutions[k], moving,
                                     self.samples_per_rev)
-            orders, spectrum = order_spectrum(np.log(np.maximum(envelope, LEVEL_FLOOR)),
-                                              self.samples_per_rev)
-            _, banded, bins[k] = order_bands(orders, spectrum, LINE_BANDWIDTH_ORDERS,
-                                             self.highest_order_)
+            _, banded, bins[k] = banded_order_spectrum(np.log(np.maximum(envelope, LEVEL_FLOOR)),
+                                                       self.samples_per_rev,
+                                                       LINE_BANDWIDTH_ORDERS, self.highest_order_)
             bands[k] = banded[:, 0]
             shapes[k] = lines.band_shape(len(envelope), fft.next_fast_len(len(envelope),
                                                                          real=True), bins[k])
@@ -613,8 +611,8 @@ def _other_sources(highest: float, shaft_orders: bool, other_bearings) -> dict:
 
 def _confounded(lines_at: dict, sources: dict) -> dict:
     """Name -> why: each of ``lines_at`` (name -> order) that cannot be told from a source's
-    (name -> order) line (:func:`~gluondiag.features.order_tracking.lines_overlap`, as
-    :func:`~gluondiag.features.order_tracking.remove_lines` judges it)."""
+    (name -> order) line (:func:`~gluondiag.orders.lines_overlap`, as
+    :func:`~gluondiag.orders.remove_lines` judges it)."""
     found = {}
     for name, line in lines_at.items():
         near = [(abs(order - line), source, order) for source, order in sources.items()

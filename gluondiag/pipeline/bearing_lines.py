@@ -2,7 +2,7 @@
 :class:`~gluondiag.pipeline.BearingDiagnoser`, usable without it.
 
 The spectrum is the order spectrum of a window's log band power averaged in bands of a fixed
-width (:func:`~gluondiag.features.order_tracking.order_bands`), one value per band; a band set
+width (:func:`~gluondiag.orders.order_bands`), one value per band; a band set
 to NaN is left out (another location's line, :func:`masked`). Each function reads one
 1-D spectrum:
 
@@ -14,7 +14,7 @@ to NaN is left out (another location's line, :func:`masked`). Each function read
   (:func:`band_shape`), so the largest of ``k`` bands over the median of ``n`` others has a
   known distribution;
 - :func:`pair_log_contrast` and :func:`detrended_pair_contrast`: the broad trace of a ball
-  defect's pairs of strikes (:func:`~gluondiag.features.order_tracking.pair_contrast`);
+  defect's pairs of strikes (:func:`~gluondiag.orders.pair_contrast`);
 - :func:`family_orders`: the orders where a defect location's lines stand (harmonics, shaft
   and cage sidebands), which :func:`masked` leaves out before another location is read.
 """
@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import fft, special, stats
 
-from ..features.order_tracking import LEVEL_FLOOR, PAIR_HALFWIDTH, line_search
+from ..orders import LEVEL_FLOOR, PAIR_HALFWIDTH, line_search
 from ..labels import BALL, INNER_RACE, OUTER_RACE
 
 QUADRATURE_POINTS = 400
@@ -137,7 +137,7 @@ def normal_z(log_p: float) -> float:
 
 def pair_log_contrast(centres, bands, pair_order: float, harmonics: int,
                       halfwidth: float = PAIR_HALFWIDTH) -> float:
-    """Log of :func:`~gluondiag.features.order_tracking.pair_contrast` of one spectrum, NaN
+    """Log of :func:`~gluondiag.orders.pair_contrast` of one spectrum, NaN
     bands left out: the 1 / k-weighted mean over the multiples k of ``pair_order`` of the log
     of each peak region's mean band over its troughs' (NaN where no multiple can be read)."""
     centres = np.asarray(centres)
@@ -197,7 +197,7 @@ def family_orders(orders: dict, location: str, highest: float) -> list:
 
     Examples
     --------
-    >>> from gluondiag.features.order_tracking import bearing_orders
+    >>> from gluondiag.bearing import bearing_orders
     >>> [round(o, 3) for o in family_orders(bearing_orders(), "outer race", 5.0)]
     [0.585, 1.585, 2.585, 3.585, 4.17, 4.585]
     """

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import functools
-
 import numpy as np
 from sklearn.base import BaseEstimator, clone
 from sklearn.dummy import DummyClassifier
@@ -15,8 +13,8 @@ from sklearn.utils.validation import check_consistent_length, check_is_fitted
 
 from .. import channels as layouts
 from .. import labels
+from ..bearing import FAMILY_LOCATIONS, LINE_FAMILIES
 from ..features import OrderTrackingFeatures
-from ..features.order_tracking import FAMILY_LOCATIONS, LINE_FAMILIES
 from ..metrics.scores import joint_scores
 from ..validation import check_sampling_rate, validate_windows
 from .calibration import HealthyReference
@@ -519,14 +517,14 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
                                        codes, np.tile(self._neighbour_lines(rows), (N_TYPES, 1)))
             width = 1e-3 * np.maximum(self.sizer_.predict(design), 0.0).reshape(N_TYPES, -1).T
         z = self.healthy_reference_.standardise(score, self._reference_covariates(rows, joint))
-        names = list(self.features_.feature_names_)
-        levels = rows[:, [names.index(f"{family}_level") for family in LINE_FAMILIES]]
+        columns = self.features_.columns
+        levels = rows[:, list(columns(("levels",)))]
         return JointEvidence(score=score.reshape(shape), z=z.reshape(shape),
                              observable=observable.reshape(shape),
                              type_log_proba=type_log_proba.reshape(shape + (N_TYPES,)),
                              width_m=width.reshape(shape + (N_TYPES,)),
-                             revolutions=rows[:, names.index("revolutions")].reshape(shape),
-                             log_speed=rows[:, names.index("log_speed")].reshape(shape),
+                             revolutions=rows[:, columns(("revolutions",))[0]].reshape(shape),
+                             log_speed=rows[:, columns(("speed",))[0]].reshape(shape),
                              line_level=levels.reshape(shape + (len(LINE_FAMILIES),)))
 
     def verdict(self, evidence: JointEvidence) -> JointVerdict:
@@ -729,8 +727,11 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
     def _columns(self, kind: str) -> list[int]:
         """Indices of one kind of feature (``_FEATURE_KINDS``) in a feature row, of the line
         families the model reads (``_families``)."""
-        return list(_column_indices(tuple(self.features_.feature_names_), kind,
-                                    self._families()))
+        found = self.features_.columns(_FEATURE_KINDS[kind], self._families())
+        if kind == "family lines":  # each family's first line
+            names, first = self.features_.feature_names_, _FIRST_LINES
+            found = [i for i in found if names[i] in first]
+        return list(found)
 
     def _families(self) -> tuple[str, ...]:
         """The line families the model reads: the races', and the ball's where its training
@@ -825,29 +826,15 @@ BALL_FAMILIES = ("bsf",)
 """The line families read only by a model that learned ball defects."""
 
 _FEATURE_KINDS = {
-    "band lines": lambda name: name.endswith("_z") and not name.endswith(("_full_z",
-                                                                          "_neighbour_z")),
-    "full lines": lambda name: name.endswith("_full_z"),
-    "neighbour lines": lambda name: name.endswith("_neighbour_z"),
-    "own lines": lambda name: name.endswith("_z") and not name.endswith("_neighbour_z"),
-    "shares": lambda name: "_share_" in name,
-    "profiles": lambda name: "_bin_z_" in name,
-    "levels": lambda name: name.endswith("_level"),
-    "family lines": lambda name: name in {f"{lines[0]}_z" for lines in LINE_FAMILIES.values()},
-    "revolutions": lambda name: name == "revolutions",
-    "speed": lambda name: name == "log_speed",
+    "band lines": ("band lines",), "full lines": ("full lines",),
+    "neighbour lines": ("neighbour lines",), "own lines": ("band lines", "full lines"),
+    "shares": ("shares",), "profiles": ("profiles",), "levels": ("levels", "floor level"),
+    "family lines": ("band lines",), "revolutions": ("revolutions",), "speed": ("speed",),
 }
-"""Which :class:`~gluondiag.features.OrderTrackingFeatures` columns feed which head."""
-
-
-@functools.lru_cache(maxsize=256)
-def _column_indices(names: tuple, kind: str, families: tuple) -> tuple[int, ...]:
-    """:meth:`JointDiagnoser._columns`, looked up once per layout (each call of ``predict`` asks
-    for a dozen kinds)."""
-    select = _FEATURE_KINDS[kind]
-    unread = [family for family in LINE_FAMILIES if family not in families]
-    return tuple(i for i, name in enumerate(names)
-                 if select(name) and not any(family in name for family in unread))
+"""Which :class:`~gluondiag.features.OrderTrackingFeatures` blocks
+(:data:`~gluondiag.features.order_tracking.FEATURE_BLOCKS`) feed which head."""
+_FIRST_LINES = frozenset(f"{lines[0]}_z" for lines in LINE_FAMILIES.values())
+"""The ``family lines``: each family's first line in the joint's own channel."""
 
 
 def _in_step(evidence, unit: int, other: int) -> np.ndarray:
