@@ -54,7 +54,7 @@ from gluondiag.data.programs import PAYLOAD_RANGE_KG, SPEED_OVERRIDE_RANGE
 from gluondiag.experiments import held_out
 from gluondiag.metrics import detection_curves, interval_scores, width_error_mm
 from gluondiag.pipeline import JointDiagnoser
-from gluondiag.pipeline.joint_diagnoser import _beside_faulty
+from gluondiag.pipeline._joint_verdict import _beside_faulty
 
 SCORES = ("joint_observed", "exact_observed", "false_alarm_rate", "detection_rate", "stage2",
           "not_observable", "exact_match")

@@ -309,7 +309,8 @@ def bearing_orders(bearing: BallBearing = BEARING_6205_2RS) -> dict[str, float]:
 
     Examples
     --------
-    >>> {name: round(float(order), 3) for name, order in bearing_orders().items()}  # doctest: +NORMALIZE_WHITESPACE
+    >>> {name: round(float(order), 3)
+    ...  for name, order in bearing_orders().items()}  # doctest: +NORMALIZE_WHITESPACE
     {'bpfo': 3.585, '2bpfo': 7.17, '3bpfo': 10.754, 'bpfi': 5.415, '2bpfi': 10.83,
      'bpfi-1x': 4.415, 'bpfi+1x': 6.415, '2bsf': 4.713, '2bsf-ftf': 4.315, '2bsf+ftf': 5.112,
      'bsf': 2.357, '1x': 1.0, '2x': 2.0}

@@ -14,8 +14,8 @@ from gluondiag import labels, persist
 from gluondiag.channels import ACCELEROMETERS
 from gluondiag.features import OrderTrackingFeatures
 from gluondiag.pipeline import JointDiagnoser, JointEvidence, JointVerdict
-from gluondiag.pipeline.joint_diagnoser import (DEFAULT_CYCLE_CORRELATION, _beside_faulty,
-                                                joint_scores)
+from gluondiag.pipeline._joint_verdict import DEFAULT_CYCLE_CORRELATION, _beside_faulty
+from gluondiag.pipeline.joint_diagnoser import joint_scores
 from gluondiag.plant import Scenario, simulate
 from joint_helpers import FS, impact_windows, shaft_windows
 

@@ -17,8 +17,8 @@ import numpy as np
 
 from ..bearing import LINE_FAMILIES
 from ..mapped import read_rows
-from ..orders import (LEVEL_FLOOR, angle_domain, banded_order_spectrum, impact_frames,
-                      line_levels, shaft_band_power, shaft_motion)
+from ..orders import (LEVEL_FLOOR, angle_domain, banded_order_spectrum, impact_frames, line_levels,
+                      shaft_band_power, shaft_motion)
 from .order_tracking import BATCH_WINDOWS, FLOOR_BINS
 
 HEARD_QUANTILE = 0.9

@@ -17,13 +17,11 @@ joint's impacts give; a frame of joint j's channel is then left out of j's own e
 neighbour k's channel holds an impact and j's channel is quieter, against k's, than j's own
 impacts would make it.
 
-A joint's features are laid out by one table (:data:`FEATURE_BLOCKS`, :meth:`OrderTrackingFeatures.
-columns`): their names, their neutral values and the columns a model selects follow from it.
+A joint's features are laid out by one table (:mod:`.joint_layout`): their names, their
+neutral values and the columns a model selects (:meth:`OrderTrackingFeatures.columns`).
 """
 
 from __future__ import annotations
-
-import functools
 
 import numpy as np
 from joblib import Parallel, delayed
@@ -32,64 +30,32 @@ from sklearn.utils.validation import check_is_fitted
 from .. import channels as layouts
 from ..bearing import BEARING_6205_2RS, LINE_FAMILIES, RESONANCE_BAND_HZ, bearing_orders
 from ..mapped import read_rows
-from ..orders import (FLOOR_HALFWIDTH_ORDERS, LEVEL_FLOOR, LINE_BANDWIDTH_ORDERS,
-                      LINE_TOLERANCE, PAIR_HALFWIDTH, angle_domain, band_frequencies,
-                      banded_order_spectrum,
-                      highest_order, impact_frames, line_excess, line_levels, pair_contrast,
+from ..orders import (FLOOR_HALFWIDTH_ORDERS, LEVEL_FLOOR, LINE_BANDWIDTH_ORDERS, LINE_TOLERANCE,
+                      PAIR_HALFWIDTH, angle_domain, band_frequencies, banded_order_spectrum,
+                      check_samples_per_rev, highest_order, line_excess, line_levels, pair_contrast,
                       shaft_band_power, shaft_motion)
 from ..progress import progress_bar
 from ..validation import check_positive_int, check_sampling_rate
 from ._base import WindowTransformer
+from ._units import chain, gear_ratio_of, neighbour_impacts, neighbours_of
+from .joint_layout import FEATURE_BLOCKS, feature_layout, layout_columns, neutral_features
 
 BATCH_WINDOWS = 8  # windows whose short-time power is held at a time (~4.5 MB each at 10 kHz)
 FLOOR_BINS = 2.1  # a line's floor needs bins up to ~2 resolutions away: revolutions >= 2.1/half
-LINE_NAMES = (*bearing_orders(), "2bsf_pairs")
-"""The lines a joint's features read: the bearing orders and the ball defect's pairs
-(:func:`~gluondiag.orders.pair_contrast`)."""
-FEATURE_BLOCKS = ("band lines", "full lines", "neighbour lines", "shares", "profiles",
-                  "revolutions", "speed", "levels", "floor level")
-"""The blocks of a joint's feature row, in order (:meth:`OrderTrackingFeatures.columns`)."""
 
 
 class OrderTrackingFeatures(WindowTransformer):
     """Per-joint bearing-order features of windows of accelerometers and joint angles.
 
     The arm's six joints by default; any machine's units (shafts, each with a bearing, an
-    accelerometer and an angle) by their ``gear_ratio`` and ``neighbours``. For each joint j,
-    the short-time power of the resonance band (:func:`band_power`, one column per frequency
-    bin) of its own accelerometer and of its neighbours' (``neighbours``: j - 1, j + 1) is
-    resampled in joint j's motor-shaft angle (:func:`motor_revolutions` of ``q[j]`` and the
-    gear ratio), over the frames where the shaft turns faster than ``min_speed``, and the order
-    spectra (:func:`order_spectrum`, in bands of ``line_bandwidth`` orders, :func:`order_bands`)
-    of its logarithm (the lines, robust to a louder neighbour's impacts) and of itself (the
-    absolute levels) are read at the bearing orders (:func:`bearing_orders`) against the local
-    floor (:func:`line_levels`). The features of each joint, in this order:
-
-    - ``{order}_z`` (13 + 1): the line's excess over the floor in the log envelope
-      (:func:`line_excess`), averaged over the sub-bands (each sub-band weighs by its own floor,
-      so the bins where the impacts ring count most); a healthy joint's excess has the same
-      distribution whatever the program, its speed and its revolutions; and
-      ``2bsf_pairs_z``, the same for the ball defect's pairs of strikes
-      (:func:`pair_contrast`, scaled by the bins its regions average);
-    - ``{order}_full_z`` (13 + 1): the same on the whole band's power;
-    - ``{order}_neighbour_z`` (13 + 1): the strongest excess of each of joint j's lines (sub-band
-      average, in j's angle) in the neighbours' channels: a defect rings strongest at its own
-      sensor, a neighbour's defect whose shaft turns in step with j's (its lines then stand
-      at fixed orders of j's angle too) at the neighbour's;
-    - ``bpfo_share_{k}``, ``bpfi_share_{k}``, ``bsf_share_{k}`` (one per frequency bin): how
-      the line power above the floor of the outer-race, inner-race and ball family
-      (``LINE_FAMILIES``) spreads over the frequency bins, summing to 1 (uniform where there is
-      none);
-    - ``bpfo_bin_z_{k}``, ``bpfi_bin_z_{k}``, ``bsf_bin_z_{k}`` (one per frequency bin): each
-      family's mean line excess in the log envelope of that bin alone (the same profile over
-      the band, less noisy where the lines are weak; a defect's lines stand in the bins of its
-      own housing's modes, a neighbour's in the neighbour's);
-    - ``revolutions``: the shaft's turns over the frames used;
-    - ``log_speed``: log10 of its mean speed [rev/s] over those frames (the impacts' rate and
-      the healthy background both follow it);
-    - ``bpfo_level``, ``bpfi_level``, ``bsf_level``: log10 of each family's line power density
-      above the floor, and ``floor_level``: log10 of the floor at BPFO, summed over the bins
-      (absolute levels, which grow with the defect width).
+    accelerometer and an angle) by their ``gear_ratio`` and ``neighbours``. For each joint j
+    (:mod:`gluondiag.orders`), the short-time power of the resonance band of its own
+    accelerometer and of its neighbours' (j - 1, j + 1 by default) is resampled in joint j's
+    motor-shaft angle over the frames where the shaft turns faster than ``min_speed``; the
+    order spectra of its logarithm (the lines, robust to a louder neighbour's impacts) and of
+    itself (the absolute levels), in bands of ``line_bandwidth`` orders, are read at the
+    bearing orders against the local floor. The features of each joint come in the blocks of
+    :mod:`~gluondiag.features.joint_layout`, named there.
 
     The joint's own channel reads only the frames that hold no neighbour's impact
     (``neighbour_gate``, learned in ``fit`` from the windows' fault codes; see the module
@@ -122,9 +88,9 @@ class OrderTrackingFeatures(WindowTransformer):
     floor_halfwidth : float, default=1.0
         Half-width [orders] of the neighbourhood whose median is a line's floor.
     line_bandwidth : float, default=0.1
-        Width [orders] of the bands the order spectrum is averaged into (:func:`order_bands`):
-        as wide as a slipping line (1-2 % of BPFI), so that a line is read in a band of the
-        same width whatever the revolutions.
+        Width [orders] of the bands the order spectrum is averaged into: as wide as a
+        slipping line (1-2 % of BPFI), so that a line is read in a band of the same width
+        whatever the revolutions.
     gear_ratio : array-like of shape (n_units,) or None, default=None
         Motor turns per turn of each unit's angle ``q[j]``; their number is the number of
         units (the arm's joints, or the shafts of another machine, 1 for a directly measured
@@ -150,7 +116,7 @@ class OrderTrackingFeatures(WindowTransformer):
     frequencies_ : ndarray of shape (n_bins,)
         Frequencies [Hz] of the resonance-band bins.
     orders_ : dict
-        Name -> order of the lines read (:func:`bearing_orders`).
+        Name -> order of the lines read (:func:`~gluondiag.bearing.bearing_orders`).
     feature_names_ : tuple of str
         Names of one joint's features.
     n_joint_features_ : int
@@ -215,7 +181,7 @@ class OrderTrackingFeatures(WindowTransformer):
         if "gear_ratio_" in state:
             state.setdefault("heard_level_", None)  # before 0.9.1: no in-step reading
             state.setdefault("n_units_", len(state["gear_ratio_"]))
-            state.setdefault("neighbours_", _chain(state["n_units_"]))
+            state.setdefault("neighbours_", chain(state["n_units_"]))
         super().__setstate__(state)
 
     def fit(self, X, y=None):
@@ -243,9 +209,9 @@ class OrderTrackingFeatures(WindowTransformer):
             if not (np.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be positive, got {value!r}")
         self.frequencies_ = band_frequencies(fs, self.band, frame)
-        self.gear_ratio_ = _gear_ratio(self.gear_ratio)
+        self.gear_ratio_ = gear_ratio_of(self.gear_ratio)
         self.n_units_ = len(self.gear_ratio_)
-        self.neighbours_ = _neighbours(self.neighbours, self.n_units_)
+        self.neighbours_ = neighbours_of(self.neighbours, self.n_units_)
         layout = layouts.check_layout(self.channels, self.n_units_)
         accelerometers, angles = layouts.unit_channels(self.n_units_)
         self.accelerometers_ = np.asarray(layouts.require(layout, accelerometers,
@@ -253,11 +219,8 @@ class OrderTrackingFeatures(WindowTransformer):
         self.angles_ = np.asarray(layouts.require(layout, angles, "order tracking",
                                                   self.n_units_))
         self.orders_ = bearing_orders(BEARING_6205_2RS if self.bearing is None else self.bearing)
-        highest = self._highest_order()
-        if self.samples_per_rev / 2 <= highest:
-            raise ValueError(f"samples_per_rev={self.samples_per_rev} resolves orders up to "
-                             f"{self.samples_per_rev / 2:g}; the bearing lines and their floor "
-                             f"reach {highest:.2f}: use at least {int(2 * highest) + 1}")
+        check_samples_per_rev(self.samples_per_rev, self._highest_order(),
+                              "the bearing lines and their floor")
         self.feature_names_ = self._names()
         self.n_joint_features_ = len(self.feature_names_)
         X = self._validate_windows(X, reset=True)
@@ -321,26 +284,11 @@ class OrderTrackingFeatures(WindowTransformer):
                                               self.gear_ratio_)
         rows = []
         for k in range(len(batch)):
-            heard = self._neighbour_impacts(power[k])
+            heard = neighbour_impacts(power[k], getattr(self, "gate_boundary_", None),
+                                      self.neighbours_)
             rows.append([self._joint(power[k], revolutions[k, :, joint], joint, heard[:, joint])
                          for joint in range(self.n_units_)])
         return np.stack(rows)
-
-    def _neighbour_impacts(self, power: np.ndarray) -> np.ndarray:
-        """(n_frames, n_units_): the frames where each unit's channel hears a neighbour's impact, an
-        impact in the neighbour's channel against which it is quieter than ``gate_boundary_``
-        (none without a boundary)."""
-        heard = np.zeros(power.shape[:2], dtype=bool)
-        boundary = getattr(self, "gate_boundary_", None)
-        if boundary is None:
-            return heard
-        total = power.sum(axis=2)
-        struck = impact_frames(total)
-        for joint, neighbours in enumerate(self.neighbours_):
-            for k in neighbours:
-                heard[:, joint] |= struck[:, k] & (total[:, joint]
-                                                   < boundary[joint, k] * total[:, k])
-        return heard
 
     def get_feature_names_out(self, input_features=None):
         """``j1_bpfo_z`` … ``j6_floor_level``: unit by unit, ``feature_names_`` each."""
@@ -354,10 +302,10 @@ class OrderTrackingFeatures(WindowTransformer):
         ``families`` (None: every family)."""
         check_is_fitted(self)
         families = tuple(LINE_FAMILIES) if families is None else tuple(families)
-        return _layout_columns(len(self.frequencies_), tuple(blocks), families)
+        return layout_columns(len(self.frequencies_), tuple(blocks), families)
 
     def _names(self) -> tuple[str, ...]:
-        return tuple(name for _, name, _ in _layout(len(self.frequencies_)))
+        return tuple(name for _, name, _ in feature_layout(len(self.frequencies_)))
 
     def _highest_order(self) -> float:
         """The highest order a line or its floor reaches."""
@@ -373,7 +321,7 @@ class OrderTrackingFeatures(WindowTransformer):
         speed, moving, turned = shaft_motion(revolutions, self.fs, self.hop, self.min_speed)
         log_speed = float(np.log10(speed[moving].mean())) if moving.any() else 0.0
         if turned < FLOOR_BINS / self.floor_halfwidth:
-            return self._neutral(turned, log_speed, n_bins)
+            return neutral_features(n_bins, turned, log_speed)
         sensors = [joint, *self.neighbours_[joint]]
         envelopes = self._envelopes(power, revolutions, sensors, moving, heard)
         blocks = self._read(envelopes, len(sensors), n_bins)
@@ -444,76 +392,3 @@ class OrderTrackingFeatures(WindowTransformer):
             levels.append(np.log10(max(total, LEVEL_FLOOR)))
         return {"shares": np.concatenate(shares), "profiles": np.concatenate(profiles),
                 "levels": levels}
-
-    def _neutral(self, turned: float, log_speed: float, n_bins: int) -> np.ndarray:
-        """The features of a joint that turned too little to read (:data:`FEATURE_BLOCKS`)."""
-        n_families, level = len(LINE_FAMILIES), np.log10(LEVEL_FLOOR)
-        blocks = dict.fromkeys(("band lines", "full lines", "neighbour lines"),
-                               np.zeros(len(LINE_NAMES)))
-        blocks.update({"shares": np.full(n_families * n_bins, 1.0 / n_bins),
-                       "profiles": np.zeros(n_families * n_bins), "revolutions": [turned],
-                       "speed": [log_speed], "levels": np.full(n_families, level),
-                       "floor level": [level]})
-        return np.concatenate([blocks[block] for block in FEATURE_BLOCKS])
-
-
-def _layout(n_bins: int) -> tuple[tuple[str, str, str | None], ...]:
-    """(block, name, line family or None) of each column of a joint's features, in order."""
-    family_of = {line: family for family, lines in LINE_FAMILIES.items() for line in lines}
-    family_of["2bsf_pairs"] = "bsf"
-    columns = [(block, f"{line}{suffix}", family_of.get(line))
-               for block, suffix in (("band lines", "_z"), ("full lines", "_full_z"),
-                                     ("neighbour lines", "_neighbour_z"))
-               for line in LINE_NAMES]
-    columns += [(block, f"{family}_{kind}_{k}", family)
-                for block, kind in (("shares", "share"), ("profiles", "bin_z"))
-                for family in LINE_FAMILIES for k in range(n_bins)]
-    columns += [("revolutions", "revolutions", None), ("speed", "log_speed", None)]
-    columns += [("levels", f"{family}_level", family) for family in LINE_FAMILIES]
-    return (*columns, ("floor level", "floor_level", None))
-
-
-@functools.lru_cache(maxsize=256)
-def _layout_columns(n_bins: int, blocks: tuple, families: tuple) -> tuple[int, ...]:
-    """:meth:`OrderTrackingFeatures.columns`, looked up once per layout (a model's ``predict``
-    asks for a dozen selections)."""
-    unknown = set(blocks) - set(FEATURE_BLOCKS)
-    if unknown:
-        raise ValueError(f"unknown feature blocks {sorted(unknown)}; use {FEATURE_BLOCKS}")
-    return tuple(i for i, (block, _, family) in enumerate(_layout(n_bins))
-                 if block in blocks and (family is None or family in families))
-
-
-def _gear_ratio(gear_ratio) -> np.ndarray:
-    if gear_ratio is None:
-        from ..robot import GLUON_6L3
-
-        return np.asarray(GLUON_6L3.gear_ratio, dtype=np.float64)
-    ratio = np.asarray(gear_ratio, dtype=np.float64)
-    if (ratio.ndim != 1 or ratio.size == 0 or not np.all(np.isfinite(ratio))
-            or np.any(ratio <= 0)):
-        raise ValueError(f"gear_ratio must be one positive number per unit, got {gear_ratio!r}")
-    return ratio
-
-
-def _chain(n_units: int) -> tuple[tuple[int, ...], ...]:
-    """Each unit's neighbours along a chain (0-based): j - 1 and j + 1."""
-    return tuple(tuple(k for k in (j - 1, j + 1) if 0 <= k < n_units) for j in range(n_units))
-
-
-def _neighbours(neighbours, n_units: int) -> tuple[tuple[int, ...], ...]:
-    """``neighbours`` (1-based, one sequence per unit) as 0-based tuples, checked."""
-    if neighbours is None:
-        return _chain(n_units)
-    try:
-        found = tuple(tuple(int(k) - 1 for k in unit) for unit in neighbours)
-    except (TypeError, ValueError):
-        raise ValueError(f"neighbours must hold one sequence of unit numbers per unit, got "
-                         f"{neighbours!r}") from None
-    if len(found) != n_units:
-        raise ValueError(f"neighbours names {len(found)} units, the gear ratios {n_units}")
-    for unit, near in enumerate(found):
-        if any(not 0 <= k < n_units or k == unit for k in near) or len(set(near)) < len(near):
-            raise ValueError(f"unit {unit + 1}'s neighbours {[k + 1 for k in near]} must be "
-                             f"other units among 1-{n_units}, each once")
-    return found

@@ -27,6 +27,15 @@ def highest_order(line_orders, pair_order: float, tolerance: float = LINE_TOLERA
                PAIR_HARMONICS * pair_order + PAIR_HALFWIDTH)
 
 
+def check_samples_per_rev(samples_per_rev: int, highest: float, what: str) -> None:
+    """Refuse angle bins per revolution too few to resolve ``highest`` (:func:`highest_order`),
+    the order that ``what`` reaches."""
+    if samples_per_rev / 2 <= highest:
+        raise ValueError(f"samples_per_rev={samples_per_rev} resolves orders up to "
+                         f"{samples_per_rev / 2:g}; {what} reach {highest:.2f}: use at least "
+                         f"{int(2 * highest) + 1}")
+
+
 def line_excess(peak, floor, bins_per_band: float) -> np.ndarray:
     """A line's level over its floor in units of the noise of one band: (peak / floor - 1)
     × sqrt(bins averaged per band). A band of m periodogram bins of noise spreads as about

@@ -54,11 +54,11 @@ from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 
 from ..bearing import BEARING_6205_2RS, BallBearing, bearing_orders
-from ..orders import (FLOOR_HALFWIDTH_ORDERS, LEVEL_FLOOR, LINE_BANDWIDTH_ORDERS,
-                      LINE_TOLERANCE, PAIR_HALFWIDTH, PAIR_HARMONICS, angle_domain,
-                      banded_order_spectrum, highest_order, lines_overlap, remove_lines,
-                      shaft_band_power, shaft_motion)
 from ..labels import BALL, FAULT_LOCATIONS, INNER_RACE, OUTER_RACE
+from ..orders import (FLOOR_HALFWIDTH_ORDERS, LEVEL_FLOOR, LINE_BANDWIDTH_ORDERS, LINE_TOLERANCE,
+                      PAIR_HALFWIDTH, PAIR_HARMONICS, angle_domain, banded_order_spectrum,
+                      check_samples_per_rev, highest_order, remove_lines, shaft_band_power,
+                      shaft_motion)
 from ..validation import check_band, check_positive_int, check_sampling_rate, validate_windows
 from . import bearing_lines as lines
 from .calibration import PredictionBound
@@ -548,18 +548,15 @@ class BearingDiagnoser(BaseEstimator):
                           + PAIR_HALFWIDTH)
         self.highest_order_ = highest
         self.own_lines_ = [k * self.orders_[name] for name in ("bpfo", "bpfi") for k in (1, 2, 3)]
-        sources = _other_sources(highest, self.shaft_orders, self.other_bearings)
+        sources = lines.other_sources(highest, self.shaft_orders, self.other_bearings)
         self.removed_orders_ = list(sources.values())
-        self.confounded_ = _confounded({s.name: self.orders_[s.order] for s in STATISTICS
+        self.confounded_ = lines.confounded({s.name: self.orders_[s.order] for s in STATISTICS
                                         if s.shows and s.kind == "line"}, sources)
         self.unreadable_ = {
             location: next(self.confounded_[s.name] for s in STATISTICS
                            if s.location == location and s.shows and s.name in self.confounded_)
             for location in LOCATIONS if not self._showing(location)}
-        if self.samples_per_rev / 2 <= highest:
-            raise ValueError(f"samples_per_rev={self.samples_per_rev} resolves orders up to "
-                             f"{self.samples_per_rev / 2:g}; this bearing's lines reach "
-                             f"{highest:.2f}: use at least {int(2 * highest) + 1}")
+        check_samples_per_rev(self.samples_per_rev, highest, "this bearing's lines")
 
     def _spectra(self, X) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Each window's order spectrum of the log band power in bands of
@@ -591,34 +588,3 @@ class BearingDiagnoser(BaseEstimator):
 def _band_centres(n_bands: int) -> np.ndarray:
     """Centres [orders] of the order bands a spectrum is read in (as :func:`order_bands`)."""
     return (np.arange(n_bands) + 0.5) * LINE_BANDWIDTH_ORDERS
-
-
-def _other_sources(highest: float, shaft_orders: bool, other_bearings) -> dict:
-    """Name -> order of the other sources a bearing's sensor hears: the shaft's orders up to
-    past ``highest`` (with ``shaft_orders``); each other bearing's BPFO, BPFI and 2 x BSF with
-    their second and third multiples, and its inner race's shaft sidebands (+- 1x, +- 2x)."""
-    sources = ({f"the shaft's order {k}": float(k) for k in range(1, int(highest) + 2)}
-               if shaft_orders else {})
-    for other in other_bearings:
-        name, orders = other.name or "another bearing", bearing_orders(other)
-        for line in ("bpfo", "bpfi", "2bsf"):
-            for k in (1, 2, 3):
-                sources[f"the {name}'s {line.upper()} x {k}"] = k * orders[line]
-        for shift in (-2, -1, 1, 2):
-            sources[f"the {name}'s BPFI {shift:+d}x"] = orders["bpfi"] + shift
-    return sources
-
-
-def _confounded(lines_at: dict, sources: dict) -> dict:
-    """Name -> why: each of ``lines_at`` (name -> order) that cannot be told from a source's
-    (name -> order) line (:func:`~gluondiag.orders.lines_overlap`, as
-    :func:`~gluondiag.orders.remove_lines` judges it)."""
-    found = {}
-    for name, line in lines_at.items():
-        near = [(abs(order - line), source, order) for source, order in sources.items()
-                if lines_overlap(line, order, LINE_TOLERANCE, LINE_BANDWIDTH_ORDERS)]
-        if near:
-            _, source, order = min(near)
-            found[name] = (f"its line at order {line:.3f} lies within slip of "
-                           f"{source} ({order:.3f})")
-    return found

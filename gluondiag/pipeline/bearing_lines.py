@@ -2,8 +2,8 @@
 :class:`~gluondiag.pipeline.BearingDiagnoser`, usable without it.
 
 The spectrum is the order spectrum of a window's log band power averaged in bands of a fixed
-width (:func:`~gluondiag.orders.order_bands`), one value per band; a band set
-to NaN is left out (another location's line, :func:`masked`). Each function reads one
+width (:func:`~gluondiag.orders.order_bands`), one value per band; a band set to NaN is
+left out (another location's line, :func:`masked`). Each function reads one
 1-D spectrum:
 
 - :func:`line_ratio`: a line's level (its largest band within slip) over its local floor (the
@@ -16,16 +16,20 @@ to NaN is left out (another location's line, :func:`masked`). Each function read
 - :func:`pair_log_contrast` and :func:`detrended_pair_contrast`: the broad trace of a ball
   defect's pairs of strikes (:func:`~gluondiag.orders.pair_contrast`);
 - :func:`family_orders`: the orders where a defect location's lines stand (harmonics, shaft
-  and cage sidebands), which :func:`masked` leaves out before another location is read.
+  and cage sidebands), which :func:`masked` leaves out before another location is read;
+- :func:`other_sources` and :func:`confounded`: the other lines the sensor hears (the shaft's
+  orders, other bearings'), and the bearing's lines that cannot be told from them.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from scipy import fft, special, stats
+from scipy import special, stats
 
-from ..orders import LEVEL_FLOOR, PAIR_HALFWIDTH, line_search
+from ..bearing import bearing_orders
 from ..labels import BALL, INNER_RACE, OUTER_RACE
+from ..orders import (LEVEL_FLOOR, LINE_BANDWIDTH_ORDERS, LINE_TOLERANCE, PAIR_HALFWIDTH,
+                      line_search, lines_overlap)
 
 QUADRATURE_POINTS = 400
 """Points of the quadrature over the floor's median in :func:`line_log_p`."""
@@ -223,3 +227,34 @@ def masked(centres, bands, orders, tolerance: float, width: float) -> np.ndarray
     for order in orders:
         bands[np.abs(centres - order) <= line_search(order, tolerance, width) + width] = np.nan
     return bands
+
+
+def other_sources(highest: float, shaft_orders: bool, other_bearings) -> dict:
+    """Name -> order of the other sources a bearing's sensor hears: the shaft's orders up to
+    past ``highest`` (with ``shaft_orders``); each other bearing's BPFO, BPFI and 2 x BSF with
+    their second and third multiples, and its inner race's shaft sidebands (+- 1x, +- 2x)."""
+    sources = ({f"the shaft's order {k}": float(k) for k in range(1, int(highest) + 2)}
+               if shaft_orders else {})
+    for other in other_bearings:
+        name, orders = other.name or "another bearing", bearing_orders(other)
+        for line in ("bpfo", "bpfi", "2bsf"):
+            for k in (1, 2, 3):
+                sources[f"the {name}'s {line.upper()} x {k}"] = k * orders[line]
+        for shift in (-2, -1, 1, 2):
+            sources[f"the {name}'s BPFI {shift:+d}x"] = orders["bpfi"] + shift
+    return sources
+
+
+def confounded(lines_at: dict, sources: dict) -> dict:
+    """Name -> why: each of ``lines_at`` (name -> order) that cannot be told from a source's
+    (name -> order) line (:func:`~gluondiag.orders.lines_overlap`, as
+    :func:`~gluondiag.orders.remove_lines` judges it)."""
+    found = {}
+    for name, line in lines_at.items():
+        near = [(abs(order - line), source, order) for source, order in sources.items()
+                if lines_overlap(line, order, LINE_TOLERANCE, LINE_BANDWIDTH_ORDERS)]
+        if near:
+            _, source, order = min(near)
+            found[name] = (f"its line at order {line:.3f} lies within slip of "
+                           f"{source} ({order:.3f})")
+    return found

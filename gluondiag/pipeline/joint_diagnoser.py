@@ -13,25 +13,20 @@ from sklearn.utils.validation import check_consistent_length, check_is_fitted
 
 from .. import channels as layouts
 from .. import labels
-from ..bearing import FAMILY_LOCATIONS, LINE_FAMILIES
+from ..bearing import LINE_FAMILIES
 from ..features import OrderTrackingFeatures
 from ..metrics.scores import joint_scores
 from ..validation import check_sampling_rate, validate_windows
 from .calibration import HealthyReference
-from .evidence import (DEFAULT_FALSE_ALARM_RATE, JointEvidence, JointVerdict, combined_statistic,
-                       cycle_correlation, false_alarm_thresholds, mean_over)
+from .evidence import (DEFAULT_FALSE_ALARM_RATE, JointEvidence, JointVerdict,
+                       false_alarm_thresholds)
+from ._joint_designs import N_TYPES, JointDesigns, _band_templates
+from ._joint_verdict import JointVerdicts, _beside_faulty, _slot_ids
 from .per_joint import PerJointClassifierMixin, check_fault_codes
 
-N_TYPES = labels.N_PLANT_FAULT_TYPES - 1  # fault codes 1-6: Table 6 and the ball fault
-DEFAULT_CYCLE_CORRELATION = 0.25
-"""``cycle_correlation="auto"`` where the training windows give too few runs to measure it."""
-MIN_CORRELATION_SLOTS = 20  # (run, joint) slots with two windows apart to measure it
-IN_STEP_TOLERANCE = 0.01
-"""Two motors turn in step in a window where their revolutions and mean speeds differ by at
-most this share (a program that moves them together by the same motor angle)."""
 
 
-class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
+class JointDiagnoser(JointVerdicts, JointDesigns, PerJointClassifierMixin, BaseEstimator):
     """Bearing diagnosis of each joint from its accelerometer and its encoder angle.
 
     Features are computed order tracking (:class:`~gluondiag.features.OrderTrackingFeatures`):
@@ -381,58 +376,6 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         self.prior_log_odds_ = float(np.log(faulty.mean() / (1.0 - faulty.mean())))
         self.oof_scores_ = {"score": scores, "z": z, "faulty": faulty, "joint": joint}
 
-    def _fit_cycle_correlation(self, z, groups, joint, starts) -> None:
-        """``cycle_correlation_`` (and the runs it was measured on) from healthy slots whose
-        window start is known (NaN: a window that does not hold a whole cycle)."""
-        self.cycle_correlation_slots_ = 0
-        if self.cycle_correlation != "auto":
-            self.cycle_correlation_ = float(self.cycle_correlation)
-            return
-        self.cycle_correlation_ = DEFAULT_CYCLE_CORRELATION
-        measured = None if starts is None else self._slot_correlation(z, groups, joint, starts)
-        if measured is not None:
-            self.cycle_correlation_, self.cycle_correlation_slots_ = measured
-
-    def _fit_beside_thresholds(self, healthy_z, n_slots, z, groups, joint, starts) -> None:
-        """``thresholds_beside_``, from the healthy training slots beside a faulty joint
-        (``z`` …): a faulty neighbour whose shaft turns in step rings at this joint's orders,
-        so their scores reach higher, and in every cycle, so they repeat more from cycle to
-        cycle than a healthy robot's. One window's threshold leaves above it no larger share
-        of their scores than ``thresholds_[0]`` leaves of all healthy ones (``healthy_z``, of
-        ``n_slots`` independent slots); those of several windows follow from the healthy
-        scores with their correlation (``cycle_correlation_beside_``, measured as
-        ``cycle_correlation_`` is, never below it). Each never below ``thresholds_``, which
-        it is where fewer than ``MIN_CORRELATION_SLOTS`` such slots were trained on."""
-        self.thresholds_beside_ = self.thresholds_.copy()
-        self.cycle_correlation_beside_ = self.cycle_correlation_
-        self.cycle_correlation_beside_slots_ = 0
-        if np.unique(_slot_ids(groups, joint)).size < MIN_CORRELATION_SLOTS:
-            return
-        share = np.mean(healthy_z > self.thresholds_[0])
-        single = np.max(z) if share == 0 else false_alarm_thresholds(z, share, 1)[0]
-        self.thresholds_beside_[0] = max(single, self.thresholds_[0])
-        measured = (None if starts is None or self.cycle_correlation != "auto"
-                    else self._slot_correlation(z, groups, joint, starts))
-        if measured is not None and measured[0] > self.cycle_correlation_:
-            self.cycle_correlation_beside_, self.cycle_correlation_beside_slots_ = measured
-            self.thresholds_beside_[1:] = np.maximum(self.thresholds_, false_alarm_thresholds(
-                healthy_z, self.false_alarm_rate, self.max_windows,
-                self.cycle_correlation_beside_, self.random_state,
-                confidence=self.false_alarm_confidence, n_independent=n_slots))[1:]
-
-    def _slot_correlation(self, values, groups, joint, starts):
-        """(upper bound at ``false_alarm_confidence``, slots) of the correlation of a (run,
-        joint) slot's values in two windows that share no samples, from the windows whose
-        start is known (NaN: one that does not hold a whole cycle); None from fewer than
-        ``MIN_CORRELATION_SLOTS`` slots."""
-        kept = np.isfinite(starts)
-        units = _slot_ids(groups, joint)
-        value, n_slots = cycle_correlation(values[kept], units[kept], starts[kept],
-                                          self.n_features_in_,
-                                          confidence=self.false_alarm_confidence,
-                                          random_state=self.random_state)
-        return (value, n_slots) if n_slots >= MIN_CORRELATION_SLOTS else None
-
     def _fit_sizer(self, rows, joint, typed, codes, widths, slot_groups, beside, found,
                    starts) -> None:
         """The width regression, and its interval's half-widths from the out-of-fold errors of
@@ -527,120 +470,6 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
                              log_speed=rows[:, columns(("speed",))[0]].reshape(shape),
                              line_level=levels.reshape(shape + (len(LINE_FAMILIES),)))
 
-    def verdict(self, evidence: JointEvidence) -> JointVerdict:
-        """One diagnosis per joint from consecutive windows of a run (the last ``max_windows``).
-
-        The mean standardised score of the windows that observed a joint (each capped at the
-        one-window threshold where there are several) is tested against the threshold of that
-        many windows (``thresholds_beside_`` for a joint beside a stronger one found
-        faulty), and turned into a probability as one window's statistic at the same
-        distance from its threshold (for a joint found faulty, from the uncapped mean: many
-        loud cycles are more certain than one); the type is the one most probable over those
-        windows, the width the mean of their estimates for that type.
-
-        Parameters
-        ----------
-        evidence : JointEvidence
-            Of consecutive windows, e.g. ``evidence(windows_of_a_run)``.
-
-        Returns
-        -------
-        JointVerdict
-        """
-        check_is_fitted(self)
-        if len(evidence) == 0:
-            raise ValueError("a verdict needs the evidence of at least one window")
-        recent = evidence.last(self.max_windows)
-        observed = recent.observable
-        counts = observed.sum(axis=0)
-        seen = counts > 0
-        mean_score = combined_statistic(recent.z, observed, self.thresholds_[0])
-        length = np.maximum(counts, 1) - 1
-        threshold, detected = self._explained_away(
-            mean_score, np.where(seen, self.thresholds_[length], np.nan),
-            np.where(seen, self.thresholds_beside_[length], np.nan))
-        type_log = np.sum(np.where(observed[..., None], recent.type_log_proba, 0.0), axis=0)
-        likeliest = np.argmax(type_log, axis=1) + 1
-        explained_by = self._in_step_explained(recent, detected, likeliest)
-        detected &= explained_by == 0
-        codes = np.where(detected, likeliest, 0)
-        codes[~seen] = labels.NOT_OBSERVABLE
-        # k windows: the statistic rescaled so that the threshold of k maps onto that of one;
-        # a joint found faulty reads its windows uncapped (many loud cycles are more certain
-        # than one), a joint found healthy capped (one loud cycle does not make it likely faulty)
-        evidence_mean = np.where(detected, mean_over(observed, recent.z),
-                                 np.where(explained_by > 0, np.minimum(mean_score, threshold),
-                                          mean_score))
-        single_window = evidence_mean * self.thresholds_[0] / threshold
-        log_odds = np.where(seen, self._calibrated(single_window), self.prior_log_odds_)
-        p_faulty = 1.0 / (1.0 + np.exp(-log_odds))
-        type_proba = np.where(seen[:, None], _softmax(type_log), self.type_prior_)
-        proba = np.column_stack([1.0 - p_faulty, p_faulty[:, None] * type_proba])
-        width_of_type = np.take_along_axis(recent.width_m, (likeliest - 1)[None, :, None],
-                                           axis=2)[..., 0]
-        width = np.where(detected, mean_over(observed, width_of_type), np.nan)
-        # the mean of k windows' estimates: its error shrinks as a mean of errors that
-        # correlate width_correlation_ (older artifacts: 1, the one-window interval)
-        rho = getattr(self, "width_correlation_", 1.0)
-        halfwidth = (self.width_halfwidth_m_[
-            _beside_faulty(detected[None], self.neighbours_)[0].astype(int)]
-                     * np.sqrt(rho + (1.0 - rho) / np.maximum(counts, 1)))
-        interval = np.column_stack([np.maximum(width - halfwidth, 0.0), width + halfwidth])
-        return JointVerdict(codes=codes, p_faulty=p_faulty, proba=proba, width_m=width,
-                            width_interval_m=interval, statistic=mean_score,
-                            threshold=threshold, n_windows=counts, explained_by=explained_by)
-
-    def _explained_away(self, statistic, threshold, beside_threshold):
-        """(The threshold each unit is held to, whether it is found faulty.) The units over
-        their threshold are confirmed strongest first (by how far they exceed it); a unit
-        beside one already confirmed is held to ``thresholds_beside_`` instead: a neighbour's
-        defect that rings at its orders in every cycle is left out of its evidence, and it
-        is flagged only where its own evidence stands above that."""
-        bar = threshold.copy()
-        detected = np.zeros(len(statistic), dtype=bool)
-        margin = np.where(statistic > threshold, statistic - threshold, -np.inf)
-        for unit in np.argsort(-margin, kind="stable"):
-            if np.isneginf(margin[unit]):
-                break
-            if detected[list(self.neighbours_[unit])].any():
-                bar[unit] = beside_threshold[unit]
-            detected[unit] = statistic[unit] > bar[unit]
-        beside = _beside_faulty(detected[None], self.neighbours_)[0] & ~detected
-        return np.where(beside, beside_threshold, bar), detected
-
-    def _in_step_explained(self, evidence, detected, likeliest) -> np.ndarray:
-        """(n_units,) int: for each unit found faulty, the neighbour found faulty (1-based)
-        whose defect explains its lines; 0 where none. Two motors that turn in step (in every
-        window that observed both, revolutions and mean speed within ``IN_STEP_TOLERANCE``)
-        hear each other's defect at their own orders, in every cycle: a unit's lines are its
-        neighbour's where, in every line family of the two units' types, their power at its
-        sensor over that at the neighbour's (the mean over those windows) is no more than
-        the neighbour's defects gave there in training (``features_.heard_level_``)."""
-        explained = np.zeros(self.n_units_, dtype=int)
-        heard = getattr(self.features_, "heard_level_", None)
-        if heard is None or evidence.line_level is None or evidence.revolutions is None \
-                or evidence.log_speed is None:
-            return explained
-        for unit in np.flatnonzero(detected):
-            for other in self.neighbours_[unit]:
-                both = evidence.observable[:, unit] & evidence.observable[:, other]
-                if not detected[other] or not both.any() \
-                        or not _in_step(evidence, unit, other)[both].all():
-                    continue
-                families = [k for k, family in enumerate(LINE_FAMILIES)
-                            if any(FAMILY_LOCATIONS[family] in labels.fault_locations(code)
-                                   for code in (likeliest[unit], likeliest[other]))]
-                louder = (evidence.line_level[both][:, unit, families]
-                          - evidence.line_level[both][:, other, families]).mean(axis=0)
-                if np.all(louder <= heard[other, unit, families]):
-                    explained[unit] = other + 1
-                    break
-        return explained
-
-    def _calibrated(self, score):
-        slope, intercept = self.calibration_
-        return slope * score + intercept
-
     # --- per-window predictions -----------------------------------------------------------
 
     def decision_function(self, X):
@@ -711,196 +540,8 @@ class JointDiagnoser(PerJointClassifierMixin, BaseEstimator):
         check_consistent_length(predicted, Y)
         return joint_scores(predicted, Y)
 
-    # --- design matrices ------------------------------------------------------------------
-
-    def _rows(self, X, progress: bool = False):
-        """Per-slot feature rows (n * n_units_, F), joint index and observability of windows X."""
-        return self._rows_of(self.features_.joint_features(X, progress))
-
-    def _rows_of(self, features):
-        """:meth:`_rows` of the windows' features (n, n_units_, F)."""
-        rows = features.reshape(len(features) * self.n_units_, -1)
-        joint = np.tile(np.arange(self.n_units_), len(features))
-        observable = rows[:, self._columns("revolutions")[0]] >= self.min_revolutions
-        return rows, joint, observable
-
-    def _columns(self, kind: str) -> list[int]:
-        """Indices of one kind of feature (``_FEATURE_KINDS``) in a feature row, of the line
-        families the model reads (``_families``)."""
-        found = self.features_.columns(_FEATURE_KINDS[kind], self._families())
-        if kind == "family lines":  # each family's first line
-            names, first = self.features_.feature_names_, _FIRST_LINES
-            found = [i for i in found if names[i] in first]
-        return list(found)
-
-    def _families(self) -> tuple[str, ...]:
-        """The line families the model reads: the races', and the ball's where its training
-        runs held ball defects (lines of a type it never saw would only add noise)."""
-        return tuple(family for family in LINE_FAMILIES
-                     if family not in BALL_FAMILIES or getattr(self, "reads_ball_", False))
-
-    def _detection_design(self, rows, joint):
-        """Each line's excess in the joint's channel where it is louder there than in the
-        neighbours' channels (0 elsewhere: a neighbour's defect whose shaft turns in step with
-        this one rings loudest at its own sensor) and as it is, beside the neighbours' (each
-        compressed by a signed square root, so that a few very strong lines cannot swamp the
-        linear score); each joint's own weights on the excess profile over the band's bins
-        (its housing's modes: a neighbour's impacts ring in the neighbour's); the revolutions
-        (the evidence grows with them) and the joint."""
-        band, full, beside = (rows[:, self._columns(kind)]
-                              for kind in ("band lines", "full lines", "neighbour lines"))
-        louder_here = band > beside
-        profiles = np.sqrt(np.maximum(rows[:, self._columns("profiles")], 0.0))
-        turned = np.log1p(rows[:, self._columns("revolutions")])
-        return np.hstack([_compressed(band * louder_here), _compressed(full * louder_here),
-                          _compressed(band), _compressed(beside),
-                          _per_joint(profiles, joint, self.n_units_), turned,
-                          _one_hot(joint, self.n_units_)])
-
-    def _type_design(self, rows, joint):
-        """Own order lines (outer race, inner race, ball), and how alike the races' band
-        profiles (line power shares and line levels per bin) are to each fault type's mean
-        profiles at that joint (the force's direction, through the joint's own housing
-        modes)."""
-        n_families = len(self._families())
-        return np.hstack([rows[:, self._columns("own lines")],
-                          _template_similarity(rows[:, self._columns("shares")],
-                                               self.band_templates_[joint], n_families),
-                          _template_similarity(self._profiles(rows),
-                                               self.profile_templates_[joint], n_families),
-                          _one_hot(joint, self.n_units_)])
-
-    def _profiles(self, rows):
-        """Each family's line-level profile over the band, less its mean (its shape)."""
-        return np.hstack([part - part.mean(axis=1, keepdims=True)
-                          for part in np.split(rows[:, self._columns("profiles")],
-                                               len(self._families()), axis=1)])
-
-    def _size_design(self, rows, joint, codes, neighbour_lines):
-        """Absolute line levels with per-joint and per-type weights (the impact force of a
-        width reaches each sensor through its own housing, and each type excites it its way),
-        the shaft's speed and revolutions (the envelope's lines follow the impact rate) and
-        the neighbours' own line levels (a faulty neighbour's impacts add to this sensor's)."""
-        levels = rows[:, self._columns("levels")]
-        conditions = np.column_stack([rows[:, self._columns("speed")],
-                                      np.log1p(rows[:, self._columns("revolutions")])])
-        types = np.eye(N_TYPES)[np.asarray(codes) - 1]
-        by_type = (levels[:, None, :] * types[:, :, None]).reshape(len(levels), -1)
-        n = self.n_units_
-        return np.hstack([_per_joint(levels, joint, n), _per_joint(conditions, joint, n),
-                          by_type, neighbour_lines, _one_hot(joint, n), types])
-
-    def _reference_covariates(self, rows, joint):
-        """What the healthy reference follows: the joint, its shaft's revolutions and speed in
-        the window, and how much louder the neighbours' channels hear this joint's lines than
-        its own channel does (a compressed level and its square: a neighbour's defect, whose
-        shaft turns in step with this one, rings at this joint's orders, loudest at the
-        neighbour's sensor; a defect of this joint's own rings loudest here, and does not raise
-        its reference)."""
-        band, beside = (rows[:, self._columns(kind)]
-                        for kind in ("band lines", "neighbour lines"))
-        louder_beside = np.sqrt(np.maximum((beside - band).max(axis=1), 0.0))
-        return np.column_stack([_one_hot(joint, self.n_units_),
-                                np.log1p(rows[:, self._columns("revolutions")]),
-                                rows[:, self._columns("speed")], louder_beside,
-                                louder_beside ** 2])
-
-    def _neighbour_lines(self, rows):
-        """The strongest excess of each family's first line (``bpfo_z``, ``bpfi_z``,
-        ``2bsf_z``) of each slot's neighbouring joints (``neighbours_``: j - 1, j + 1 on the
-        arm) in their own channels and angles, (n * n_units_, 3): how loud a neighbour's own
-        defect is (0 where it did not turn, or where a unit has no neighbour)."""
-        n_families = len(self._families())
-        own = rows[:, self._columns("family lines")].reshape(-1, self.n_units_, n_families)
-        loudest = np.zeros_like(own)
-        for unit, neighbours in enumerate(self.neighbours_):
-            if neighbours:
-                loudest[:, unit] = own[:, list(neighbours)].max(axis=1)
-        return loudest.reshape(-1, n_families)
-
-
-RACE_FAMILIES = ("bpfo", "bpfi")
-"""The line families whose sub-band profile the typer compares with each type's (the first
-of ``LINE_FAMILIES``)."""
-BALL_FAMILIES = ("bsf",)
-"""The line families read only by a model that learned ball defects."""
-
-_FEATURE_KINDS = {
-    "band lines": ("band lines",), "full lines": ("full lines",),
-    "neighbour lines": ("neighbour lines",), "own lines": ("band lines", "full lines"),
-    "shares": ("shares",), "profiles": ("profiles",), "levels": ("levels", "floor level"),
-    "family lines": ("band lines",), "revolutions": ("revolutions",), "speed": ("speed",),
-}
-"""Which :class:`~gluondiag.features.OrderTrackingFeatures` blocks
-(:data:`~gluondiag.features.order_tracking.FEATURE_BLOCKS`) feed which head."""
-_FIRST_LINES = frozenset(f"{lines[0]}_z" for lines in LINE_FAMILIES.values())
-"""The ``family lines``: each family's first line in the joint's own channel."""
-
-
-def _in_step(evidence, unit: int, other: int) -> np.ndarray:
-    """(n_windows,) bool: whether the two units' motors turned alike in each window."""
-    turned = evidence.revolutions[:, [unit, other]]
-    speed = evidence.log_speed[:, [unit, other]]
-    return ((np.abs(turned[:, 0] - turned[:, 1]) <= IN_STEP_TOLERANCE * turned.max(axis=1))
-            & (np.abs(speed[:, 0] - speed[:, 1]) <= np.log10(1.0 + IN_STEP_TOLERANCE)))
-
-
 def _logistic(C: float):
     return make_pipeline(StandardScaler(), LogisticRegression(C=C, max_iter=5000))
-
-
-def _beside_faulty(faulty, neighbours) -> np.ndarray:
-    """Whether a neighbouring unit (``neighbours``, 0-based per unit) is faulty, from
-    ``faulty`` (n, n_units)."""
-    faulty = np.asarray(faulty, dtype=bool)
-    return np.column_stack([faulty[:, list(near)].any(axis=1) if near
-                            else np.zeros(len(faulty), dtype=bool) for near in neighbours])
-
-
-def _slot_ids(groups, joint) -> np.ndarray:
-    """The (run, joint) slot of each row, numbered 0, 1, ..."""
-    runs = np.unique(groups, return_inverse=True)[1].ravel()
-    return np.unique(np.column_stack([runs, joint]), axis=0, return_inverse=True)[1].ravel()
-
-
-def _compressed(values) -> np.ndarray:
-    """Signed square root."""
-    return np.sign(values) * np.sqrt(np.abs(values))
-
-
-def _one_hot(joint, n_units: int) -> np.ndarray:
-    return np.eye(n_units)[joint]
-
-
-def _band_templates(shares, joint, codes, n_units: int) -> np.ndarray:
-    """(n_units, 6, n_shares): the mean band profile of each fault type 1-6 at each joint."""
-    templates = np.zeros((n_units, N_TYPES, shares.shape[1]))
-    for j in range(n_units):
-        for code in range(1, N_TYPES + 1):
-            chosen = (joint == j) & (codes == code)
-            if chosen.any():
-                templates[j, code - 1] = shares[chosen].mean(axis=0)
-    return templates
-
-
-def _template_similarity(shares, templates, n_families: int) -> np.ndarray:
-    """Cosine similarity (n, 2 * 6) of each row's race families' parts of ``shares`` (n,
-    n_families * n_bins) to those of its templates (n, 6, n_families * n_bins). How a race
-    defect's line power spreads over the band carries the direction of its force (Table 6
-    tells OF-Y from OF-Z by it); the ball defect's one type has no direction to tell, so its
-    family is left out."""
-    columns = []
-    rows, means = (np.split(part, n_families, axis=-1) for part in (shares[:, None], templates))
-    for a, b in zip(rows[:len(RACE_FAMILIES)], means[:len(RACE_FAMILIES)]):
-        norms = np.linalg.norm(a, axis=2) * np.linalg.norm(b, axis=2)
-        columns.append(np.sum(a * b, axis=2) / np.maximum(norms, 1e-12))
-    return np.hstack(columns)
-
-
-def _per_joint(values, joint, n_units: int) -> np.ndarray:
-    """``values`` (n, F) spread into one block of columns per joint (n, n_units * F): each
-    joint learns its own weights (its own housing modes)."""
-    return (values[:, None, :] * _one_hot(joint, n_units)[:, :, None]).reshape(len(values), -1)
 
 
 def _check_widths(defect_width, Y) -> np.ndarray:
@@ -915,10 +556,3 @@ def _check_widths(defect_width, Y) -> np.ndarray:
 
 
 MIN_INTERVAL_SLOTS = 20  # fewer faulty slots of a kind: the pooled width interval
-
-
-def _softmax(log_values) -> np.ndarray:
-    finite = np.where(np.isfinite(log_values), log_values, -np.inf)
-    shifted = finite - finite.max(axis=-1, keepdims=True)
-    weights = np.exp(shifted)
-    return weights / weights.sum(axis=-1, keepdims=True)

@@ -1,0 +1,223 @@
+"""The verdict of :class:`~gluondiag.pipeline.JointDiagnoser` on a run's evidence: each joint's
+windows combined, held to its threshold, explained away beside a stronger neighbour or by a
+neighbour that turns in step, typed and sized."""
+
+from __future__ import annotations
+
+import numpy as np
+from sklearn.utils.validation import check_is_fitted
+
+from .. import labels
+from ..bearing import FAMILY_LOCATIONS, LINE_FAMILIES
+from .evidence import (JointEvidence, JointVerdict, combined_statistic, cycle_correlation,
+                       false_alarm_thresholds, mean_over)
+
+DEFAULT_CYCLE_CORRELATION = 0.25
+"""``cycle_correlation="auto"`` where the training windows give too few runs to measure it."""
+MIN_CORRELATION_SLOTS = 20  # (run, joint) slots with two windows apart to measure it
+IN_STEP_TOLERANCE = 0.01
+"""Two motors turn in step in a window where their revolutions and mean speeds differ by at
+most this share (a program that moves them together by the same motor angle)."""
+
+
+class JointVerdicts:
+    """:meth:`verdict` of a fitted :class:`~gluondiag.pipeline.JointDiagnoser`, and the
+    thresholds of several windows it is held to (a mixin: it reads the fitted thresholds,
+    calibration, priors and width intervals).
+
+    The thresholds' parts fitted here, from the out-of-fold scores of the training slots."""
+
+    def _fit_cycle_correlation(self, z, groups, joint, starts) -> None:
+        """``cycle_correlation_`` (and the runs it was measured on) from healthy slots whose
+        window start is known (NaN: a window that does not hold a whole cycle)."""
+        self.cycle_correlation_slots_ = 0
+        if self.cycle_correlation != "auto":
+            self.cycle_correlation_ = float(self.cycle_correlation)
+            return
+        self.cycle_correlation_ = DEFAULT_CYCLE_CORRELATION
+        measured = None if starts is None else self._slot_correlation(z, groups, joint, starts)
+        if measured is not None:
+            self.cycle_correlation_, self.cycle_correlation_slots_ = measured
+
+    def _fit_beside_thresholds(self, healthy_z, n_slots, z, groups, joint, starts) -> None:
+        """``thresholds_beside_``, from the healthy training slots beside a faulty joint
+        (``z`` …): a faulty neighbour whose shaft turns in step rings at this joint's orders,
+        so their scores reach higher, and in every cycle, so they repeat more from cycle to
+        cycle than a healthy robot's. One window's threshold leaves above it no larger share
+        of their scores than ``thresholds_[0]`` leaves of all healthy ones (``healthy_z``, of
+        ``n_slots`` independent slots); those of several windows follow from the healthy
+        scores with their correlation (``cycle_correlation_beside_``, measured as
+        ``cycle_correlation_`` is, never below it). Each never below ``thresholds_``, which
+        it is where fewer than ``MIN_CORRELATION_SLOTS`` such slots were trained on."""
+        self.thresholds_beside_ = self.thresholds_.copy()
+        self.cycle_correlation_beside_ = self.cycle_correlation_
+        self.cycle_correlation_beside_slots_ = 0
+        if np.unique(_slot_ids(groups, joint)).size < MIN_CORRELATION_SLOTS:
+            return
+        share = np.mean(healthy_z > self.thresholds_[0])
+        single = np.max(z) if share == 0 else false_alarm_thresholds(z, share, 1)[0]
+        self.thresholds_beside_[0] = max(single, self.thresholds_[0])
+        measured = (None if starts is None or self.cycle_correlation != "auto"
+                    else self._slot_correlation(z, groups, joint, starts))
+        if measured is not None and measured[0] > self.cycle_correlation_:
+            self.cycle_correlation_beside_, self.cycle_correlation_beside_slots_ = measured
+            self.thresholds_beside_[1:] = np.maximum(self.thresholds_, false_alarm_thresholds(
+                healthy_z, self.false_alarm_rate, self.max_windows,
+                self.cycle_correlation_beside_, self.random_state,
+                confidence=self.false_alarm_confidence, n_independent=n_slots))[1:]
+
+    def _slot_correlation(self, values, groups, joint, starts):
+        """(upper bound at ``false_alarm_confidence``, slots) of the correlation of a (run,
+        joint) slot's values in two windows that share no samples, from the windows whose
+        start is known (NaN: one that does not hold a whole cycle); None from fewer than
+        ``MIN_CORRELATION_SLOTS`` slots."""
+        kept = np.isfinite(starts)
+        units = _slot_ids(groups, joint)
+        value, n_slots = cycle_correlation(values[kept], units[kept], starts[kept],
+                                          self.n_features_in_,
+                                          confidence=self.false_alarm_confidence,
+                                          random_state=self.random_state)
+        return (value, n_slots) if n_slots >= MIN_CORRELATION_SLOTS else None
+
+    def verdict(self, evidence: JointEvidence) -> JointVerdict:
+        """One diagnosis per joint from consecutive windows of a run (the last ``max_windows``).
+
+        The mean standardised score of the windows that observed a joint (each capped at the
+        one-window threshold where there are several) is tested against the threshold of that
+        many windows (``thresholds_beside_`` for a joint beside a stronger one found
+        faulty), and turned into a probability as one window's statistic at the same
+        distance from its threshold (for a joint found faulty, from the uncapped mean: many
+        loud cycles are more certain than one); the type is the one most probable over those
+        windows, the width the mean of their estimates for that type.
+
+        Parameters
+        ----------
+        evidence : JointEvidence
+            Of consecutive windows, e.g. ``evidence(windows_of_a_run)``.
+
+        Returns
+        -------
+        JointVerdict
+        """
+        check_is_fitted(self)
+        if len(evidence) == 0:
+            raise ValueError("a verdict needs the evidence of at least one window")
+        recent = evidence.last(self.max_windows)
+        observed = recent.observable
+        counts = observed.sum(axis=0)
+        seen = counts > 0
+        mean_score = combined_statistic(recent.z, observed, self.thresholds_[0])
+        length = np.maximum(counts, 1) - 1
+        threshold, detected = self._explained_away(
+            mean_score, np.where(seen, self.thresholds_[length], np.nan),
+            np.where(seen, self.thresholds_beside_[length], np.nan))
+        type_log = np.sum(np.where(observed[..., None], recent.type_log_proba, 0.0), axis=0)
+        likeliest = np.argmax(type_log, axis=1) + 1
+        explained_by = self._in_step_explained(recent, detected, likeliest)
+        detected &= explained_by == 0
+        codes = np.where(detected, likeliest, 0)
+        codes[~seen] = labels.NOT_OBSERVABLE
+        # k windows: the statistic rescaled so that the threshold of k maps onto that of one;
+        # a joint found faulty reads its windows uncapped (many loud cycles are more certain
+        # than one), a joint found healthy capped (one loud cycle does not make it likely faulty)
+        evidence_mean = np.where(detected, mean_over(observed, recent.z),
+                                 np.where(explained_by > 0, np.minimum(mean_score, threshold),
+                                          mean_score))
+        single_window = evidence_mean * self.thresholds_[0] / threshold
+        log_odds = np.where(seen, self._calibrated(single_window), self.prior_log_odds_)
+        p_faulty = 1.0 / (1.0 + np.exp(-log_odds))
+        type_proba = np.where(seen[:, None], _softmax(type_log), self.type_prior_)
+        proba = np.column_stack([1.0 - p_faulty, p_faulty[:, None] * type_proba])
+        width_of_type = np.take_along_axis(recent.width_m, (likeliest - 1)[None, :, None],
+                                           axis=2)[..., 0]
+        width = np.where(detected, mean_over(observed, width_of_type), np.nan)
+        # the mean of k windows' estimates: its error shrinks as a mean of errors that
+        # correlate width_correlation_ (older artifacts: 1, the one-window interval)
+        rho = getattr(self, "width_correlation_", 1.0)
+        halfwidth = (self.width_halfwidth_m_[
+            _beside_faulty(detected[None], self.neighbours_)[0].astype(int)]
+                     * np.sqrt(rho + (1.0 - rho) / np.maximum(counts, 1)))
+        interval = np.column_stack([np.maximum(width - halfwidth, 0.0), width + halfwidth])
+        return JointVerdict(codes=codes, p_faulty=p_faulty, proba=proba, width_m=width,
+                            width_interval_m=interval, statistic=mean_score,
+                            threshold=threshold, n_windows=counts, explained_by=explained_by)
+
+    def _explained_away(self, statistic, threshold, beside_threshold):
+        """(The threshold each unit is held to, whether it is found faulty.) The units over
+        their threshold are confirmed strongest first (by how far they exceed it); a unit
+        beside one already confirmed is held to ``thresholds_beside_`` instead: a neighbour's
+        defect that rings at its orders in every cycle is left out of its evidence, and it
+        is flagged only where its own evidence stands above that."""
+        bar = threshold.copy()
+        detected = np.zeros(len(statistic), dtype=bool)
+        margin = np.where(statistic > threshold, statistic - threshold, -np.inf)
+        for unit in np.argsort(-margin, kind="stable"):
+            if np.isneginf(margin[unit]):
+                break
+            if detected[list(self.neighbours_[unit])].any():
+                bar[unit] = beside_threshold[unit]
+            detected[unit] = statistic[unit] > bar[unit]
+        beside = _beside_faulty(detected[None], self.neighbours_)[0] & ~detected
+        return np.where(beside, beside_threshold, bar), detected
+
+    def _in_step_explained(self, evidence, detected, likeliest) -> np.ndarray:
+        """(n_units,) int: for each unit found faulty, the neighbour found faulty (1-based)
+        whose defect explains its lines; 0 where none. Two motors that turn in step (in every
+        window that observed both, revolutions and mean speed within ``IN_STEP_TOLERANCE``)
+        hear each other's defect at their own orders, in every cycle: a unit's lines are its
+        neighbour's where, in every line family of the two units' types, their power at its
+        sensor over that at the neighbour's (the mean over those windows) is no more than
+        the neighbour's defects gave there in training (``features_.heard_level_``)."""
+        explained = np.zeros(self.n_units_, dtype=int)
+        heard = getattr(self.features_, "heard_level_", None)
+        if heard is None or evidence.line_level is None or evidence.revolutions is None \
+                or evidence.log_speed is None:
+            return explained
+        for unit in np.flatnonzero(detected):
+            for other in self.neighbours_[unit]:
+                both = evidence.observable[:, unit] & evidence.observable[:, other]
+                if not detected[other] or not both.any() \
+                        or not _in_step(evidence, unit, other)[both].all():
+                    continue
+                families = [k for k, family in enumerate(LINE_FAMILIES)
+                            if any(FAMILY_LOCATIONS[family] in labels.fault_locations(code)
+                                   for code in (likeliest[unit], likeliest[other]))]
+                louder = (evidence.line_level[both][:, unit, families]
+                          - evidence.line_level[both][:, other, families]).mean(axis=0)
+                if np.all(louder <= heard[other, unit, families]):
+                    explained[unit] = other + 1
+                    break
+        return explained
+
+    def _calibrated(self, score):
+        slope, intercept = self.calibration_
+        return slope * score + intercept
+
+
+def _in_step(evidence, unit: int, other: int) -> np.ndarray:
+    """(n_windows,) bool: whether the two units' motors turned alike in each window."""
+    turned = evidence.revolutions[:, [unit, other]]
+    speed = evidence.log_speed[:, [unit, other]]
+    return ((np.abs(turned[:, 0] - turned[:, 1]) <= IN_STEP_TOLERANCE * turned.max(axis=1))
+            & (np.abs(speed[:, 0] - speed[:, 1]) <= np.log10(1.0 + IN_STEP_TOLERANCE)))
+
+
+def _beside_faulty(faulty, neighbours) -> np.ndarray:
+    """Whether a neighbouring unit (``neighbours``, 0-based per unit) is faulty, from
+    ``faulty`` (n, n_units)."""
+    faulty = np.asarray(faulty, dtype=bool)
+    return np.column_stack([faulty[:, list(near)].any(axis=1) if near
+                            else np.zeros(len(faulty), dtype=bool) for near in neighbours])
+
+
+def _softmax(log_values) -> np.ndarray:
+    finite = np.where(np.isfinite(log_values), log_values, -np.inf)
+    shifted = finite - finite.max(axis=-1, keepdims=True)
+    weights = np.exp(shifted)
+    return weights / weights.sum(axis=-1, keepdims=True)
+
+
+def _slot_ids(groups, joint) -> np.ndarray:
+    """The (run, joint) slot of each row, numbered 0, 1, ..."""
+    runs = np.unique(groups, return_inverse=True)[1].ravel()
+    return np.unique(np.column_stack([runs, joint]), axis=0, return_inverse=True)[1].ravel()
