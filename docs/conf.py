@@ -9,6 +9,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).parent))  # _gallery, the examples' arguments
 
 project = "gluondiag"
+author = "the gluondiag developers"
+copyright = f"2026, {author}"
 release = _version("gluondiag")
 extensions = ["sphinx.ext.autodoc", "sphinx.ext.autosummary", "numpydoc", "myst_parser",
               "sphinx_gallery.gen_gallery"]
@@ -19,7 +21,23 @@ autosummary_generate = True
 autodoc_member_order = "bysource"
 numpydoc_show_class_members = False
 myst_heading_anchors = 3
-html_theme = "alabaster"
+html_theme = "pydata_sphinx_theme"   # scikit-learn's, SciPy's and MNE-Python's
+html_title = f"gluondiag {release}"
+html_theme_options = {
+    # the navbar: the top-level pages of the index's toctrees, all shown (no "More" menu)
+    "header_links_before_dropdown": 8,
+    "navbar_align": "left",
+    # The page's own contents under the section's pages, left, and no right column: at 1280 px
+    # the text column then holds code lines of 100 characters.
+    "secondary_sidebar_items": [],
+    "show_toc_level": 2,
+    "navigation_with_keys": False,
+    "footer_start": ["copyright"],
+    "footer_end": ["sphinx-version", "theme-version"],
+}
+# Left: the section's pages, then the page's own sections (the theme's components since 0.13;
+# the landing page has neither).
+html_sidebars = {"index": [], "**": ["sidebar-nav-bs", "page-toc"]}
 sphinx_gallery_conf = {
     "examples_dirs": "../examples",
     "gallery_dirs": "gallery",
