@@ -1,8 +1,10 @@
 """Package attributes imported where first used, so that one light estimator does not pull in
-the heavy ones (torch for the nets, scipy.signal for the wavelet and envelope features)."""
+the heavy ones (torch for the nets, scipy.signal for the wavelet and envelope features); and
+the old names of attributes that moved, for one release."""
 
 from __future__ import annotations
 
+import warnings
 from importlib import import_module
 
 
@@ -27,3 +29,19 @@ def lazy_attributes(package: str, names_by_module: dict[str, tuple[str, ...]]):
         return sorted(set(namespace) | set(where))
 
     return __getattr__, __dir__, sorted(where)
+
+
+def moved_attributes(module: str, homes: dict[str, tuple[str, ...]], since: str, until: str):
+    """A module's ``__getattr__`` for names that moved out of it in release ``since``: each name
+    in ``homes[new_module]`` is taken from there with a ``DeprecationWarning`` that says where
+    it lives now and that the old name goes in ``until``."""
+    home = {name: new for new, names in homes.items() for name in names}
+
+    def __getattr__(name: str):
+        if name not in home:
+            raise AttributeError(f"module {module!r} has no attribute {name!r}")
+        warnings.warn(f"{module}.{name} moved to {home[name]}.{name} in {since}; the old name "
+                      f"goes in {until}", DeprecationWarning, stacklevel=2)
+        return getattr(import_module(home[name]), name)
+
+    return __getattr__

@@ -332,7 +332,8 @@ def fault_name(code: int) -> str:
     return labels.code_name(code)
 
 
-def diagnose_run(model, acc, fs: float, stride: int | None = None, *, q=None) -> RunDiagnosis:
+def diagnose_run(model, acc, fs: float, stride: int | None = None, *, q=None,
+                 allow_version_mismatch: bool = False) -> RunDiagnosis:
     """Diagnose a run: cut it into the model's windows, diagnose each, combine per joint.
 
     A model that combines evidence (:class:`~gluondiag.pipeline.JointDiagnoser`) reads the
@@ -355,6 +356,8 @@ def diagnose_run(model, acc, fs: float, stride: int | None = None, *, q=None) ->
         window for a model that combines evidence (independent cycles), else a tenth of one.
     q : array_like, shape (n, 6), or None
         The joint angles [rad] (encoders), for a model that reads them.
+    allow_version_mismatch : bool, default=False
+        Load an artifact of another release series (:func:`gluondiag.persist.load`).
 
     Returns
     -------
@@ -378,7 +381,8 @@ def diagnose_run(model, acc, fs: float, stride: int | None = None, *, q=None) ->
     """
     spec = input_spec(model)
     _check_all_joints(spec)
-    estimator = persist.load(model) if isinstance(model, (str, os.PathLike)) else model
+    estimator = (persist.load(model, allow_version_mismatch=allow_version_mismatch)
+                 if isinstance(model, (str, os.PathLike)) else model)
     combines = hasattr(estimator, "verdict")
     if combines and stride is None:
         stride = spec.n_steps

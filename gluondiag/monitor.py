@@ -100,7 +100,7 @@ def model_input(model) -> InputSpec:
 
 
 def monitor(model, scenario: Scenario, *, hop: float = DEFAULT_HOP_S, realtime: bool = False,
-            fmu_path=None) -> Iterator[MonitorUpdate]:
+            fmu_path=None, allow_version_mismatch: bool = False) -> Iterator[MonitorUpdate]:
     """Co-simulate ``scenario`` and diagnose the latest window every ``hop`` of simulated time.
 
     Parameters
@@ -118,6 +118,8 @@ def monitor(model, scenario: Scenario, *, hop: float = DEFAULT_HOP_S, realtime: 
         after the start (the plant simulates much faster than real time).
     fmu_path : path-like, optional
         The FMU (default ``fmu/fault_robot.fmu``).
+    allow_version_mismatch : bool, default=False
+        Load an artifact of another release series (:func:`gluondiag.persist.load`).
 
     Returns
     -------
@@ -156,7 +158,8 @@ def monitor(model, scenario: Scenario, *, hop: float = DEFAULT_HOP_S, realtime: 
     if expected.n_steps > duration * fs + 1:
         raise ValueError(f"the run ({duration:g} s) is shorter than the model's window "
                          f"({expected.n_steps} samples, {expected.n_steps / fs:g} s)")
-    estimator = persist.load(model) if isinstance(model, (str, os.PathLike)) else model
+    estimator = (persist.load(model, allow_version_mismatch=allow_version_mismatch)
+                 if isinstance(model, (str, os.PathLike)) else model)
     return _updates(estimator, scenario, (faults, onsets), expected, hop_samples,
                     int(round(duration * fs)), realtime, fmu_path)
 

@@ -154,7 +154,10 @@ def load(path, *, expected_sha256=None, allow_version_mismatch=False, trusted=Fa
         Hex SHA-256 of the artifact's content (``save``'s ``manifest["payload"]["sha256"]``);
         an artifact whose members hash to anything else is refused.
     allow_version_mismatch : bool, default=False
-        Load despite incompatible package versions, with a warning instead of an error.
+        Load despite incompatible package versions, with a warning instead of an error. An
+        artifact of the running release series loads as its release judged (the estimators
+        migrate what a later release of the series added); one of another series is unpickled
+        as it is, without migrations.
     trusted : bool, default=False
         The caller vouches for the file: a plain joblib file (``*.joblib``, which ``save``
         writes without a manifest: nothing to verify) is opened with ``joblib.load``. An

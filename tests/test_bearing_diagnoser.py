@@ -13,6 +13,7 @@ from gluondiag import cli
 from gluondiag.bearing import BEARING_6203_2RS, BEARING_6205_2RS, BallBearing
 from gluondiag.pipeline import BearingDiagnoser
 from gluondiag.recordings import read_recording
+from artifact_helpers import edit_manifest
 from recording_helpers import CWRU_DIR
 
 FS = 12_000.0
@@ -226,6 +227,23 @@ def test_a_saved_diagnoser_judges_the_next_recording(tmp_path, capsys):
                      str(tmp_path / "bearing.zip"), *speed]) == 0
     out = capsys.readouterr().out
     assert "resampled from 24000 to 12000 Hz" in out and "verdict: inner race" in out
+
+
+def test_a_diagnoser_of_another_release_series_needs_the_flag_that_says_so(tmp_path, capsys):
+    healthy = _recording_csv(tmp_path / "healthy.csv", _windows("healthy", 12, seed=24))
+    speed = ["--rpm", str(60 * SHAFT_HZ)]
+    saved = tmp_path / "bearing.zip"
+    assert cli.main(["diagnose", "--recording", str(healthy), "--healthy", str(healthy),
+                     "--save-model", str(saved), *speed, "--healthy-rpm", speed[1]]) == 0
+    edit_manifest(saved, lambda manifest: manifest["versions"].update(gluondiag="0.8.0"))
+    capsys.readouterr()
+    judged = ["diagnose", "--recording", str(healthy), "--model", str(saved), *speed]
+    assert cli.main(judged) != 0
+    assert "gluondiag 0.8.0 (running 0.9" in (err := capsys.readouterr().err)
+    assert "give --allow-version-mismatch" in err and "allow_version_mismatch=True" not in err
+    with pytest.warns(UserWarning, match="incompatible versions"):
+        assert cli.main([*judged, "--allow-version-mismatch"]) == 0
+    assert "verdict: normal" in capsys.readouterr().out
 
 
 def test_the_command_line_reads_the_band_the_kurtogram_finds(tmp_path, capsys):

@@ -15,6 +15,7 @@ from gluondiag.data import make_dataset
 from gluondiag.pipeline import make_baseline
 from gluondiag.plant import Scenario, simulate
 from gluondiag.plant.signals_io import write_signals
+from artifact_helpers import edit_manifest
 
 # The "paper" sampling (100 Hz point samples of a 2 kHz run) with 2 s windows keeps runs short.
 SMALL_PAPER = dict(scale="tiny", sampling="paper", window=200, stride=50, progress=False,
@@ -150,6 +151,19 @@ def test_diagnose_simulates_a_run_at_the_models_rate(two_stage, capsys):
     assert "on simulated motion 1, faults 3=IF: 5001 samples at 2000 Hz (2.5 s)" in out
     assert "3 windows starting every 0.2 s from 0 to 0.4 s" in out
     assert [row[0] for row in joint_rows(out)] == ["1", "2", "3", "4", "5", "6"]
+
+
+def test_a_model_of_another_release_series_is_diagnosed_with_the_flag_only(nbc, run_csv,
+                                                                          tmp_path, capsys):
+    other = tmp_path / "other.zip"
+    other.write_bytes(nbc.read_bytes())
+    edit_manifest(other, lambda manifest: manifest["versions"].update(gluondiag="0.8.0"))
+    command = ["diagnose", "--model", other, "--signals", run_csv, "--stride", 25]
+    code, _, err = run_cli(capsys, *command)
+    assert code != 0 and "0.8.0" in err and "give --allow-version-mismatch" in err
+    with pytest.warns(UserWarning, match="incompatible versions"):
+        code, out, _ = run_cli(capsys, *command, "--allow-version-mismatch")
+    assert code == 0 and "3 windows starting every 0.25 s" in out
 
 
 def test_diagnose_a_signals_csv_with_a_label_classifier(nbc, run_csv, capsys):

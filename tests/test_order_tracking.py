@@ -436,13 +436,13 @@ def test_without_fault_codes_the_gate_is_not_learned(single_faults):
     assert OrderTrackingFeatures(fs=FS).fit(X, healthy_only).gate_boundary_ is None
 
 
-def test_features_pickled_before_the_gate_read_every_frame_as_they_did(single_faults):
+def test_features_pickled_by_0_9_0_load_without_the_in_step_reading(single_faults):
+    """0.9.1 added ``heard_level_``; a 0.9.0 artifact (the same series) gets None, and the
+    same features."""
     X, faults = single_faults
-    old = OrderTrackingFeatures(fs=FS).fit(X)
-    del old.neighbour_gate, old.gate_boundary_    # what an older artifact unpickles to
-    del old.neighbours, old.n_units_, old.neighbours_   # (and one before the units)
+    fitted = OrderTrackingFeatures(fs=FS).fit(X, faults)
+    old = pickle.loads(pickle.dumps(fitted))
+    del old.heard_level_                             # what 0.9.0 pickled
     restored = pickle.loads(pickle.dumps(old))
-    assert restored.get_params()["neighbour_gate"] is False
-    assert restored.n_units_ == 6 and restored.neighbours_[1] == (0, 2)
-    np.testing.assert_array_equal(restored.transform(X[:2]),
-                                  OrderTrackingFeatures(fs=FS).fit(X).transform(X[:2]))
+    assert restored.heard_level_ is None
+    np.testing.assert_array_equal(restored.transform(X[:2]), fitted.transform(X[:2]))

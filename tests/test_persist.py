@@ -23,6 +23,7 @@ from sklearn.linear_model import LogisticRegression
 import gluondiag
 from gluondiag import labels, persist
 from gluondiag.pipeline import TwoStageDiagnoser, make_baseline, make_locator, make_typer
+from artifact_helpers import edit_manifest, rewrite
 
 FS = 10_000.0
 
@@ -65,24 +66,6 @@ def artifact(tmp_path):
     """An artifact of a small scikit-learn classifier, and its manifest."""
     path = tmp_path / "model.zip"
     return path, persist.save(LogisticRegression().fit([[0.0], [1.0]], [0, 1]), path)
-
-
-def rewrite(path, members):
-    """Replace (bytes) or delete (None) members of the zip at ``path``, keeping the others."""
-    with zipfile.ZipFile(path) as archive:
-        contents = {name: archive.read(name) for name in archive.namelist()}
-    contents.update(members)
-    with zipfile.ZipFile(path, "w") as archive:
-        for name, data in contents.items():
-            if data is not None:
-                archive.writestr(name, data)
-
-
-def edit_manifest(path, change):
-    """Apply ``change`` (a function of the manifest dict) to the artifact's manifest."""
-    manifest = persist.read_manifest(path)
-    change(manifest)
-    rewrite(path, {"manifest.json": json.dumps(manifest).encode()})
 
 
 class CreatesMarker:
@@ -508,20 +491,3 @@ def test_save_replaces_and_leaves_no_temporary_files(artifact):
     assert persist.load(path) == {"new": True}
     assert os.listdir(path.parent) == [path.name]
     assert path.stat().st_mode & 0o777 == 0o644
-
-
-def test_a_two_stage_artifact_from_before_the_channel_layout_still_predicts(tmp_path):
-    import pickle
-
-    from gluondiag.pipeline import TwoStageDiagnoser, make_baseline
-
-    rng = np.random.default_rng(0)
-    X, Y = rng.normal(size=(40, 64, 6)), np.zeros((40, 6), dtype=int)
-    Y[:20, 2] = 3
-    X[:20, ::8, 2] += 3.0
-    model = TwoStageDiagnoser(make_baseline("nbc"), make_baseline("nbc")).fit(X, Y)
-    old = pickle.loads(pickle.dumps(model))
-    del old.channels, old.accelerometers_  # what gluondiag 0.1 pickled
-    restored = pickle.loads(pickle.dumps(old))
-    np.testing.assert_array_equal(restored.predict(X), model.predict(X))
-    assert restored.get_params()["channels"] is None

@@ -50,3 +50,14 @@ def test_lazy_attributes_take_one_table_and_refuse_a_name_listed_twice():
     with pytest.raises(ValueError, match="listed under two submodules"):
         lazy_attributes("gluondiag.features", {"sequence": ("SequenceScaler",),
                                                "envelope": ("SequenceScaler",)})
+
+
+def test_the_order_analysis_core_keeps_its_old_names_for_one_release():
+    import gluondiag.features.order_tracking as order_tracking
+    from gluondiag import orders
+
+    with pytest.warns(DeprecationWarning, match="order_tracking.band_power moved to "
+                                                "gluondiag.orders.band_power in 0.9.2"):
+        assert order_tracking.band_power is orders.band_power
+    with pytest.raises(AttributeError, match="no attribute 'band_powers'"):
+        order_tracking.band_powers

@@ -223,8 +223,11 @@ def test_resampling_keeps_the_shaft_and_the_band(tmp_path):
     assert recording.resampled(fs) is recording
 
 
-def test_every_format_has_a_reader():
-    assert set(READERS) == {".mat", ".csv", ".npz", ".wav"}
+def test_every_reader_is_held_to_the_contract():
+    """A new format's reader (``READERS``) needs a writer here (``FORMATS``), so that
+    the contract test reads it."""
+    assert {".mat", ".csv", ".npz", ".wav"} <= set(READERS)
+    assert set(READERS) <= set(FORMATS.values())
 
 
 def _csv(path, columns: dict):

@@ -4,6 +4,7 @@ spec's help and JSON output."""
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import sys
@@ -37,6 +38,36 @@ def add_renamed(parser: argparse.ArgumentParser, old: str, new: str, **kwargs) -
     """Accept ``old`` for the flag ``new`` (same ``dest`` and type), hidden from ``--help``, with
     a line that says it is renamed."""
     parser.add_argument(old, action=_Renamed, renamed_to=new, help=argparse.SUPPRESS, **kwargs)
+
+
+def add_version_option(parser: argparse.ArgumentParser) -> None:
+    """``--allow-version-mismatch``: what ``persist.load(..., allow_version_mismatch=True)``
+    says, on the command line."""
+    parser.add_argument("--allow-version-mismatch", action="store_true",
+                        help="load a model artifact saved by another release series of "
+                             "gluondiag, scikit-learn or torch, as it is (a warning; no "
+                             "migration)")
+
+
+@contextlib.contextmanager
+def in_flag_words():
+    """An artifact's refusal in the command's words: the flag, not the Python argument."""
+    from ..persist import ArtifactError
+
+    try:
+        yield
+    except ArtifactError as error:
+        raise ArtifactError(str(error).replace("pass allow_version_mismatch=True",
+                                               "give --allow-version-mismatch")) from None
+
+
+def load_model(args: argparse.Namespace):
+    """The artifact ``--model`` by :func:`gluondiag.persist.load`, with
+    ``--allow-version-mismatch``."""
+    from .. import persist
+
+    with in_flag_words():
+        return persist.load(args.model, allow_version_mismatch=args.allow_version_mismatch)
 
 
 def add_program_options(parser: argparse.ArgumentParser, *, dataset: bool = False) -> None:

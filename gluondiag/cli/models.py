@@ -7,8 +7,8 @@ from pathlib import Path
 
 from ..bearing import DEFAULT_DEFECT_WIDTH_M
 from ..pipeline.evidence import DEFAULT_FALSE_ALARM_RATE
-from .common import (EXIT_OK, add_program_options, add_renamed, program_name, run_program,
-                     write_json)
+from .common import (EXIT_OK, add_program_options, add_renamed, add_version_option, in_flag_words,
+                     load_model, program_name, run_program, write_json)
 from .recording import add_recording_options, diagnose_recording
 
 TWO_STAGE = "two-stage"
@@ -126,7 +126,7 @@ def _evaluate(args) -> int:
     dataset = load(args.data)
     target = _check_fits(args, input_spec(args.model), manifest, dataset)
     trained_under = _check_protocol(args, manifest, dataset)
-    estimator = persist.load(args.model)
+    estimator = load_model(args)
     part = dataset if args.split == "all" else dict(zip(("train", "test"),
                                                         dataset.train_test()))[args.split]
     if not len(part):
@@ -331,7 +331,9 @@ def _diagnose(args) -> int:
         signals, truth = _simulated(args, spec)
         source = f"simulated {program_name(args)}, faults {args.fault}"
     angles = None if "q" in signals.meta.get("missing", ()) else signals.q
-    diagnosis = diagnose_run(args.model, signals.acc, signals.fs, stride=args.stride, q=angles)
+    with in_flag_words():
+        diagnosis = diagnose_run(args.model, signals.acc, signals.fs, stride=args.stride,
+                                 q=angles, allow_version_mismatch=args.allow_version_mismatch)
     print(f"{args.model} ({spec.describe()}) on {source}: "
           f"{len(signals.t)} samples at {signals.fs:g} Hz ({signals.t[-1] - signals.t[0]:g} s)")
     print(diagnosis.describe(truth))
@@ -377,6 +379,12 @@ def _simulated(args, spec):
 
 def register(commands) -> None:
     """Add the commands to the ``gluondiag`` subparsers."""
+    _register_train(commands)
+    _register_evaluate(commands)
+    _register_diagnose(commands)
+
+
+def _register_train(commands) -> None:
     train = commands.add_parser(
         "train", help="fit a model on a stored dataset and save it as an artifact",
         description="Fit a model on the training runs of a dataset (gluondiag dataset), score "
@@ -412,6 +420,8 @@ def register(commands) -> None:
                        help="no epoch lines of the nets, no progress bar")
     train.set_defaults(run=_train)
 
+
+def _register_evaluate(commands) -> None:
     evaluate = commands.add_parser(
         "evaluate", help="score a saved model on a dataset",
         description="Accuracy, per-label precision/recall/F1 and the confusion matrix of a "
@@ -422,6 +432,7 @@ def register(commands) -> None:
         epilog="example: gluondiag evaluate --model sf.zip data/sf_m2 --split all "
         "--json sf_on_m2.json")
     evaluate.add_argument("--model", required=True, help="artifact file (gluondiag train)")
+    add_version_option(evaluate)
     evaluate.add_argument("data", help="dataset directory")
     evaluate.add_argument("--split", choices=SPLITS, default="test",
                           help="the runs scored (default test; all: the whole dataset)")
@@ -431,6 +442,8 @@ def register(commands) -> None:
                           "dataset of the other, marked as such (refused without it)")
     evaluate.set_defaults(run=_evaluate)
 
+
+def _register_diagnose(commands) -> None:
     diagnose = commands.add_parser(
         "diagnose", help="diagnose a run, recorded or simulated, joint by joint",
         description="Cut a run's signals (the six accelerometers, and the joint angles where "
@@ -449,6 +462,7 @@ def register(commands) -> None:
         "gluondiag diagnose --recording OuterRaceFault_vload_1.mat (against its own background)")
     diagnose.add_argument("--model", help="artifact file (gluondiag train; with --recording: "
                           "a bearing diagnoser saved by --save-model)")
+    add_version_option(diagnose)
     run = diagnose.add_mutually_exclusive_group(required=True)
     run.add_argument("--signals", metavar="RUN", help="signals file: a CSV of gluondiag simulate "
                      "-o or fmpy simulate --output-file, or an .npz (time, acc[1..6], ...)")

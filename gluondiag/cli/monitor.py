@@ -8,7 +8,8 @@ import sys
 import numpy as np
 
 from ..bearing import DEFAULT_DEFECT_WIDTH_M
-from .common import EXIT_OK, FAULT_HELP, add_program_options, program_name, run_program
+from .common import (EXIT_OK, FAULT_HELP, add_program_options, add_version_option,
+                     in_flag_words, program_name, run_program)
 
 DEFAULT_FS_HZ = 10_000.0
 COLUMN = 7  # width of one joint's state: the longest name, "IF+OF", plus a margin
@@ -45,7 +46,8 @@ def _monitor(args) -> int:
                         defect_width=args.width, fault_onset=args.fault_at or 0.0,
                         noise_std=args.noise, seed=args.seed,
                         fs=args.fs or expected.fs or DEFAULT_FS_HZ)
-    updates = monitor(args.model, scenario, hop=args.hop, realtime=args.realtime)
+    with in_flag_words():
+        updates = monitor(args.model, scenario, hop=args.hop, realtime=args.realtime)
     if args.fault_at is not None and args.fault_at >= scenario.total_duration():
         print(f"gluondiag monitor: warning: --fault-at {args.fault_at:g} s is at or past the end "
               f"of the run ({scenario.total_duration():g} s): no fault will appear",
@@ -91,6 +93,7 @@ def register(commands) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--model", required=True,
                         help="artifact of a fitted per-joint diagnoser (gluondiag.persist.save)")
+    add_version_option(parser)
     add_program_options(parser)
     parser.add_argument("--fault", default="Norm", help=FAULT_HELP + "; default Norm")
     parser.add_argument("--fault-at", type=float, default=None, metavar="SECONDS",

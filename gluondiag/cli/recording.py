@@ -6,7 +6,7 @@ import argparse
 import math
 
 from ..recording_diagnosis import DEFAULT_BAND_HZ, DEFAULT_FALSE_ALARM_RATE, KURTOGRAM
-from .common import EXIT_OK, write_json
+from .common import EXIT_OK, load_model, write_json
 
 RECORDING_FLAGS = {"fs": "--fs", "rpm": "--rpm", "speed": "--rpm (its constant speed)",
                    "channels": "--channel", "window": "--window", "band": "--band"}
@@ -106,7 +106,7 @@ def _diagnosis(args):
         if bearing is not None or others is not None:
             args.usage_error("a saved diagnoser keeps its bearings: leave --bearing and "
                              "--other-bearing out with --model")
-        model = _saved_diagnoser(args.model)
+        model = _saved_diagnoser(args)
     diagnosis = diagnose(recording, channel=channel, healthy=healthy, model=model,
                          bearing=bearing, other_bearings=others, band=args.band,
                          window_s=args.window, false_alarm_rate=args.false_alarm_rate)
@@ -170,14 +170,13 @@ def _label_json(label) -> dict:
     return {key: value for key, value in asdict(label).items() if value is not None}
 
 
-def _saved_diagnoser(path):
-    """A ``BearingDiagnoser`` artifact."""
-    from .. import persist
+def _saved_diagnoser(args):
+    """The ``BearingDiagnoser`` artifact of ``--model``."""
     from ..pipeline import BearingDiagnoser
 
-    model = persist.load(path)
+    model = load_model(args)
     if not isinstance(model, BearingDiagnoser):
-        raise ValueError(f"{path} holds a {type(model).__name__}, not a BearingDiagnoser: "
+        raise ValueError(f"{args.model} holds a {type(model).__name__}, not a BearingDiagnoser: "
                          "save one with --recording ... --save-model")
     return model
 

@@ -204,16 +204,11 @@ def make_dataset(preset: str, *, out, motion=1, scale: str = "small", seed: int 
     work = store.open_work(out, shape)
     fingerprints = {plan.run: _fingerprint(config, plan) for plan in plans}
     todo = [plan for plan in plans if not store.has_run(out, plan.run, fingerprints[plan.run])]
-    todo.sort(key=lambda plan: -plan.n_windows)  # longest first: workers finish together
     with progress_bar(total=len(plans), initial=len(plans) - len(todo), unit="run",
                       enabled=progress, desc=f"{spec.name} {source_name(source.config)}") as bar:
-        if todo:
-            with dask_backend(scheduler) if scheduler else nullcontext():
-                parallel = Parallel(n_jobs=n_jobs, return_as="generator_unordered")
-                for run, windows in parallel(delayed(_run_job)(plan, cut, layout, fmu_sha256)
-                                             for plan in todo):
-                    store.write_run(work, out, run, starts[run], windows, fingerprints[run])
-                    bar.update()
+        for run, windows in _simulated_runs(todo, cut, layout, fmu_sha256, n_jobs, scheduler):
+            store.write_run(work, out, run, starts[run], windows, fingerprints[run])
+            bar.update()
 
     meta = {
         "format": store.FORMAT, "format_version": store.FORMAT_VERSION,
@@ -228,6 +223,17 @@ def make_dataset(preset: str, *, out, motion=1, scale: str = "small", seed: int 
     }
     store.finish(out, work, window_arrays(meta["runs"]), meta)
     return load(out)
+
+
+def _simulated_runs(plans, cut, layout, fmu_sha256, n_jobs, scheduler):
+    """(run, windows) of each plan as its simulation finishes, longest first (so that the
+    workers finish together), on joblib's workers or a Dask scheduler's."""
+    if not plans:
+        return
+    plans = sorted(plans, key=lambda plan: -plan.n_windows)
+    with dask_backend(scheduler) if scheduler else nullcontext():
+        parallel = Parallel(n_jobs=n_jobs, return_as="generator_unordered")
+        yield from parallel(delayed(_run_job)(plan, cut, layout, fmu_sha256) for plan in plans)
 
 
 def _paper_sampling(name: str, window: int | None, stride: int | None, n_windows: int,

@@ -91,8 +91,7 @@ def run_demo(out="gluondiag-demo", *, scale: str = "small", seed: int = 0,
     DemoResult
     """
     from ..inference import diagnose_run
-    from ..plant import Scenario, simulate
-    from ..plant.signals_io import plot_signals
+    from ..plant import simulate
 
     if scale not in DEMO_SCALES:
         raise ValueError(f"unknown demo scale {scale!r}; use one of {DEMO_SCALES}")
@@ -102,16 +101,7 @@ def run_demo(out="gluondiag-demo", *, scale: str = "small", seed: int = 0,
     ensure_fmu(log)
 
     program = new_program(seed)
-    log(f"1/4 simulating a healthy and a faulty run of {program.name} (a {program.period:g} s "
-        f"cycle at {100 * HELD_OUT_SPEED:g} % speed with {HELD_OUT_PAYLOAD_KG:g} kg, 10 kHz), "
-        "a program the diagnoser will not see in training")
-    made = []
-    for name, faults in (("healthy", "Norm"), ("faulty", HELD_OUT_RUNS["faulty"])):
-        signals = simulate(Scenario(motion=program, speed_override=HELD_OUT_SPEED,
-                                    payload_kg=HELD_OUT_PAYLOAD_KG,
-                                    duration=2.0 if scale == "tiny" else PLOTTED_S, faults=faults,
-                                    seed=seed))
-        made.append(plot_signals(out / "figures" / f"signals_{name}.png", signals))
+    made = _plotted_runs(out, program, scale, seed, log)
 
     log(f"2/4 generating the training data (preset {PRESET}: single- and multi-joint faults; "
         f"a random program per run at {100 * SPEED_OVERRIDE_RANGE[0]:g}-"
@@ -166,6 +156,24 @@ def run_demo(out="gluondiag-demo", *, scale: str = "small", seed: int = 0,
         f"({time.perf_counter() - start:.0f} s)")
     return DemoResult(out, model_path, scores, diagnoses, truths, made)
 
+
+
+def _plotted_runs(out: Path, program, scale: str, seed: int, log) -> list:
+    """Step 1: a healthy and a faulty run of the new program, simulated and drawn."""
+    from ..plant import Scenario, simulate
+    from ..plant.signals_io import plot_signals
+
+    log(f"1/4 simulating a healthy and a faulty run of {program.name} (a {program.period:g} s "
+        f"cycle at {100 * HELD_OUT_SPEED:g} % speed with {HELD_OUT_PAYLOAD_KG:g} kg, 10 kHz), "
+        "a program the diagnoser will not see in training")
+    made = []
+    for name, faults in (("healthy", "Norm"), ("faulty", HELD_OUT_RUNS["faulty"])):
+        signals = simulate(Scenario(motion=program, speed_override=HELD_OUT_SPEED,
+                                    payload_kg=HELD_OUT_PAYLOAD_KG,
+                                    duration=2.0 if scale == "tiny" else PLOTTED_S, faults=faults,
+                                    seed=seed))
+        made.append(plot_signals(out / "figures" / f"signals_{name}.png", signals))
+    return made
 
 def _runs_text(part) -> str:
     return f"{len(part)} windows of {len(set(part.groups.tolist()))} runs"

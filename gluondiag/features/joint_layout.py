@@ -1,6 +1,7 @@
-"""The layout of a joint's order-tracking features (:class:`~gluondiag.features.
-OrderTrackingFeatures`): one table of blocks, from which the features' names, their neutral
-values and the columns a model selects (:func:`layout_columns`) follow.
+"""The layout of a joint's order-tracking features
+(:class:`~gluondiag.features.OrderTrackingFeatures`): one table of blocks, from which the
+features' names, their neutral values and the columns a model selects
+(:func:`layout_columns`) follow.
 
 The blocks, in row order (:data:`FEATURE_BLOCKS`):
 

@@ -28,6 +28,7 @@ from joblib import Parallel, delayed
 from sklearn.utils.validation import check_is_fitted
 
 from .. import channels as layouts
+from .._lazy import moved_attributes
 from ..bearing import BEARING_6205_2RS, LINE_FAMILIES, RESONANCE_BAND_HZ, bearing_orders
 from ..mapped import read_rows
 from ..orders import (FLOOR_HALFWIDTH_ORDERS, LEVEL_FLOOR, LINE_BANDWIDTH_ORDERS, LINE_TOLERANCE,
@@ -37,12 +38,19 @@ from ..orders import (FLOOR_HALFWIDTH_ORDERS, LEVEL_FLOOR, LINE_BANDWIDTH_ORDERS
 from ..progress import progress_bar
 from ..validation import check_positive_int, check_sampling_rate
 from ._base import WindowTransformer
-from ._units import chain, gear_ratio_of, neighbour_impacts, neighbours_of
+from ._units import gear_ratio_of, neighbour_impacts, neighbours_of
 from .joint_layout import FEATURE_BLOCKS, feature_layout, layout_columns, neutral_features
 
 BATCH_WINDOWS = 8  # windows whose short-time power is held at a time (~4.5 MB each at 10 kHz)
 FLOOR_BINS = 2.1  # a line's floor needs bins up to ~2 resolutions away: revolutions >= 2.1/half
 
+
+# the order-analysis core lived here before 0.9.2 (the names this module still imports aside)
+__getattr__ = moved_attributes(__name__, {
+    "gluondiag.orders": ("band_power", "impact_frames", "line_search", "lines_overlap",
+                         "motor_revolutions", "order_bands", "order_spectrum", "remove_lines",
+                         "PAIR_HARMONICS"),
+    "gluondiag.bearing": ("FAMILY_LOCATIONS",)}, since="0.9.2", until="0.10")
 
 class OrderTrackingFeatures(WindowTransformer):
     """Per-joint bearing-order features of windows of accelerometers and joint angles.
@@ -175,13 +183,8 @@ class OrderTrackingFeatures(WindowTransformer):
         self.n_jobs = n_jobs
 
     def __setstate__(self, state):
-        # fitted before the gate existed: it reads every frame, as it did; before units, the arm
-        state.setdefault("neighbour_gate", False)
-        state.setdefault("neighbours", None)
-        if "gear_ratio_" in state:
-            state.setdefault("heard_level_", None)  # before 0.9.1: no in-step reading
-            state.setdefault("n_units_", len(state["gear_ratio_"]))
-            state.setdefault("neighbours_", chain(state["n_units_"]))
+        if "gear_ratio_" in state:  # fitted by 0.9.0: no in-step reading
+            state.setdefault("heard_level_", None)
         super().__setstate__(state)
 
     def fit(self, X, y=None):

@@ -228,13 +228,6 @@ class JointDiagnoser(JointVerdicts, JointDesigns, PerJointClassifierMixin, BaseE
 
     # --- training -------------------------------------------------------------------------
 
-    def __setstate__(self, state):
-        # fitted before the units: its features' (the arm's six joints in a chain)
-        if "features_" in state:
-            state.setdefault("n_units_", state["features_"].n_units_)
-            state.setdefault("neighbours_", state["features_"].neighbours_)
-        super().__setstate__(state)
-
     def fit(self, X, Y, defect_width=None, groups=None, window_start=None, cycle_s=None):
         """Learn detection, fault type and (with ``defect_width``) defect width.
 

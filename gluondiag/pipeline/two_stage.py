@@ -348,14 +348,6 @@ class TwoStageDiagnoser(PerJointClassifierMixin, BaseEstimator):
         channel = joint if self.accelerometers_ is None else self.accelerometers_[joint]
         return X[:, :, channel : channel + 1]
 
-    def __setstate__(self, state):
-        # Artifacts of gluondiag 0.1 predate the channel layout: they read one accelerometer
-        # per joint.
-        state.setdefault("channels", None)
-        if "locator_" in state:
-            state.setdefault("accelerometers_", None)
-        super().__setstate__(state)
-
     def _validate_X(self, X, *, reset: bool) -> np.ndarray:
         X = validate_windows(self, X, reset=reset)
         if reset and self.channels is not None and X.shape[2] != len(self.channels):
