@@ -278,7 +278,14 @@ CLI_CASES = [
     cli("dataset scale", ["dataset", "--preset", "sf", "--scale", "huge", "-o", "{tmp}/ds"],
         r"unknown scale 'huge'"),
     cli("dataset window", ["dataset", "--preset", "sf", "--window", "0", "-o", "{tmp}/ds"],
-        r"window must be a positive number of samples, got 0"),
+        r"--window must be a positive duration \[s\], got 0"),
+    cli("dataset window in samples", ["dataset", "--preset", "sf", "--sampling", "paper",
+                                      "--window", "1000", "-o", "{tmp}/ds"],
+        r"--window takes seconds since 0\.9\.2 \(it counted samples before\): 1000 s is longer "
+        r"than a run of the paper sampling \(29\.99 s\); 1000 samples at 100 Hz are "
+        r"--window 10"),
+    cli("dataset stride", ["dataset", "--preset", "sf", "--stride", "0.00015", "-o", "{tmp}/ds"],
+        r"--stride 0\.00015 s is not a whole number of samples at 10000 Hz \(1\.5\)"),
     cli("dataset fault type", ["dataset", "--preset", "sf", "--fault-types", "IF,XX", "-o",
                                "{tmp}/ds"], r"unknown fault type 'XX'"),
     cli("dataset label", ["dataset", "make", "--preset", "sf", "--labels", "SF9", "-o",

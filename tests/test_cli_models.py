@@ -158,7 +158,7 @@ def test_a_model_of_another_release_series_is_diagnosed_with_the_flag_only(nbc, 
     other = tmp_path / "other.zip"
     other.write_bytes(nbc.read_bytes())
     edit_manifest(other, lambda manifest: manifest["versions"].update(gluondiag="0.8.0"))
-    command = ["diagnose", "--model", other, "--signals", run_csv, "--stride", 25]
+    command = ["diagnose", "--model", other, "--signals", run_csv, "--stride", 0.25]
     code, _, err = run_cli(capsys, *command)
     assert code != 0 and "0.8.0" in err and "give --allow-version-mismatch" in err
     with pytest.warns(UserWarning, match="incompatible versions"):
@@ -168,7 +168,7 @@ def test_a_model_of_another_release_series_is_diagnosed_with_the_flag_only(nbc, 
 
 def test_diagnose_a_signals_csv_with_a_label_classifier(nbc, run_csv, capsys):
     code, out, _ = run_cli(capsys, "diagnose", "--model", nbc, "--signals", run_csv,
-                           "--stride", 25)
+                           "--stride", 0.25)
     assert code == 0 and "5001 samples at 2000 Hz" in out
     assert "3 windows starting every 0.25 s" in out and "truth" not in out
     # the label names the faulty joint, not its type; the others stay healthy

@@ -240,9 +240,11 @@ def test_load_refuses_what_is_not_a_directory(tmp_path):
 
 def test_dataset_commands(tmp_path, capsys, sf_tiny):
     assert main(["dataset", "--preset", "jf-sf", "--scale", "tiny", "--labels", "JF0,JF4",
-                 "-o", str(tmp_path / "jf"), "-q"]) == 0
-    assert "6 windows (4 train, 2 test)" in capsys.readouterr().out
+                 "--sampling", "paper", "--window", "2", "--stride", "0.5",
+                 "-o", str(tmp_path / "jf"), "-q"]) == 0     # in seconds: 200 and 50 samples
+    assert "6 windows (4 train, 2 test) of 200 samples" in capsys.readouterr().out
     assert load(tmp_path / "jf").labels == ("JF0", "JF4")
+    assert load(tmp_path / "jf").meta["stride"] == 50
     assert main(["dataset", "--preset", "sf", "--scale", "tiny", "--labels", "SF3",
                  "--fault-types", "BF", "-o", str(tmp_path / "ball"), "-q"]) == 0
     assert set(load(tmp_path / "ball").y[:, 2]) == {6}   # the ball defect at joint 3

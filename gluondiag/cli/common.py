@@ -70,6 +70,23 @@ def load_model(args: argparse.Namespace):
         return persist.load(args.model, allow_version_mismatch=args.allow_version_mismatch)
 
 
+def seconds_as_samples(flag: str, seconds: float, rate: float, longest: float, what: str) -> int:
+    """A duration flag [s] as whole samples at ``rate`` [Hz]. Windows and strides counted
+    samples before 0.9.2: a value longer than ``longest`` [s] (``what``) is such a count, and is
+    refused with its value in seconds, never read as seconds."""
+    if not (math.isfinite(seconds) and seconds > 0):
+        raise ValueError(f"{flag} must be a positive duration [s], got {seconds:g}")
+    if seconds > longest:
+        raise ValueError(f"{flag} takes seconds since 0.9.2 (it counted samples before): "
+                         f"{seconds:g} s is longer than {what} ({longest:g} s); {seconds:g} "
+                         f"samples at {rate:g} Hz are {flag} {seconds / rate:g}")
+    samples = seconds * rate
+    if abs(samples - round(samples)) > 1e-6 * samples:
+        raise ValueError(f"{flag} {seconds:g} s is not a whole number of samples at {rate:g} Hz "
+                         f"({samples:g})")
+    return int(round(samples))
+
+
 def add_program_options(parser: argparse.ArgumentParser, *, dataset: bool = False) -> None:
     """``--motion 1|2|FILE|random``, ``--speed-override`` and ``--payload`` (and, for one run,
     ``--program-seed``)."""

@@ -6,7 +6,7 @@ import argparse
 import time
 
 from ..experiments import PROTOCOLS
-from .common import EXIT_OK, add_program_options, dataset_motion
+from .common import EXIT_OK, add_program_options, dataset_motion, seconds_as_samples
 
 
 def _dataset_make(args) -> int:
@@ -21,9 +21,10 @@ def _dataset_make(args) -> int:
         args.preset, out=args.output, motion=dataset_motion(args.motion), scale=args.scale,
         seed=args.seed, speed_override=args.speed_override, payload_kg=args.payload,
         n_jobs=args.jobs, sampling=args.sampling, progress=not args.quiet,
-        labels=args.labels.split(",") if args.labels else None, window=args.window,
-        stride=args.stride, overwrite=args.overwrite, scheduler=args.scheduler,
-        angles=not args.no_angles, protocol=args.protocol,
+        labels=args.labels.split(",") if args.labels else None,
+        window=_samples(args, "--window", args.window),
+        stride=_samples(args, "--stride", args.stride), overwrite=args.overwrite,
+        scheduler=args.scheduler, angles=not args.no_angles, protocol=args.protocol,
         fault_types=args.fault_types.split(",") if args.fault_types else None)
     train, test = dataset.train_test()
     n, steps, channels = dataset.X.shape
@@ -32,6 +33,17 @@ def _dataset_make(args) -> int:
           f"runs, protocol {dataset.protocol} ({time.perf_counter() - start:.1f} s); see "
           f"`gluondiag dataset info {args.output}`")
     return EXIT_OK
+
+
+def _samples(args, flag: str, seconds: float | None) -> int | None:
+    """``--window`` or ``--stride`` [s] as samples at the rate of ``--sampling``."""
+    if seconds is None:
+        return None
+    from ..data.presets import get_sampling
+
+    sampling = get_sampling(args.sampling)
+    return seconds_as_samples(flag, seconds, sampling.fs, sampling.max_run_s,
+                              f"a run of the {sampling.name} sampling")
 
 
 def _dataset_info(args) -> int:
@@ -61,8 +73,11 @@ def _add_dataset_options(parser: argparse.ArgumentParser, required: bool) -> Non
     parser.add_argument("--fault-types", metavar="TYPES",
                         help="types drawn for the faulty joints, e.g. IF,OFZ,OFY,IF+OF,OF+OF,BF "
                         "(default: Table 6's five; BF adds the plant's ball defect)")
-    parser.add_argument("--window", type=int, help="window length [samples]")
-    parser.add_argument("--stride", type=int, help="start-to-start distance of windows [samples]")
+    parser.add_argument("--window", type=float, metavar="S",
+                        help="window length [s] (default: the sampling's; before 0.9.2 it "
+                        "counted samples)")
+    parser.add_argument("--stride", type=float, metavar="S",
+                        help="start-to-start distance of windows [s] (default: the sampling's)")
     parser.add_argument("--seed", type=int, default=0, help="dataset seed")
     parser.add_argument("-j", "--jobs", type=int, default=None,
                         help="parallel workers (default 1; -1: all cores)")

@@ -8,7 +8,7 @@ from pathlib import Path
 from ..bearing import DEFAULT_DEFECT_WIDTH_M
 from ..pipeline.evidence import DEFAULT_FALSE_ALARM_RATE
 from .common import (EXIT_OK, add_program_options, add_renamed, add_version_option, in_flag_words,
-                     load_model, program_name, run_program, write_json)
+                     load_model, program_name, run_program, seconds_as_samples, write_json)
 from .recording import add_recording_options, diagnose_recording
 
 TWO_STAGE = "two-stage"
@@ -331,9 +331,11 @@ def _diagnose(args) -> int:
         signals, truth = _simulated(args, spec)
         source = f"simulated {program_name(args)}, faults {args.fault}"
     angles = None if "q" in signals.meta.get("missing", ()) else signals.q
+    stride = None if args.stride is None else seconds_as_samples(
+        "--stride", args.stride, spec.fs or signals.fs, signals.t[-1] - signals.t[0], "the run")
     with in_flag_words():
-        diagnosis = diagnose_run(args.model, signals.acc, signals.fs, stride=args.stride,
-                                 q=angles, allow_version_mismatch=args.allow_version_mismatch)
+        diagnosis = diagnose_run(args.model, signals.acc, signals.fs, stride=stride, q=angles,
+                                 allow_version_mismatch=args.allow_version_mismatch)
     print(f"{args.model} ({spec.describe()}) on {source}: "
           f"{len(signals.t)} samples at {signals.fs:g} Hz ({signals.t[-1] - signals.t[0]:g} s)")
     print(diagnosis.describe(truth))
@@ -477,8 +479,8 @@ def _register_diagnose(commands) -> None:
                           help="accelerometer noise rms [m/s²] (default 0.02)")
     diagnose.add_argument("--width", type=float,
                           help=f"defect width [m] (default {DEFAULT_DEFECT_WIDTH_M})")
-    diagnose.add_argument("--stride", type=int,
-                          help="window start-to-start distance [samples at the model's rate] "
+    diagnose.add_argument("--stride", type=float, metavar="S",
+                          help="window start-to-start distance [s] "
                           "(default: one window for a model that combines evidence, else a "
                           "tenth of one)")
     diagnose.add_argument("--json", metavar="FILE",
