@@ -210,19 +210,23 @@ def make_dataset(preset: str, *, out, motion=1, scale: str = "small", seed: int 
             store.write_run(work, out, run, starts[run], windows, fingerprints[run])
             bar.update()
 
-    meta = {
-        "format": store.FORMAT, "format_version": store.FORMAT_VERSION,
-        "preset": spec.name, "description": spec.description, "stage": spec.stage,
-        "protocol": protocol, "labels": list(label_names), "motion": config["motion"],
-        "scale": scale,
-        "seed": seed,
-        "sampling": cut.name, "fs": cut.fs, "window": cut.window, "stride": cut.stride,
-        "channels": list(layout), "shape": list(shape),
-        "n_windows": n_windows, "config": config, "fmu_sha256": fmu_sha256,
-        "versions": _versions(), "runs": json.loads(json.dumps(runs)),
-    }
+    meta = _meta(spec, protocol, config, cut, shape, n_windows, runs)
     store.finish(out, work, window_arrays(meta["runs"]), meta)
     return load(out)
+
+
+def _meta(spec, protocol: str, config: dict, cut, shape, n_windows: dict, runs: list) -> dict:
+    """The dataset's ``meta.json``: its configuration, sampling, shape, runs and versions."""
+    return {
+        "format": store.FORMAT, "format_version": store.FORMAT_VERSION,
+        "preset": spec.name, "description": spec.description, "stage": spec.stage,
+        "protocol": protocol, "labels": list(config["labels"]), "motion": config["motion"],
+        "scale": config["scale"], "seed": config["seed"],
+        "sampling": cut.name, "fs": cut.fs, "window": cut.window, "stride": cut.stride,
+        "channels": list(config["channels"]), "shape": list(shape),
+        "n_windows": n_windows, "config": config, "fmu_sha256": config["fmu_sha256"],
+        "versions": _versions(), "runs": json.loads(json.dumps(runs)),
+    }
 
 
 def _simulated_runs(plans, cut, layout, fmu_sha256, n_jobs, scheduler):

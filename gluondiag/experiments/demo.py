@@ -116,14 +116,13 @@ def run_demo(out="gluondiag-demo", *, scale: str = "small", seed: int = 0,
     if f"random {program.name.split()[-1]}" in trained_on:
         raise RuntimeError(f"{program.name} is among the training programs: use another seed")
     train, test = dataset.train_test()
-    fs = dataset.meta["fs"]
     log(f"   {_runs_text(train)} for training, {_runs_text(test)} held out (each run its own "
         f"program); test faults by type: " + ", ".join(
             f"{labels.FAULT_TYPES[c].short} {n}" for c, n in _type_counts(test).items()))
 
     log(f"3/4 training the per-joint diagnoser on {len(train)} windows")
-    diagnoser = catalogue.make_diagnoser(fs=fs, channels=dataset.channels).set_params(
-        n_jobs=n_jobs, verbose=int(progress))
+    diagnoser = catalogue.make_diagnoser(fs=dataset.meta["fs"], channels=dataset.channels)
+    diagnoser.set_params(n_jobs=n_jobs, verbose=int(progress))
     diagnoser.fit(np.asarray(train.X), train.y, defect_width=train.defect_width,
                   groups=train.groups, window_start=train.window_start,
                   cycle_s=train.cycle_s)
@@ -135,9 +134,9 @@ def run_demo(out="gluondiag-demo", *, scale: str = "small", seed: int = 0,
     if scores.get("width_mae_mm") is not None:
         log(f"   defect width: mean absolute error {scores['width_mae_mm']:.3f} mm")
     model_path = out / "model.zip"
-    persist.save(diagnoser, model_path, metadata={"dataset": str(data_path), "scores": scores,
-                                                  "channels": list(dataset.channels),
-                                                  "protocol": dataset.protocol})
+    persist.save(diagnoser, model_path, metadata={
+        "dataset": str(data_path), "scores": scores, "channels": list(dataset.channels),
+        "protocol": dataset.protocol})
     made += _figures(out, predicted, test)
 
     cycles = HELD_OUT_CYCLES[scale]
@@ -145,8 +144,7 @@ def run_demo(out="gluondiag-demo", *, scale: str = "small", seed: int = 0,
     for name, faults in HELD_OUT_RUNS.items():
         log(f"4/4 diagnosing a new {name} run of {program.name}, never seen in training: "
             f"{faults}, {cycles} window(s) of 10 s")
-        scenario = _held_out_scenario(dataset.meta, seed, cycles, faults, program,
-                                      taken=seeds)
+        scenario = _held_out_scenario(dataset.meta, seed, cycles, faults, program, taken=seeds)
         seeds.append(scenario.seed)
         signals = simulate(scenario)
         diagnoses[name] = diagnose_run(diagnoser, signals.acc, signals.fs, q=signals.q)
