@@ -1,31 +1,33 @@
-"""The verdict of :class:`~gluondiag.pipeline.JointDiagnoser` on a run's evidence: each joint's
-windows combined, held to its threshold, explained away beside a stronger neighbour or by a
-neighbour that turns in step, typed and sized."""
+"""What the verdict of :class:`~gluondiag.pipeline.JointDiagnoser` is held to: the thresholds
+of several windows (the cycle correlation, the thresholds beside a faulty joint), the width
+interval, and the rules that explain a joint's evidence away (beside a stronger neighbour, or
+a neighbour that turns in step)."""
 
 from __future__ import annotations
 
 import numpy as np
-from sklearn.utils.validation import check_is_fitted
+from sklearn.linear_model import Ridge
+from sklearn.model_selection import GroupKFold, cross_val_predict
+from sklearn.pipeline import make_pipeline
+from sklearn.preprocessing import StandardScaler
 
 from .. import labels
 from ..bearing import FAMILY_LOCATIONS, LINE_FAMILIES
-from .evidence import (JointEvidence, JointVerdict, combined_statistic, cycle_correlation,
-                       false_alarm_thresholds, mean_over)
+from .evidence import cycle_correlation, false_alarm_thresholds
 
 DEFAULT_CYCLE_CORRELATION = 0.25
 """``cycle_correlation="auto"`` where the training windows give too few runs to measure it."""
 MIN_CORRELATION_SLOTS = 20  # (run, joint) slots with two windows apart to measure it
+MIN_INTERVAL_SLOTS = 20  # fewer faulty slots of a kind: the pooled width interval
 IN_STEP_TOLERANCE = 0.01
 """Two motors turn in step in a window where their revolutions and mean speeds differ by at
 most this share (a program that moves them together by the same motor angle)."""
 
 
 class JointVerdicts:
-    """:meth:`verdict` of a fitted :class:`~gluondiag.pipeline.JointDiagnoser`, and the
-    thresholds of several windows it is held to (a mixin: it reads the fitted thresholds,
-    calibration, priors and width intervals).
-
-    The thresholds' parts fitted here, from the out-of-fold scores of the training slots."""
+    """The parts of :class:`~gluondiag.pipeline.JointDiagnoser` that its verdict is held to,
+    fitted from the out-of-fold scores and widths of the training slots, and the rules that
+    explain evidence away (a mixin of the diagnoser's fitted attributes)."""
 
     def _fit_cycle_correlation(self, z, groups, joint, starts) -> None:
         """``cycle_correlation_`` (and the runs it was measured on) from healthy slots whose
@@ -79,68 +81,36 @@ class JointVerdicts:
                                           random_state=self.random_state)
         return (value, n_slots) if n_slots >= MIN_CORRELATION_SLOTS else None
 
-    def verdict(self, evidence: JointEvidence) -> JointVerdict:
-        """One diagnosis per joint from consecutive windows of a run (the last ``max_windows``).
-
-        The mean standardised score of the windows that observed a joint (each capped at the
-        one-window threshold where there are several) is tested against the threshold of that
-        many windows (``thresholds_beside_`` for a joint beside a stronger one found
-        faulty), and turned into a probability as one window's statistic at the same
-        distance from its threshold (for a joint found faulty, from the uncapped mean: many
-        loud cycles are more certain than one); the type is the one most probable over those
-        windows, the width the mean of their estimates for that type.
-
-        Parameters
-        ----------
-        evidence : JointEvidence
-            Of consecutive windows, e.g. ``evidence(windows_of_a_run)``.
-
-        Returns
-        -------
-        JointVerdict
-        """
-        check_is_fitted(self)
-        if len(evidence) == 0:
-            raise ValueError("a verdict needs the evidence of at least one window")
-        recent = evidence.last(self.max_windows)
-        observed = recent.observable
-        counts = observed.sum(axis=0)
-        seen = counts > 0
-        mean_score = combined_statistic(recent.z, observed, self.thresholds_[0])
-        length = np.maximum(counts, 1) - 1
-        threshold, detected = self._explained_away(
-            mean_score, np.where(seen, self.thresholds_[length], np.nan),
-            np.where(seen, self.thresholds_beside_[length], np.nan))
-        type_log = np.sum(np.where(observed[..., None], recent.type_log_proba, 0.0), axis=0)
-        likeliest = np.argmax(type_log, axis=1) + 1
-        explained_by = self._in_step_explained(recent, detected, likeliest)
-        detected &= explained_by == 0
-        codes = np.where(detected, likeliest, 0)
-        codes[~seen] = labels.NOT_OBSERVABLE
-        # k windows: the statistic rescaled so that the threshold of k maps onto that of one;
-        # a joint found faulty reads its windows uncapped (many loud cycles are more certain
-        # than one), a joint found healthy capped (one loud cycle does not make it likely faulty)
-        evidence_mean = np.where(detected, mean_over(observed, recent.z),
-                                 np.where(explained_by > 0, np.minimum(mean_score, threshold),
-                                          mean_score))
-        single_window = evidence_mean * self.thresholds_[0] / threshold
-        log_odds = np.where(seen, self._calibrated(single_window), self.prior_log_odds_)
-        p_faulty = 1.0 / (1.0 + np.exp(-log_odds))
-        type_proba = np.where(seen[:, None], _softmax(type_log), self.type_prior_)
-        proba = np.column_stack([1.0 - p_faulty, p_faulty[:, None] * type_proba])
-        width_of_type = np.take_along_axis(recent.width_m, (likeliest - 1)[None, :, None],
-                                           axis=2)[..., 0]
-        width = np.where(detected, mean_over(observed, width_of_type), np.nan)
-        # the mean of k windows' estimates: its error shrinks as a mean of errors that
-        # correlate width_correlation_ (older artifacts: 1, the one-window interval)
-        rho = getattr(self, "width_correlation_", 1.0)
-        halfwidth = (self.width_halfwidth_m_[
-            _beside_faulty(detected[None], self.neighbours_)[0].astype(int)]
-                     * np.sqrt(rho + (1.0 - rho) / np.maximum(counts, 1)))
-        interval = np.column_stack([np.maximum(width - halfwidth, 0.0), width + halfwidth])
-        return JointVerdict(codes=codes, p_faulty=p_faulty, proba=proba, width_m=width,
-                            width_interval_m=interval, statistic=mean_score,
-                            threshold=threshold, n_windows=counts, explained_by=explained_by)
+    def _fit_sizer(self, rows, joint, typed, codes, widths, slot_groups, beside, found,
+                   starts) -> None:
+        """The width regression, and its interval's half-widths from the out-of-fold errors of
+        the faulty slots the detector finds (a verdict sizes only those; the faint defects it
+        misses are sized worst), all faulty slots where too few are found; the correlation
+        of a slot's errors in windows of a run that share no samples (as the cycles')."""
+        self.sizer_, self.width_halfwidth_m_ = None, np.full(2, np.nan)
+        self.width_correlation_ = 1.0
+        if widths is None:
+            return
+        target = 1e3 * widths.ravel()[typed]
+        design = self._size_design(rows[typed], joint[typed], codes,
+                                   self._neighbour_lines(rows)[typed])
+        sizer = make_pipeline(StandardScaler(), Ridge(alpha=1.0))
+        n_folds = min(self.cv, np.unique(slot_groups[typed]).size)
+        if n_folds >= 2:
+            estimate = cross_val_predict(sizer, design, target, groups=slot_groups[typed],
+                                         cv=GroupKFold(n_folds))
+            used = found if found.sum() >= MIN_INTERVAL_SLOTS else np.ones_like(found)
+            signed, beside = (estimate - target)[used], beside[typed][used]
+            measured = None if starts is None else self._slot_correlation(
+                signed, slot_groups[typed][used], joint[typed][used], starts[used])
+            if measured is not None:   # 1 (no narrowing) where it cannot be measured
+                self.width_correlation_ = measured[0]
+            error = np.abs(signed)
+            pooled = np.quantile(error, self.width_coverage)
+            self.width_halfwidth_m_ = 1e-3 * np.array([
+                np.quantile(error[part], self.width_coverage)
+                if part.sum() >= MIN_INTERVAL_SLOTS else pooled for part in (~beside, beside)])
+        self.sizer_ = sizer.fit(design, target)
 
     def _explained_away(self, statistic, threshold, beside_threshold):
         """(The threshold each unit is held to, whether it is found faulty.) The units over

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from sklearn.base import BaseEstimator, clone
 from sklearn.dummy import DummyClassifier
-from sklearn.linear_model import LogisticRegression, Ridge
+from sklearn.linear_model import LogisticRegression
 from sklearn.model_selection import GroupKFold, cross_val_predict
 from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
@@ -18,10 +18,10 @@ from ..features import OrderTrackingFeatures
 from ..metrics.scores import joint_scores
 from ..validation import check_sampling_rate, validate_windows
 from .calibration import HealthyReference
-from .evidence import (DEFAULT_FALSE_ALARM_RATE, JointEvidence, JointVerdict,
-                       false_alarm_thresholds)
+from .evidence import (DEFAULT_FALSE_ALARM_RATE, JointEvidence, JointVerdict, combined_statistic,
+                       false_alarm_thresholds, mean_over)
 from ._joint_designs import N_TYPES, JointDesigns, _band_templates
-from ._joint_verdict import JointVerdicts, _beside_faulty, _slot_ids
+from ._joint_verdict import JointVerdicts, _beside_faulty, _slot_ids, _softmax
 from .per_joint import PerJointClassifierMixin, check_fault_codes
 
 
@@ -369,37 +369,6 @@ class JointDiagnoser(JointVerdicts, JointDesigns, PerJointClassifierMixin, BaseE
         self.prior_log_odds_ = float(np.log(faulty.mean() / (1.0 - faulty.mean())))
         self.oof_scores_ = {"score": scores, "z": z, "faulty": faulty, "joint": joint}
 
-    def _fit_sizer(self, rows, joint, typed, codes, widths, slot_groups, beside, found,
-                   starts) -> None:
-        """The width regression, and its interval's half-widths from the out-of-fold errors of
-        the faulty slots the detector finds (a verdict sizes only those; the faint defects it
-        misses are sized worst), all faulty slots where too few are found; the correlation
-        of a slot's errors in windows of a run that share no samples (as the cycles')."""
-        self.sizer_, self.width_halfwidth_m_ = None, np.full(2, np.nan)
-        self.width_correlation_ = 1.0
-        if widths is None:
-            return
-        target = 1e3 * widths.ravel()[typed]
-        design = self._size_design(rows[typed], joint[typed], codes,
-                                   self._neighbour_lines(rows)[typed])
-        sizer = make_pipeline(StandardScaler(), Ridge(alpha=1.0))
-        n_folds = min(self.cv, np.unique(slot_groups[typed]).size)
-        if n_folds >= 2:
-            estimate = cross_val_predict(sizer, design, target, groups=slot_groups[typed],
-                                         cv=GroupKFold(n_folds))
-            used = found if found.sum() >= MIN_INTERVAL_SLOTS else np.ones_like(found)
-            signed, beside = (estimate - target)[used], beside[typed][used]
-            measured = None if starts is None else self._slot_correlation(
-                signed, slot_groups[typed][used], joint[typed][used], starts[used])
-            if measured is not None:   # 1 (no narrowing) where it cannot be measured
-                self.width_correlation_ = measured[0]
-            error = np.abs(signed)
-            pooled = np.quantile(error, self.width_coverage)
-            self.width_halfwidth_m_ = 1e-3 * np.array([
-                np.quantile(error[part], self.width_coverage)
-                if part.sum() >= MIN_INTERVAL_SLOTS else pooled for part in (~beside, beside)])
-        self.sizer_ = sizer.fit(design, target)
-
     # --- evidence and verdicts ------------------------------------------------------------
 
     def evidence(self, X) -> JointEvidence:
@@ -462,6 +431,69 @@ class JointDiagnoser(JointVerdicts, JointDesigns, PerJointClassifierMixin, BaseE
                              revolutions=rows[:, columns(("revolutions",))[0]].reshape(shape),
                              log_speed=rows[:, columns(("speed",))[0]].reshape(shape),
                              line_level=levels.reshape(shape + (len(LINE_FAMILIES),)))
+
+    def verdict(self, evidence: JointEvidence) -> JointVerdict:
+        """One diagnosis per joint from consecutive windows of a run (the last ``max_windows``).
+
+        The mean standardised score of the windows that observed a joint (each capped at the
+        one-window threshold where there are several) is tested against the threshold of that
+        many windows (``thresholds_beside_`` for a joint beside a stronger one found
+        faulty), and turned into a probability as one window's statistic at the same
+        distance from its threshold (for a joint found faulty, from the uncapped mean: many
+        loud cycles are more certain than one); the type is the one most probable over those
+        windows, the width the mean of their estimates for that type.
+
+        Parameters
+        ----------
+        evidence : JointEvidence
+            Of consecutive windows, e.g. ``evidence(windows_of_a_run)``.
+
+        Returns
+        -------
+        JointVerdict
+        """
+        check_is_fitted(self)
+        if len(evidence) == 0:
+            raise ValueError("a verdict needs the evidence of at least one window")
+        recent = evidence.last(self.max_windows)
+        observed = recent.observable
+        counts = observed.sum(axis=0)
+        seen = counts > 0
+        mean_score = combined_statistic(recent.z, observed, self.thresholds_[0])
+        length = np.maximum(counts, 1) - 1
+        threshold, detected = self._explained_away(
+            mean_score, np.where(seen, self.thresholds_[length], np.nan),
+            np.where(seen, self.thresholds_beside_[length], np.nan))
+        type_log = np.sum(np.where(observed[..., None], recent.type_log_proba, 0.0), axis=0)
+        likeliest = np.argmax(type_log, axis=1) + 1
+        explained_by = self._in_step_explained(recent, detected, likeliest)
+        detected &= explained_by == 0
+        codes = np.where(detected, likeliest, 0)
+        codes[~seen] = labels.NOT_OBSERVABLE
+        # k windows: the statistic rescaled so that the threshold of k maps onto that of one;
+        # a joint found faulty reads its windows uncapped (many loud cycles are more certain
+        # than one), a joint found healthy capped (one loud cycle does not make it likely faulty)
+        evidence_mean = np.where(detected, mean_over(observed, recent.z),
+                                 np.where(explained_by > 0, np.minimum(mean_score, threshold),
+                                          mean_score))
+        single_window = evidence_mean * self.thresholds_[0] / threshold
+        log_odds = np.where(seen, self._calibrated(single_window), self.prior_log_odds_)
+        p_faulty = 1.0 / (1.0 + np.exp(-log_odds))
+        type_proba = np.where(seen[:, None], _softmax(type_log), self.type_prior_)
+        proba = np.column_stack([1.0 - p_faulty, p_faulty[:, None] * type_proba])
+        width_of_type = np.take_along_axis(recent.width_m, (likeliest - 1)[None, :, None],
+                                           axis=2)[..., 0]
+        width = np.where(detected, mean_over(observed, width_of_type), np.nan)
+        # the mean of k windows' estimates: its error shrinks as a mean of errors that
+        # correlate width_correlation_ (older artifacts: 1, the one-window interval)
+        rho = getattr(self, "width_correlation_", 1.0)
+        halfwidth = (self.width_halfwidth_m_[
+            _beside_faulty(detected[None], self.neighbours_)[0].astype(int)]
+                     * np.sqrt(rho + (1.0 - rho) / np.maximum(counts, 1)))
+        interval = np.column_stack([np.maximum(width - halfwidth, 0.0), width + halfwidth])
+        return JointVerdict(codes=codes, p_faulty=p_faulty, proba=proba, width_m=width,
+                            width_interval_m=interval, statistic=mean_score,
+                            threshold=threshold, n_windows=counts, explained_by=explained_by)
 
     # --- per-window predictions -----------------------------------------------------------
 
@@ -548,4 +580,3 @@ def _check_widths(defect_width, Y) -> np.ndarray:
     return widths
 
 
-MIN_INTERVAL_SLOTS = 20  # fewer faulty slots of a kind: the pooled width interval
