@@ -82,10 +82,10 @@ def require(channels, names, purpose: str, n_units: int = N_JOINTS) -> list[int]
 
     Examples
     --------
-    >>> require(ACCELEROMETERS, ANGLES[:1], "order tracking")
+    >>> require(ACCELEROMETERS, ANGLES[:1], "order tracking")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    ValueError: order tracking needs channel(s) q[1], which the windows (acc[1], acc[2], acc[3], acc[4], acc[5], acc[6]) lack
+    ValueError: order tracking needs channel(s) q[1], which the windows (acc[1], ..., acc[6]) lack
     """
     layout = check_layout(channels, n_units)
     missing = [name for name in names if name not in layout]

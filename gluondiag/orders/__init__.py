@@ -45,7 +45,8 @@ __all__ = [
     "FLOOR_HALFWIDTH_ORDERS", "IMPACT_FACTOR", "IMPACT_MEDIAN_FRAMES", "LEVEL_FLOOR",
     "LINE_BANDWIDTH_ORDERS", "LINE_TOLERANCE", "PAIR_HALFWIDTH", "PAIR_HARMONICS",
     "angle_domain", "band_frequencies", "band_power", "banded_order_spectrum",
-    "check_samples_per_rev", "highest_order", "impact_frames", "line_excess", "line_levels", "line_search", "lines_overlap",
+    "check_samples_per_rev", "highest_order", "impact_frames", "line_excess", "line_levels",
+    "line_search", "lines_overlap",
     "motor_revolutions", "order_bands", "order_spectrum", "pair_contrast", "remove_lines",
     "shaft_band_power", "shaft_motion",
 ]

@@ -131,8 +131,8 @@ def _speed(path, rpm, contents) -> tuple[float, str]:
     if contents.rpm is not None and (rpm is None or contents.rpm_measured):
         if rpm is not None and abs(rpm - contents.rpm) > SPEED_TOLERANCE * contents.rpm:
             raise RecordingError(f"{path}: its shaft turns at {contents.rpm:g} rpm "
-                                 f"({contents.rpm_origin}): the speed given, {rpm:g} rpm ({{rpm}}), "
-                                 "contradicts it; leave it out")
+                                 f"({contents.rpm_origin}): the speed given, {rpm:g} rpm "
+                                 "({rpm}), contradicts it; leave it out")
         return contents.rpm, contents.rpm_origin
     if rpm is None:
         raise RecordingError(f"{path}: the shaft speed is not known (the file does not say "

@@ -29,8 +29,10 @@ class RecordingError(ValueError):
     Examples
     --------
     >>> error = RecordingError("run.csv: the sampling rate is not known: give {fs}")
-    >>> str(error), error.worded({"fs": "--fs HZ"})
-    ('run.csv: the sampling rate is not known: give fs=', 'run.csv: the sampling rate is not known: give --fs HZ')
+    >>> print(error)
+    run.csv: the sampling rate is not known: give fs=
+    >>> print(error.worded({"fs": "--fs HZ"}))
+    run.csv: the sampling rate is not known: give --fs HZ
     """
 
     def __init__(self, template: str):
