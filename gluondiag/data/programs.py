@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..plant import parameter_range
 from ..robot import GLUON_6L3, Motion, Trajectory, random_program, read_program
 from ..robot.motions import MOTIONS
 
@@ -34,7 +35,6 @@ SPEED_OVERRIDE_RANGE = (0.3, 1.0)
 PAYLOAD_RANGE_KG = (0.0, GLUON_6L3.rated_payload)
 """Payloads of our benchmarks and the demo: none to the rated load [kg]."""
 PROGRAM_SEEDS = 2**31
-MAX_PAYLOAD_KG = 5.0  # the FMU's largest payload parameter
 
 
 @dataclass(frozen=True)
@@ -150,9 +150,10 @@ class Conditions:
 
     def draw(self, rng: np.random.Generator) -> dict:
         """The conditions given, drawn for one run (``Scenario`` fields), in a fixed order."""
+        low_kg, high_kg = parameter_range("payload")
         limits = {"speed_override": (lambda v: 0.0 < v <= 1.0, "(0, 1]"),
-                  "payload_kg": (lambda v: 0.0 <= v <= MAX_PAYLOAD_KG,
-                                 f"[0, {MAX_PAYLOAD_KG:g}] kg")}
+                  "payload_kg": (lambda v: low_kg <= v <= high_kg,
+                                 f"[{low_kg:g}, {high_kg:g}] kg")}
         drawn = {}
         for name, (valid, interval) in limits.items():
             spec = getattr(self, name)

@@ -198,6 +198,22 @@ def _description(unzipdir: str):
     return read_model_description(unzipdir)
 
 
+def parameter_range(name: str, fmu_path: Path | None = None) -> tuple[float, float]:
+    """The interval the FMU's model description declares for parameter ``name`` (from the
+    Modelica source's ``min``/``max``; -inf/inf where it declares none).
+
+    >>> parameter_range("payload")
+    (0.0, 5.0)
+    """
+    fmu_path = Path(fmu_path or default_paths()[2])
+    description = _description(_unzipped(str(fmu_path), _file_digest(fmu_path)))
+    for variable in description.modelVariables:
+        if variable.name == name and variable.causality == "parameter":
+            bound = (lambda value, default: default if value is None else float(value))
+            return bound(variable.min, -np.inf), bound(variable.max, np.inf)
+    raise ValueError(f"the FMU has no parameter {name!r}")
+
+
 def _as_trajectory(program: Motion | Trajectory) -> Trajectory:
     """A program as the table the FMU reads: a Motion sampled over one period at close to
     ``TABLE_RATE_HZ``, a whole number of steps per period (so that a cyclic one wraps)."""
