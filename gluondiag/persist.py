@@ -54,6 +54,7 @@ from joblib.numpy_pickle import NumpyPickler
 
 import gluondiag
 
+from ._worded import WordedError
 from .introspection import describe
 
 FORMAT = "gluondiag-artifact"
@@ -72,8 +73,14 @@ CHECKED_PACKAGES = ("gluondiag", "scikit-learn", "torch")
 ARTIFACT_MODE = 0o644
 
 
-class ArtifactError(ValueError):
-    """An artifact that cannot be loaded: not one, damaged, tampered with or incompatible."""
+class ArtifactError(WordedError):
+    """An artifact that cannot be loaded: not one, damaged, tampered with or incompatible.
+
+    A refusal the caller can override names the override as a placeholder,
+    ``{allow_version_mismatch}``; :meth:`worded` spells it another way (a command's flag).
+    """
+
+    NAMES = {"allow_version_mismatch": "pass allow_version_mismatch=True"}
 
 
 def save(estimator, path, *, metadata=None) -> dict:
@@ -572,7 +579,7 @@ def _check_versions(path, manifest: dict, allow_mismatch: bool) -> None:
         return
     message = f"{path} was saved with incompatible versions: {', '.join(mismatches)}"
     if not allow_mismatch:
-        raise ArtifactError(f"{message}; pass allow_version_mismatch=True to load it anyway")
+        raise ArtifactError(f"{message}; {{allow_version_mismatch}} to load it anyway")
     warnings.warn(message, UserWarning, stacklevel=3)
 
 

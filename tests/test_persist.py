@@ -358,8 +358,12 @@ def test_incompatible_package_versions_are_refused_unless_allowed(artifact):
     path, _ = artifact
     edit_manifest(path, lambda m: m["versions"].update(gluondiag="7.0.0", torch="1.13.1"))
     with pytest.raises(persist.ArtifactError,
-                       match=r"gluondiag 7\.0\.0 \(running .*torch 1\.13\.1 .*allow_version_mism"):
+                       match=r"gluondiag 7\.0\.0 \(running .*torch 1\.13\.1 .*allow_version_mism"
+                       ) as refused:
         persist.load(path)
+    assert str(refused.value).endswith("; pass allow_version_mismatch=True to load it anyway")
+    assert refused.value.worded({"allow_version_mismatch": "give --flag"}).endswith(
+        "; give --flag to load it anyway")
     with pytest.warns(UserWarning, match="incompatible versions"):
         clf = persist.load(path, allow_version_mismatch=True)
     assert clf.predict([[1.0]]).tolist() == [1]

@@ -57,8 +57,8 @@ def in_flag_words():
     try:
         yield
     except ArtifactError as error:
-        raise ArtifactError(str(error).replace("pass allow_version_mismatch=True",
-                                               "give --allow-version-mismatch")) from None
+        raise ArtifactError(error.worded(
+            {"allow_version_mismatch": "give --allow-version-mismatch"})) from None
 
 
 def load_model(args: argparse.Namespace):

@@ -3,11 +3,11 @@ known of it."""
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .._worded import WordedError
 from ..bearing import BallBearing
 
 ARGUMENT_NAMES = {"fs": "fs=", "rpm": "rpm=", "tachometer": "tachometer=", "angle": "angle=",
@@ -16,10 +16,9 @@ ARGUMENT_NAMES = {"fs": "fs=", "rpm": "rpm=", "tachometer": "tachometer=", "angl
                   "band": "band="}
 """How an error names what the caller can give: the Python arguments of the readers (the
 command line passes its own flags to :meth:`RecordingError.worded`)."""
-_PLACEHOLDER = re.compile(r"\{(" + "|".join(ARGUMENT_NAMES) + r")\}")
 
 
-class RecordingError(ValueError):
+class RecordingError(WordedError):
     """A recording that cannot be read as asked: the message says what is missing or wrong.
 
     The message is written with placeholders (``{fs}``, ``{rpm}``, ...) for what the caller
@@ -35,15 +34,7 @@ class RecordingError(ValueError):
     run.csv: the sampling rate is not known: give --fs HZ
     """
 
-    def __init__(self, template: str):
-        self.template = template
-        super().__init__(self.worded())
-
-    def worded(self, names: dict | None = None) -> str:
-        """The message with each placeholder replaced by ``names`` (default: the Python
-        arguments, :data:`ARGUMENT_NAMES`)."""
-        names = {**ARGUMENT_NAMES, **(names or {})}
-        return _PLACEHOLDER.sub(lambda match: names[match.group(1)], self.template)
+    NAMES = ARGUMENT_NAMES
 
 
 @dataclass(frozen=True)
