@@ -108,13 +108,8 @@ def _family_levels(features, power, revolutions):
     peak, floor = line_levels(centres, bands, list(features.orders_.values()),
                               features.tolerance, features.floor_halfwidth)
     excess = np.maximum(peak - np.maximum(floor, LEVEL_FLOOR), 0.0)
-    names = list(features.orders_)
-    levels = np.empty((n_sensors, len(LINE_FAMILIES)))
-    for f, family in enumerate(LINE_FAMILIES.values()):
-        rows = [names.index(name) for name in family]
-        by_bin = excess[rows].reshape(len(rows), n_sensors, n_bins).sum(axis=0)
-        levels[:, f] = np.log10(np.maximum(by_bin.sum(axis=1), LEVEL_FLOOR))
-    return levels
+    by_bin = features._family_sums(excess.reshape(len(excess), n_sensors, n_bins))
+    return np.log10(np.maximum(by_bin.sum(axis=2), LEVEL_FLOOR)).T
 
 
 def single_fault_windows(y) -> np.ndarray:

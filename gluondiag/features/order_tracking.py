@@ -380,15 +380,23 @@ class OrderTrackingFeatures(WindowTransformer):
         blocks["floor level"] = [np.log10(power_floor[list(self.orders_).index("bpfo")].sum())]
         return blocks
 
+    def _family_rows(self) -> list[list[int]]:
+        """The rows of each family of ``LINE_FAMILIES`` among the lines read (``orders_``)."""
+        names = list(self.orders_)
+        return [[names.index(name) for name in family] for family in LINE_FAMILIES.values()]
+
+    def _family_sums(self, excess: np.ndarray) -> np.ndarray:
+        """Each line family's excess summed over its lines: (n_families, *excess.shape[1:])
+        from ``excess`` (n_orders, ...)."""
+        return np.stack([excess[rows].sum(axis=0) for rows in self._family_rows()])
+
     def _families(self, excess: np.ndarray, own_excess: np.ndarray) -> dict:
         """The family blocks: each family's share of the line power above the floor per bin,
         its mean line excess per bin and its absolute level, from the lines' power excess and
         log-envelope excess per bin (n_orders, n_bins)."""
-        names, n_bins = list(self.orders_), excess.shape[1]
+        n_bins = excess.shape[1]
         shares, profiles, levels = [], [], []
-        for family in LINE_FAMILIES.values():
-            rows = [names.index(name) for name in family]
-            power_by_bin = excess[rows].sum(axis=0)
+        for rows, power_by_bin in zip(self._family_rows(), self._family_sums(excess)):
             total = power_by_bin.sum()
             shares.append(power_by_bin / total if total > 0 else np.full(n_bins, 1.0 / n_bins))
             profiles.append(own_excess[rows].mean(axis=0))

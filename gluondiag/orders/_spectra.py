@@ -48,7 +48,7 @@ def shaft_band_power(X, fs: float, band, frame: int, hop: int, vibration, angles
     """
     X = np.asarray(X)
     power, centres, _ = band_power(X[:, :, list(vibration)], fs, band, frame, hop)
-    return power, motor_revolutions(X[:, centres][:, :, list(angles)], gear_ratio)
+    return power, motor_revolutions(X[:, centres[:, None], list(angles)], gear_ratio)
 
 
 def shaft_motion(revolutions, fs: float, hop: int, min_speed: float = 0.0):
