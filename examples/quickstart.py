@@ -40,7 +40,9 @@ def main(argv=None) -> None:
     print("predicted fault codes per joint:\n", model.predict(test.X[-3:]))
     print("true fault codes per joint:\n", np.asarray(test.y[-3:]))
     print("defect widths [mm]:\n", np.round(1e3 * model.predict_width(test.X[-3:])[0], 2))
-    print("scores on held-out runs:", model.stage_scores(test.X, test.y))
+    print("scores on held-out runs:")
+    for name, score in model.stage_scores(test.X, test.y).items():
+        print(f"  {name:<17} {score:.3f}")
 
 
 if __name__ == "__main__":

@@ -48,7 +48,7 @@ def main(argv=None) -> None:
         recording = read_recording(args.cwru / f"{number}.mat")
         verdict = model.verdict(recording.windows(1.0, "DE"))
         low, high = resonance_band(recording.channel("DE"), recording.fs)
-        print(f"{number}.mat ({label}): {verdict.label}; z " + ", ".join(
+        print(f"{number}.mat ({label}): {verdict.label}\n  z " + ", ".join(
             f"{name} {z:.1f}" for name, z in verdict.z.items())
             + f"; most impulsive band {low:g}-{high:g} Hz")
         order_spectrum_figure(args.out / f"cwru_{number}.png",

@@ -29,15 +29,13 @@ def test_quickstart_example_fits_saves_loads_and_predicts(tmp_path):
     assert (tmp_path / "model.zip").is_file()
 
 
-
-
 @pytest.mark.skipif(not CWRU_DIR.is_dir(), reason="the CWRU records are not in ../shared/cwru")
 def test_real_bearing_example_names_each_records_location_and_draws_them(tmp_path):
     result = subprocess.run([sys.executable, str(EXAMPLES / "real_bearing.py"), "--cwru",
                              str(CWRU_DIR), "--out", str(tmp_path)], check=True,
                             capture_output=True, text=True)
     for number, location in ((105, "inner race"), (130, "outer race"), (188, "ball")):
-        assert f"{number}.mat" in result.stdout and f"): {location};" in result.stdout
+        assert f"{number}.mat" in result.stdout and f"): {location}\n" in result.stdout
         assert (tmp_path / f"cwru_{number}.png").stat().st_size > 20_000
     assert "fan end (6203-2RS, healthy) of 105.mat: normal" in result.stdout
     assert "outer race unreadable" in result.stdout
