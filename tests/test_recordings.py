@@ -133,6 +133,22 @@ def test_the_cwru_table_knows_the_48_khz_set_and_the_files_without_a_speed(tmp_p
         read_recording(tmp_path / "110.mat", rpm=1500)
 
 
+def test_a_renamed_cwru_file_is_known_by_the_number_its_variables_carry(tmp_path):
+    rng = np.random.default_rng(0)
+    savemat(tmp_path / "B007_0.mat", {"X118_DE_time": rng.normal(size=(5000, 1)),
+                                      "X118_FE_time": rng.normal(size=(5000, 1))})
+    recording = read_recording(tmp_path / "B007_0.mat")
+    assert recording.fs == 12_000.0 and recording.label.fault == "ball"
+    assert recording.speed_hz * 60 == pytest.approx(1797) and "file 118" in recording.origin["fs"]
+    savemat(tmp_path / "OR021@12_2.mat", {"X264_DE_time": rng.normal(size=(5000, 1))})
+    label = read_recording(tmp_path / "OR021@12_2.mat").label   # 48 kHz, @12, 2 hp
+    assert (label.position, label.load, label.dataset) == ("@12", 2, "CWRU 48 kHz drive end")
+    savemat(tmp_path / "two.mat", {"X098_DE_time": rng.normal(size=(5000, 1)),
+                                   "X099_DE_time": rng.normal(size=(5000, 1))})
+    with pytest.raises(RecordingError, match="several _DE_time variables"):
+        read_recording(tmp_path / "two.mat", fs=12_000.0, rpm=1772)
+
+
 def test_a_mat_file_outside_the_table_needs_its_rate_and_keeps_no_label(tmp_path):
     path = tmp_path / "4242.mat"
     rng = np.random.default_rng(0)

@@ -59,6 +59,10 @@ _CELLS = {
     (DRIVE_END_48K, OUTER_RACE, "@6", 0.007): (135, 136, 137, 138),
     (DRIVE_END_48K, OUTER_RACE, "@6", 0.014): (201, 202, 203, 204),
     (DRIVE_END_48K, OUTER_RACE, "@6", 0.021): (238, 239, 240, 241),
+    (DRIVE_END_48K, OUTER_RACE, "@3", 0.007): (148, 149, 150, 151),
+    (DRIVE_END_48K, OUTER_RACE, "@3", 0.021): (250, 251, 252, 253),
+    (DRIVE_END_48K, OUTER_RACE, "@12", 0.007): (161, 162, 163, 164),
+    (DRIVE_END_48K, OUTER_RACE, "@12", 0.021): (262, 263, 264, 265),
 }
 CWRU_RECORDS = {97: (12_000.0, RecordingLabel(NORMAL, 0.0, 0, "hp", None, DRIVE_END_12K))} | {
     number: (_RATES[part], RecordingLabel(fault, diameter * INCH, load, "hp", position, part))
@@ -92,7 +96,7 @@ def is_cwru(variables: dict) -> bool:
 def cwru_contents(path, variables: dict) -> FileContents:
     """The channels of a CWRU file (by their variables' suffix), its speed (``RPM``, or the
     table's nominal speed of its load), and the rate and label of a known file number."""
-    number = int(path.stem) if path.stem.isdigit() else None
+    number = int(path.stem) if path.stem.isdigit() else _number_of(variables)
     columns = {}
     for name, suffix in CWRU_CHANNELS.items():
         found = _own_variable(path, [key for key in variables if key.endswith(suffix)],
@@ -116,6 +120,14 @@ def cwru_contents(path, variables: dict) -> FileContents:
                                                                ["other_bearings"]))
                          for channel, bearing in CWRU_BEARINGS.items() if channel in columns}
     return contents
+
+
+def _number_of(variables: dict):
+    """The record number that all channel variables carry (``X118_DE_time`` ...: 118), for a
+    file renamed from the Data Center's number (e.g. ``B007_0.mat``); None if they disagree."""
+    numbers = {int(found.group(1)) for key in variables
+               if (found := re.fullmatch(r"X(\d+)_(?:DE|FE|BA)_time", key))}
+    return numbers.pop() if len(numbers) == 1 else None
 
 
 def _own_variable(path, keys: list, number, what: str):
