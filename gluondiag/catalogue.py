@@ -29,7 +29,6 @@ from sklearn.pipeline import Pipeline
 from . import channels as layouts
 from .bearing import RESONANCE_BAND_HZ
 from .features import SelectChannels
-from .nets import CNN1DClassifier, DCNNClassifier, LSTMClassifier, RNNClassifier
 from .pipeline import impact_band, make_baseline, make_locator, make_typer
 from .pipeline.evidence import DEFAULT_FALSE_ALARM_RATE
 
@@ -63,14 +62,12 @@ PAPER_PAIR = {"locator": "LSTM", "typer": "DCNN"}
 #   0.583-1.000 (7 of 20 fits on jf-sf and jf-mf below 0.95), with recomputed ones
 #   0.958-1.000 in all 20.
 PAPER_BUDGET_ADDITIONS = {
-    LSTMClassifier: {"warmup_epochs": 5, "n_init": 2},
-    DCNNClassifier: {"module__growth_rate": 12, "module__block_layers": (4, 4, 4),
-                     "batchnorm_statistics": "precise"},
+    "LSTMClassifier": {"warmup_epochs": 5, "n_init": 2},
+    "DCNNClassifier": {"module__growth_rate": 12, "module__block_layers": (4, 4, 4),
+                       "batchnorm_statistics": "precise"},
 }
-PAPER_SETTINGS_ALONE = {f"lstm__{name}": LSTMClassifier().get_params()[name]
-                        for name in PAPER_BUDGET_ADDITIONS[LSTMClassifier]}
-"""``set_params`` of the paper budget's LSTM that take it back to the paper's settings alone:
-the defaults of what ``PAPER_BUDGET_ADDITIONS`` adds (no warm-up, one initialisation)."""
+"""What the paper budget adds to a net's paper settings, by the net's class name in
+:mod:`gluondiag.nets` (by name, so that the catalogue imports torch only for a net)."""
 PHYSICS_PAIR = {"locator": "Profile", "typer": "Envelope"}
 SEQUENCE_STEPS = 1000  # the recurrent nets read the envelope decimated to about this many steps
 # At 100 Hz the envelope of the aliased band changes over tenths of a second: a 10 s window's
@@ -83,10 +80,26 @@ SEQUENCE_STEPS = 1000  # the recurrent nets read the envelope decimated to about
 ALIASED_SEQUENCE_STEPS = 100
 
 
+def __getattr__(name: str):
+    if name == "PAPER_SETTINGS_ALONE":   # reads the LSTM's defaults: torch, only when asked
+        return paper_settings_alone()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def paper_settings_alone() -> dict:
+    """``set_params`` of the paper budget's LSTM that take it back to the paper's settings
+    alone: the defaults of what ``PAPER_BUDGET_ADDITIONS`` adds (no warm-up, one
+    initialisation). Also as ``PAPER_SETTINGS_ALONE``."""
+    from .nets import LSTMClassifier
+
+    defaults = LSTMClassifier().get_params()
+    return {f"lstm__{name}": defaults[name] for name in PAPER_BUDGET_ADDITIONS["LSTMClassifier"]}
+
+
 def _net_settings(net_class, budget: str, seed: int) -> dict:
     if budget == "paper":
-        return {**net_class._paper_settings, **PAPER_BUDGET_ADDITIONS.get(net_class, {}),
-                "random_state": seed}
+        return {**net_class._paper_settings,
+                **PAPER_BUDGET_ADDITIONS.get(net_class.__name__, {}), "random_state": seed}
     settings = {"random_state": seed}
     if budget == "tiny":
         settings["max_epochs"] = _TINY_EPOCHS
@@ -166,14 +179,18 @@ def make_model(stage: int, name: str, *, fs: float, n_steps: int | None = None,
 
 
 def _model(name: str, fs: float, n_steps, budget: str, seed: int) -> Pipeline:
+    if name in ("LSTM", "RNN", "CNN", "DCNN"):
+        from . import nets   # torch, imported only for a net
+
     if name == "LSTM":
-        return _sequence_net(LSTMClassifier, "lstm", fs, n_steps, budget, seed)
+        return _sequence_net(nets.LSTMClassifier, "lstm", fs, n_steps, budget, seed)
     if name == "RNN":
-        return _sequence_net(RNNClassifier, "rnn", fs, n_steps, budget, seed)
+        return _sequence_net(nets.RNNClassifier, "rnn", fs, n_steps, budget, seed)
     if name == "CNN":
-        return _sequence_net(CNN1DClassifier, "cnn", fs, n_steps, budget, seed)
+        return _sequence_net(nets.CNN1DClassifier, "cnn", fs, n_steps, budget, seed)
     if name == "DCNN":
-        return make_typer(fs=fs, **_prefixed("dcnn", _net_settings(DCNNClassifier, budget, seed)))
+        return make_typer(fs=fs, **_prefixed("dcnn", _net_settings(nets.DCNNClassifier, budget,
+                                                                   seed)))
     return _baseline(name, fs, seed)
 
 

@@ -102,7 +102,7 @@ def test_the_paper_settings_alone_undo_the_paper_budgets_lstm_additions_only():
     before, after = paper[-1].get_params(), alone.get_params()
     changed = {key for key in before.keys() & after.keys()
                if "__" not in key and before[key] != after[key]}
-    assert changed == set(catalogue.PAPER_BUDGET_ADDITIONS[LSTMClassifier])
+    assert changed == set(catalogue.PAPER_BUDGET_ADDITIONS["LSTMClassifier"])
 
 
 @pytest.mark.parametrize("args, match", [

@@ -40,6 +40,19 @@ def test_a_lazy_package_imports_a_name_where_first_used_and_not_before():
     assert done.stdout.split() == ["False", "True"]
 
 
+def test_the_arm_diagnoser_and_the_command_line_import_without_torch():
+    """torch costs seconds to import, in the command and in every worker: only a net needs it."""
+    code = ("import sys; from gluondiag import catalogue, cli; import gluondiag.experiments.demo; "
+            "catalogue.make_diagnoser(fs=1e4, channels=[f'acc[{j}]' for j in range(1, 7)] "
+            "+ [f'q[{j}]' for j in range(1, 7)]); before = 'torch' in sys.modules; "
+            "catalogue.make_model(1, 'LSTM', fs=1e4); "
+            "print(before, 'torch' in sys.modules, catalogue.PAPER_SETTINGS_ALONE)")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          check=True)
+    assert done.stdout.split(maxsplit=2) == ["False", "True",
+                                              "{'lstm__warmup_epochs': 0, 'lstm__n_init': 1}\n"]
+
+
 def test_lazy_attributes_take_one_table_and_refuse_a_name_listed_twice():
     getattr_, dir_, names = lazy_attributes("gluondiag.features", {
         "sequence": ("SequenceScaler", "SelectChannels")})

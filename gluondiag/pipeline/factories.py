@@ -23,7 +23,6 @@ from gluondiag.features import (
     SequenceScaler,
     WaveletPacketEnergy,
 )
-from gluondiag.nets import DCNNClassifier, LSTMClassifier
 
 # Stage-2 images: 64 scales resized to 64x64 and a two-layer-per-block DenseNet keep the
 # two stages within DESIGN §6's 10 ms per window on one CPU core (benchmarks/bench_pipeline.py).
@@ -184,6 +183,8 @@ def make_locator(fs=None, band=RESONANCE_BAND_HZ, **params) -> Pipeline:
     >>> make_locator(lstm__module__hidden_size=500).get_params()["lstm__module__hidden_size"]
     500
     """
+    from gluondiag.nets import LSTMClassifier   # torch, imported only for a net
+
     steps = [("scale", SequenceScaler()), ("lstm", LSTMClassifier())]
     if fs is not None:
         impacts = impact_band(fs, band)
@@ -234,6 +235,8 @@ def make_typer(fs=None, **params) -> Pipeline:
     >>> make_typer(fs=10_000.0).get_params()["cwt__image_size"]
     (64, 64)
     """
+    from gluondiag.nets import DCNNClassifier   # torch, imported only for a net
+
     steps = [
         ("cwt", CWTScalogram(n_scales=TYPER_IMAGE_SIZE[0], image_size=TYPER_IMAGE_SIZE, fs=fs)),
         ("dcnn", DCNNClassifier(**TYPER_DENSENET)),
