@@ -76,6 +76,17 @@ def test_windows_overlap_inside_a_run_and_are_the_simulated_signal(tmp_path):
     assert scenario.fs == 10_000.0 and scenario.faults == tuple(ds.y[run["start"]])
 
 
+def test_windows_and_runs_per_label_can_be_given_instead_of_the_scale(tmp_path):
+    # the demo's layout: runs of two windows a window apart (no shared samples), tests of one
+    ds = make_dataset("sf", out=tmp_path / "ds", labels=["SF2"], window=1_000, stride=1_000,
+                      windows_per_label=(4, 3), runs_per_label=(2, 3), progress=False, n_jobs=2)
+    assert ds.run_counts() == {"SF2": {"train": 2, "test": 3}}
+    train = [run for run in ds.meta["runs"] if run["split"] == "train"]
+    assert [run["n_windows"] for run in train] == [2, 2]
+    assert train[0]["duration_s"] == pytest.approx(0.2, abs=1e-3)
+    assert ds.meta["config"]["runs_per_label"] == {"train": 2, "test": 3}
+
+
 def test_train_test_views_the_stored_arrays_and_augments_training_only(sf_tiny):
     train, test = sf_tiny.train_test()
     assert np.shares_memory(train.X, sf_tiny.X) and np.shares_memory(test.X, sf_tiny.X)
@@ -171,6 +182,10 @@ def test_overwrite_replaces_a_dataset_of_another_configuration(tmp_path, sf_tiny
     (dict(sampling="fast"), "unknown sampling"),
     (dict(window=200_000), "longer than the longest run"),
     (dict(motion=3), "unknown motion"),
+    (dict(windows_per_label=(3,)), r"windows_per_label must be \(train, test\)"),
+    (dict(runs_per_label=(2, 0)), "runs_per_label must be whole numbers >= 1"),
+    (dict(windows_per_label=(2.5, 1)), "windows_per_label must be whole numbers"),
+    (dict(runs_per_label=(1, 1), protocol="paper"), "runs_per_label is for the ours protocol"),
 ])
 def test_bad_arguments_fail_before_anything_is_written(tmp_path, kwargs, message):
     arguments = TINY_SF | kwargs

@@ -70,7 +70,8 @@ def make_dataset(preset: str, *, out, motion=1, scale: str = "small", seed: int 
                  scheduler: str | None = None, angles: bool = True,
                  protocol: str = DEFAULT_PROTOCOL, fault_types=None,
                  conditions: PaperConditions = PAPER_CONDITIONS,
-                 speed_override=None, payload_kg=None) -> Dataset:
+                 speed_override=None, payload_kg=None, windows_per_label=None,
+                 runs_per_label=None) -> Dataset:
     """Simulate a preset's scenario set and store it as a dataset in ``out``.
 
     Parameters
@@ -135,6 +136,10 @@ def make_dataset(preset: str, *, out, motion=1, scale: str = "small", seed: int 
         ``ours``: each run's payload at the tool centre [kg], drawn uniformly from the range
         (e.g. ``gluondiag.data.programs.PAYLOAD_RANGE_KG``, none to the rated load); None: no
         payload.
+    windows_per_label, runs_per_label : (int, int), optional
+        (train, test) windows per label, and the least runs they are spread over (``ours``),
+        instead of the scale's: e.g. ``(30, 10)`` and ``(15, 10)`` with a 10 s stride give 15
+        training runs of two windows that share no samples and 10 test runs of one.
 
     Returns
     -------
@@ -164,11 +169,15 @@ def make_dataset(preset: str, *, out, motion=1, scale: str = "small", seed: int 
     """
     spec = get_preset(preset)
     label_names = spec.select_labels(labels)
-    windows_per_label = spec.windows_per_label(scale)
+    windows_per_label = _per_label(windows_per_label, "windows_per_label") \
+        if windows_per_label is not None else spec.windows_per_label(scale)
     layout = spec.layout(angles)
     source = program_source(motion)
     drawn = Conditions(speed_override=speed_override, payload_kg=payload_kg)
     if check_protocol(protocol) == "paper":
+        if runs_per_label is not None:
+            raise ValueError("runs_per_label is for the ours protocol: the paper's has one run "
+                             "per label")
         cut = _paper_sampling(sampling, window, stride, sum(windows_per_label), conditions)
         plans = plan_paper_runs(spec, label_names, source, windows_per_label, cut, seed,
                                 conditions)
@@ -178,10 +187,13 @@ def make_dataset(preset: str, *, out, motion=1, scale: str = "small", seed: int 
         types = None if fault_types is None else fault_type_codes(fault_types)
         plans = plan_runs(spec, label_names, source, windows_per_label, cut, seed,
                           defect_width_m=defect_width_m, noise_std=noise_std,
-                          runs_per_label=spec.runs_per_label(scale), fault_types=types,
-                          conditions=drawn)
+                          runs_per_label=spec.runs_per_label(scale) if runs_per_label is None
+                          else _per_label(runs_per_label, "runs_per_label"),
+                          fault_types=types, conditions=drawn)
         # no "protocol" key: datasets stored before protocols existed keep their configuration
         settings = {"defect_width_m": tuple(defect_width_m), "noise_std": tuple(noise_std)}
+        if runs_per_label is not None:
+            settings["runs_per_label"] = dict(zip(SPLITS, runs_per_label))
         if types is not None:
             settings["fault_types"] = types
         settings |= drawn.describe()
@@ -238,6 +250,18 @@ def _simulated_runs(plans, cut, layout, fmu_sha256, n_jobs, scheduler):
     with dask_backend(scheduler) if scheduler else nullcontext():
         parallel = Parallel(n_jobs=n_jobs, return_as="generator_unordered")
         yield from parallel(delayed(_run_job)(plan, cut, layout, fmu_sha256) for plan in plans)
+
+
+def _per_label(counts, what: str) -> tuple[int, int]:
+    """(train, test) counts per label, each a whole number >= 1."""
+    try:
+        train, test = counts
+    except (TypeError, ValueError):
+        raise ValueError(f"{what} must be (train, test), got {counts!r}") from None
+    if not all(isinstance(n, (int, np.integer)) and not isinstance(n, bool) and n >= 1
+               for n in (train, test)):
+        raise ValueError(f"{what} must be whole numbers >= 1 (train, test), got {counts!r}")
+    return int(train), int(test)
 
 
 def _paper_sampling(name: str, window: int | None, stride: int | None, n_windows: int,

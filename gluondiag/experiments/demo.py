@@ -5,7 +5,7 @@ sources changed); a robot program the diagnoser will never see is drawn, and a h
 faulty run of it are simulated and plotted; a stage-1 dataset of single- and multi-joint faults
 (``all``: Norm, SF1-SF6, MF1-MF6) is generated in which every run plays a random program of its
 own at a speed override of 30-100 % with a payload of up to the rated 0.5 kg (``cycle``
-sampling: 10 s windows at 10 kHz with the joint angles, 5 s apart); the per-joint
+sampling: 10 s windows at 10 kHz with the joint angles, 10 s apart); the per-joint
 order-tracking diagnoser (:class:`~gluondiag.pipeline.JointDiagnoser`, 1 % false alarms) is
 trained on its training runs and scored on its held-out test runs (other programs, every fault
 type, healthy runs; the false-alarm rate beside the accuracy); and two runs of the new program,
@@ -38,8 +38,14 @@ HELD_OUT_SPEED = 0.8  # the new program's speed override
 HELD_OUT_PAYLOAD_KG = 0.3  # and the payload it carries
 SAMPLING = "cycle"
 PLOTTED_S = get_sampling(SAMPLING).window_s  # the plotted runs: one window
-TRAIN_STRIDE = 50_000  # 5 s: windows 10 s apart share no samples and measure the cycles' link
+TRAIN_STRIDE = 100_000  # 10 s: a run's windows share no samples and measure the cycles' link
 PRESET = "all"
+DEMO_RUNS = {"small": {"runs_per_label": (15, 10), "windows_per_label": (30, 10)}}
+"""Runs per label of the small demo (train, test): 15 training runs of two windows, 10 test
+runs of one; tiny takes its scale's. Fitted on 15 runs of two windows, the demo's model scored
+as on 25 runs of four (the 0.9 demo's set) and better than on 10 runs of two, on the same
+260 held-out runs (0.948, 0.933 and 0.901 exact match; false alarms 0.09, 0.19 and 0 %:
+``benchmarks/bench_demo_sizes.py``, 2026-12-24, 2-core AMD EPYC)."""
 
 
 @dataclass
@@ -78,8 +84,8 @@ def run_demo(out="gluondiag-demo", *, scale: str = "small", seed: int = 0,
         Output folder: ``model.zip``, ``figures/*.png``, the dataset under ``data/``
         (reused by a second run).
     scale : {"tiny", "small"}, default="small"
-        ``small``: 20 training runs (100 windows of 10 s) and 20 test runs per label, new runs
-        of six cycles; ``tiny`` only exercises the code.
+        ``small``: 15 training runs (30 windows of 10 s) and 10 test runs per label
+        (``DEMO_RUNS``), new runs of six cycles; ``tiny`` only exercises the code.
     seed : int, default=0
     n_jobs : int or None, default=None
         Simulation and feature workers.
@@ -111,7 +117,7 @@ def run_demo(out="gluondiag-demo", *, scale: str = "small", seed: int = 0,
     dataset = make_dataset(PRESET, out=data_path, motion="random", scale=scale, seed=seed,
                            sampling=SAMPLING, stride=TRAIN_STRIDE,
                            speed_override=SPEED_OVERRIDE_RANGE, payload_kg=PAYLOAD_RANGE_KG,
-                           n_jobs=n_jobs, progress=progress)
+                           n_jobs=n_jobs, progress=progress, **DEMO_RUNS.get(scale, {}))
     trained_on = {run["program"] for run in dataset.meta["runs"]}
     if f"random {program.name.split()[-1]}" in trained_on:
         raise RuntimeError(f"{program.name} is among the training programs: use another seed")
@@ -155,7 +161,6 @@ def run_demo(out="gluondiag-demo", *, scale: str = "small", seed: int = 0,
     return DemoResult(out, model_path, scores, diagnoses, truths, made)
 
 
-
 def _plotted_runs(out: Path, program, scale: str, seed: int, log) -> list:
     """Step 1: a healthy and a faulty run of the new program, simulated and drawn."""
     from ..plant import Scenario, simulate
@@ -172,6 +177,7 @@ def _plotted_runs(out: Path, program, scale: str, seed: int, log) -> list:
                                     seed=seed))
         made.append(plot_signals(out / "figures" / f"signals_{name}.png", signals))
     return made
+
 
 def _runs_text(part) -> str:
     return f"{len(part)} windows of {len(set(part.groups.tolist()))} runs"
