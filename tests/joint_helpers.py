@@ -16,11 +16,13 @@ import numpy as np
 
 from gluondiag.bearing import BEARING_6205_2RS
 from gluondiag.robot import GLUON_6L3
+from signal_helpers import load_zone, passes, ring, struck
 
 FS = 10_000.0
 N_STEPS = 20_000  # 2 s
 RING_HZ = np.array([1800.0, 2000.0, 2300.0, 2600.0, 2900.0, 3200.0])
 RING_STEPS = 60
+RING_DECAY_S = 0.003
 NOISE_STD = 1.0
 BALL_STRIKES = 0.5  # share of the spins in which a ball defect strikes (the plant's: 0.21)
 
@@ -53,7 +55,7 @@ def impact_windows(faults, *, seed: int, widths_mm=None, n_steps: int = N_STEPS,
     q = joint_angles(n_steps, revolutions, still)
     revs = np.concatenate([np.zeros((1, 6)), np.cumsum(np.abs(np.diff(q, axis=0)), axis=0)])
     revs *= GLUON_6L3.gear_ratio / (2.0 * np.pi)
-    ring_t = np.arange(RING_STEPS) / FS
+    bearing = BEARING_6205_2RS
     X = np.empty((len(faults), n_steps, 12), dtype=np.float32)
     for i, (codes, width) in enumerate(zip(faults, widths)):
         acc = rng.normal(scale=NOISE_STD, size=(n_steps, 6))
@@ -62,39 +64,28 @@ def impact_windows(faults, *, seed: int, widths_mm=None, n_steps: int = N_STEPS,
                 continue
             before = acc[:, joint].copy()
             amplitude = gain * (width[joint] / 0.5) ** 1.5
-            along, across = (_ring(RING_HZ[joint] * ratio, ring_t) for ratio in (1.0, 1.2))
+            along, across = (ring(RING_HZ[joint] * ratio, FS, RING_DECAY_S, RING_STEPS)
+                             for ratio in (1.0, 1.2))
             outer = {2: across, 3: along, 4: along, 5: along + across}.get(code)
             if outer is not None:
-                pulses = _passes(revs[:, joint], BEARING_6205_2RS.bpfo_ratio, rng)
-                acc[:, joint] += amplitude * np.convolve(pulses, outer)[:n_steps]
+                pulses = passes(revs[:, joint], bearing.bpfo_ratio, phase=rng.uniform())
+                acc[:, joint] += amplitude * struck(pulses, outer)
             if code in (1, 4):
-                load_zone = 0.5 * (1 + np.cos(2 * np.pi * revs[:, joint]))
-                pulses = load_zone * _passes(revs[:, joint], BEARING_6205_2RS.bpfi_ratio, rng)
-                acc[:, joint] += 2.0 * amplitude * np.convolve(pulses, along)[:n_steps]
+                pulses = (load_zone(revs[:, joint])
+                          * passes(revs[:, joint], bearing.bpfi_ratio, phase=rng.uniform()))
+                acc[:, joint] += 2.0 * amplitude * struck(pulses, along)
             if code == 6:
-                bearing = BEARING_6205_2RS
-                load_zone = 0.5 * (1 + np.cos(2 * np.pi * bearing.ftf_ratio * revs[:, joint]))
                 spins = np.floor(bearing.bsf_ratio * revs[:, joint]).astype(int)
                 on_track = rng.uniform(size=spins.max() + 1) < BALL_STRIKES
-                pulses = (load_zone * on_track[spins]
-                          * _passes(revs[:, joint], 2 * bearing.bsf_ratio, rng))
-                acc[:, joint] += 2.0 * amplitude * np.convolve(pulses, along)[:n_steps]
+                pulses = (load_zone(revs[:, joint], bearing.ftf_ratio) * on_track[spins]
+                          * passes(revs[:, joint], 2 * bearing.bsf_ratio, phase=rng.uniform()))
+                acc[:, joint] += 2.0 * amplitude * struck(pulses, along)
             for neighbour, share in zip((joint - 1, joint + 1), leak):
                 if 0 <= neighbour < 6:
                     acc[:, neighbour] += share * (acc[:, joint] - before)
         X[i, :, :6] = acc
         X[i, :, 6:] = q
     return X
-
-
-def _ring(frequency_hz: float, t: np.ndarray) -> np.ndarray:
-    return np.exp(-t / 0.003) * np.sin(2 * np.pi * frequency_hz * t)
-
-
-def _passes(revs: np.ndarray, ratio: float, rng) -> np.ndarray:
-    """1 at the samples where ``ratio`` × revolutions (from a random phase) crosses an integer."""
-    count = np.floor(ratio * revs + rng.uniform())
-    return np.diff(count, prepend=count[0]).clip(0, 1)
 
 
 SHAFT_HZ = (25.0, 9.0)   # the two shafts of shaft_windows [rev/s]
@@ -109,7 +100,6 @@ def shaft_windows(faults, *, seed: int, heard: float = 1 / 3) -> np.ndarray:
     rng = np.random.default_rng(seed)
     t = np.arange(N_STEPS) / FS
     revs = t[:, None] * np.asarray(SHAFT_HZ)[None, :]
-    ring_t = np.arange(RING_STEPS) / FS
     X = np.empty((len(faults), N_STEPS, 4))
     for i, codes in enumerate(faults):
         acc = rng.normal(scale=NOISE_STD, size=(N_STEPS, 2))
@@ -117,11 +107,11 @@ def shaft_windows(faults, *, seed: int, heard: float = 1 / 3) -> np.ndarray:
             if code == 0:
                 continue
             if code == 1:
-                load_zone = 0.5 * (1 + np.cos(2 * np.pi * revs[:, unit]))
-                pulses = 2.0 * load_zone * _passes(revs[:, unit], BEARING_6205_2RS.bpfi_ratio, rng)
+                pulses = (2.0 * load_zone(revs[:, unit])
+                          * passes(revs[:, unit], BEARING_6205_2RS.bpfi_ratio, phase=rng.uniform()))
             else:
-                pulses = _passes(revs[:, unit], BEARING_6205_2RS.bpfo_ratio, rng)
-            ring = np.convolve(pulses, _ring((2_500.0, 3_200.0)[unit], ring_t))[:N_STEPS]
-            acc += 3.0 * ring[:, None] * np.where(np.arange(2) == unit, 1.0, heard)
+                pulses = passes(revs[:, unit], BEARING_6205_2RS.bpfo_ratio, phase=rng.uniform())
+            rung = struck(pulses, ring((2_500.0, 3_200.0)[unit], FS, RING_DECAY_S, RING_STEPS))
+            acc += 3.0 * rung[:, None] * np.where(np.arange(2) == unit, 1.0, heard)
         X[i] = np.hstack([acc, 2 * np.pi * revs])
     return X
