@@ -8,31 +8,9 @@ from pathlib import Path
 import numpy as np
 from scipy.io import savemat, wavfile
 
-from gluondiag.bearing import BEARING_6205_2RS
-
 SHARED = Path(__file__).resolve().parents[2] / "shared"
 CWRU_DIR = SHARED / "cwru"
 MFPT_DIR = SHARED / "mfpt"
-
-
-def impact_train(kind: str, seconds: float, fs: float, speed_hz: float, seed: int,
-                 bearing=BEARING_6205_2RS, amplitude: float = 3.0) -> np.ndarray:
-    """Noise plus a 3.5 kHz ring at each impact of a defect (``"outer"`` at BPFO,
-    ``"inner"`` at BPFI through the shaft-rate load zone, ``"healthy"``: none) on a shaft at
-    ``speed_hz``, with 1 % slip jitter."""
-    rng = np.random.default_rng(seed)
-    n = int(round(seconds * fs))
-    revolutions = speed_hz * np.arange(n) / fs + rng.uniform()
-    pulses = np.zeros(n)
-    if kind in ("outer", "inner"):
-        ratio = bearing.bpfo_ratio if kind == "outer" else bearing.bpfi_ratio
-        count = np.floor(ratio * revolutions * (1 + 0.01 * rng.normal()))
-        struck = np.flatnonzero(np.diff(count, prepend=count[0]) > 0)
-        pulses[struck] = 1.0 if kind == "outer" else \
-            0.5 * (1 + np.cos(2 * np.pi * revolutions[struck]))
-    ring_t = np.arange(int(0.004 * fs)) / fs
-    ring = np.exp(-ring_t / 8e-4) * np.sin(2 * np.pi * 3_500.0 * ring_t)
-    return rng.normal(size=n) + amplitude * np.convolve(pulses, ring)[:n]
 
 
 def write(path, fmt: str, signal, fs: float, rpm: float, *, with_rate: bool = True,

@@ -15,6 +15,7 @@ from gluondiag.pipeline import BearingDiagnoser
 from gluondiag.recordings import read_recording
 from artifact_helpers import edit_manifest
 from recording_helpers import CWRU_DIR
+from signal_helpers import vibration
 
 FS = 12_000.0
 SHAFT_HZ = 29.95
@@ -22,31 +23,14 @@ SHAFT_HZ = 29.95
 
 def _windows(kind: str, n: int, seed: int, amplitude: float = 3.0,
              speed_hz: float = SHAFT_HZ) -> np.ndarray:
-    """(n, 1 s, 2) windows of noise plus a 3.5 kHz ring at each impact: "outer" at BPFO,
-    "inner" at BPFI through the shaft-rate load zone, "ball" both races once in 30 % of the
-    spins (2 x BSF), "healthy" none; the shaft turns at ``speed_hz``."""
+    """(n, 1 s, 2) windows of a defect's ``vibration`` (``"outer"``, ``"inner"``, ``"ball"``,
+    ``"healthy"``) beside the angle of a shaft at ``speed_hz``, each from a random angle."""
     rng = np.random.default_rng(seed)
-    n_steps = int(FS)
-    ring_t = np.arange(48) / FS
-    ring = np.exp(-ring_t / 8e-4) * np.sin(2 * np.pi * 3_500.0 * ring_t)
-    bearing = BEARING_6205_2RS
     windows = []
     for _ in range(n):
-        revolutions = speed_hz * np.arange(n_steps) / FS + rng.uniform()
-        pulses = np.zeros(n_steps)
-        if kind in ("outer", "inner"):
-            ratio = bearing.bpfo_ratio if kind == "outer" else bearing.bpfi_ratio
-            count = np.floor(ratio * revolutions)
-            struck = np.flatnonzero(np.diff(count, prepend=count[0]) > 0)
-            weight = 1.0 if kind == "outer" else 0.5 * (1 + np.cos(2 * np.pi * revolutions[struck]))
-            pulses[struck] = weight
-        elif kind == "ball":
-            count = np.floor(2 * bearing.bsf_ratio * revolutions)
-            struck = np.flatnonzero(np.diff(count, prepend=count[0]) > 0)
-            on_track = rng.uniform(size=int(count.max()) // 2 + 2) < 0.3
-            pulses[struck] = on_track[(count[struck] // 2).astype(int)]
-        vibration = rng.normal(size=n_steps) + amplitude * np.convolve(pulses, ring)[:n_steps]
-        windows.append(np.column_stack([vibration, 2 * np.pi * (revolutions - revolutions[0])]))
+        revolutions = speed_hz * np.arange(int(FS)) / FS + rng.uniform()
+        signal = vibration(kind, revolutions, FS, rng, amplitude=amplitude)
+        windows.append(np.column_stack([signal, 2 * np.pi * (revolutions - revolutions[0])]))
     return np.stack(windows)
 
 
@@ -267,16 +251,10 @@ def test_the_command_line_reads_the_band_the_kurtogram_finds(tmp_path, capsys):
 
 
 def _slow_recording(path, kind: str, seconds: float, speed_hz: float, seed: int) -> Path:
-    """A continuous NPZ recording ("vibration") of a shaft at ``speed_hz``: noise, and for
-    "outer" a 3.5 kHz ring at each outer-race ball pass."""
-    rng = np.random.default_rng(seed)
-    n = int(seconds * FS)
-    revolutions = speed_hz * np.arange(n) / FS
-    count = np.floor(BEARING_6205_2RS.bpfo_ratio * revolutions)
-    pulses = np.diff(count, prepend=count[0]) if kind == "outer" else np.zeros(n)
-    ring_t = np.arange(48) / FS
-    ring = np.exp(-ring_t / 8e-4) * np.sin(2 * np.pi * 3_500.0 * ring_t)
-    np.savez(path, vibration=rng.normal(size=n) + 3.0 * np.convolve(pulses, ring)[:n])
+    """A continuous NPZ recording ("vibration") of a defect's ``vibration`` (``"outer"`` or
+    ``"healthy"``) on a shaft at ``speed_hz`` from angle 0."""
+    revolutions = speed_hz * np.arange(int(seconds * FS)) / FS
+    np.savez(path, vibration=vibration(kind, revolutions, FS, np.random.default_rng(seed)))
     return path
 
 

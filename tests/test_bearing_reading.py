@@ -11,7 +11,8 @@ from gluondiag.bearing import BEARING_NICE
 from gluondiag.pipeline import BearingDiagnoser
 from gluondiag.pipeline import bearing_diagnoser
 from gluondiag.pipeline.bearing_lines import line_log_p, normal_z
-from recording_helpers import impact_train, write
+from recording_helpers import write
+from signal_helpers import impact_train
 
 FS = 12_000.0
 SHAFT_HZ = 29.95
