@@ -22,6 +22,13 @@ def passes(revolutions: np.ndarray, ratio: float, *, phase: float = 0.0,
     return (np.diff(count, prepend=count[0]) > 0).astype(float)
 
 
+def every(n_samples: int, period: int, start: int = 0) -> np.ndarray:
+    """1 every ``period`` samples from ``start``, else 0: passes at a fixed rate."""
+    pulses = np.zeros(n_samples)
+    pulses[start::period] = 1.0
+    return pulses
+
+
 def load_zone(revolutions: np.ndarray, ratio: float = 1.0) -> np.ndarray:
     """An impact's weight by where it falls, 1 in the load zone to 0 opposite it, the zone
     turning ``ratio`` times a revolution."""

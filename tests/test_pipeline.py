@@ -23,12 +23,14 @@ from gluondiag.pipeline import (
     make_locator,
     make_typer,
 )
+from signal_helpers import every, ring, struck
 
 N_STEPS = 256
 # Steps between impacts for fault types 1-5: the rate is what stage 2 has to tell apart.
 IMPACT_PERIODS = {1: 8, 2: 11, 3: 15, 4: 21, 5: 29}
-# Each impact rings at a quarter of the sampling rate and decays within a few steps.
-RING = np.exp(-np.arange(16) / 3.0) * np.sin(2 * np.pi * 0.25 * np.arange(16))
+# Each impact rings at a quarter of the sampling rate and decays within a few steps (fs = 1:
+# the ring's frequency in cycles a step, its decay in steps).
+RING = ring(0.25, 1.0, 3.0, 16)
 NOISE_STD = 0.15
 NEIGHBOUR_GAIN = 0.25  # a fault also shows, weaker, at the joints beside it
 
@@ -42,20 +44,14 @@ def one_torch_thread():
     torch.set_num_threads(previous)
 
 
-def impact_train(rng, period: int) -> np.ndarray:
-    """(N_STEPS,) ringing impacts every ``period`` steps from a random phase."""
-    impulses = np.zeros(N_STEPS)
-    impulses[rng.integers(period) :: period] = 1.0
-    return np.convolve(impulses, RING)[:N_STEPS]
-
-
 def synthetic_windows(n, *, seed, label_set=labels.ALL_LABELS, fault_probability=None):
     """Windows (n, N_STEPS, 6) float32 and fault codes Y (n, 6).
 
     The faulty joints come from stage-1 labels drawn from ``label_set`` or, with
     ``fault_probability``, from independent draws per joint (any combination). Each faulty
-    joint gets a random type 1-5; its channel carries that type's impact train, its
-    neighbours a weaker copy; every channel has Gaussian noise.
+    joint gets a random type 1-5; its channel carries that type's impact train (an impact every
+    ``IMPACT_PERIODS`` steps from a random phase), its neighbours a weaker copy; every channel
+    has Gaussian noise.
     """
     rng = np.random.default_rng(seed)
     if fault_probability is None:
@@ -65,7 +61,8 @@ def synthetic_windows(n, *, seed, label_set=labels.ALL_LABELS, fault_probability
     Y = np.where(faulty, rng.integers(1, labels.N_FAULT_TYPES, size=faulty.shape), 0)
     X = rng.normal(0.0, NOISE_STD, size=(n, N_STEPS, labels.N_JOINTS))
     for window, joint in zip(*np.nonzero(Y)):
-        train = impact_train(rng, IMPACT_PERIODS[Y[window, joint]])
+        period = IMPACT_PERIODS[Y[window, joint]]
+        train = struck(every(N_STEPS, period, rng.integers(period)), RING)
         X[window, :, joint] += train
         for neighbour in (joint - 1, joint + 1):
             if 0 <= neighbour < labels.N_JOINTS:

@@ -9,6 +9,7 @@ import pytest
 
 from gluondiag.features import kurtogram, kurtogram_band, resonance_band
 from gluondiag.features.spectral_kurtosis import band_grid
+from signal_helpers import every, ring, struck
 
 FS = 12_000.0
 
@@ -17,11 +18,7 @@ def _impacts(ring_hz: float, seed: int = 0, amplitude: float = 8.0, seconds: flo
     """White noise plus a ring at ``ring_hz`` every 1/30 s."""
     rng = np.random.default_rng(seed)
     n = int(seconds * FS)
-    pulses = np.zeros(n)
-    pulses[::400] = 1.0
-    t = np.arange(120) / FS
-    ring = np.exp(-t / 1.5e-3) * np.sin(2 * np.pi * ring_hz * t)
-    return rng.normal(size=n) + amplitude * np.convolve(pulses, ring)[:n]
+    return rng.normal(size=n) + amplitude * struck(every(n, 400), ring(ring_hz, FS, 1.5e-3, 120))
 
 
 def test_the_grid_splits_each_level_into_2_to_the_k_and_3_times_2_to_the_k_bands():
