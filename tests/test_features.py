@@ -27,6 +27,7 @@ from gluondiag.features._fft_cwt import FilterBank
 from gluondiag.features._resize import BandedResampler, resize_matrix
 from gluondiag.features.envelope import DB_FLOOR
 from gluondiag.features.wavelet_packet import band_energies
+from signal_helpers import passes, ring, struck
 
 FS = 10_000.0
 
@@ -445,16 +446,13 @@ def test_envelope_without_decimation_keeps_length():
 
 
 def impact_train(rate_hz=107.5, slip=0.01, resonance_hz=3_000.0, damping=0.02, seed=0):
-    """1 s of impacts at ``rate_hz`` (intervals jittered by ``slip``) ringing a damped
-    resonance, plus noise, sampled at FS."""
+    """1 s of impacts at ``rate_hz``, off by ``slip`` times a normal draw, ringing a resonance
+    of damping ratio ``damping``, plus noise, sampled at FS."""
     rng = np.random.default_rng(seed)
-    seconds = 1.0
-    impacts = np.cumsum(rng.normal(1.0, slip, size=int(seconds * rate_hz)) / rate_hz)
-    t = np.arange(int(seconds * FS)) / FS
-    since = np.clip(t[:, np.newaxis] - impacts, 0.0, None)  # 0 before each impact: no ringing
-    decay = np.exp(-damping * 2 * np.pi * resonance_hz * since)
-    ringing = (decay * np.sin(2 * np.pi * resonance_hz * since)).sum(axis=1)
-    return ringing + 0.05 * rng.normal(size=t.size)
+    n = int(FS)
+    pulses = passes(np.arange(n) / FS, rate_hz, slip=slip * rng.normal())
+    resonance = ring(resonance_hz, FS, 1 / (damping * 2 * np.pi * resonance_hz), n)
+    return struck(pulses, resonance) + 0.05 * rng.normal(size=n)
 
 
 @pytest.mark.parametrize("slip", [0.0, 0.01])
