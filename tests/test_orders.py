@@ -23,6 +23,7 @@ from gluondiag.orders import (
     shaft_motion,
 )
 from joint_helpers import FS
+from signal_helpers import passes
 
 
 def test_bearing_orders_are_the_6205_ball_pass_orders():
@@ -64,9 +65,7 @@ def test_angle_domain_makes_an_angle_locked_impact_train_periodic_at_any_speed()
     # A shaft speeding up and slowing down; a pulse every 1/3.5848 rev.
     t = np.arange(40_000) / 4_000.0
     revs = 20.0 * (t / t[-1] - np.sin(2 * np.pi * t / t[-1]) / (2 * np.pi))
-    count = np.floor(3.5848 * revs)
-    pulses = np.diff(count, prepend=0.0).clip(0, 1)
-    envelope = np.convolve(pulses, np.ones(3), mode="same")[:, None]
+    envelope = np.convolve(passes(revs, 3.5848), np.ones(3), mode="same")[:, None]
     moving = np.gradient(revs) * 4_000.0 > 0.5
     resampled = angle_domain(envelope, revs, moving, samples_per_rev=32)
     orders, spectrum = order_spectrum(resampled, 32)
