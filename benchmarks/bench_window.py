@@ -58,7 +58,8 @@ def _make_data(path: Path) -> None:
     print(f"making {path} as the demo does (several minutes)", flush=True)
     make_dataset(demo.PRESET, out=path, motion="random", scale="small", seed=0,
                  sampling=demo.SAMPLING, stride=demo.TRAIN_STRIDE,
-                 speed_override=SPEED_OVERRIDE_RANGE, payload_kg=PAYLOAD_RANGE_KG, n_jobs=-1)
+                 speed_override=SPEED_OVERRIDE_RANGE, payload_kg=PAYLOAD_RANGE_KG, n_jobs=-1,
+                 **demo.DEMO_RUNS["small"])
 
 
 def _timed(checkout: Path, data: Path, n_windows: int) -> dict:
