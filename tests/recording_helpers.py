@@ -15,8 +15,7 @@ MFPT_DIR = SHARED / "mfpt"
 
 def write(path, fmt: str, signal, fs: float, rpm: float, *, with_rate: bool = True,
           with_speed: bool = True) -> Path:
-    """``signal`` in the format ``fmt`` (``"cwru"``, ``"mfpt"``, ``"mat"``, ``"csv"``,
-    ``"npz"``, ``"wav"``), with its rate and speed where the format can hold them and
+    """``signal`` in the format ``fmt`` (a name of ``FORMATS``), with its rate and speed where the format can hold them and
     ``with_rate`` / ``with_speed`` say so."""
     path = Path(path)
     signal = np.asarray(signal, dtype=float)
@@ -44,6 +43,12 @@ def write(path, fmt: str, signal, fs: float, rpm: float, *, with_rate: bool = Tr
         columns = ([np.arange(signal.size) / fs] if with_rate else []) + [signal]
         np.savetxt(path, np.column_stack(columns), delimiter=",",
                    header="time,acc" if with_rate else "acc", comments="")
+    elif fmt == "tsv":
+        columns = ([np.arange(signal.size) / fs * 1e3] if with_rate else []) + [signal]
+        np.savetxt(path, np.column_stack(columns), delimiter="\t",
+                   header="Time [ms]\tacc [g]" if with_rate else "acc [g]", comments="")
+    elif fmt == "txt":
+        np.savetxt(path, signal[:, None], header="exported by a data logger")
     elif fmt == "npz":
         np.savez(path, acc=signal, **({"fs": fs} if with_rate else {}))
     elif fmt == "wav":
@@ -53,10 +58,11 @@ def write(path, fmt: str, signal, fs: float, rpm: float, *, with_rate: bool = Tr
     return path
 
 
-FORMATS = {"cwru": ".mat", "mfpt": ".mat", "mat": ".mat", "csv": ".csv", "npz": ".npz",
-           "wav": ".wav"}
-"""Format -> suffix; the speed each holds (CWRU's RPM, MFPT's rate, a plain MAT's rpm; CSV,
-NPZ and WAV hold none) is given to the reader where it does not."""
+FORMATS = {"cwru": ".mat", "mfpt": ".mat", "mat": ".mat", "csv": ".csv", "tsv": ".tsv",
+           "txt": ".txt", "npz": ".npz", "wav": ".wav"}
+"""Format -> suffix; the speed each holds (CWRU's RPM, MFPT's rate, a plain MAT's rpm; the
+tables, NPZ and WAV hold none) is given to the reader where it does not. ``tsv``: a table with
+a header and a time column in ms; ``txt``: a bare column of numbers under a ``#`` comment."""
 HOLDS_SPEED = {"cwru", "mfpt", "mat"}
-HOLDS_RATE = {"mfpt", "mat", "csv", "npz", "wav"}
+HOLDS_RATE = {"mfpt", "mat", "csv", "tsv", "npz", "wav"}
 """The formats whose file holds its rate (a CWRU file outside the table does not)."""

@@ -1,5 +1,7 @@
 """The scores of per-joint verdicts (gluondiag.metrics)."""
 
+import warnings
+
 import numpy as np
 
 from gluondiag import labels
@@ -37,3 +39,13 @@ def test_width_error_is_over_the_detected_faults_only():
 def test_an_undefined_score_is_saved_as_none():
     assert [finite_or_none(v) for v in (0.25, np.float64(1.0), np.nan, np.inf, None)] == [
         0.25, 1.0, None, None, None]
+
+
+def test_a_pod_curve_that_barely_rises_reaches_90_percent_at_no_finite_width():
+    # a bootstrap resample can fit a slope of 1e-6: its a90 is infinite, without a warning
+    from gluondiag.metrics.detection import _a90
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert _a90((0.0, 1e-6)) == np.inf
+    assert np.isnan(_a90(None))

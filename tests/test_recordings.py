@@ -32,8 +32,8 @@ def test_every_reader_keeps_the_contract(tmp_path, fmt):
     fs, rpm = 8_000.0, 1_500.0
     signal = np.sin(2 * np.pi * 300 * np.arange(4_000) / fs)
     path = write(tmp_path / f"4242{FORMATS[fmt]}", fmt, signal, fs, rpm)
-    speed = {} if fmt in HOLDS_SPEED else {"rpm": rpm}
-    speed |= {} if fmt in HOLDS_RATE else {"fs": fs}
+    rate = {} if fmt in HOLDS_RATE else {"fs": fs}
+    speed = ({} if fmt in HOLDS_SPEED else {"rpm": rpm}) | rate
     recording = read_recording(path, **speed)
     assert isinstance(recording, Recording) and recording.fs == fs
     assert recording.speed_hz == pytest.approx(rpm / 60)
@@ -46,7 +46,7 @@ def test_every_reader_keeps_the_contract(tmp_path, fmt):
             read_recording(path, fs=2 * fs, **speed)
     if fmt not in HOLDS_SPEED:
         with pytest.raises(RecordingError, match="the shaft speed is not known .*give rpm="):
-            read_recording(path)
+            read_recording(path, **rate)
     with pytest.raises(RecordingError, match="shorter than one window of 1 s"):
         recording.windows(1.0)
     broken = write(tmp_path / f"4243{FORMATS[fmt]}", fmt, np.r_[signal[:10], np.nan,
@@ -335,7 +335,9 @@ def test_bad_csv_recordings_are_refused_with_the_reason(tmp_path, columns, kwarg
 
 
 @pytest.mark.parametrize("name, content, message", [
-    ("run.txt", b"1,2\n", "unknown recording format '.txt'"),
+    ("run.dat", b"1,2\n", "unknown recording format '.dat'"),
+    ("run.csv", b"time,Time (s),acc\n0,0,1\n1,1,2\n", "two columns of one name"),
+    ("run.csv", b"acc,acc\n1,2\n", "two columns of one name"),
     ("run.csv", b"acc,\n1,2\n", "first row must name every column"),
     ("run.csv", b"acc,vel\n1,2\n3,x\n", "not a table of numbers"),
     ("run.csv", b"acc\n1,2\n3,4\n", "1 names for 2 columns"),

@@ -101,7 +101,8 @@ def _a90(coefficients) -> float:
     if coefficients is None:
         return float("nan")
     b0, b1 = coefficients
-    return float(np.exp((np.log(POD_LEVEL / (1 - POD_LEVEL)) - b0) / b1))
+    with np.errstate(over="ignore"):   # a curve that barely rises reaches 90 % nowhere: inf
+        return float(np.exp((np.log(POD_LEVEL / (1 - POD_LEVEL)) - b0) / b1))
 
 
 def detection_curve(width_m, hit, groups=None, *, resamples: int = BOOTSTRAP_RESAMPLES,

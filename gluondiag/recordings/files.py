@@ -27,9 +27,10 @@ def read_recording(path, *, fs: float | None = None, rpm: float | None = None,
     Parameters
     ----------
     path : path-like
-        ``.mat`` (the CWRU or MFPT layout, or numeric vectors as channels), ``.csv`` (a
-        header row of channel names), ``.npz`` (one array per channel, an ``fs`` scalar
-        optional) or ``.wav`` (its rate, channels ``ch1``, ``ch2``, ...); the formats of
+        ``.mat`` (the CWRU or MFPT layout, or numeric vectors as channels), ``.csv``,
+        ``.tsv`` or ``.txt`` (a text table, its first row naming the channels or not),
+        ``.npz`` (one array per channel, an ``fs`` scalar optional) or ``.wav`` (its rate,
+        channels ``ch1``, ``ch2``, ...); the formats of
         :data:`gluondiag.recordings.formats.READERS`.
     fs : float or None
         Sampling rate [Hz] where the file does not give it (a known CWRU number, an MFPT

@@ -1,5 +1,6 @@
-"""One reader per file format, each turning a file into its :class:`FileContents`: CSV, NPZ,
-WAV and MATLAB (the CWRU and MFPT layouts, or any file of numeric vectors).
+"""One reader per file format, each turning a file into its :class:`FileContents`: text tables
+(CSV, TSV, TXT), NPZ, WAV and MATLAB (the CWRU and MFPT layouts, or any file of numeric
+vectors).
 
 :data:`READERS` maps a suffix to its reader, :data:`MAT_LAYOUTS` the layouts a MATLAB file is
 recognised by, in order (the first whose test passes reads it).
@@ -7,7 +8,7 @@ recognised by, in order (the first whose test passes reads it).
 
 from __future__ import annotations
 
-import csv
+import re
 
 import numpy as np
 
@@ -17,26 +18,73 @@ from .mfpt import is_mfpt, mfpt_contents
 from .recording import RecordingError
 
 TIME_COLUMNS = ("time", "t", "time_s")
-"""A CSV column or NPZ array of one of these names is the time [s] of each sample."""
+"""A table column or NPZ array of one of these names is the time [s] of each sample (in a
+table also with its unit: ``Time (s)``, ``time [ms]``)."""
+TIME_UNITS = {"": 1.0, "s": 1.0, "sec": 1.0, "ms": 1e-3}
+"""A table's time column's unit -> seconds."""
+DELIMITERS = (",", ";", "\t")
+"""A table's column separators, the first found in its first two rows taken; else white
+space."""
+_UNIT = re.compile(r"^(?P<name>[^\[(]*?)\s*(?:[\[(]\s*(?P<unit>[^\])]*?)\s*[\])])?$")
 RATE_NAMES = ("fs", "Fs", "sr", "sample_rate", "sampling_rate")
 """A scalar of one of these names in an NPZ or a plain MATLAB file is its rate [Hz]."""
 SPEED_NAMES = ("rpm", "RPM")
 """A scalar of one of these names in a plain MATLAB file is its shaft speed [rpm]."""
 
 
-def read_csv(path) -> FileContents:
-    """A header row of channel names, then rows of numbers (a time column gives the rate)."""
-    with open(path, newline="") as handle:
-        header = next(csv.reader(handle), None)
-    if not header or not all(name.strip() for name in header):
-        raise RecordingError(f"{path}: the first row must name every column")
+def read_table(path) -> FileContents:
+    """A text table (``.csv``, ``.tsv``, ``.txt``): columns split by the first of
+    :data:`DELIMITERS` in the first two rows (else by white space), the first naming them unless it
+    is all numbers (then the channels are ``ch1``, ``ch2``, ...); rows starting with ``#``
+    are skipped. A time column gives the rate."""
+    with open(path, errors="replace") as handle:
+        rows = (line for line in handle if line.strip() and not line.startswith("#"))
+        first, second = next(rows, ""), next(rows, "")
+    delimiter = next((d for d in DELIMITERS if d in first + second), None)
+    fields = [field.strip() for field in first.split(delimiter)]
+    header = not all(_is_number(field) for field in fields)
+    if not first or (header and not all(fields)):
+        raise RecordingError(f"{path}: the first row must name every column or hold numbers")
     try:
-        values = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+        values = np.loadtxt(path, delimiter=delimiter, skiprows=_row_of(path, first) + header,
+                            comments="#", ndmin=2)
     except ValueError as error:
         raise RecordingError(f"{path}: not a table of numbers ({error})") from None
-    if values.shape[1] != len(header):
-        raise RecordingError(f"{path}: {len(header)} names for {values.shape[1]} columns")
-    return _timed(path, {name.strip(): values[:, k] for k, name in enumerate(header)})
+    names = fields if header else [f"ch{k + 1}" for k in range(len(fields))]
+    if values.shape[1] != len(names):
+        raise RecordingError(f"{path}: {len(names)} names for {values.shape[1]} columns")
+    columns = dict(_in_seconds(names, values.T))
+    if len(columns) < len(names):
+        raise RecordingError(f"{path}: two columns of one name (or two time columns): "
+                             + ", ".join(names))
+    return _timed(path, columns)
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def _row_of(path, first: str) -> int:
+    """The number of lines before ``first`` (blank lines and ``#`` comments)."""
+    with open(path, errors="replace") as handle:
+        return next(k for k, line in enumerate(handle) if line == first)
+
+
+def _in_seconds(names, columns):
+    """(name, column) pairs, a time column named with its unit renamed ``time`` and given in
+    seconds; the others as they are."""
+    for name, column in zip(names, columns):
+        parts = _UNIT.match(name)
+        base, unit = parts["name"], (parts["unit"] or "").lower()
+        base = base if base == "t" else base.lower()   # "T" may be a temperature
+        if base in TIME_COLUMNS and unit in TIME_UNITS:
+            yield "time", column * TIME_UNITS[unit]
+        else:
+            yield name, column
 
 
 def read_npz(path) -> FileContents:
@@ -122,5 +170,6 @@ def _timed(path, columns: dict) -> FileContents:
 MAT_LAYOUTS = (("CWRU", is_cwru, cwru_contents), ("MFPT", is_mfpt, mfpt_contents),
                ("plain (numeric vectors)", _is_plain, plain_mat_contents))
 """(name, recognises(variables), contents(path, variables)) of each MATLAB layout."""
-READERS = {".mat": read_mat, ".csv": read_csv, ".npz": read_npz, ".wav": read_wav}
+READERS = {".mat": read_mat, ".csv": read_table, ".tsv": read_table, ".txt": read_table,
+           ".npz": read_npz, ".wav": read_wav}
 """File suffix -> the reader of that format."""
