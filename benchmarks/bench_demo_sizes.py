@@ -1,12 +1,15 @@
 """How many training runs the demo needs: its model fitted on subsets of a stored demo dataset's
 training runs, each scored on all of its held-out runs (other programs), as the demo scores.
 
-A subset is ``RUNS:POSITIONS``: the first RUNS training runs of each label, and of each run the
-windows at POSITIONS (their index in the run; at a 5 s stride, positions 0 and 2 are the two
-windows of a 20 s run that share no samples)::
+A subset is ``runs=N/positions=P,...[/first=K/rest=P,...][/last]``: N training runs of each
+label (the first N, or the last N with ``last``), and of each run the windows at the positions
+P (their index in the run: at a 5 s stride, positions 0 and 2 are the two windows of a 20 s
+run that share no samples); with ``first=K``, only the first K of those runs keep
+``positions``, the others keep ``rest``::
 
-    gluondiag demo --out demo        # a dataset of 25 runs of four windows per label (0.9.1)
-    python benchmarks/bench_demo_sizes.py demo/data/all_random 25:0,1,2,3 25:0,2 15:0,2 10:0,2
+    gluondiag demo --out demo        # 0.9.1: 25 runs of four windows per label
+    python benchmarks/bench_demo_sizes.py demo/data/all_random runs=25/positions=0,1,2,3 \
+        runs=25/positions=0,2/first=13/rest=0 runs=15/positions=0,2 runs=15/positions=0,2/last
 
 One JSON line per subset: its windows, the fit and judging times, and the held-out scores
 (``gluondiag.experiments.demo``'s: exact match, per-joint accuracy, false alarms, type).
@@ -25,13 +28,21 @@ from gluondiag.data import load
 from gluondiag.experiments.demo import _scores
 
 
-def subset(train, runs_per_label: int, positions: tuple[int, ...]):
-    """The first ``runs_per_label`` runs of each label, their windows at ``positions``."""
-    first_runs = []
+def subset(train, spec: str):
+    """The training windows a ``runs=...`` spec (see the module docstring) picks."""
+    fields = dict(field.partition("=")[::2] for field in spec.split("/"))
+    runs_per_label = int(fields["runs"])
+    positions = [int(p) for p in fields["positions"].split(",")]
+    rest = [int(p) for p in fields.get("rest", fields["positions"]).split(",")]
+    first = int(fields.get("first", runs_per_label))
+    keep = np.zeros(len(train), dtype=bool)
     for label in np.unique(train.y_label):
-        runs = train.groups[train.y_label == label]
-        first_runs += list(dict.fromkeys(runs.tolist()))[:runs_per_label]
-    return train.subset(np.isin(train.groups, first_runs) & np.isin(train.position, positions))
+        runs = list(dict.fromkeys(train.groups[train.y_label == label].tolist()))
+        chosen = runs[-runs_per_label:] if "last" in fields else runs[:runs_per_label]
+        for k, run in enumerate(chosen):
+            keep |= (train.groups == run) & np.isin(train.position,
+                                                    positions if k < first else rest)
+    return train.subset(keep)
 
 
 def measured(dataset, part, test_X, test, n_jobs: int) -> dict:
@@ -55,18 +66,15 @@ def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("data", help="a stored demo dataset (DEMO/data/all_random)")
-    parser.add_argument("subsets", nargs="+", metavar="RUNS:POSITIONS")
+    parser.add_argument("subsets", nargs="+", metavar="runs=N/positions=P,...")
     parser.add_argument("--jobs", type=int, default=2)
     args = parser.parse_args(argv)
     dataset = load(args.data)
     train, test = dataset.train_test()
     test_X = np.asarray(test.X)
     for spec in args.subsets:
-        runs, positions = spec.split(":")
-        chosen = tuple(int(p) for p in positions.split(","))
-        part = subset(train, int(runs), chosen)
-        print(json.dumps({"runs_per_label": int(runs), "positions": chosen,
-                          **measured(dataset, part, test_X, test, args.jobs)}), flush=True)
+        print(json.dumps({"subset": spec, **measured(dataset, subset(train, spec), test_X, test,
+                                                     args.jobs)}), flush=True)
 
 
 if __name__ == "__main__":

@@ -40,12 +40,14 @@ SAMPLING = "cycle"
 PLOTTED_S = get_sampling(SAMPLING).window_s  # the plotted runs: one window
 TRAIN_STRIDE = 100_000  # 10 s: a run's windows share no samples and measure the cycles' link
 PRESET = "all"
-DEMO_RUNS = {"small": {"runs_per_label": (15, 10), "windows_per_label": (30, 10)}}
-"""Runs per label of the small demo (train, test): 15 training runs of two windows, 10 test
-runs of one; tiny takes its scale's. Fitted on 15 runs of two windows, the demo's model scored
-as on 25 runs of four (the 0.9 demo's set) and better than on 10 runs of two, on the same
-260 held-out runs (0.948, 0.933 and 0.901 exact match; false alarms 0.09, 0.19 and 0 %:
-``benchmarks/bench_demo_sizes.py``, 2026-12-24, 2-core AMD EPYC)."""
+DEMO_RUNS = {"small": {"runs_per_label": (25, 10), "windows_per_label": (38, 10)}}
+"""Runs and windows per label of the small demo (train, test): 25 training runs, 13 of two
+windows 10 s apart (what measures the cycles' link) and 12 of one, and 10 test runs of one;
+tiny takes its scale's. What counts is the training runs, not their windows: fitted on the
+0.9.1 demo's dataset (25 runs of four windows 5 s apart), its model scored 0.933 exact match
+on the same 260 held-out runs with all four windows, 0.948 and 0.929 with these windows (two
+picks), and 0.873-0.948 with the two windows of 15 runs (``benchmarks/bench_demo_sizes.py``,
+2026-12-24, 2-core AMD EPYC)."""
 
 
 @dataclass
@@ -84,7 +86,7 @@ def run_demo(out="gluondiag-demo", *, scale: str = "small", seed: int = 0,
         Output folder: ``model.zip``, ``figures/*.png``, the dataset under ``data/``
         (reused by a second run).
     scale : {"tiny", "small"}, default="small"
-        ``small``: 15 training runs (30 windows of 10 s) and 10 test runs per label
+        ``small``: 25 training runs (38 windows of 10 s) and 10 test runs per label
         (``DEMO_RUNS``), new runs of six cycles; ``tiny`` only exercises the code.
     seed : int, default=0
     n_jobs : int or None, default=None
