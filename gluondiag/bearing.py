@@ -212,10 +212,17 @@ BEARING_NICE = BallBearing(
 )
 """The MFPT rig's NICE bearing (its data set's NiceBearing.m: 1.245 in pitch, 8 rollers of
 0.235 in, contact angle 0)."""
-BEARINGS = {bearing.name: bearing
-            for bearing in (BEARING_6205_2RS, BEARING_6203_2RS, BEARING_NICE)}
+BEARING_ZA_2115 = BallBearing(
+    pitch_diameter_m=2.815 * 25.4e-3, ball_diameter_m=0.331 * 25.4e-3, n_balls=16,
+    contact_angle_rad=float(np.radians(15.17)), name="ZA-2115"
+)
+"""The Rexnord ZA-2115 of the IMS (University of Cincinnati) run-to-failure rig: two rows of
+16 rollers of 0.331 in on a 2.815 in pitch, contact angle 15.17° (its data set's readme; at
+its 2000 rpm, BPFO 236.4 Hz and BPFI 296.9 Hz)."""
+BEARINGS = {bearing.name: bearing for bearing in (BEARING_6205_2RS, BEARING_6203_2RS,
+                                                  BEARING_NICE, BEARING_ZA_2115)}
 """The bearings known by name (the robot's motors' and the paper's 6205-2RS, the CWRU rig's
-fan-end 6203-2RS, the MFPT rig's NICE)."""
+fan-end 6203-2RS, the MFPT rig's NICE, the IMS rig's ZA-2115)."""
 
 
 def parse_bearing(text: str) -> BallBearing:

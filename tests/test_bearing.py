@@ -52,6 +52,14 @@ def test_frequency_ratios_of_the_cwru_fan_end_6203():
     assert 2 * bearing.bsf_ratio == pytest.approx(3.9874, abs=5e-4)
 
 
+def test_frequencies_of_the_ims_rigs_za_2115_at_2000_rpm():
+    # the IMS data set's readme: BPFO 236.4 Hz, BPFI 296.9 Hz, BSF 139.9 Hz, FTF 14.8 Hz
+    bearing, shaft_hz = BEARINGS["ZA-2115"], 2000 / 60
+    for ratio, hz in ((bearing.bpfo_ratio, 236.4), (bearing.bpfi_ratio, 296.9),
+                      (bearing.bsf_ratio, 139.9), (bearing.ftf_ratio, 14.8)):
+        assert ratio * shaft_hz == pytest.approx(hz, abs=0.05)
+
+
 def test_paper_frequencies_at_30_hz():
     assert bpfo(30.0) == pytest.approx(107.54, abs=0.005)
     assert bpfi(30.0) == pytest.approx(162.46, abs=0.005)

@@ -335,7 +335,8 @@ def test_bad_csv_recordings_are_refused_with_the_reason(tmp_path, columns, kwarg
 
 
 @pytest.mark.parametrize("name, content, message", [
-    ("run.dat", b"1,2\n", "unknown recording format '.dat'"),
+    ("run.dat", b"\x00\x01\x02binary", "unknown recording format '.dat'"),
+    ("2004.02.12.10.32.39", b"\xff\xfe\x00\x00", "unknown recording format '.39'"),
     ("run.csv", b"time,Time (s),acc\n0,0,1\n1,1,2\n", "two columns of one name"),
     ("run.csv", b"acc,acc\n1,2\n", "two columns of one name"),
     ("run.csv", b"acc,\n1,2\n", "first row must name every column"),
@@ -349,6 +350,16 @@ def test_unreadable_files_are_refused(tmp_path, name, content, message):
     path.write_bytes(content)
     with pytest.raises(RecordingError, match=message):
         read_recording(path, fs=FS, rpm=600)
+
+
+def test_a_text_file_of_any_suffix_is_read_as_a_table(tmp_path):
+    # a run-to-failure rig's files, named by their time stamp: tab-separated, no header
+    path = tmp_path / "2004.02.12.10.32.39"
+    rows = np.random.default_rng(0).normal(size=(2_000, 4))
+    np.savetxt(path, rows, delimiter="\t", fmt="%.3f")
+    recording = read_recording(path, fs=20_000, rpm=2_000, channels=["ch3"])
+    assert recording.channels == ("ch3",) and recording.fs == 20_000
+    np.testing.assert_allclose(recording.signals[:, 0], rows[:, 2], atol=5e-4)
 
 
 def test_a_missing_file_and_channels_of_unequal_length_are_refused(tmp_path):

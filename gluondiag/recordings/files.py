@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .formats import READERS, TIME_COLUMNS
+from .formats import READERS, TIME_COLUMNS, is_text, read_table
 from .recording import (Recording, RecordingError, angle_from_rpm, angle_from_tachometer,
                         is_positive_number)
 
@@ -31,7 +31,8 @@ def read_recording(path, *, fs: float | None = None, rpm: float | None = None,
         ``.tsv`` or ``.txt`` (a text table, its first row naming the channels or not),
         ``.npz`` (one array per channel, an ``fs`` scalar optional) or ``.wav`` (its rate,
         channels ``ch1``, ``ch2``, ...); the formats of
-        :data:`gluondiag.recordings.formats.READERS`.
+        :data:`gluondiag.recordings.formats.READERS`. A text file of another suffix is read
+        as a table.
     fs : float or None
         Sampling rate [Hz] where the file does not give it (a known CWRU number, an MFPT
         ``sr``, a WAV header, an NPZ ``fs``, a time column). A rate that contradicts the
@@ -78,9 +79,11 @@ def read_recording(path, *, fs: float | None = None, rpm: float | None = None,
         raise RecordingError("give one shaft speed ({rpm}, {tachometer} or {angle}), got "
                              + " and ".join(f"{{{name}}}" for name in speeds))
     reader = READERS.get(path.suffix.lower())
+    if reader is None and is_text(path):
+        reader = read_table
     if reader is None:
         raise RecordingError(f"{path}: unknown recording format {path.suffix!r} (expected "
-                             f"{', '.join(READERS)})")
+                             f"{', '.join(READERS)}, or a text table)")
     contents = reader(path)
     rate, rate_origin = _rate(path, fs, contents)
     columns = dict(contents.columns)

@@ -60,6 +60,20 @@ def read_table(path) -> FileContents:
     return _timed(path, columns)
 
 
+def is_text(path, probe: int = 4096) -> bool:
+    """Whether a file's first ``probe`` bytes read as text (ASCII or UTF-8, no NUL): a table
+    whatever its suffix (a data logger's ``.dat``, a rig's time-stamped file names)."""
+    with open(path, "rb") as handle:
+        head = handle.read(probe)
+    if not head or b"\0" in head:
+        return False
+    try:
+        head.decode("utf-8")
+    except UnicodeDecodeError as error:    # a probe may cut a character in two
+        return error.start >= len(head) - 3
+    return True
+
+
 def _is_number(text: str) -> bool:
     try:
         float(text)
