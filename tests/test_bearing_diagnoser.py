@@ -10,7 +10,7 @@ import pytest
 from sklearn.base import clone
 
 from gluondiag import cli
-from gluondiag.bearing import BEARING_6203_2RS, BEARING_6205_2RS, BallBearing
+from gluondiag.bearing import BEARING_6203_2RS, BEARING_6205_2RS, BEARINGS, BallBearing
 from gluondiag.pipeline import BearingDiagnoser
 from gluondiag.recordings import read_recording
 from artifact_helpers import edit_manifest
@@ -22,14 +22,15 @@ SHAFT_HZ = 29.95
 
 
 def _windows(kind: str, n: int, seed: int, amplitude: float = 3.0,
-             speed_hz: float = SHAFT_HZ) -> np.ndarray:
+             speed_hz: float = SHAFT_HZ, bearing=BEARING_6205_2RS) -> np.ndarray:
     """(n, 1 s, 2) windows of a defect's ``vibration`` (``"outer"``, ``"inner"``, ``"ball"``,
-    ``"healthy"``) beside the angle of a shaft at ``speed_hz``, each from a random angle."""
+    ``"healthy"``) of ``bearing`` beside the angle of a shaft at ``speed_hz``, each from a
+    random angle."""
     rng = np.random.default_rng(seed)
     windows = []
     for _ in range(n):
         revolutions = speed_hz * np.arange(int(FS)) / FS + rng.uniform()
-        signal = vibration(kind, revolutions, FS, rng, amplitude=amplitude)
+        signal = vibration(kind, revolutions, FS, rng, bearing=bearing, amplitude=amplitude)
         windows.append(np.column_stack([signal, 2 * np.pi * (revolutions - revolutions[0])]))
     return np.stack(windows)
 
@@ -123,6 +124,19 @@ def test_any_bearing_by_its_dimensions():
     model = BearingDiagnoser(fs=FS, bearing=fan_end).fit(_windows("healthy", 10, seed=11))
     assert model.orders_["bpfo"] == pytest.approx(fan_end.bpfo_ratio)
     assert model.verdict(_windows("healthy", 5, seed=12)).label == "normal"
+
+
+def test_a_bearing_whose_lines_reach_high_orders_is_read_in_finer_angle_bins():
+    # the IMS rig's ZA-2115: 16 rollers a row, BPFI 8.9 orders, its lines read up to order 26
+    # (a shaft at 15 Hz: 80 frames of band power a revolution resolve them)
+    many = BEARINGS["ZA-2115"]
+    model = BearingDiagnoser(fs=FS, bearing=many, shaft_orders=False).fit(
+        _windows("healthy", 10, seed=13, speed_hz=15.0, bearing=many))
+    assert model._bins_per_rev() > 2 * model.highest_order_ > 50
+    outer = _windows("outer", 3, seed=14, speed_hz=15.0, bearing=many)
+    assert model.verdict(outer).label == "outer race"
+    with pytest.raises(ValueError, match="samples_per_rev=40 resolves orders up to 20.*56"):
+        BearingDiagnoser(fs=FS, bearing=many, samples_per_rev=40).fit()
 
 
 def test_estimator_contract(model):

@@ -33,8 +33,8 @@ are averaged; :func:`line_excess` scales it by that, so the healthy statistic ke
 distribution and a defect's grows with the square root of the revolutions (the evidence).
 """
 
-from ._lines import (FLOOR_HALFWIDTH_ORDERS, LINE_BANDWIDTH_ORDERS, LINE_TOLERANCE, PAIR_HALFWIDTH,
-                     PAIR_HARMONICS, check_samples_per_rev, highest_order, line_excess, line_levels,
+from ._lines import (FLOOR_HALFWIDTH_ORDERS, LINE_BANDWIDTH_ORDERS, LINE_TOLERANCE,
+                     MIN_SAMPLES_PER_REV, PAIR_HALFWIDTH, PAIR_HARMONICS, check_samples_per_rev, highest_order, line_excess, line_levels,
                      line_search, lines_overlap, pair_contrast, remove_lines)
 from ._spectra import (IMPACT_FACTOR, IMPACT_MEDIAN_FRAMES, LEVEL_FLOOR, angle_domain,
                        band_frequencies, band_power, banded_order_spectrum, impact_frames,
@@ -43,7 +43,8 @@ from ._spectra import (IMPACT_FACTOR, IMPACT_MEDIAN_FRAMES, LEVEL_FLOOR, angle_d
 
 __all__ = [
     "FLOOR_HALFWIDTH_ORDERS", "IMPACT_FACTOR", "IMPACT_MEDIAN_FRAMES", "LEVEL_FLOOR",
-    "LINE_BANDWIDTH_ORDERS", "LINE_TOLERANCE", "PAIR_HALFWIDTH", "PAIR_HARMONICS",
+    "LINE_BANDWIDTH_ORDERS", "LINE_TOLERANCE", "MIN_SAMPLES_PER_REV", "PAIR_HALFWIDTH",
+    "PAIR_HARMONICS",
     "angle_domain", "band_frequencies", "band_power", "banded_order_spectrum",
     "check_samples_per_rev", "highest_order", "impact_frames", "line_excess", "line_levels",
     "line_search", "lines_overlap",

@@ -17,6 +17,8 @@ PAIR_HALFWIDTH = 0.5
 """Half-width [orders] of the regions a ball defect's pair spectrum is read in."""
 PAIR_HARMONICS = 3
 """Multiples of 2 x BSF whose pair-spectrum contrast is averaged."""
+MIN_SAMPLES_PER_REV = 40
+"""The fewest angle bins per revolution ``samples_per_rev="auto"`` takes."""
 
 
 def highest_order(line_orders, pair_order: float, tolerance: float = LINE_TOLERANCE,
@@ -27,13 +29,21 @@ def highest_order(line_orders, pair_order: float, tolerance: float = LINE_TOLERA
                PAIR_HARMONICS * pair_order + PAIR_HALFWIDTH)
 
 
-def check_samples_per_rev(samples_per_rev: int, highest: float, what: str) -> None:
-    """Refuse angle bins per revolution too few to resolve ``highest`` (:func:`highest_order`),
-    the order that ``what`` reaches."""
+def check_samples_per_rev(samples_per_rev, highest: float, what: str) -> int:
+    """Angle bins per revolution that resolve ``highest`` (:func:`highest_order`), the order
+    that ``what`` reaches: ``samples_per_rev`` itself, refused if too few; ``"auto"``: at least
+    :data:`MIN_SAMPLES_PER_REV`, more for a bearing whose lines reach higher.
+
+    >>> check_samples_per_rev("auto", 19.0, "lines"), check_samples_per_rev("auto", 27.8, "lines")
+    (40, 56)
+    """
+    if samples_per_rev == "auto":
+        return max(MIN_SAMPLES_PER_REV, int(2 * highest) + 1)
     if samples_per_rev / 2 <= highest:
         raise ValueError(f"samples_per_rev={samples_per_rev} resolves orders up to "
                          f"{samples_per_rev / 2:g}; {what} reach {highest:.2f}: use at least "
                          f"{int(2 * highest) + 1}")
+    return samples_per_rev
 
 
 def line_excess(peak, floor, bins_per_band: float) -> np.ndarray:

@@ -211,8 +211,10 @@ class BearingDiagnoser(BaseEstimator):
         through the load zone) the sensor hears too: left out the same way.
     frame, hop : int, default=64, 10
         Frame length and step of the short-time band power [samples].
-    samples_per_rev : int, default=40
-        Angle-domain bins per revolution (above twice the highest order read).
+    samples_per_rev : int or "auto", default="auto"
+        Angle-domain bins per revolution, above twice the highest order read; ``"auto"``: 40,
+        or more for a bearing whose lines reach higher
+        (:func:`~gluondiag.orders.check_samples_per_rev`).
 
     Attributes
     ----------
@@ -264,7 +266,7 @@ class BearingDiagnoser(BaseEstimator):
     def __init__(self, fs, *, bearing=None, band=DEFAULT_BAND_HZ,
                  false_alarm_rate=DEFAULT_FALSE_ALARM_RATE,
                  min_revolutions=10.0, shaft_orders=True, other_bearings=(), frame=64,
-                 hop=10, samples_per_rev=40):
+                 hop=10, samples_per_rev="auto"):
         self.fs = fs
         self.bearing = bearing
         self.shaft_orders = shaft_orders
@@ -525,7 +527,8 @@ class BearingDiagnoser(BaseEstimator):
         check_band(self.band, fs)
         check_positive_int("frame", self.frame, minimum=2)
         check_positive_int("hop", self.hop)
-        check_positive_int("samples_per_rev", self.samples_per_rev, minimum=4)
+        if self.samples_per_rev != "auto":
+            check_positive_int("samples_per_rev", self.samples_per_rev, minimum=4)
         rate = self.false_alarm_rate
         if not (isinstance(rate, (int, float)) and 0.0 < rate < 1.0):
             raise ValueError(f"false_alarm_rate must be in (0, 1), got {rate!r}")
@@ -556,7 +559,11 @@ class BearingDiagnoser(BaseEstimator):
             location: next(self.confounded_[s.name] for s in STATISTICS
                            if s.location == location and s.shows and s.name in self.confounded_)
             for location in LOCATIONS if not self._showing(location)}
-        check_samples_per_rev(self.samples_per_rev, highest, "this bearing's lines")
+        self._bins_per_rev()
+
+    def _bins_per_rev(self) -> int:
+        return check_samples_per_rev(self.samples_per_rev, self.highest_order_,
+                                     "this bearing's lines")
 
     def _spectra(self, X) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Each window's order spectrum of the log band power in bands of
@@ -569,16 +576,15 @@ class BearingDiagnoser(BaseEstimator):
         revolutions = revolutions[:, :, 0]
         n_bands = int(np.floor(self.highest_order_ / LINE_BANDWIDTH_ORDERS)) + 1
         bands = np.full((len(X), n_bands), np.nan)
-        bins, shapes = np.zeros(len(X)), np.ones(len(X))
+        bins, shapes, bins_per_rev = np.zeros(len(X)), np.ones(len(X)), self._bins_per_rev()
         for k in range(len(X)):
             _, moving, turned = shaft_motion(revolutions[k], self.fs, self.hop)
             if turned < self.min_revolutions:
                 continue
-            envelope = angle_domain(total[k][:, None], revolutions[k], moving,
-                                    self.samples_per_rev)
+            envelope = angle_domain(total[k][:, None], revolutions[k], moving, bins_per_rev)
             _, banded, bins[k] = banded_order_spectrum(np.log(np.maximum(envelope, LEVEL_FLOOR)),
-                                                       self.samples_per_rev,
-                                                       LINE_BANDWIDTH_ORDERS, self.highest_order_)
+                                                       bins_per_rev, LINE_BANDWIDTH_ORDERS,
+                                                       self.highest_order_)
             bands[k] = banded[:, 0]
             shapes[k] = lines.band_shape(len(envelope), fft.next_fast_len(len(envelope),
                                                                          real=True), bins[k])
