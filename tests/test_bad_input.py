@@ -318,7 +318,7 @@ CLI_CASES = [
     usage("diagnose band", ["diagnose", "--recording", "{file}", "--band", "5000"],
           r"argument --band: give LOW,HIGH in Hz or .kurtogram., got .5000."),
     cli("diagnose recording", ["diagnose", "--recording", "{file}", "--healthy", "{file}",
-                               "--rpm", "1800"], r"unknown recording format '\.txt'"),
+                               "--rpm", "1800"], r"file\.txt: no rows of numbers under its first row"),
     cli("monitor missing", ["monitor", "--model", "{tmp}/none.zip"], r"No such file or directory"),
     cli("monitor model", ["monitor", "--model", "{artifact}"], r"records no window shape"),
     cli("demo output", ["demo", "--scale", "tiny", "-q", "-o", "{file}"], r"Not a directory"),

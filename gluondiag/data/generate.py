@@ -169,8 +169,8 @@ def make_dataset(preset: str, *, out, motion=1, scale: str = "small", seed: int 
     """
     spec = get_preset(preset)
     label_names = spec.select_labels(labels)
-    windows_per_label = _per_label(windows_per_label, "windows_per_label") \
-        if windows_per_label is not None else spec.windows_per_label(scale)
+    windows_per_label = _per_label(windows_per_label, "windows_per_label",
+                                   spec.windows_per_label(scale))
     layout = spec.layout(angles)
     source = program_source(motion)
     drawn = Conditions(speed_override=speed_override, payload_kg=payload_kg)
@@ -185,18 +185,12 @@ def make_dataset(preset: str, *, out, motion=1, scale: str = "small", seed: int 
     else:
         cut = get_sampling(sampling, window=window, stride=stride, max_run_s=max_run_s)
         types = None if fault_types is None else fault_type_codes(fault_types)
+        runs = _per_label(runs_per_label, "runs_per_label", spec.runs_per_label(scale))
         plans = plan_runs(spec, label_names, source, windows_per_label, cut, seed,
                           defect_width_m=defect_width_m, noise_std=noise_std,
-                          runs_per_label=spec.runs_per_label(scale) if runs_per_label is None
-                          else _per_label(runs_per_label, "runs_per_label"),
-                          fault_types=types, conditions=drawn)
-        # no "protocol" key: datasets stored before protocols existed keep their configuration
-        settings = {"defect_width_m": tuple(defect_width_m), "noise_std": tuple(noise_std)}
-        if runs_per_label is not None:
-            settings["runs_per_label"] = dict(zip(SPLITS, runs_per_label))
-        if types is not None:
-            settings["fault_types"] = types
-        settings |= drawn.describe()
+                          runs_per_label=runs, fault_types=types, conditions=drawn)
+        settings = _ours_settings(defect_width_m, noise_std, drawn, types,
+                                  None if runs_per_label is None else runs)
     fmu_sha256 = fmu_digest()
     config = json.loads(json.dumps({
         "preset": spec.name, "labels": label_names, "motion": source.config, "scale": scale,
@@ -252,8 +246,20 @@ def _simulated_runs(plans, cut, layout, fmu_sha256, n_jobs, scheduler):
         yield from parallel(delayed(_run_job)(plan, cut, layout, fmu_sha256) for plan in plans)
 
 
-def _per_label(counts, what: str) -> tuple[int, int]:
-    """(train, test) counts per label, each a whole number >= 1."""
+def _ours_settings(defect_width_m, noise_std, drawn: Conditions, types, runs) -> dict:
+    """The ours protocol's part of a dataset's configuration: with no "protocol" key and no
+    key for what was left at its default, so that datasets stored before a setting existed
+    keep their configuration."""
+    settings = {"defect_width_m": tuple(defect_width_m), "noise_std": tuple(noise_std)}
+    optional = {"fault_types": types,
+                "runs_per_label": None if runs is None else dict(zip(SPLITS, runs))}
+    return settings | {k: v for k, v in optional.items() if v is not None} | drawn.describe()
+
+
+def _per_label(counts, what: str, default: tuple[int, int]) -> tuple[int, int]:
+    """(train, test) counts per label, each a whole number >= 1; ``default`` if None."""
+    if counts is None:
+        return default
     try:
         train, test = counts
     except (TypeError, ValueError):

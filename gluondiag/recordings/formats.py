@@ -51,6 +51,8 @@ def read_table(path) -> FileContents:
     except ValueError as error:
         raise RecordingError(f"{path}: not a table of numbers ({error})") from None
     names = fields if header else [f"ch{k + 1}" for k in range(len(fields))]
+    if not values.size:
+        raise RecordingError(f"{path}: no rows of numbers under its first row")
     if values.shape[1] != len(names):
         raise RecordingError(f"{path}: {len(names)} names for {values.shape[1]} columns")
     columns = dict(_in_seconds(names, values.T))
