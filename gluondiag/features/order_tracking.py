@@ -380,26 +380,21 @@ class OrderTrackingFeatures(WindowTransformer):
         blocks["floor level"] = [np.log10(power_floor[list(self.orders_).index("bpfo")].sum())]
         return blocks
 
-    def _family_rows(self) -> list[list[int]]:
-        """The rows of each family of ``LINE_FAMILIES`` among the lines read (``orders_``)."""
-        names = list(self.orders_)
-        return [[names.index(name) for name in family] for family in LINE_FAMILIES.values()]
-
     def _family_sums(self, excess: np.ndarray) -> np.ndarray:
-        """Each line family's excess summed over its lines: (n_families, *excess.shape[1:])
-        from ``excess`` (n_orders, ...)."""
-        return np.stack([excess[rows].sum(axis=0) for rows in self._family_rows()])
+        """Each of ``LINE_FAMILIES``: its lines' rows of ``excess`` (n_orders, ...) summed."""
+        names = list(self.orders_)
+        return np.stack([excess[[names.index(name) for name in family]].sum(axis=0)
+                         for family in LINE_FAMILIES.values()])
 
     def _families(self, excess: np.ndarray, own_excess: np.ndarray) -> dict:
         """The family blocks: each family's share of the line power above the floor per bin,
         its mean line excess per bin and its absolute level, from the lines' power excess and
         log-envelope excess per bin (n_orders, n_bins)."""
-        n_bins = excess.shape[1]
-        shares, profiles, levels = [], [], []
-        for rows, power_by_bin in zip(self._family_rows(), self._family_sums(excess)):
+        n_bins, shares, levels = excess.shape[1], [], []
+        sizes = np.array([len(family) for family in LINE_FAMILIES.values()])[:, None]
+        profiles = self._family_sums(own_excess) / sizes
+        for power_by_bin in self._family_sums(excess):
             total = power_by_bin.sum()
             shares.append(power_by_bin / total if total > 0 else np.full(n_bins, 1.0 / n_bins))
-            profiles.append(own_excess[rows].mean(axis=0))
             levels.append(np.log10(max(total, LEVEL_FLOOR)))
-        return {"shares": np.concatenate(shares), "profiles": np.concatenate(profiles),
-                "levels": levels}
+        return {"shares": np.concatenate(shares), "profiles": profiles.ravel(), "levels": levels}
