@@ -13,7 +13,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from sklearn.linear_model import LogisticRegression
 
 POD_LEVEL = 0.9
 BOOTSTRAP_RESAMPLES = 200
@@ -92,6 +91,8 @@ def fit_pod(width_mm, hit) -> tuple | None:
     width_mm, hit = np.asarray(width_mm, dtype=float), np.asarray(hit, dtype=bool)
     if hit.all() or not hit.any() or np.ptp(width_mm) == 0:
         return None
+    from sklearn.linear_model import LogisticRegression   # seconds: only where a curve is fitted
+
     model = LogisticRegression(C=1e4, max_iter=1000).fit(np.log(width_mm)[:, None], hit)
     b0, b1 = float(model.intercept_[0]), float(model.coef_[0, 0])
     return (b0, b1) if b1 > 0 else None

@@ -15,7 +15,6 @@ from __future__ import annotations
 from dataclasses import dataclass, fields
 
 import numpy as np
-from scipy import stats
 
 from .. import labels
 from ..metrics.scores import finite_or_none
@@ -234,6 +233,8 @@ def _tolerance_rate(rate: float, confidence: float, n: int) -> float:
         raise ValueError(f"confidence must be in (0, 1), got {confidence!r}")
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
         raise ValueError(f"n_independent must be a positive integer, got {n!r}")
+    from scipy import stats   # a second to import: only where thresholds are fitted
+
     above = np.arange(n)
     allowed = above[stats.beta.cdf(rate, above + 1, n - above) >= confidence]
     return float(allowed.max()) / n if allowed.size else 0.0
