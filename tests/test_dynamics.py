@@ -148,3 +148,19 @@ def test_a_payload_is_a_point_mass_at_the_tool_centre(random_states):
     for bad in (-0.1, float("nan"), "1 kg", True):
         with pytest.raises(ValueError, match="payload_kg must be a finite mass"):
             inverse_dynamics(q, qd, qdd, payload_kg=bad)
+
+
+def test_long_inputs_go_in_blocks_mapped_once_and_give_each_rows_own_value(monkeypatch):
+    # a long table crosses a block boundary; its rows give what each row gives alone, and a
+    # second table of another length maps no new function (mapping costs ~45 ms per length)
+    from gluondiag.robot import compiled
+
+    monkeypatch.setattr(compiled, "MAP_ROWS", 64)
+    rng = np.random.default_rng(3)
+    q, qd, qdd = (rng.uniform(-1.0, 1.0, size=(150, 6)) for _ in range(3))
+    whole = actuator_torque(q, qd, qdd, payload_kg=0.2)
+    alone = np.stack([actuator_torque(q[k], qd[k], qdd[k], payload_kg=0.2) for k in range(150)])
+    np.testing.assert_array_equal(whole, alone)
+    built = compiled._mapped.cache_info().misses
+    actuator_torque(q[:148], qd[:148], qdd[:148], payload_kg=0.2)   # blocks 64, 64, 20 (as 32)
+    assert compiled._mapped.cache_info().misses == built

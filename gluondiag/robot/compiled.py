@@ -67,29 +67,51 @@ def _build(source: str, library: Path, compiler: str) -> None:
         os.replace(built, library)  # atomic: concurrent builders never see half a library
 
 
-@lru_cache(maxsize=64)
+MAP_ROWS = 4096
+"""Rows per native call. Mapping a function over n rows costs tens of milliseconds for each new
+n, so rows go in blocks of this many, the last padded to a power of two: a function is mapped
+once per block size in a process, whatever lengths it is asked for."""
+
+
+@lru_cache(maxsize=128)
 def _mapped(f: ca.Function, rows: int) -> ca.Function:
     return f.map(rows, "serial")
 
 
 def evaluate_rows(f: ca.Function, *arrays: np.ndarray) -> list[np.ndarray]:
-    """Evaluate ``f`` once per row of the (m, n_i) input arrays, in one native call.
+    """Evaluate ``f`` once per row of the (m, n_i) input arrays, in native calls of up to
+    :data:`MAP_ROWS` rows.
 
     Each input row is one column vector argument of ``f``. Returns one array per output, of shape
     (m, rows, cols) for an output of shape (rows, cols); outputs must be dense.
     """
     rows = arrays[0].shape[0]
-    mapped = _mapped(f, rows)
-    buffer, run = mapped.buffer()
     inputs = [np.ascontiguousarray(a, dtype=float) for a in arrays]
+    # CasADi stores column-major, so each row's (height, width) block reads as (width, height).
+    shapes = [f.size_out(i)[::-1] for i in range(f.n_out())]
+    outputs = [np.empty((rows, *shape)) for shape in shapes]
+    for start in range(0, rows, MAP_ROWS):
+        count = min(MAP_ROWS, rows - start)
+        size = 1 << (count - 1).bit_length()          # MAP_ROWS for every full block
+        blocks = [_padded(a[start:start + count], size) for a in inputs]
+        results = [np.empty((size, *shape)) for shape in shapes]
+        _run(_mapped(f, size), blocks, results)
+        for out, result in zip(outputs, results):
+            out[start:start + count] = result[:count]
+    return [out.transpose(0, 2, 1) for out in outputs]
+
+
+def _padded(block: np.ndarray, size: int) -> np.ndarray:
+    """``block`` with its last row repeated up to ``size`` rows (valid inputs, results unused)."""
+    if len(block) == size:
+        return block
+    return np.concatenate([block, np.repeat(block[-1:], size - len(block), axis=0)])
+
+
+def _run(mapped: ca.Function, inputs: list, outputs: list) -> None:
+    buffer, run = mapped.buffer()
     for i, a in enumerate(inputs):
         buffer.set_arg(i, memoryview(a))
-    outputs = []
-    for i in range(f.n_out()):
-        height, width = f.size_out(i)
-        # CasADi stores column-major, so each row's (height, width) block reads as (width, height).
-        out = np.empty((rows, width, height))
+    for i, out in enumerate(outputs):
         buffer.set_res(i, memoryview(out))
-        outputs.append(out)
     run()
-    return [out.transpose(0, 2, 1) for out in outputs]
