@@ -352,6 +352,15 @@ def test_unreadable_files_are_refused(tmp_path, name, content, message):
         read_recording(path, fs=FS, rpm=600)
 
 
+def test_a_table_names_its_time_column_with_a_unit_and_its_channels_as_it_likes(tmp_path):
+    path = tmp_path / "logger.csv"
+    t = np.arange(1_000) / 5.0   # ms: 5 kHz
+    rows = np.column_stack([t, np.sin(t), np.cos(t)])
+    np.savetxt(path, rows, delimiter=";", header="Time [ms];acc (x) raw;T", comments="")
+    recording = read_recording(path, rpm=600)
+    assert recording.fs == pytest.approx(5_000) and recording.channels == ("acc (x) raw", "T")
+
+
 def test_a_text_file_of_any_suffix_is_read_as_a_table(tmp_path):
     # a run-to-failure rig's files, named by their time stamp: tab-separated, no header
     path = tmp_path / "2004.02.12.10.32.39"

@@ -34,9 +34,9 @@ SPEED_NAMES = ("rpm", "RPM")
 
 def read_table(path) -> FileContents:
     """A text table (``.csv``, ``.tsv``, ``.txt``): columns split by the first of
-    :data:`DELIMITERS` in the first two rows (else by white space), the first naming them unless it
-    is all numbers (then the channels are ``ch1``, ``ch2``, ...); rows starting with ``#``
-    are skipped. A time column gives the rate."""
+    :data:`DELIMITERS` in the first two rows (else by white space), the first row naming them
+    unless it is all numbers (then the channels are ``ch1``, ``ch2``, ...); rows starting with
+    ``#`` are skipped. A time column gives the rate."""
     with open(path, errors="replace") as handle:
         rows = (line for line in handle if line.strip() and not line.startswith("#"))
         first, second = next(rows, ""), next(rows, "")
@@ -94,9 +94,9 @@ def _in_seconds(names, columns):
     """(name, column) pairs, a time column named with its unit renamed ``time`` and given in
     seconds; the others as they are."""
     for name, column in zip(names, columns):
-        parts = _UNIT.match(name)
+        parts = _UNIT.match(name) or {"name": name, "unit": "?"}   # e.g. "acc (x) raw"
         base, unit = parts["name"], (parts["unit"] or "").lower()
-        base = base if base == "t" else base.lower()   # "T" may be a temperature
+        base = base if base == "T" else base.lower()   # "T" may be a temperature
         if base in TIME_COLUMNS and unit in TIME_UNITS:
             yield "time", column * TIME_UNITS[unit]
         else:
