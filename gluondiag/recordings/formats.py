@@ -38,15 +38,20 @@ def read_table(path) -> FileContents:
     unless it is all numbers (then the channels are ``ch1``, ``ch2``, ...); rows starting with
     ``#`` are skipped. A time column gives the rate."""
     with open(path, errors="replace") as handle:
-        rows = (line for line in handle if line.strip() and not line.startswith("#"))
-        first, second = next(rows, ""), next(rows, "")
+        rows = ((k, line) for k, line in enumerate(handle)
+                if line.strip() and not line.startswith("#"))
+        (skipped, first), (_, second) = next(rows, (0, "")), next(rows, (0, ""))
     delimiter = next((d for d in DELIMITERS if d in first + second), None)
     fields = [field.strip() for field in first.split(delimiter)]
-    header = not all(_is_number(field) for field in fields)
+    try:
+        np.asarray(fields, dtype=float)
+        header = False
+    except ValueError:   # a field that is not a number: the row names the columns
+        header = True
     if not first or (header and not all(fields)):
         raise RecordingError(f"{path}: the first row must name every column or hold numbers")
     try:
-        values = np.loadtxt(path, delimiter=delimiter, skiprows=_row_of(path, first) + header,
+        values = np.loadtxt(path, delimiter=delimiter, skiprows=skipped + header,
                             comments="#", ndmin=2)
     except ValueError as error:
         raise RecordingError(f"{path}: not a table of numbers ({error})") from None
@@ -74,20 +79,6 @@ def is_text(path, probe: int = 4096) -> bool:
     except UnicodeDecodeError as error:    # a probe may cut a character in two
         return error.start >= len(head) - 3
     return True
-
-
-def _is_number(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
-
-
-def _row_of(path, first: str) -> int:
-    """The number of lines before ``first`` (blank lines and ``#`` comments)."""
-    with open(path, errors="replace") as handle:
-        return next(k for k, line in enumerate(handle) if line == first)
 
 
 def _in_seconds(names, columns):
