@@ -150,15 +150,12 @@ class Conditions:
 
     def draw(self, rng: np.random.Generator) -> dict:
         """The conditions given, drawn for one run (``Scenario`` fields), in a fixed order."""
-        low_kg, high_kg = parameter_range("payload")
-        limits = {"speed_override": (lambda v: 0.0 < v <= 1.0, "(0, 1]"),
-                  "payload_kg": (lambda v: low_kg <= v <= high_kg,
-                                 f"[{low_kg:g}, {high_kg:g}] kg")}
         drawn = {}
-        for name, (valid, interval) in limits.items():
+        for name in ("speed_override", "payload_kg"):
             spec = getattr(self, name)
             if spec is None:
                 continue
+            valid, interval = _limits(name)
             try:
                 low, high = (float(v) for v in np.broadcast_to(np.asarray(spec, dtype=float),
                                                                 (2,)))
@@ -176,6 +173,15 @@ class Conditions:
         return {name: value for name, value in (("speed_override", self.speed_override),
                                                 ("payload_kg", self.payload_kg))
                 if value is not None}
+
+
+def _limits(name: str):
+    """(valid(value), the interval in words) of a condition; the payload's from the FMU's
+    model description, read only where a payload is drawn."""
+    if name == "speed_override":
+        return (lambda v: 0.0 < v <= 1.0), "(0, 1]"
+    low_kg, high_kg = parameter_range("payload")
+    return (lambda v: low_kg <= v <= high_kg), f"[{low_kg:g}, {high_kg:g}] kg"
 
 
 def _digest(description) -> str:
