@@ -6,10 +6,10 @@ import argparse
 import sys
 
 from .. import __version__
-from . import calibrate, dataset, experiments, models, monitor, plant
+from . import calibrate, dataset, experiments, health, models, monitor, plant
 from .common import EXIT_ERROR, EXIT_OK
 
-COMMAND_GROUPS = (plant, calibrate, dataset, models, monitor, experiments)
+COMMAND_GROUPS = (plant, calibrate, dataset, models, monitor, health, experiments)
 
 __all__ = ["COMMAND_GROUPS", "build_parser", "main"]
 

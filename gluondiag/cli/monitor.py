@@ -37,6 +37,8 @@ def _monitor(args) -> int:
     from ..plant import Scenario
     from ..labels import N_JOINTS
 
+    if (args.store is None) != (args.robot is None):
+        raise ValueError("--store and --robot go together")
     expected = model_input(args.model)
     if args.fault_at is not None and not parse_fault_spec(args.fault).any():
         raise ValueError("--fault-at needs a faulty joint in --fault (e.g. --fault 3=IF)")
@@ -46,8 +48,10 @@ def _monitor(args) -> int:
                         defect_width=args.width, fault_onset=args.fault_at or 0.0,
                         noise_std=args.noise, seed=args.seed,
                         fs=args.fs or expected.fs or DEFAULT_FS_HZ)
+    writer = None if args.store is None else _StoreWriter(args, expected)
     with in_flag_words():
-        updates = monitor(args.model, scenario, hop=args.hop, realtime=args.realtime)
+        updates = monitor(args.model if writer is None else writer.model, scenario,
+                          hop=args.hop, realtime=args.realtime)
     if args.fault_at is not None and args.fault_at >= scenario.total_duration():
         print(f"gluondiag monitor: warning: --fault-at {args.fault_at:g} s is at or past the end "
               f"of the run ({scenario.total_duration():g} s): no fault will appear",
@@ -60,6 +64,8 @@ def _monitor(args) -> int:
     latencies, step_ms, slow = [], 0.0, False
     for last in updates:
         print(_line(last), flush=True)
+        if writer is not None:
+            writer.write(last)
         latencies.append(last.latency_ms)
         step_ms += last.step_ms
         if last.latency_ms > 1e3 * args.hop and not slow:
@@ -72,7 +78,40 @@ def _monitor(args) -> int:
           f"({simulated / last.wall_s:.1f}x real time; the plant alone "
           f"{simulated / (step_ms / 1e3):.1f}x); predict latency median "
           f"{np.median(latencies):.1f} ms, max {max(latencies):.1f} ms")
+    if writer is not None:
+        writer.close()
+        print(f"stored {writer.stored} verdicts of robot {args.robot} in {args.store}, "
+              f"from {writer.start_hours:.2f} operating hours")
     return EXIT_OK
+
+
+class _StoreWriter:
+    """Writes each update whose window does not overlap the last one stored (the onset rule
+    counts independent verdicts) to the health store, at the robot's operating hours."""
+
+    def __init__(self, args, expected):
+        from .. import persist
+        from ..health.store import HealthStore
+
+        self.store = HealthStore(args.store)
+        self.robot = args.robot
+        self.start_hours = self.store.last_hours(args.robot) if args.hours is None else args.hours
+        self.model = persist.load(args.model)
+        self.false_alarm_rate = float(getattr(self.model, "false_alarm_rate", np.nan))
+        self.window_s = expected.n_steps / (args.fs or expected.fs or DEFAULT_FS_HZ)
+        self.last_time, self.stored = -np.inf, 0
+
+    def write(self, update) -> None:
+        from ..health.verdicts import update_verdicts
+
+        if update.time < self.last_time + self.window_s - 1e-9:
+            return
+        hours = self.start_hours + update.time / 3600.0
+        self.store.add(update_verdicts(update, self.robot, hours, self.false_alarm_rate))
+        self.last_time, self.stored = update.time, self.stored + 1
+
+    def close(self) -> None:
+        self.store.close()
 
 
 def register(commands) -> None:
@@ -111,4 +150,12 @@ def register(commands) -> None:
     parser.add_argument("--noise", type=float, default=0.02,
                         help="accelerometer noise rms [m/s²] (default 0.02)")
     parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    parser.add_argument("--store", default=None,
+                        help="health store (SQLite file or SQLAlchemy URL) to write the verdicts "
+                        "to, one per window that does not overlap the last (needs --robot); "
+                        "read them with `gluondiag history`")
+    parser.add_argument("--robot", default=None, help="the robot's name in the store")
+    parser.add_argument("--hours", type=float, default=None,
+                        help="the robot's operating hours at the start of the run (default: "
+                        "those of its latest stored verdict)")
     parser.set_defaults(run=_monitor)

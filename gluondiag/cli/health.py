@@ -1,0 +1,116 @@
+"""``gluondiag history``: the stored verdicts of a fleet and each joint's trend."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from .common import EXIT_OK, add_version_option
+
+
+def _interval(low: float, high: float) -> str:
+    if not math.isfinite(low):
+        return "–"
+    return f"{low:.0f}–{high:.0f}" if math.isfinite(high) else f"> {low:.0f}"
+
+
+def _trend_row(joint: int, history, options) -> str:
+    from ..health.verdicts import stored_trend
+
+    last = history[-1]
+    try:
+        trend = stored_trend(history, **options)
+    except ValueError as exc:  # nothing observed, or no false-alarm rate recorded
+        return f"J{joint:<3}{len(history):>9}  {last.state:<7}{'':>44}{'?':<6}  ({exc})"
+    onset = f"{trend.onset_hours:.1f}" if math.isfinite(trend.onset_hours) else "–"
+    width = f"{1e3 * trend.width_m:.2f}" if math.isfinite(trend.width_m) else "–"
+    rate = f"{100 * trend.rate_per_hour:.2f}" if math.isfinite(trend.rate_per_hour) else "–"
+    life = f"{trend.life_hours:.0f}" if math.isfinite(trend.life_hours) else "–"
+    return (f"J{joint:<3}{len(history):>9}  {last.state:<7}{onset:>10}{width:>8}{rate:>9}"
+            f"{life:>7} {_interval(*trend.life_interval_hours):<11}{trend.alarm:<6}")
+
+
+def _history(args) -> int:
+    from ..health.store import HealthStore
+    from ..labels import N_JOINTS
+
+    options = {"failure_width_m": args.failure_width, "coverage": args.coverage,
+               "false_onsets_per_year": args.false_onsets_per_year,
+               "plan_hours": args.plan_hours, "act_hours": args.act_hours}
+    with HealthStore(args.store, create=False) as store:
+        robots = [args.robot] if args.robot else store.robots()
+        if not robots:
+            print(f"{args.store}: no verdicts stored yet")
+            return EXIT_OK
+        for robot in robots:
+            history = store.history(robot, args.joint)
+            print(f"robot {robot}: {len(history)} verdicts to {store.last_hours(robot):.1f} "
+                  f"operating hours; life to {1e3 * args.failure_width:g} mm, "
+                  f"{100 * args.coverage:g} % interval")
+            print(f"{'joint':<4}{'verdicts':>9}  {'state':<7}{'onset [h]':>10}{'w [mm]':>8}"
+                  f"{'%/h':>9}{'life':>7} {'[h]':<11}{'alarm':<6}")
+            for joint in [args.joint] if args.joint else range(1, N_JOINTS + 1):
+                rows = [verdict for verdict in history if verdict.joint == joint]
+                if rows:
+                    print(_trend_row(joint, rows, options))
+            if args.joint and args.verdicts:
+                _print_verdicts(history)
+    return EXIT_OK
+
+
+def _print_verdicts(history) -> None:
+    print(f"{'hours':>10}  {'state':<7}{'p faulty':>9}{'w [mm]':>8}  {'interval':<12}"
+          f"{'recorded (UTC)':<26}")
+    for verdict in history:
+        width = (f"{verdict.width_mm:.2f}", f"{verdict.width_low_mm:.2f}–"
+                 f"{verdict.width_high_mm:.2f}") if math.isfinite(verdict.width_mm) else ("–", "")
+        p = f"{verdict.p_faulty:.3f}" if math.isfinite(verdict.p_faulty) else "–"
+        print(f"{verdict.hours:>10.2f}  {verdict.state:<7}{p:>9}{width[0]:>8}  {width[1]:<12}"
+              f"{verdict.recorded:<26}")
+
+
+def _positive(text: str) -> float:
+    value = float(text)
+    if not math.isfinite(value) or value <= 0:
+        raise argparse.ArgumentTypeError(f"must be positive, got {text}")
+    return value
+
+
+def register(commands) -> None:
+    """Add ``history`` to the ``gluondiag`` subparsers."""
+    from ..health.trend import DEFAULT_FAILURE_WIDTH_M
+
+    parser = commands.add_parser(
+        "history", help="the stored verdicts of a fleet, each joint's trend and alarm level",
+        description="Read a health store (written by `gluondiag monitor --store`) and print,\n"
+        "per robot and joint: the verdicts stored, the latest state, the onset (k of the last\n"
+        "n verdicts faulty, at the stated false onsets per year), the fitted width and its\n"
+        "growth per operating hour, the remaining life to the failure width with its interval,\n"
+        "and the alarm level (ok, watch, plan, act) the trend gives.",
+        epilog="examples:\n"
+        "  gluondiag history --store health.db\n"
+        "  gluondiag history --store health.db --robot cell-3 --joint 2 --verdicts\n"
+        "  gluondiag history --store postgresql+psycopg://monitor@plant/health",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--store", required=True,
+                        help="SQLite file or SQLAlchemy URL of the health store")
+    add_version_option(parser)
+    parser.add_argument("--robot", help="one robot (default: every robot in the store)")
+    parser.add_argument("--joint", type=int, choices=range(1, 7), metavar="1-6",
+                        help="one joint (default: all six)")
+    parser.add_argument("--verdicts", action="store_true",
+                        help="with --joint: list the joint's verdicts too")
+    parser.add_argument("--failure-width", type=_positive, default=DEFAULT_FAILURE_WIDTH_M,
+                        help=f"defect width [m] the remaining life runs to (default "
+                        f"{DEFAULT_FAILURE_WIDTH_M}, the widest the default datasets train on)")
+    parser.add_argument("--coverage", type=float, default=0.8,
+                        help="coverage of the life's interval (default 0.8)")
+    parser.add_argument("--false-onsets-per-year", type=_positive, default=0.1,
+                        help="false onsets per healthy joint and year of operation the onset "
+                        "rule allows (default 0.1)")
+    parser.add_argument("--plan-hours", type=_positive, default=720.0,
+                        help="'plan' once the life's lower bound is within this many operating "
+                        "hours (default 720)")
+    parser.add_argument("--act-hours", type=_positive, default=168.0,
+                        help="'act' within this many (default 168)")
+    parser.set_defaults(run=_history)
