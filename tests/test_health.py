@@ -311,8 +311,12 @@ def test_history_prints_each_joints_trend_and_alarm(tmp_path, capsys):
     assert len(capsys.readouterr().out.splitlines()) == 4 + 200
 
 
-def test_history_of_an_empty_store_says_so(tmp_path, capsys):
-    with HealthStore(tmp_path / "h.db"):
-        pass
-    assert cli.main(["history", "--store", str(tmp_path / "h.db")]) == 0
-    assert "no verdicts stored yet" in capsys.readouterr().out
+def test_history_of_an_empty_store_says_so_and_of_an_unknown_robot_names_the_known(
+        tmp_path, capsys):
+    with HealthStore(tmp_path / "h.db") as store:
+        assert cli.main(["history", "--store", str(tmp_path / "h.db")]) == 0
+        assert "no verdicts stored yet" in capsys.readouterr().out
+        store.add([verdict()])
+    assert cli.main(["history", "--store", str(tmp_path / "h.db"), "--robot", "cell-2"]) == 1
+    assert capsys.readouterr().err.splitlines() == [
+        "gluondiag history: error: no robot 'cell-2' in the store (robots: cell-1)"]

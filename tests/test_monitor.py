@@ -142,6 +142,33 @@ def test_cli_prints_a_readable_line_per_hop(artifact, gluondiag_main, capsys):
     assert "x real time" in lines[-1] and "predict latency median" in lines[-1]
 
 
+def test_cli_stores_one_verdict_per_window_and_history_trends_them(joint_model, tmp_path,
+                                                                     capsys):
+    """Updates every 2 s of 4 s windows: the windows that do not overlap (4, 8, 12 s) are
+    stored, at the robot's operating hours, with the width and the model's false-alarm rate; a
+    second run goes on from the last stored hour; `history` reads them back."""
+    from gluondiag.health.store import HealthStore
+
+    store = tmp_path / "health.db"
+    base = ["monitor", "--model", str(joint_model), "--duration", "12", "--hop", "2", "--fault",
+            "3=IF", "--seed", "5", "--store", str(store), "--robot", "cell-7"]
+    assert cli.main([*base, "--hours", "100"]) == 0
+    assert "stored 3 verdicts of robot cell-7" in capsys.readouterr().out
+    assert cli.main(base) == 0
+    with HealthStore(store, create=False) as health:
+        history = health.history("cell-7", joint=3)
+    start = 100 + 12 / 3600
+    expected = [100 + t / 3600 for t in (4, 8, 12)] + [start + t / 3600 for t in (4, 8, 12)]
+    assert [v.hours for v in history] == pytest.approx(expected)
+    assert {v.state for v in history} == {"IF"} and {v.false_alarm_rate for v in history} == {0.02}
+    assert all(v.width_low_mm <= v.width_mm <= v.width_high_mm for v in history)
+    capsys.readouterr()
+    assert cli.main(["history", "--store", str(store), "--robot", "cell-7"]) == 0
+    rows = [line.split() for line in capsys.readouterr().out.splitlines() if line.startswith("J")]
+    assert [row[0] for row in rows] == [f"J{j}" for j in range(1, 7)]
+    assert rows[2][1:3] == ["6", "IF"] and rows[0][2] == "Norm"
+
+
 def test_cli_reports_the_overall_real_time_factor_beside_the_plants(artifact, gluondiag_main,
                                                                      capsys):
     assert gluondiag_main(["monitor", "--model", str(artifact), "--duration", "0.5"]) == 0

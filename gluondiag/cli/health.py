@@ -5,13 +5,11 @@ from __future__ import annotations
 import argparse
 import math
 
-from .common import EXIT_OK, add_version_option
+from .common import EXIT_OK
 
 
 def _interval(low: float, high: float) -> str:
-    if not math.isfinite(low):
-        return "–"
-    return f"{low:.0f}–{high:.0f}" if math.isfinite(high) else f"> {low:.0f}"
+    return f"{low:.0f}–{high:.0f}" if math.isfinite(low) and math.isfinite(high) else "–"
 
 
 def _trend_row(joint: int, history, options) -> str:
@@ -24,8 +22,10 @@ def _trend_row(joint: int, history, options) -> str:
         return f"J{joint:<3}{len(history):>9}  {last.state:<7}{'':>44}{'?':<6}  ({exc})"
     onset = f"{trend.onset_hours:.1f}" if math.isfinite(trend.onset_hours) else "–"
     width = f"{1e3 * trend.width_m:.2f}" if math.isfinite(trend.width_m) else "–"
-    rate = f"{100 * trend.rate_per_hour:.2f}" if math.isfinite(trend.rate_per_hour) else "–"
-    life = f"{trend.life_hours:.0f}" if math.isfinite(trend.life_hours) else "–"
+    significant = math.isfinite(trend.life_interval_hours[1])
+    rate = (f"{100 * trend.rate_per_hour:.2f}" if significant else
+            "n.s." if math.isfinite(trend.rate_per_hour) else "–")
+    life = f"{trend.life_hours:.0f}" if significant else "–"
     return (f"J{joint:<3}{len(history):>9}  {last.state:<7}{onset:>10}{width:>8}{rate:>9}"
             f"{life:>7} {_interval(*trend.life_interval_hours):<11}{trend.alarm:<6}")
 
@@ -76,6 +76,13 @@ def _positive(text: str) -> float:
     return value
 
 
+def _fraction(text: str) -> float:
+    value = float(text)
+    if not 0 < value < 1:
+        raise argparse.ArgumentTypeError(f"must be between 0 and 1, got {text}")
+    return value
+
+
 def register(commands) -> None:
     """Add ``history`` to the ``gluondiag`` subparsers."""
     from ..health.trend import DEFAULT_FAILURE_WIDTH_M
@@ -85,8 +92,10 @@ def register(commands) -> None:
         description="Read a health store (written by `gluondiag monitor --store`) and print,\n"
         "per robot and joint: the verdicts stored, the latest state, the onset (k of the last\n"
         "n verdicts faulty, at the stated false onsets per year), the fitted width and its\n"
-        "growth per operating hour, the remaining life to the failure width with its interval,\n"
-        "and the alarm level (ok, watch, plan, act) the trend gives.",
+        "growth in % per operating hour (n.s.: not yet significant), the remaining life to\n"
+        "the failure width with its interval, and the alarm level the trend gives: ok (no\n"
+        "onset), watch, plan (the life's lower bound within --plan-hours), act (within\n"
+        "--act-hours, or the latest width's interval past the failure width).",
         epilog="examples:\n"
         "  gluondiag history --store health.db\n"
         "  gluondiag history --store health.db --robot cell-3 --joint 2 --verdicts\n"
@@ -94,7 +103,6 @@ def register(commands) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--store", required=True,
                         help="SQLite file or SQLAlchemy URL of the health store")
-    add_version_option(parser)
     parser.add_argument("--robot", help="one robot (default: every robot in the store)")
     parser.add_argument("--joint", type=int, choices=range(1, 7), metavar="1-6",
                         help="one joint (default: all six)")
@@ -103,7 +111,7 @@ def register(commands) -> None:
     parser.add_argument("--failure-width", type=_positive, default=DEFAULT_FAILURE_WIDTH_M,
                         help=f"defect width [m] the remaining life runs to (default "
                         f"{DEFAULT_FAILURE_WIDTH_M}, the widest the default datasets train on)")
-    parser.add_argument("--coverage", type=float, default=0.8,
+    parser.add_argument("--coverage", type=_fraction, default=0.8,
                         help="coverage of the life's interval (default 0.8)")
     parser.add_argument("--false-onsets-per-year", type=_positive, default=0.1,
                         help="false onsets per healthy joint and year of operation the onset "
