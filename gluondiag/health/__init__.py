@@ -1,5 +1,5 @@
-"""Health over time: spalls that grow (:class:`SpallGrowth`, :func:`joint_duty`), a store of
-each joint's verdicts (:class:`HealthStore`: SQLite, or any SQLAlchemy URL), and each joint's
+"""Health over time: spalls that grow (:class:`SpallGrowth`, :func:`joint_duty`), run-to-failure
+histories in simulation (:func:`draw_history`), a store of each joint's verdicts (:class:`HealthStore`: SQLite, or any SQLAlchemy URL), and each joint's
 trend from them (:func:`joint_trend`: onset at a stated false-onset rate, growth, remaining life
 with its interval, alarm level)."""
 
@@ -7,7 +7,8 @@ from .._lazy import lazy_attributes
 
 __getattr__, __dir__, __all__ = lazy_attributes(__name__, {
     "growth": ("JointDuty", "SpallGrowth", "joint_duty"),
+    "history": ("JointHistory", "draw_history"),
     "store": ("HealthStore", "StoreError", "Verdict"),
     "trend": ("ALARM_LEVELS", "OnsetRule", "Trend", "joint_trend", "onset_rule"),
-    "verdicts": ("stored_trend", "update_verdicts"),
+    "verdicts": ("joint_verdicts", "stored_trend", "update_verdicts"),
 })

@@ -14,10 +14,15 @@ from .trend import Trend, joint_trend
 def update_verdicts(update, robot: str, hours: float, false_alarm_rate: float) -> list[Verdict]:
     """The six joints' :class:`~gluondiag.health.store.Verdict` of a monitor update
     (:class:`gluondiag.monitor.MonitorUpdate`) at operating time ``hours``."""
-    verdict = update.verdict
+    return joint_verdicts(update.states, update.verdict, robot, hours, false_alarm_rate)
+
+
+def joint_verdicts(codes, verdict, robot: str, hours: float,
+                   false_alarm_rate: float) -> list[Verdict]:
+    """The six joints' :class:`~gluondiag.health.store.Verdict` from their fault ``codes`` and
+    the diagnoser's :class:`~gluondiag.pipeline.JointVerdict` (None: codes alone)."""
     rows = []
     for joint in range(N_JOINTS):
-        state = code_name(update.states[joint])
         numbers = {}
         if verdict is not None:
             low, high = verdict.width_interval_m[joint]
@@ -27,8 +32,9 @@ def update_verdicts(update, robot: str, hours: float, false_alarm_rate: float) -
                        "windows": int(verdict.n_windows[joint]),
                        "evidence": {"statistic": _finite(verdict.statistic[joint]),
                                     "threshold": _finite(verdict.threshold[joint])}}
-        rows.append(Verdict(robot=robot, joint=joint + 1, hours=hours, state=state,
-                            false_alarm_rate=false_alarm_rate, **numbers))
+        rows.append(Verdict(robot=robot, joint=joint + 1, hours=hours,
+                            state=code_name(codes[joint]), false_alarm_rate=false_alarm_rate,
+                            **numbers))
     return rows
 
 
