@@ -123,15 +123,16 @@ def draw_history(rng: np.random.Generator, robot: str, *, healthy: bool = False,
     one whose motor turns (:data:`MIN_REVOLUTIONS_PER_HOUR`). The speed override and payload
     are drawn from the ranges the random-program datasets train on.
     """
-    seed = int(rng.integers(2**31))
-    override = float(rng.uniform(*speed_override))
-    payload = float(rng.uniform(*payload_kg))
-    plan = JointHistory(robot, seed, override, payload, None, "IF", None, np.inf, every_hours,
-                        healthy_hours)
-    if healthy:
-        return plan
-    duty = joint_duty(plan.program().sample(), payload)
-    turning = np.flatnonzero(duty.revolutions_per_hour > MIN_REVOLUTIONS_PER_HOUR) + 1
+    while True:  # a program in which some joint's motor turns (most do)
+        plan = JointHistory(robot, int(rng.integers(2**31)), float(rng.uniform(*speed_override)),
+                            float(rng.uniform(*payload_kg)), None, "IF", None, np.inf,
+                            every_hours, healthy_hours)
+        if healthy:
+            return plan
+        duty = joint_duty(plan.program().sample(), plan.payload_kg)
+        turning = np.flatnonzero(duty.revolutions_per_hour > MIN_REVOLUTIONS_PER_HOUR) + 1
+        if turning.size:
+            break
     joint = int(rng.choice(turning))
     fault = str(rng.choice(list(FAULT_LOCATIONS)))
     per_hour = duty.mcycles_per_hour(joint, FAULT_LOCATIONS[fault])
@@ -141,5 +142,6 @@ def draw_history(rng: np.random.Generator, robot: str, *, healthy: bool = False,
                          initial_width_m=INITIAL_WIDTH_M)
     start = float(rng.uniform(*start_hours))
     failure = start + growth.cycles_to(failure_width_m, load) / 1e6 / per_hour
-    return JointHistory(robot, seed, override, payload, joint, fault, growth, start,
-                        every_hours, float(np.ceil(failure / every_hours) * every_hours))
+    return JointHistory(robot, plan.program_seed, plan.speed_override, plan.payload_kg, joint,
+                        fault, growth, start, every_hours,
+                        float(np.ceil(failure / every_hours) * every_hours))
