@@ -1,4 +1,5 @@
-"""``gluondiag history``: the stored verdicts of a fleet and each joint's trend."""
+"""``gluondiag history`` and ``gluondiag serve``: a fleet's stored verdicts and each joint's
+trend, as text or as a page."""
 
 from __future__ import annotations
 
@@ -83,9 +84,37 @@ def _fraction(text: str) -> float:
     return value
 
 
+def _serve(args) -> int:
+    from ..health.store import HealthStore
+    from ..health.web import create_app
+
+    HealthStore(args.store, create=False).close()  # a store that cannot be read: one line now
+    print(f"the fleet of {args.store} at http://{args.host}:{args.port}/ (Ctrl-C stops)",
+          flush=True)
+    create_app(args.store, args.failure_width).run(host=args.host, port=args.port)
+    return EXIT_OK
+
+
 def register(commands) -> None:
-    """Add ``history`` to the ``gluondiag`` subparsers."""
+    """Add ``history`` and ``serve`` to the ``gluondiag`` subparsers."""
     from ..health.trend import DEFAULT_FAILURE_WIDTH_M
+
+    server = commands.add_parser(
+        "serve", help="a local web page of the fleet's joints, their trends and alarms",
+        description="Serve the fleet page of a health store: each robot's joints with their\n"
+        "state, alarm level and remaining life, and a joint's width trend; the page reads the\n"
+        "store again every 5 s (?refresh=SECONDS), so it follows a monitor writing to it.\n"
+        "Flask's own server: for a local page, not for the open network.",
+        epilog="example:\n  gluondiag serve --store health.db --port 8050",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    server.add_argument("--store", required=True,
+                        help="SQLite file or SQLAlchemy URL of the health store")
+    server.add_argument("--host", default="127.0.0.1", help="address (default 127.0.0.1)")
+    server.add_argument("--port", type=int, default=8050, help="port (default 8050)")
+    server.add_argument("--failure-width", type=_positive, default=DEFAULT_FAILURE_WIDTH_M,
+                        help=f"defect width [m] the remaining life runs to (default "
+                        f"{DEFAULT_FAILURE_WIDTH_M})")
+    server.set_defaults(run=_serve)
 
     parser = commands.add_parser(
         "history", help="the stored verdicts of a fleet, each joint's trend and alarm level",

@@ -11,4 +11,5 @@ __getattr__, __dir__, __all__ = lazy_attributes(__name__, {
     "store": ("HealthStore", "StoreError", "Verdict"),
     "trend": ("ALARM_LEVELS", "OnsetRule", "Trend", "joint_trend", "onset_rule"),
     "verdicts": ("joint_verdicts", "stored_trend", "update_verdicts"),
+    "web": ("create_app", "fleet_summary", "joint_series"),
 })

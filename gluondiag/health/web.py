@@ -1,0 +1,98 @@
+"""The fleet page: a local web app (Flask) over a health store.
+
+``gluondiag serve --store URL`` runs it. The page (``static/fleet.html``) lists the fleet's
+robots and joints, each joint's state, alarm level and remaining life, and draws a joint's width
+trend with its interval; it asks the JSON API again every few seconds, so it follows a monitor
+that writes meanwhile. Flask, because it is a maintained WSGI framework that needs no build
+step: one page and two JSON routes, the store read through SQLAlchemy on each request.
+
+Routes: ``/`` (the page), ``/api/fleet`` (every robot's joints), ``/api/joint/ROBOT/J`` (one
+joint's verdicts and trend). A store that cannot be read gives its error in the JSON, and the
+page shows it, rather than failing.
+"""
+
+from __future__ import annotations
+
+import math
+from importlib import resources
+
+from .store import HealthStore, StoreError
+from .trend import DEFAULT_FAILURE_WIDTH_M
+from .verdicts import stored_trend
+
+
+def create_app(store, failure_width_m: float = DEFAULT_FAILURE_WIDTH_M):
+    """The Flask app of the fleet page over ``store`` (a SQLite file or SQLAlchemy URL)."""
+    from flask import Flask, jsonify
+
+    app = Flask(__name__)
+    page = resources.files(__package__).joinpath("static", "fleet.html").read_text("utf-8")
+
+    def reading(read):
+        try:
+            with HealthStore(store, create=False) as health:
+                return jsonify(read(health))
+        except (StoreError, ValueError) as exc:
+            return jsonify({"error": str(exc)}), (404 if "no robot" in str(exc) else 200)
+
+    @app.get("/")
+    def fleet_page():
+        return page
+
+    @app.get("/api/fleet")
+    def fleet():
+        return reading(lambda health: {"error": None, "failure_width_mm":
+                                       1e3 * failure_width_m, "robots": fleet_summary(
+                                           health, failure_width_m)})
+
+    @app.get("/api/joint/<robot>/<int:joint>")
+    def joint(robot: str, joint: int):
+        return reading(lambda health: {"error": None, **joint_series(
+            health.history(robot, joint), failure_width_m)})
+
+    return app
+
+
+def fleet_summary(health: HealthStore, failure_width_m: float) -> list[dict]:
+    """Each robot's joints: latest state, verdicts, and the trend (alarm, width, life)."""
+    robots = []
+    for robot in health.robots():
+        history = health.history(robot)
+        joints = []
+        for joint in sorted({verdict.joint for verdict in history}):
+            rows = [verdict for verdict in history if verdict.joint == joint]
+            joints.append({"joint": joint, "state": rows[-1].state, "verdicts": len(rows),
+                           **_trend(rows, failure_width_m)})
+        robots.append({"name": robot, "hours": history[-1].hours if history else 0.0,
+                       "joints": joints})
+    return robots
+
+
+def joint_series(history, failure_width_m: float) -> dict:
+    """One joint's verdicts as series for a chart, with its trend."""
+    faulty = [verdict for verdict in history if verdict.faulty]
+    return {"hours": [verdict.hours for verdict in faulty],
+            "width_mm": [_number(verdict.width_mm) for verdict in faulty],
+            "low_mm": [_number(verdict.width_low_mm) for verdict in faulty],
+            "high_mm": [_number(verdict.width_high_mm) for verdict in faulty],
+            "first_hours": history[0].hours if history else 0.0,
+            "last_hours": history[-1].hours if history else 0.0,
+            "failure_width_mm": 1e3 * failure_width_m, **_trend(history, failure_width_m)}
+
+
+def _trend(rows, failure_width_m: float) -> dict:
+    try:
+        trend = stored_trend(rows, failure_width_m=failure_width_m)
+    except ValueError as exc:  # nothing observed, or no false-alarm rate recorded
+        return {"alarm": "unknown", "note": str(exc)}
+    return {"alarm": trend.alarm, "onset_hours": _number(trend.onset_hours),
+            "rate_per_hour": _number(trend.rate_per_hour),
+            "fit_width_mm": _number(1e3 * trend.width_m), "life_hours": _number(trend.life_hours),
+            "life_low_hours": _number(trend.life_interval_hours[0]),
+            "life_high_hours": _number(trend.life_interval_hours[1])}
+
+
+def _number(value) -> float | None:
+    """JSON has no NaN or infinity: None stands for either."""
+    value = float(value)
+    return value if math.isfinite(value) else None
