@@ -53,37 +53,25 @@ def main() -> None:
     args = parser.parse_args()
 
     from gluondiag import persist
-    from gluondiag.experiments.held_out import judge_runs
-    from gluondiag.health import HealthStore, draw_history, joint_verdicts
-    from gluondiag.inference import input_spec
+    from gluondiag.health import HealthStore, draw_history, simulate_fleet
 
     model = persist.load(args.model)
-    spec = input_spec(model)
     rng = np.random.default_rng(args.seed)
     plans = [draw_history(rng, f"run-{k}", every_hours=args.every_hours)
              for k in range(args.histories)]
     plans += [draw_history(rng, f"healthy-{k}", healthy=True, every_hours=args.every_hours,
                            healthy_hours=24.0 * args.healthy_days) for k in range(args.healthy)]
-    seeds = iter(range(int(rng.integers(2**17)), 10 * 2**17))
-    scenarios = [plan.scenarios(spec.n_steps / spec.fs, spec.fs, seeds=seeds) for plan in plans]
-    flat = [scenario for runs in scenarios for scenario in runs]
-    print(f"{len(plans)} histories, {len(flat)} windows of {spec.n_steps / spec.fs:g} s "
+    print(f"{len(plans)} histories, {sum(len(plan.sample_hours()) for plan in plans)} windows "
           f"({sum(plan.end_hours for plan in plans) / HOURS_PER_YEAR:.2f} robot-years)",
           flush=True)
-    start = time.perf_counter()
-    evidences = judge_runs(model, flat, n_jobs=args.jobs, progress=True)
-    simulated_s = time.perf_counter() - start
     store_path = args.store or Path(tempfile.mkdtemp()) / "health.db"
+    start = time.perf_counter()
     with HealthStore(store_path) as store:
-        index = 0
-        for plan, runs in zip(plans, scenarios):
-            for hours in plan.sample_hours():
-                verdict = model.verdict(evidences[index])
-                store.add(joint_verdicts(verdict.codes, verdict, plan.robot, float(hours),
-                                         model.false_alarm_rate))
-                index += 1
+        windows = simulate_fleet(model, plans, store, seed=int(rng.integers(2**17)),
+                                 n_jobs=args.jobs, progress=True)
+        simulated_s = time.perf_counter() - start
         figures = evaluate(plans, store)
-    figures.update(windows=len(flat), simulate_and_judge_s=simulated_s, store=str(store_path))
+    figures.update(windows=windows, simulate_and_judge_s=simulated_s, store=str(store_path))
     report(figures)
     if args.out:
         args.out.write_text(json.dumps(figures, indent=1, default=float))

@@ -169,6 +169,28 @@ def test_cli_stores_one_verdict_per_window_and_history_trends_them(joint_model, 
     assert rows[2][1:3] == ["6", "IF"] and rows[0][2] == "Norm"
 
 
+def test_fleet_simulates_robots_whose_spall_grows_into_the_store(joint_model, tmp_path,
+                                                                   capsys):
+    """Two robots for half a day, both with a spall that starts and grows: three windows each
+    (one every 4 h), the failing joints' true widths rising, their verdicts stored."""
+    from gluondiag.health import HealthStore, draw_fleet
+
+    store = tmp_path / "fleet.db"
+    assert cli.main(["fleet", "--model", str(joint_model), "--robots", "2", "--days", "0.5",
+                     "--failing", "1", "--seed", "2", "--store", str(store), "-q"]) == 0
+    out = capsys.readouterr().out
+    plans = draw_fleet(2, 0.5, failing=1.0, seed=2)
+    assert all(f"{plan.robot} J{plan.joint} {plan.fault}" in out for plan in plans)
+    with HealthStore(store, create=False) as health:
+        assert health.robots() == [plan.robot for plan in plans]
+        for plan in plans:
+            history = health.history(plan.robot)
+            assert [v.hours for v in history[::6]] == list(plan.sample_hours())
+    for plan in plans:
+        widths = plan.width_m(plan.sample_hours())
+        assert np.all(np.diff(widths[widths > 0]) > 0) and widths[-1] > 0
+
+
 def test_cli_reports_the_overall_real_time_factor_beside_the_plants(artifact, gluondiag_main,
                                                                      capsys):
     assert gluondiag_main(["monitor", "--model", str(artifact), "--duration", "0.5"]) == 0

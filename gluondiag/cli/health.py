@@ -95,9 +95,54 @@ def _serve(args) -> int:
     return EXIT_OK
 
 
+def _fleet(args) -> int:
+    from .. import persist
+    from ..health import HealthStore, draw_fleet, simulate_fleet
+
+    plans = draw_fleet(args.robots, args.days, failing=args.failing,
+                       every_hours=args.every_hours, seed=args.seed)
+    model = persist.load(args.model)
+    failing = [plan for plan in plans if plan.joint is not None]
+    print(f"{len(plans)} robots for {args.days:g} days, a window every {args.every_hours:g} h; "
+          f"{len(failing)} with a growing spall: " + (", ".join(
+              f"{plan.robot} J{plan.joint} {plan.fault} from {plan.start_hours:.0f} h"
+              for plan in failing) or "none"), flush=True)
+    with HealthStore(args.store) as store:
+        windows = simulate_fleet(model, plans, store, seed=args.seed, n_jobs=args.jobs,
+                                 scheduler=args.scheduler, progress=not args.quiet)
+    print(f"stored {windows} windows' verdicts in {args.store}: gluondiag history --store "
+          f"{args.store}")
+    return EXIT_OK
+
+
 def register(commands) -> None:
-    """Add ``history`` and ``serve`` to the ``gluondiag`` subparsers."""
+    """Add ``history``, ``serve`` and ``fleet`` to the ``gluondiag`` subparsers."""
     from ..health.trend import DEFAULT_FAILURE_WIDTH_M
+
+    fleet = commands.add_parser(
+        "fleet", help="simulate a fleet of robots whose spalls start and grow, into a store",
+        description="Simulate --robots robots playing random programs of their own for --days\n"
+        "days; a share --failing of them has an inner- or outer-race spall at one joint that\n"
+        "starts at a random time and grows with the load cycles it sees. One window every\n"
+        "--every-hours operating hours is simulated, judged by --model and its verdicts\n"
+        "stored, as `monitor --store` stores them.",
+        epilog="example:\n  gluondiag fleet --model joint.zip --robots 20 --days 30 "
+        "--store fleet.db\n  gluondiag serve --store fleet.db",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    fleet.add_argument("--model", required=True, help="artifact of a per-joint diagnoser")
+    fleet.add_argument("--store", required=True, help="health store to write")
+    fleet.add_argument("--robots", type=int, default=20, help="robots (default 20)")
+    fleet.add_argument("--days", type=_positive, default=30.0, help="days of operation (30)")
+    fleet.add_argument("--failing", type=float, default=0.3,
+                       help="share of robots with a growing spall (default 0.3)")
+    fleet.add_argument("--every-hours", type=_positive, default=4.0,
+                       help="operating hours between sampled windows (default 4)")
+    fleet.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    fleet.add_argument("-j", "--jobs", type=int, default=None, help="parallel simulations")
+    fleet.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                       help="run the simulations on this Dask scheduler's workers")
+    fleet.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    fleet.set_defaults(run=_fleet)
 
     server = commands.add_parser(
         "serve", help="a local web page of the fleet's joints, their trends and alarms",

@@ -6,6 +6,7 @@ with its interval, alarm level)."""
 from .._lazy import lazy_attributes
 
 __getattr__, __dir__, __all__ = lazy_attributes(__name__, {
+    "fleet": ("draw_fleet", "simulate_fleet"),
     "growth": ("JointDuty", "SpallGrowth", "joint_duty"),
     "history": ("JointHistory", "draw_history"),
     "store": ("HealthStore", "StoreError", "Verdict"),
