@@ -31,6 +31,9 @@ from ..labels import N_JOINTS
 
 SCHEMA_VERSION = 1
 """The schema this release writes."""
+TREND_COLUMNS = ("joint", "hours", "state", "width_mm", "width_low_mm", "width_high_mm",
+                 "false_alarm_rate")
+"""The columns :meth:`HealthStore.columns` reads."""
 MIGRATIONS: dict = {}
 """``{version: function(connection)}`` upgrading a store from that version to the next."""
 
@@ -212,15 +215,34 @@ class HealthStore:
         import sqlalchemy as sa
 
         robots, table = self._tables["robots"], self._tables["verdicts"]
+        query = self._robot_query(sa.select(table, robots.c.name), robot, joint)
+        with self._engine.connect() as connection:
+            return [_verdict(row._mapping) for row in connection.execute(query)]
+
+    def columns(self, robot: str, joint: int | None = None) -> dict:
+        """``robot``'s verdicts as arrays by column (:data:`TREND_COLUMNS`: what a trend
+        reads), in operating-time order: far cheaper than :meth:`history` for a long one."""
+        import sqlalchemy as sa
+
+        table = self._tables["verdicts"]
+        query = self._robot_query(sa.select(*[table.c[name] for name in TREND_COLUMNS]),
+                                  robot, joint)
+        with self._engine.connect() as connection:
+            rows = connection.execute(query).all()
+        values = list(zip(*rows)) if rows else [()] * len(TREND_COLUMNS)
+        return {name: (np.asarray(column, dtype=object) if name == "state" else
+                       np.asarray(column, dtype=float if name != "joint" else int))
+                for name, column in zip(TREND_COLUMNS, values)}
+
+    def _robot_query(self, query, robot: str, joint: int | None):
+        """``query`` of the verdicts table narrowed to ``robot`` (and ``joint``), in order."""
+        robots, table = self._tables["robots"], self._tables["verdicts"]
         if robot not in self.robots():
             known = ", ".join(self.robots()) or "none"
             raise StoreError(f"no robot {robot!r} in the store (robots: {known})")
-        query = (sa.select(table, robots.c.name).join(robots)
-                 .where(robots.c.name == robot).order_by(table.c.hours, table.c.joint))
-        if joint is not None:
-            query = query.where(table.c.joint == _checked_joint(joint))
-        with self._engine.connect() as connection:
-            return [_verdict(row._mapping) for row in connection.execute(query)]
+        query = (query.select_from(table.join(robots)).where(robots.c.name == robot)
+                 .order_by(table.c.hours, table.c.joint))
+        return query if joint is None else query.where(table.c.joint == _checked_joint(joint))
 
     def last_hours(self, robot: str) -> float:
         """The operating time of ``robot``'s latest verdict (0 for a robot not yet stored)."""

@@ -21,6 +21,7 @@ operating-time order:
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -65,8 +66,8 @@ def onset_rule(false_alarm_rate: float, verdicts_per_day: float,
     if n < 1:
         raise ValueError(f"n must be at least 1, got {n}")
     for k in range(1, n + 1):
-        per_day = verdicts_per_day * false_alarm_rate * stats.binom.sf(k - 2, n - 1,
-                                                                       false_alarm_rate)
+        per_day = verdicts_per_day * false_alarm_rate * _at_least(k - 1, n - 1,
+                                                                  false_alarm_rate)
         if per_day <= false_onsets_per_day:
             return OnsetRule(k=k, n=n, false_onsets_per_day=float(per_day))
     raise ValueError(f"no k of {n} verdicts holds {false_onsets_per_day:g} false onsets per day "
@@ -260,6 +261,11 @@ def joint_trend(hours, faulty, width_m, width_interval_m=None, *, false_alarm_ra
                  width_m=float(np.exp(fit.intercept + fit.rate_per_hour * (now - fit.centre_hours))),
                  life_hours=max(life[0], 0.0), life_interval_hours=life[1:],
                  points=int(np.isfinite(width_m[after]).sum()))
+
+
+def _at_least(k: int, n: int, p: float) -> float:
+    """P(Binomial(n, p) >= k)."""
+    return sum(math.comb(n, i) * p ** i * (1 - p) ** (n - i) for i in range(max(k, 0), n + 1))
 
 
 def _latest(values) -> float:

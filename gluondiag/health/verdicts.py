@@ -2,12 +2,10 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from ..labels import N_JOINTS, code_name
-from .store import Verdict
+from .store import TREND_COLUMNS, Verdict
 from .trend import Trend, joint_trend
 
 
@@ -39,23 +37,29 @@ def joint_verdicts(codes, verdict, robot: str, hours: float,
 
 
 def stored_trend(history: list[Verdict], **options) -> Trend:
-    """:func:`~gluondiag.health.trend.joint_trend` of one joint's stored verdicts (the
-    unobservable ones left out; the false-alarm rate is the verdicts' own unless given)."""
-    judged = [verdict for verdict in history if verdict.state != "n/o"]
-    if not judged:
+    """:func:`column_trend` of a list of one joint's stored verdicts."""
+    return column_trend({name: np.asarray([getattr(verdict, name) for verdict in history],
+                                          dtype=object if name == "state" else float)
+                         for name in TREND_COLUMNS if name != "joint"}, **options)
+
+
+def column_trend(columns: dict, **options) -> Trend:
+    """:func:`~gluondiag.health.trend.joint_trend` of one joint's verdicts as columns
+    (:meth:`~gluondiag.health.store.HealthStore.columns`): the unobservable ones left out, the
+    false-alarm rate the verdicts' own unless given."""
+    judged = columns["state"] != "n/o"
+    if not judged.any():
         raise ValueError("no observed verdicts to trend")
-    rates = [verdict.false_alarm_rate for verdict in judged
-             if np.isfinite(verdict.false_alarm_rate)]
     if "false_alarm_rate" not in options:
-        if not rates:
+        rates = columns["false_alarm_rate"][judged]
+        if not np.isfinite(rates).any():
             raise ValueError("the verdicts record no false-alarm rate: give one")
-        options["false_alarm_rate"] = max(rates)
-    return joint_trend([verdict.hours for verdict in judged],
-                       [verdict.faulty for verdict in judged],
-                       [1e-3 * verdict.width_mm if verdict.faulty else math.nan
-                        for verdict in judged],
-                       [(1e-3 * verdict.width_low_mm, 1e-3 * verdict.width_high_mm)
-                        for verdict in judged], **options)
+        options["false_alarm_rate"] = float(np.nanmax(rates))
+    faulty = ~np.isin(columns["state"][judged], ("Norm", "n/o"))
+    width = np.where(faulty, 1e-3 * columns["width_mm"][judged], np.nan)
+    interval = 1e-3 * np.column_stack([columns["width_low_mm"][judged],
+                                       columns["width_high_mm"][judged]])
+    return joint_trend(columns["hours"][judged], faulty, width, interval, **options)
 
 
 def _finite(value) -> float | None:

@@ -16,9 +16,11 @@ from __future__ import annotations
 import math
 from importlib import resources
 
+import numpy as np
+
 from .store import HealthStore, StoreError
 from .trend import DEFAULT_FAILURE_WIDTH_M
-from .verdicts import stored_trend
+from .verdicts import column_trend
 
 
 def create_app(store, failure_width_m: float = DEFAULT_FAILURE_WIDTH_M):
@@ -48,7 +50,7 @@ def create_app(store, failure_width_m: float = DEFAULT_FAILURE_WIDTH_M):
     @app.get("/api/joint/<robot>/<int:joint>")
     def joint(robot: str, joint: int):
         return reading(lambda health: {"error": None, **joint_series(
-            health.history(robot, joint), failure_width_m)})
+            health.columns(robot, joint), failure_width_m)})
 
     return app
 
@@ -57,32 +59,35 @@ def fleet_summary(health: HealthStore, failure_width_m: float) -> list[dict]:
     """Each robot's joints: latest state, verdicts, and the trend (alarm, width, life)."""
     robots = []
     for robot in health.robots():
-        history = health.history(robot)
+        columns = health.columns(robot)
         joints = []
-        for joint in sorted({verdict.joint for verdict in history}):
-            rows = [verdict for verdict in history if verdict.joint == joint]
-            joints.append({"joint": joint, "state": rows[-1].state, "verdicts": len(rows),
-                           **_trend(rows, failure_width_m)})
-        robots.append({"name": robot, "hours": history[-1].hours if history else 0.0,
+        for joint in np.unique(columns["joint"]):
+            own = {name: values[columns["joint"] == joint] for name, values in columns.items()}
+            joints.append({"joint": int(joint), "state": str(own["state"][-1]),
+                           "verdicts": len(own["hours"]), **_trend(own, failure_width_m)})
+        hours = columns["hours"]
+        robots.append({"name": robot, "hours": float(hours[-1]) if hours.size else 0.0,
                        "joints": joints})
     return robots
 
 
-def joint_series(history, failure_width_m: float) -> dict:
-    """One joint's verdicts as series for a chart, with its trend."""
-    faulty = [verdict for verdict in history if verdict.faulty]
-    return {"hours": [verdict.hours for verdict in faulty],
-            "width_mm": [_number(verdict.width_mm) for verdict in faulty],
-            "low_mm": [_number(verdict.width_low_mm) for verdict in faulty],
-            "high_mm": [_number(verdict.width_high_mm) for verdict in faulty],
-            "first_hours": history[0].hours if history else 0.0,
-            "last_hours": history[-1].hours if history else 0.0,
-            "failure_width_mm": 1e3 * failure_width_m, **_trend(history, failure_width_m)}
+def joint_series(columns: dict, failure_width_m: float) -> dict:
+    """One joint's verdicts (:meth:`HealthStore.columns`) as series for a chart, with its
+    trend."""
+    faulty = ~np.isin(columns["state"], ("Norm", "n/o"))
+    hours = columns["hours"]
+    return {"hours": hours[faulty].tolist(),
+            **{key: [_number(value) for value in columns[name][faulty]] for key, name in (
+                ("width_mm", "width_mm"), ("low_mm", "width_low_mm"),
+                ("high_mm", "width_high_mm"))},
+            "first_hours": float(hours[0]) if hours.size else 0.0,
+            "last_hours": float(hours[-1]) if hours.size else 0.0,
+            "failure_width_mm": 1e3 * failure_width_m, **_trend(columns, failure_width_m)}
 
 
-def _trend(rows, failure_width_m: float) -> dict:
+def _trend(columns: dict, failure_width_m: float) -> dict:
     try:
-        trend = stored_trend(rows, failure_width_m=failure_width_m)
+        trend = column_trend(columns, failure_width_m=failure_width_m)
     except ValueError as exc:  # nothing observed, or no false-alarm rate recorded
         return {"alarm": "unknown", "note": str(exc)}
     return {"alarm": trend.alarm, "onset_hours": _number(trend.onset_hours),
