@@ -49,6 +49,8 @@ class MonitorUpdate:
     verdict : JointVerdict or None
         For a model that combines evidence: the verdict's details (probability of a defect,
         width, windows combined).
+    window : ndarray of float32, shape (n_steps, n_channels), or None
+        The window diagnosed, in the model's channel layout.
     """
 
     time: float
@@ -58,6 +60,7 @@ class MonitorUpdate:
     step_ms: float
     wall_s: float
     verdict: object = None
+    window: np.ndarray | None = None
 
     @property
     def names(self) -> list[str]:
@@ -192,7 +195,7 @@ def _updates(estimator, scenario, truth, expected: InputSpec, hop_samples, n_tot
             yield MonitorUpdate(time=now, states=_per_joint_codes(states),
                                 truth=np.where(now >= onsets, faults, 0), latency_ms=latency_ms,
                                 step_ms=step_ms, wall_s=wallclock.perf_counter() - start,
-                                verdict=verdict)
+                                verdict=verdict, window=window[0])
             step_ms = 0.0
 
 

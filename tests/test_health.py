@@ -254,6 +254,57 @@ def test_a_store_of_a_newer_schema_another_database_or_a_corrupt_file_is_refused
         HealthStore("nosuchdialect://somewhere/db")
 
 
+def test_a_store_of_schema_1_is_upgraded_and_keeps_its_verdicts(tmp_path):
+    path = tmp_path / "old.db"
+    with HealthStore(path) as store:
+        store.add([verdict(width_mm=0.3)])
+    with sqlite3.connect(path) as connection:  # as 0.9.6's first step wrote it
+        connection.execute("DROP TABLE spectra")
+        connection.execute("UPDATE meta SET value = '1' WHERE key = 'schema_version'")
+    with HealthStore(path) as store:
+        assert store.history("cell-1")[0].width_mm == 0.3
+        store.set_spectra("cell-1", 1.0, {3: ([1.0, 2.0], [-3.0, -4.5])})
+        assert store.spectrum("cell-1", 3) == (1.0, [1.0, 2.0], [-3.0, -4.5])
+    with sqlite3.connect(path) as connection:
+        assert connection.execute("SELECT value FROM meta WHERE key = 'schema_version'"
+                                  ).fetchone() == (str(SCHEMA_VERSION),)
+
+
+def test_a_joints_latest_spectrum_replaces_the_one_before(tmp_path):
+    with HealthStore(tmp_path / "h.db") as store:
+        store.add([verdict()])
+        store.set_spectra("cell-1", 1.0, {3: ([1.0], [0.0]), 4: ([1.0], [5.0])})
+        store.set_spectra("cell-1", 2.0, {3: ([1.0, 1.05], [2.0, 1.0])})
+        assert store.spectrum("cell-1", 3) == (2.0, [1.0, 1.05], [2.0, 1.0])
+        assert store.spectrum("cell-1", 4) == (1.0, [1.0], [5.0])
+        assert store.spectrum("cell-1", 5) is None
+        with pytest.raises(StoreError, match="store its verdicts first"):
+            store.set_spectra("cell-2", 1.0, {1: ([1.0], [0.0])})
+
+
+def test_a_windows_order_spectrum_shows_the_outer_races_line():
+    """Joint 3 turning at constant speed with an outer-race defect: its spectrum peaks at BPFO
+    (3.585 orders), 20 dB over its median; the healthy run's 10 dB less."""
+    from gluondiag.bearing import bearing_orders
+    from gluondiag.features import OrderTrackingFeatures
+    from gluondiag.health.spectra import joint_order_spectra
+    from gluondiag.plant import Scenario, simulate
+    from gluondiag.robot import constant_speed
+
+    pose = np.deg2rad([0.0, 30.0, -60.0, 0.0, 30.0, 0.0])
+    program = constant_speed(3, 1.5, 2.0, fs=1000.0, pose=pose)
+    bpfo = bearing_orders()["bpfo"]
+    rises = []
+    for faults in ("3=OFZ", "Norm"):
+        run = simulate(Scenario(motion=program, faults=faults, seed=4))
+        window = np.column_stack([run.acc, run.q]).astype(np.float32)
+        tracker = OrderTrackingFeatures(fs=run.fs).fit(window[None])
+        orders, level = joint_order_spectra(window, tracker)[3]
+        near = np.abs(orders - bpfo) < 0.1
+        rises.append(level[near].max() - np.median(level))
+    assert rises[0] > 20.0 and rises[1] < rises[0] - 10.0
+
+
 WRITER = textwrap.dedent("""
     import sys
     from gluondiag.health.store import HealthStore, Verdict

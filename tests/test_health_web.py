@@ -29,6 +29,7 @@ def store(tmp_path):
     with HealthStore(path) as health:
         health.add(verdicts("cell-1", 3, range(1, 40)) + verdicts("cell-1", 1, range(1, 40),
                                                                   "Norm"))
+        health.set_spectra("cell-1", 39.0, {3: ([0.0, 3.58, 7.0], [-10.0, 5.0, -12.0])})
     return path
 
 
@@ -40,6 +41,9 @@ def test_the_api_gives_each_joints_trend_and_series(store):
     assert joints[1]["alarm"] == "ok" and joints[3]["alarm"] != "ok" and joints[3]["state"] == "IF"
     series = client.get("/api/joint/cell-1/3").get_json()
     assert len(series["hours"]) == 39 and series["width_mm"][0] == pytest.approx(0.402)
+    assert series["spectrum"]["level_db"] == [-10.0, 5.0, -12.0]
+    assert series["spectrum"]["lines"]["bpfo"] == pytest.approx(3.585, abs=1e-3)
+    assert client.get("/api/joint/cell-1/1").get_json()["spectrum"] is None
     assert client.get("/api/joint/cell-9/3").status_code == 404
 
 
@@ -94,6 +98,8 @@ def test_the_page_shows_the_fleet_and_follows_new_verdicts(store, served, page):
     page.click("tr[data-robot='cell-1'] td[data-joint='3']")
     page.wait_for_selector("#detail-title")
     assert page.locator("#detail circle.estimate").count() == 39
+    assert page.locator("svg#spectrum path").count() == 1 and "bpfo" in page.text_content(
+        "svg#spectrum")
     assert page.inner_text("#error") == ""
 
 

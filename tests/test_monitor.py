@@ -157,6 +157,8 @@ def test_cli_stores_one_verdict_per_window_and_history_trends_them(joint_model, 
     assert cli.main(base) == 0
     with HealthStore(store, create=False) as health:
         history = health.history("cell-7", joint=3)
+        hours, orders, level = health.spectrum("cell-7", 3)  # the last window's
+    assert hours == pytest.approx(100 + 24 / 3600) and len(orders) == len(level) > 100
     start = 100 + 12 / 3600
     expected = [100 + t / 3600 for t in (4, 8, 12)] + [start + t / 3600 for t in (4, 8, 12)]
     assert [v.hours for v in history] == pytest.approx(expected)
@@ -186,6 +188,7 @@ def test_fleet_simulates_robots_whose_spall_grows_into_the_store(joint_model, tm
         for plan in plans:
             history = health.history(plan.robot)
             assert [v.hours for v in history[::6]] == list(plan.sample_hours())
+            assert health.spectrum(plan.robot, plan.joint)[0] == plan.sample_hours()[-1]
     for plan in plans:
         widths = plan.width_m(plan.sample_hours())
         assert np.all(np.diff(widths[widths > 0]) > 0) and widths[-1] > 0

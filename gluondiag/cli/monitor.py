@@ -102,12 +102,16 @@ class _StoreWriter:
         self.last_time, self.stored = -np.inf, 0
 
     def write(self, update) -> None:
+        from ..health.spectra import joint_order_spectra
         from ..health.verdicts import update_verdicts
 
         if update.time < self.last_time + self.window_s - 1e-9:
             return
         hours = self.start_hours + update.time / 3600.0
         self.store.add(update_verdicts(update, self.robot, hours, self.false_alarm_rate))
+        tracker = getattr(self.model, "features_", None)
+        if hasattr(tracker, "angles_"):  # an order-tracking diagnoser: its spectra too
+            self.store.set_spectra(self.robot, hours, joint_order_spectra(update.window, tracker))
         self.last_time, self.stored = update.time, self.stored + 1
 
     def close(self) -> None:

@@ -4,7 +4,7 @@ at a random time and grows, sampled and judged as a monitor would, written to a 
 :func:`draw_fleet` draws the robots (:func:`~gluondiag.health.history.draw_history`), and
 :func:`simulate_fleet` simulates one window per sampled time of each (joblib, or a Dask cluster
 through :func:`gluondiag.data.cluster.dask_backend`), judges it with the diagnoser and stores
-the six verdicts at the robot's operating hours.
+the six verdicts at the robot's operating hours, and each robot's last window's order spectra.
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ from dataclasses import replace
 import numpy as np
 
 from .history import JointHistory, draw_history
+from .spectra import joint_order_spectra
 from .store import HealthStore
 from .verdicts import joint_verdicts
 
@@ -71,12 +72,26 @@ def simulate_fleet(model, plans, store, *, seed: int = 0, n_jobs=None,
                                     n_jobs=-1 if scheduler else n_jobs, progress=progress))
     health = store if isinstance(store, HealthStore) else HealthStore(store)
     try:
-        for plan in plans:
+        for plan, scenarios in zip(plans, runs):
             for hours in plan.sample_hours():
                 verdict = model.verdict(next(evidences))
                 health.add(joint_verdicts(verdict.codes, verdict, plan.robot, float(hours),
                                           model.false_alarm_rate))
+            if scenarios and hasattr(getattr(model, "features_", None), "angles_"):
+                health.set_spectra(plan.robot, float(plan.sample_hours()[-1]),
+                                   joint_order_spectra(_window(scenarios[-1], spec),
+                                                       model.features_))
     finally:
         if health is not store:
             health.close()
     return sum(len(plan) for plan in runs)
+
+
+def _window(scenario, spec):
+    """The window of ``scenario`` as the model reads it (simulated again: the last one's
+    spectrum is all the page shows, not worth keeping every window's)."""
+    from ..inference import cut_windows
+    from ..plant import simulate
+
+    signals = simulate(scenario)
+    return cut_windows(signals.acc, signals.fs, spec, stride=spec.n_steps, q=signals.q)[0]

@@ -8,6 +8,8 @@ One row per robot, joint and operating time. The schema (``docs/guide/health.md`
              hours REAL, recorded TEXT, state TEXT, p_faulty REAL, width_mm REAL,
              width_low_mm REAL, width_high_mm REAL, windows INTEGER, false_alarm_rate REAL,
              evidence TEXT)                          -- evidence: JSON
+    spectra(robot_id INTEGER REFERENCES robots, joint INTEGER, hours REAL, orders TEXT,
+            level_db TEXT, PRIMARY KEY (robot_id, joint))  -- the latest window's; JSON lists
 
 Each :meth:`HealthStore.add` is one transaction: a writer killed mid-write loses at most the
 verdicts in flight, never the store (SQLite's journal; WAL mode, so that a reader such as
@@ -29,13 +31,14 @@ import numpy as np
 from .. import __version__
 from ..labels import N_JOINTS
 
-SCHEMA_VERSION = 1
-"""The schema this release writes."""
+SCHEMA_VERSION = 2
+"""The schema this release writes: 1 had no ``spectra`` table."""
 TREND_COLUMNS = ("joint", "hours", "state", "width_mm", "width_low_mm", "width_high_mm",
                  "false_alarm_rate")
 """The columns :meth:`HealthStore.columns` reads."""
-MIGRATIONS: dict = {}
-"""``{version: function(connection)}`` upgrading a store from that version to the next."""
+MIGRATIONS: dict = {1: lambda connection, tables: tables["spectra"].create(connection)}
+"""``{version: function(connection, tables)}`` upgrading a store from that version to the
+next."""
 
 
 class StoreError(ValueError):
@@ -166,7 +169,7 @@ class HealthStore:
             raise StoreError(f"{self.url} has schema version {version}, newer than this "
                              f"gluondiag {__version__} reads ({SCHEMA_VERSION}): upgrade gluondiag")
         for old in range(version, SCHEMA_VERSION):
-            MIGRATIONS[old](connection)
+            MIGRATIONS[old](connection, self._tables)
         connection.execute(meta.update().where(meta.c.key == "schema_version").values(
             value=str(SCHEMA_VERSION)))
 
@@ -201,6 +204,38 @@ class HealthStore:
                 {**{key: value for key, value in row.items() if key != "robot"},
                  "robot_id": ids[row["robot"]]} for row in rows])
 
+    def set_spectra(self, robot: str, hours: float, spectra: dict) -> None:
+        """Keep ``spectra`` (``{joint: (orders, level_db)}``, e.g. from
+        :func:`~gluondiag.health.spectra.joint_order_spectra`) as the robot's latest, at
+        ``hours``, in one transaction (the robot must have verdicts)."""
+        import sqlalchemy as sa
+
+        robots, table = self._tables["robots"], self._tables["spectra"]
+        with self._engine.begin() as connection:
+            robot_id = connection.execute(sa.select(robots.c.id).where(
+                robots.c.name == robot)).scalar()
+            if robot_id is None:
+                raise StoreError(f"no robot {robot!r} in the store: store its verdicts first")
+            for joint, (orders, level) in spectra.items():
+                connection.execute(table.delete().where(
+                    (table.c.robot_id == robot_id) & (table.c.joint == _checked_joint(joint))))
+                connection.execute(table.insert().values(
+                    robot_id=robot_id, joint=int(joint), hours=float(hours),
+                    orders=json.dumps([round(float(v), 4) for v in orders]),
+                    level_db=json.dumps([round(float(v), 2) for v in level])))
+
+    def spectrum(self, robot: str, joint: int):
+        """The latest order spectrum of ``robot``'s ``joint``: (hours, orders, level_db), or
+        None if none is stored."""
+        import sqlalchemy as sa
+
+        table = self._tables["spectra"]
+        query = self._robot_query(sa.select(table.c.hours, table.c.orders, table.c.level_db),
+                                  robot, joint, table)
+        with self._engine.connect() as connection:
+            row = connection.execute(query).first()
+        return None if row is None else (row[0], json.loads(row[1]), json.loads(row[2]))
+
     def robots(self) -> list[str]:
         """The robots in the store, by name."""
         import sqlalchemy as sa
@@ -234,9 +269,11 @@ class HealthStore:
                        np.asarray(column, dtype=float if name != "joint" else int))
                 for name, column in zip(TREND_COLUMNS, values)}
 
-    def _robot_query(self, query, robot: str, joint: int | None):
-        """``query`` of the verdicts table narrowed to ``robot`` (and ``joint``), in order."""
-        robots, table = self._tables["robots"], self._tables["verdicts"]
+    def _robot_query(self, query, robot: str, joint: int | None, table=None):
+        """``query`` of a table (the verdicts by default) narrowed to ``robot`` (and
+        ``joint``), in operating-time order."""
+        robots = self._tables["robots"]
+        table = self._tables["verdicts"] if table is None else table
         if robot not in self.robots():
             known = ", ".join(self.robots()) or "none"
             raise StoreError(f"no robot {robot!r} in the store (robots: {known})")
@@ -272,7 +309,14 @@ def _tables(metadata) -> dict:
         sa.Column("windows", sa.Integer, nullable=False),
         sa.Column("evidence", sa.Text),
         sa.Index("by_robot_joint_time", "robot_id", "joint", "hours"))
-    return {"meta": meta, "robots": robots, "verdicts": verdicts}
+    spectra = sa.Table(
+        "spectra", metadata,
+        sa.Column("robot_id", sa.Integer, sa.ForeignKey("robots.id"), primary_key=True),
+        sa.Column("joint", sa.Integer, primary_key=True),
+        sa.Column("hours", sa.Float, nullable=False),
+        sa.Column("orders", sa.Text, nullable=False), sa.Column("level_db", sa.Text,
+                                                                 nullable=False))
+    return {"meta": meta, "robots": robots, "verdicts": verdicts, "spectra": spectra}
 
 
 def _sqlite_pragmas(connection, _record) -> None:

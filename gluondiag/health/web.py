@@ -2,12 +2,12 @@
 
 ``gluondiag serve --store URL`` runs it. The page (``static/fleet.html``) lists the fleet's
 robots and joints, each joint's state, alarm level and remaining life, and draws a joint's width
-trend with its interval; it asks the JSON API again every few seconds, so it follows a monitor
+trend with its interval and the order spectrum of its last window; it asks the JSON API again every few seconds, so it follows a monitor
 that writes meanwhile. Flask, because it is a maintained WSGI framework that needs no build
 step: one page and two JSON routes, the store read through SQLAlchemy on each request.
 
 Routes: ``/`` (the page), ``/api/fleet`` (every robot's joints), ``/api/joint/ROBOT/J`` (one
-joint's verdicts and trend). A store that cannot be read gives its error in the JSON, and the
+joint's verdicts, trend and the order spectrum of its last window). A store that cannot be read gives its error in the JSON, and the
 page shows it, rather than failing.
 """
 
@@ -49,8 +49,9 @@ def create_app(store, failure_width_m: float = DEFAULT_FAILURE_WIDTH_M):
 
     @app.get("/api/joint/<robot>/<int:joint>")
     def joint(robot: str, joint: int):
-        return reading(lambda health: {"error": None, **joint_series(
-            health.columns(robot, joint), failure_width_m)})
+        return reading(lambda health: {"error": None, "spectrum": _spectrum(
+            health.spectrum(robot, joint)), **joint_series(health.columns(robot, joint),
+                                                           failure_width_m)})
 
     return app
 
@@ -95,6 +96,18 @@ def _trend(columns: dict, failure_width_m: float) -> dict:
             "fit_width_mm": _number(1e3 * trend.width_m), "life_hours": _number(trend.life_hours),
             "life_low_hours": _number(trend.life_interval_hours[0]),
             "life_high_hours": _number(trend.life_interval_hours[1])}
+
+
+def _spectrum(stored) -> dict | None:
+    """A stored spectrum for the page, with the bearing's lines to mark."""
+    from ..bearing import bearing_orders
+
+    if stored is None:
+        return None
+    hours, orders, level = stored
+    lines = {name: float(order) for name, order in bearing_orders().items()
+             if name in ("bpfo", "bpfi", "2bsf")}
+    return {"hours": hours, "orders": orders, "level_db": level, "lines": lines}
 
 
 def _number(value) -> float | None:
