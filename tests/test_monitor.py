@@ -188,7 +188,8 @@ def test_fleet_simulates_robots_whose_spall_grows_into_the_store(joint_model, tm
         for plan in plans:
             history = health.history(plan.robot)
             assert [v.hours for v in history[::6]] == list(plan.sample_hours())
-            assert health.spectrum(plan.robot, plan.joint)[0] == plan.sample_hours()[-1]
+            spectra = [health.spectrum(plan.robot, joint) for joint in range(1, 7)]
+            assert {s[0] for s in spectra if s is not None} == {plan.sample_hours()[-1]}
     for plan in plans:
         widths = plan.width_m(plan.sample_hours())
         assert np.all(np.diff(widths[widths > 0]) > 0) and widths[-1] > 0
