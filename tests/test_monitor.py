@@ -183,13 +183,15 @@ def test_fleet_simulates_robots_whose_spall_grows_into_the_store(joint_model, tm
     out = capsys.readouterr().out
     plans = draw_fleet(2, 0.5, failing=1.0, seed=2)
     assert all(f"{plan.robot} J{plan.joint} {plan.fault}" in out for plan in plans)
+    stored = []
     with HealthStore(store, create=False) as health:
         assert health.robots() == [plan.robot for plan in plans]
         for plan in plans:
             history = health.history(plan.robot)
             assert [v.hours for v in history[::6]] == list(plan.sample_hours())
             spectra = [health.spectrum(plan.robot, joint) for joint in range(1, 7)]
-            assert {s[0] for s in spectra if s is not None} == {plan.sample_hours()[-1]}
+            stored.extend(s[0] - plan.sample_hours()[-1] for s in spectra if s is not None)
+    assert stored and set(stored) == {0.0}  # the last windows' (of the joints that turn)
     for plan in plans:
         widths = plan.width_m(plan.sample_hours())
         assert np.all(np.diff(widths[widths > 0]) > 0) and widths[-1] > 0
