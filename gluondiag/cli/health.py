@@ -115,10 +115,7 @@ def _fleet(args) -> int:
     return EXIT_OK
 
 
-def register(commands) -> None:
-    """Add ``history``, ``serve`` and ``fleet`` to the ``gluondiag`` subparsers."""
-    from ..health.trend import DEFAULT_FAILURE_WIDTH_M
-
+def _register_fleet(commands) -> None:
     fleet = commands.add_parser(
         "fleet", help="simulate a fleet of robots whose spalls start and grow, into a store",
         description="Simulate --robots robots playing random programs of their own for --days\n"
@@ -144,6 +141,10 @@ def register(commands) -> None:
     fleet.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     fleet.set_defaults(run=_fleet)
 
+
+def _register_serve(commands) -> None:
+    from ..health.trend import DEFAULT_FAILURE_WIDTH_M
+
     server = commands.add_parser(
         "serve", help="a local web page of the fleet's joints, their trends and alarms",
         description="Serve the fleet page of a health store: each robot's joints with their\n"
@@ -160,6 +161,16 @@ def register(commands) -> None:
                         help=f"defect width [m] the remaining life runs to (default "
                         f"{DEFAULT_FAILURE_WIDTH_M})")
     server.set_defaults(run=_serve)
+
+
+def register(commands) -> None:
+    """Add ``history``, ``serve`` and ``fleet`` to the ``gluondiag`` subparsers."""
+    from ..health.trend import DEFAULT_FAILURE_WIDTH_M
+
+    _register_fleet(commands)
+    _register_serve(commands)
+
+
 
     parser = commands.add_parser(
         "history", help="the stored verdicts of a fleet, each joint's trend and alarm level",
