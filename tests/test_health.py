@@ -4,6 +4,7 @@ health store and `gluondiag history`."""
 from __future__ import annotations
 
 import math
+import os
 import sqlite3
 import subprocess
 import sys
@@ -303,6 +304,37 @@ def test_a_windows_order_spectrum_shows_the_outer_races_line():
         near = np.abs(orders - bpfo) < 0.1
         rises.append(level[near].max() - np.median(level))
     assert rises[0] > 20.0 and rises[1] < rises[0] - 10.0
+
+
+POSTGRES_URL = os.environ.get("GLUONDIAG_TEST_POSTGRES_URL")
+
+
+@pytest.mark.skipif(POSTGRES_URL is None, reason="no PostgreSQL server given: set "
+                    "GLUONDIAG_TEST_POSTGRES_URL=postgresql+psycopg://USER@HOST:PORT/DB (a "
+                    "database the test may empty) to run it")
+def test_a_postgresql_store_keeps_verdicts_spectra_and_its_schema():
+    import sqlalchemy as sa
+
+    engine = sa.create_engine(POSTGRES_URL)
+    with engine.begin() as connection:  # a database of the test's own
+        for table in ("spectra", "verdicts", "robots", "meta"):
+            connection.execute(sa.text(f"DROP TABLE IF EXISTS {table}"))
+    engine.dispose()
+    with HealthStore(POSTGRES_URL) as store:
+        store.add([verdict(hours=float(h), width_mm=0.3 + 0.01 * h, width_low_mm=0.25,
+                           width_high_mm=0.4, false_alarm_rate=0.01) for h in range(20)])
+        store.set_spectra("cell-1", 19.0, {3: ([1.0, 2.0], [0.5, -1.5])})
+    with HealthStore(POSTGRES_URL, create=False) as store:
+        history = store.history("cell-1", joint=3)
+        assert [v.hours for v in history] == [float(h) for h in range(20)]
+        assert store.spectrum("cell-1", 3) == (19.0, [1.0, 2.0], [0.5, -1.5])
+        assert store.columns("cell-1")["width_mm"][-1] == pytest.approx(0.49)
+    engine = sa.create_engine(POSTGRES_URL)
+    with engine.begin() as connection:
+        connection.execute(sa.text("UPDATE meta SET value = '99' WHERE key = 'schema_version'"))
+    engine.dispose()
+    with pytest.raises(StoreError, match="schema version 99"):
+        HealthStore(POSTGRES_URL)
 
 
 WRITER = textwrap.dedent("""
