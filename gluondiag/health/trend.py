@@ -32,6 +32,8 @@ ALARM_LEVELS = ("ok", "watch", "plan", "act")
 DEFAULT_FAILURE_WIDTH_M = 0.7e-3
 """The widest defect the default datasets train on (``DEFECT_WIDTH_RANGE_M``): past it a width
 estimate extrapolates."""
+DEFAULT_FIT_FROM_M = 0.3e-3
+"""The narrowest defect the default datasets train on (``DEFECT_WIDTH_RANGE_M``)."""
 MIN_TREND_POINTS = 4
 """Width estimates after the onset that a growth fit needs."""
 
@@ -195,7 +197,7 @@ def joint_trend(hours, faulty, width_m, width_interval_m=None, *, false_alarm_ra
                 false_onsets_per_year: float = 0.1,
                 failure_width_m: float = DEFAULT_FAILURE_WIDTH_M, coverage: float = 0.8,
                 bias_sd: float = 0.1, plan_hours: float = 720.0, act_hours: float = 168.0,
-                n: int = 8) -> Trend:
+                n: int = 8, fit_from_m: float = DEFAULT_FIT_FROM_M) -> Trend:
     """One joint's :class:`Trend` from its verdicts (module docstring).
 
     Parameters
@@ -224,6 +226,9 @@ def joint_trend(hours, faulty, width_m, width_interval_m=None, *, false_alarm_ra
         Alarm horizons for the life's lower bound [operating hours].
     n : int, default=8
         The onset rule's span of verdicts.
+    fit_from_m : float, default=0.3e-3
+        The growth is fitted to the width estimates from this width up: below the narrowest
+        defect the default datasets train on, an estimate extrapolates (and comes out low).
     """
     hours = np.asarray(hours, dtype=float)
     faulty, width_m = np.asarray(faulty, dtype=bool), np.asarray(width_m, dtype=float)
@@ -246,7 +251,8 @@ def joint_trend(hours, faulty, width_m, width_interval_m=None, *, false_alarm_ra
     after = slice(start, None)
     intervals = None if width_interval_m is None else np.asarray(
         width_interval_m, dtype=float).reshape(len(hours), 2)[after]
-    fit = fit_growth(hours[after], np.where(faulty[after], width_m[after], np.nan), intervals)
+    fitted = faulty[after] & (width_m[after] >= fit_from_m)
+    fit = fit_growth(hours[after], np.where(fitted, width_m[after], np.nan), intervals)
     onset = float(hours[start])
     if fit is None:
         return Trend(hours=now, alarm="watch", onset_hours=onset)
@@ -260,7 +266,7 @@ def joint_trend(hours, faulty, width_m, width_interval_m=None, *, false_alarm_ra
     return Trend(hours=now, alarm=alarm, onset_hours=onset, rate_per_hour=fit.rate_per_hour,
                  width_m=float(np.exp(fit.intercept + fit.rate_per_hour * (now - fit.centre_hours))),
                  life_hours=max(life[0], 0.0), life_interval_hours=life[1:],
-                 points=int(np.isfinite(width_m[after]).sum()))
+                 points=int(fitted.sum()))
 
 
 def _at_least(k: int, n: int, p: float) -> float:
