@@ -181,6 +181,8 @@ class Trend:
         inf where the growth is not significant).
     life_interval_hours : (float, float)
         Its ``coverage`` interval.
+    points : int
+        Width estimates the growth was fitted to.
     """
 
     hours: float
