@@ -285,8 +285,8 @@ class HealthStore:
         """The operating time of ``robot``'s latest verdict (0 for a robot not yet stored)."""
         if robot not in self.robots():
             return 0.0
-        history = self.history(robot)
-        return history[-1].hours if history else 0.0
+        hours = self.columns(robot)["hours"]
+        return float(hours[-1]) if hours.size else 0.0
 
 
 def _tables(metadata) -> dict:
