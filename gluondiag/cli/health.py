@@ -20,7 +20,7 @@ def _trend_row(joint: int, history, options) -> str:
     try:
         trend = stored_trend(history, **options)
     except ValueError as exc:  # nothing observed, or no false-alarm rate recorded
-        return f"J{joint:<3}{len(history):>9}  {last.state:<7}{'':>44}{'?':<6}  ({exc})"
+        return f"J{joint:<3}{len(history):>9}  {last.state:<7}{'':>44}{'unknown':<8}({exc})"
     onset = f"{trend.onset_hours:.1f}" if math.isfinite(trend.onset_hours) else "–"
     width = f"{1e3 * trend.width_m:.2f}" if math.isfinite(trend.width_m) else "–"
     significant = math.isfinite(trend.life_interval_hours[1])
