@@ -77,6 +77,11 @@ def _positive(text: str) -> float:
     return value
 
 
+def _add_store(parser, role: str) -> None:
+    parser.add_argument("--store", required=True,
+                        help=f"the health store {role}: a SQLite file or a SQLAlchemy URL")
+
+
 def _fraction(text: str) -> float:
     value = float(text)
     if not 0 < value < 1:
@@ -127,7 +132,7 @@ def _register_fleet(commands) -> None:
         "--store fleet.db\n  gluondiag serve --store fleet.db",
         formatter_class=argparse.RawDescriptionHelpFormatter)
     fleet.add_argument("--model", required=True, help="artifact of a per-joint diagnoser")
-    fleet.add_argument("--store", required=True, help="health store to write")
+    _add_store(fleet, "to write")
     fleet.add_argument("--robots", type=int, default=20, help="robots (default 20)")
     fleet.add_argument("--days", type=_positive, default=30.0, help="days of operation (30)")
     fleet.add_argument("--failing", type=float, default=0.3,
@@ -153,8 +158,7 @@ def _register_serve(commands) -> None:
         "Flask's own server: for a local page, not for the open network.",
         epilog="example:\n  gluondiag serve --store health.db --port 8050",
         formatter_class=argparse.RawDescriptionHelpFormatter)
-    server.add_argument("--store", required=True,
-                        help="SQLite file or SQLAlchemy URL of the health store")
+    _add_store(server, "to serve")
     server.add_argument("--host", default="127.0.0.1", help="address (default 127.0.0.1)")
     server.add_argument("--port", type=int, default=8050, help="port (default 8050)")
     server.add_argument("--failure-width", type=_positive, default=DEFAULT_FAILURE_WIDTH_M,
@@ -186,8 +190,7 @@ def register(commands) -> None:
         "  gluondiag history --store health.db --robot cell-3 --joint 2 --verdicts\n"
         "  gluondiag history --store postgresql+psycopg://monitor@plant/health",
         formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--store", required=True,
-                        help="SQLite file or SQLAlchemy URL of the health store")
+    _add_store(parser, "to read")
     parser.add_argument("--robot", help="one robot (default: every robot in the store)")
     parser.add_argument("--joint", type=int, choices=range(1, 7), metavar="1-6",
                         help="one joint (default: all six)")

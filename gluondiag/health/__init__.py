@@ -9,7 +9,7 @@ __getattr__, __dir__, __all__ = lazy_attributes(__name__, {
     "fleet": ("draw_fleet", "simulate_fleet"),
     "growth": ("JointDuty", "SpallGrowth", "joint_duty"),
     "history": ("JointHistory", "draw_history"),
-    "store": ("HealthStore", "StoreError", "Verdict"),
+    "store": ("HealthStore", "StoreError", "UnknownRobotError", "Verdict"),
     "trend": ("ALARM_LEVELS", "OnsetRule", "Trend", "joint_trend", "onset_rule"),
     "verdicts": ("column_trend", "joint_verdicts", "stored_trend", "update_verdicts"),
     "web": ("create_app", "fleet_summary", "joint_series"),

@@ -45,6 +45,10 @@ class StoreError(ValueError):
     """A store that cannot be opened: not a store, corrupt, or of an unknown schema."""
 
 
+class UnknownRobotError(StoreError):
+    """A robot the store holds nothing of."""
+
+
 @dataclass(frozen=True)
 class Verdict:
     """One joint's verdict at an operating time, as stored.
@@ -215,7 +219,8 @@ class HealthStore:
             robot_id = connection.execute(sa.select(robots.c.id).where(
                 robots.c.name == robot)).scalar()
             if robot_id is None:
-                raise StoreError(f"no robot {robot!r} in the store: store its verdicts first")
+                raise UnknownRobotError(f"no robot {robot!r} in the store: store its verdicts "
+                                        f"first")
             for joint, (orders, level) in spectra.items():
                 connection.execute(table.delete().where(
                     (table.c.robot_id == robot_id) & (table.c.joint == _checked_joint(joint))))
@@ -276,7 +281,7 @@ class HealthStore:
         table = self._tables["verdicts"] if table is None else table
         if robot not in self.robots():
             known = ", ".join(self.robots()) or "none"
-            raise StoreError(f"no robot {robot!r} in the store (robots: {known})")
+            raise UnknownRobotError(f"no robot {robot!r} in the store (robots: {known})")
         query = (query.select_from(table.join(robots)).where(robots.c.name == robot)
                  .order_by(table.c.hours, table.c.joint))
         return query if joint is None else query.where(table.c.joint == _checked_joint(joint))

@@ -18,7 +18,7 @@ from importlib import resources
 
 import numpy as np
 
-from .store import HealthStore, StoreError
+from .store import HealthStore, StoreError, UnknownRobotError
 from .trend import DEFAULT_FAILURE_WIDTH_M
 from .verdicts import column_trend
 
@@ -34,8 +34,10 @@ def create_app(store, failure_width_m: float = DEFAULT_FAILURE_WIDTH_M):
         try:
             with HealthStore(store, create=False) as health:
                 return jsonify(read(health))
+        except UnknownRobotError as exc:
+            return jsonify({"error": str(exc)}), 404
         except (StoreError, ValueError) as exc:
-            return jsonify({"error": str(exc)}), (404 if "no robot" in str(exc) else 200)
+            return jsonify({"error": str(exc)}), 200
 
     @app.get("/")
     def fleet_page():
