@@ -12,10 +12,12 @@ import textwrap
 
 import numpy as np
 import pytest
+from scipy import stats
 from scipy.integrate import solve_ivp
 
 from gluondiag import cli
 from gluondiag.health.growth import SpallGrowth, joint_duty
+from gluondiag.health.history import draw_history
 from gluondiag.health.store import SCHEMA_VERSION, HealthStore, StoreError, Verdict
 from gluondiag.health.trend import (OnsetRule, crossing_interval, find_onset, fit_growth,
                                     joint_trend, onset_rule)
@@ -62,6 +64,20 @@ def test_a_programs_duty_follows_its_speed_and_its_load():
         6, "outer race") > 0
     with pytest.raises(ValueError, match="location must be one of"):
         reference.mcycles_per_hour(6, "cage")
+
+
+def test_a_historys_windows_fall_anywhere_in_its_programs_cycle():
+    """A monitor samples a program at any phase: the windows' cycle starts are uniform over
+    the cycle, the same on every call, and the width grows from window to window."""
+    plan = draw_history(np.random.default_rng(5), "r1", every_hours=2.0)
+    runs, again = plan.scenarios(10.0), plan.scenarios(10.0)
+    period = plan.program().period
+    starts = np.array([run.cycle_start for run in runs])
+    assert len(runs) > 40 and np.all((starts >= 0) & (starts < period))
+    assert starts.tolist() == [run.cycle_start for run in again]
+    assert stats.kstest(starts / period, "uniform").pvalue > 0.01
+    widths = [max(run.defect_width) for run in runs]
+    assert np.all(np.diff(widths) >= 0) and widths[-1] >= 0.7e-3
 
 
 # --- trend -----------------------------------------------------------------------------------

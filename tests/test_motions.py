@@ -47,6 +47,32 @@ def test_repeat_of_a_sampled_cycle_equals_sampling_more_cycles():
         constant_speed(2, 0.5, 1.0).repeat(2)
 
 
+def test_a_cycle_sampled_from_a_later_start_is_the_same_cycle_rolled():
+    fs, start = 1000.0, 3.217
+    rolled = MOTIONS[1].sample(fs=fs, start=start)
+    assert rolled.t[0] == 0.0 and rolled.duration == MOTIONS[1].period and rolled.is_periodic()
+    whole = MOTIONS[1].sample(fs=fs, cycles=2)
+    for name in ("q", "qd", "qdd"):
+        np.testing.assert_allclose(getattr(rolled, name)[:-217],
+                                   getattr(whole, name)[3217:3217 + rolled.t.size - 217],
+                                   atol=1e-12)
+    lead = MOTIONS[1].evaluate([start])[0][0]
+    np.testing.assert_allclose(rolled.q[0], lead, atol=0)
+
+
+@pytest.mark.parametrize("start, message", [
+    (-0.1, "start must be in"), (10.0, "start must be in"), (float("nan"), "start must be in")])
+def test_a_start_outside_the_cycle_is_refused(start, message):
+    with pytest.raises(ValueError, match=message):
+        MOTIONS[1].sample(start=start)
+
+
+def test_a_motion_that_does_not_repeat_starts_at_its_beginning():
+    once = Motion("once", (0.0,) * 6, (Move(1, 0.0, 1.0, 0.5),), 2.0, cyclic=False)
+    with pytest.raises(ValueError, match="not cyclic"):
+        once.sample(start=0.5)
+
+
 def test_constant_speed_motion_ramps_smoothly_then_holds_speed():
     trajectory = constant_speed(3, speed=1.2, duration=2.0, fs=1000.0, ramp=0.5)
     qd = trajectory.qd[:, 2]

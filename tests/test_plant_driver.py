@@ -14,6 +14,7 @@ from gluondiag.plant import build
 from gluondiag.plant.build import default_paths
 from gluondiag.plant.driver import OUTPUT_GROUPS, Cosimulation
 from gluondiag.robot import actuator_torque, constant_speed, from_waypoints, motion
+from gluondiag.robot.motions import MOTIONS
 from plant_helpers import UNOPTIMISED_CFLAGS, vibration_rms
 
 FMU_PATH = default_paths()[2]
@@ -102,6 +103,16 @@ def test_user_trajectories_run_through_the_table_path():
     assert np.abs(signals.q[:, 1] - expected).max() < 1e-6
 
 
+def test_a_run_from_the_middle_of_the_cycle_plays_the_motion_from_there():
+    """An embedded motion with a cycle start leaves the FMU's own tables for the rolled one."""
+    start = 4.321
+    signals = simulate(Scenario(motion=1, duration=0.2, cycle_start=start, fs=1000.0))
+    expected = MOTIONS[1].evaluate(signals.t + start)[0]
+    assert np.abs(signals.q - expected).max() < 1e-5
+    from_start = simulate(Scenario(motion=1, duration=0.2, fs=1000.0))
+    assert np.abs(from_start.q - expected).max() > 1e-2
+
+
 def test_output_rate_sets_the_sampling():
     signals = simulate(Scenario(motion=1, duration=1.0, fs=100.0))  # the paper's 100 Hz
     assert signals.t.shape == (101,) and signals.t[1] == pytest.approx(0.01)
@@ -116,6 +127,8 @@ def test_output_rate_sets_the_sampling():
     (Scenario(fault_onset=(0.0, 1.0, float("nan"), 0.0, 0.0, 0.0)), "fault onsets"),
     (Scenario(fault_onset=(1.0, 2.0)), "fault_onset must be a number or 6 numbers"),
     (Scenario(motion=3), "unknown motion"),
+    (Scenario(motion=constant_speed(2, 0.8, 1.0), cycle_start=0.5), "cycle_start needs a Motion"),
+    (Scenario(duration=0.1, cycle_start=12.0), "start must be in"),
     (Scenario(duration=-1.0), "duration must be positive"),
     (Scenario(fs=0.0, duration=1.0), "fs must be positive"),
     (Scenario(duration=0.1, parameters={"housings.nonsense": 1.0}), "no parameter"),

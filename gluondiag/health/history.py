@@ -3,7 +3,8 @@ growing from its start to a failure width, and the windows a monitor samples alo
 
 A :class:`JointHistory` is the plan; :meth:`JointHistory.scenarios` gives one FMU run per
 sampled window, each simulated at the width the growth law gives at its operating time (the
-spall does not grow measurably over one window). :func:`draw_history` draws a plan: its program
+spall does not grow measurably over one window) and from a random point of the program's cycle
+(a monitor's window falls anywhere in it). :func:`draw_history` draws a plan: its program
 (a random program of its own seed), speed override and payload, the faulty joint and location,
 when the spall starts and how fast it grows.
 """
@@ -24,6 +25,8 @@ INITIAL_WIDTH_M = 0.1e-3
 """A spall's width when it starts, below what a diagnoser finds."""
 MIN_REVOLUTIONS_PER_HOUR = 3600.0
 """A history's faulty joint turns its motor at least once a second on average."""
+PHASE_STREAM = 1
+"""Second seed word of the generator that draws the windows' points in the cycle."""
 
 
 @dataclass(frozen=True)
@@ -90,7 +93,8 @@ class JointHistory:
     def scenarios(self, window_s: float, fs: float = 10_000.0, noise_std: float = 0.02,
                   seeds=None) -> list:
         """One :class:`~gluondiag.plant.Scenario` of ``window_s`` per sampled window, each
-        with its FMU seed (``seeds``: an iterator of them; default from the program seed)."""
+        from a random point of the cycle (drawn from the program seed, to the millisecond)
+        and with its FMU seed (``seeds``: an iterator of them; default from the program seed)."""
         from ..plant import Scenario
         from ..data.scenarios import FMU_SEED_PERIOD
 
@@ -101,12 +105,15 @@ class JointHistory:
         seeds = iter(seeds) if seeds is not None else iter(
             range(self.program_seed % FMU_SEED_PERIOD, 10 * FMU_SEED_PERIOD))
         program = self.program()
+        starts = np.floor(np.random.default_rng((self.program_seed, PHASE_STREAM)).uniform(
+            0.0, program.period, hours.size) * 1e3) / 1e3
         return [Scenario(motion=program, duration=window_s - 1.0 / fs,
                          payload_kg=self.payload_kg,
                          faults=tuple(int(f) for f in np.where(width > 0, faults, 0)),
                          defect_width=tuple(float(width) if f else 0.0 for f in faults),
-                         noise_std=noise_std, seed=next(seeds) % FMU_SEED_PERIOD, fs=fs)
-                for width in widths]
+                         noise_std=noise_std, seed=next(seeds) % FMU_SEED_PERIOD,
+                         cycle_start=float(start), fs=fs)
+                for width, start in zip(widths, starts)]
 
 
 def draw_history(rng: np.random.Generator, robot: str, *, healthy: bool = False,

@@ -68,6 +68,9 @@ class Scenario:
         Accelerometer noise [m/s²] (rms).
     seed : int
         Seed of slip, impact amplitudes, background vibration and noise, 0 to 2**17 - 1.
+    cycle_start : float
+        Time [s] into the motion's cycle, as played, at which the run begins (a cyclic Motion
+        or an embedded motion): a window from the middle of a program, as a monitor samples it.
     fs : float
         Output rate [Hz]. Rates whose interval is a multiple of half the FMU's fast step
         (10 µs: 100 Hz, 1 kHz, 10 kHz, 20 kHz, 50 kHz ...) run at full speed; others need a
@@ -86,6 +89,7 @@ class Scenario:
     fault_onset: float | tuple = 0.0
     noise_std: float = 0.02
     seed: int = 0
+    cycle_start: float = 0.0
     fs: float = 10_000.0
     parameters: dict = field(default_factory=dict)
 
@@ -114,11 +118,13 @@ class Scenario:
         """What the plant plays: the embedded motion's id (at full speed without a payload,
         whose tables the FMU holds), or the Motion or Trajectory at the speed override."""
         motion = self.motion
+        if isinstance(motion, Trajectory) and self.cycle_start:
+            raise ValueError("cycle_start needs a Motion: a Trajectory begins at its first sample")
         if isinstance(motion, (Motion, Trajectory)):
             return motion.at_speed(self.speed_override)
         if isinstance(motion, bool) or not isinstance(motion, (int, np.integer)):
             raise ValueError(f"unknown motion {motion!r}: use 1, 2, a Motion or a Trajectory")
-        if self.speed_override == 1.0 and self.payload_kg == 0.0:
+        if self.speed_override == 1.0 and self.payload_kg == 0.0 and not self.cycle_start:
             return int(motion)  # the FMU checks its motion parameter itself
         return self._embedded(motion).at_speed(self.speed_override)
 
@@ -229,13 +235,14 @@ def _declared(name: str, fmu_path: Path | None):
     raise ValueError(f"the FMU has no parameter {name!r}")
 
 
-def _as_trajectory(program: Motion | Trajectory) -> Trajectory:
-    """A program as the table the FMU reads: a Motion sampled over one period at close to
-    ``TABLE_RATE_HZ``, a whole number of steps per period (so that a cyclic one wraps)."""
+def _as_trajectory(program: Motion | Trajectory, start: float = 0.0) -> Trajectory:
+    """A program as the table the FMU reads: a Motion sampled over one period from ``start``
+    [s] at close to ``TABLE_RATE_HZ``, a whole number of steps per period (so that a cyclic
+    one wraps)."""
     if isinstance(program, Trajectory):
         return program
     steps = max(2, round(program.period * TABLE_RATE_HZ))
-    return program.sample(fs=steps / program.period)
+    return program.sample(fs=steps / program.period, start=start)
 
 
 def _trajectory_table(trajectory: Trajectory, payload_kg: float = 0.0) -> tuple[np.ndarray, float]:
@@ -315,7 +322,8 @@ class Cosimulation:
                 else:
                     self._call(self._slave.setReal, [variable.valueReference], [float(value)])
             if not isinstance(program, int):
-                self._set_table(_as_trajectory(program), scenario.payload_kg)
+                self._set_table(_as_trajectory(program, scenario.cycle_start),
+                                scenario.payload_kg)
             self._call(self._slave.exitInitializationMode)
             outputs = [v for v in description.modelVariables if v.causality == "output"]
             self.outputs = [v.name for v in outputs]

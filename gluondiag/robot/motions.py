@@ -216,16 +216,21 @@ class Motion:
             qdd[:, j] = np.where(active, delta / duration**2 * _blend_accel(s), 0.0)
         return q, qd, qdd
 
-    def sample(self, fs: float = 1000.0, cycles: int = 1) -> Trajectory:
-        """Samples at ``fs`` [Hz] over ``cycles`` periods, both ends included."""
+    def sample(self, fs: float = 1000.0, cycles: int = 1, start: float = 0.0) -> Trajectory:
+        """Samples at ``fs`` [Hz] over ``cycles`` periods, both ends included, from ``start``
+        [s] into the cycle (a cyclic motion only; its time axis still begins at 0)."""
         _check_rate(fs)
         if not isinstance(cycles, (int, np.integer)) or cycles < 1:
             raise ValueError(f"cycles must be a positive integer, got {cycles!r}")
         if not self.cyclic and cycles != 1:
             raise ValueError(f"motion {self.name!r} is not cyclic: it cannot repeat")
+        if not (np.isfinite(start) and 0.0 <= start < self.period):
+            raise ValueError(f"start must be in [0, {self.period:g}) s, got {start!r}")
+        if start and not self.cyclic:
+            raise ValueError(f"motion {self.name!r} is not cyclic: it starts at its beginning")
         steps = int(round(cycles * self.period * fs))
         t = np.arange(steps + 1) / fs
-        return Trajectory(t, *self.evaluate(t))
+        return Trajectory(t, *self.evaluate(t + start))
 
     def peak_rates(self) -> tuple[np.ndarray, np.ndarray]:
         """Exact peak ``|q̇|`` [rad/s] and ``|q̈|`` [rad/s²] per joint over the motion."""
