@@ -8,14 +8,17 @@ Draws ``--histories`` robots (``gluondiag.health.draw_history``: a random progra
 speed override and payload, one joint's inner- or outer-race spall growing from 0.1 mm to the
 failure width 0.7 mm, doubling in 40-250 operating hours) and ``--healthy`` healthy robots of
 ``--healthy-days``. One window of the model's length is simulated every ``--every-hours``
-operating hours (the FMU at the width the law gives then), judged by the model, and its six
+operating hours (the FMU at the width the law gives then, from a random point of the program's
+cycle), judged by the model, and its six
 verdicts written to a health store. Then, at each sampled time, each joint's trend is read from
 the verdicts so far (``gluondiag.health.joint_trend`` with its defaults, as `gluondiag
 history` reads them), and the script reports:
 
 - onset delay: the hours from the true width crossing 0.35 mm to the first onset;
 - false onsets: onsets on a joint before its spall has started (every joint of a healthy robot,
-  and every joint but the failing one), per robot-year of operation;
+  and every joint but the failing one), per robot-year of operation; each robot's verdicts are
+  read as `gluondiag history` reads them, a neighbour's louder defect attributed to it
+  (``gluondiag.health.attribute_to_neighbours``);
 - coverage: the share of the remaining-life intervals, from the first onset on, that hold the
   true remaining life (intervals left unbounded, "n.s.", counted apart);
 - the remaining-life error at half-life: where the true life left is half of that at the onset.
@@ -79,21 +82,23 @@ def main() -> None:
 
 def evaluate(plans, store) -> dict:
     """The figures of the module docstring, each joint's trend read causally."""
-    from gluondiag.health import stored_trend
+    from gluondiag.health import HEARD, attribute_to_neighbours, column_trend, joint_columns
 
     delays, covered, unbounded, half_errors, false_onsets, missed = [], [], 0, [], 0, 0
     for plan in plans:
-        history = store.history(plan.robot)
+        columns = attribute_to_neighbours(store.columns(plan.robot))
         failure = plan.end_hours if plan.joint is None else _failure_hours(plan)
         for joint in range(1, 7):
-            rows = [verdict for verdict in history
-                    if verdict.joint == joint and verdict.state != "n/o"]
-            trends = [stored_trend(rows[:k + 1]) for k in range(len(rows))]
+            own = joint_columns(columns, joint)
+            own = {name: values[~np.isin(own["state"], ("n/o", HEARD))]
+                   for name, values in own.items()}
+            trends = [column_trend({name: values[:k + 1] for name, values in own.items()})
+                      for k in range(len(own["hours"]))]
             onset = next((k for k, trend in enumerate(trends) if trend.alarm != "ok"), None)
             if onset is None:
                 missed += joint == plan.joint
                 continue
-            hours = rows[onset].hours
+            hours = own["hours"][onset]
             if joint != plan.joint or hours < plan.start_hours:
                 false_onsets += 1
                 continue

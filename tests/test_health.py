@@ -18,6 +18,8 @@ from scipy.integrate import solve_ivp
 from gluondiag import cli
 from gluondiag.health.growth import SpallGrowth, joint_duty
 from gluondiag.health.history import draw_history
+from gluondiag.health.verdicts import (HEARD, attribute_to_neighbours, column_trend,
+                                       joint_columns)
 from gluondiag.health.store import SCHEMA_VERSION, HealthStore, StoreError, Verdict
 from gluondiag.health.trend import (OnsetRule, crossing_interval, find_onset, fit_growth,
                                     joint_trend, onset_rule)
@@ -380,6 +382,28 @@ def test_a_monitor_killed_mid_write_loses_at_most_the_verdicts_in_flight(tmp_pat
         assert connection.execute("PRAGMA integrity_check").fetchone() == ("ok",)
 
 
+def test_a_faulty_verdict_beside_a_wider_fault_in_the_same_window_is_heard():
+    """Only a neighbour (j - 1, j + 1) faulty in the same window with a wider estimate
+    explains a fault; the heard verdicts leave the joint's trend."""
+    rows = [(3, 1.0, "OFZ", 0.5), (4, 1.0, "OFZ", 0.3), (6, 1.0, "IF", 0.2),  # 4 heard
+            (3, 2.0, "OFZ", 0.3), (4, 2.0, "OFZ", 0.3),  # equal: neither
+            (3, 3.0, "Norm", math.nan), (4, 3.0, "IF", 0.2), (5, 3.0, "OF+OF", 0.6),  # 4 heard
+            (2, 4.0, "IF", 0.6), (4, 4.0, "IF", 0.2), (5, 5.0, "IF", 0.7), (4, 6.0, "IF", 0.2)]
+    columns = {"joint": np.array([r[0] for r in rows]), "hours": np.array([r[1] for r in rows]),
+               "state": np.array([r[2] for r in rows], dtype=object),
+               "width_mm": np.array([r[3] for r in rows]),
+               "width_low_mm": np.full(len(rows), math.nan),
+               "width_high_mm": np.full(len(rows), math.nan),
+               "false_alarm_rate": np.full(len(rows), 1e-3)}
+    attributed = attribute_to_neighbours(columns)
+    heard = [(int(j), float(h)) for j, h, state in zip(columns["joint"], columns["hours"],
+                                                       attributed["state"]) if state == HEARD]
+    assert heard == [(4, 1.0), (4, 3.0)]
+    assert list(columns["state"]).count(HEARD) == 0  # the stored verdicts are not changed
+    assert column_trend(joint_columns(columns, 4), n=2).onset_hours == 1.0
+    assert column_trend(joint_columns(attributed, 4), n=2).onset_hours == 2.0
+
+
 # --- the command line ------------------------------------------------------------------------
 
 
@@ -396,14 +420,19 @@ def test_history_prints_each_joints_trend_and_alarm(tmp_path, capsys):
                                width_low_mm=0.8e3 * e if found else math.nan,
                                width_high_mm=1.2e3 * e if found else math.nan,
                                false_alarm_rate=0.01),
-                       verdict(joint=5, hours=h, state="Norm", false_alarm_rate=0.01)])
+                       verdict(joint=5, hours=h, state="Norm", false_alarm_rate=0.01),
+                       # joint 3 hears joint 2's spall in two windows of three, sized narrower
+                       verdict(joint=3, hours=h, state="OFZ" if found and h % 3 else "Norm",
+                               width_mm=0.6e3 * e, width_low_mm=0.5e3 * e,
+                               width_high_mm=0.7e3 * e, false_alarm_rate=0.01)])
     assert cli.main(["history", "--store", str(path), "--plan-hours", "100", "--act-hours",
                      "20"]) == 0
     out = capsys.readouterr().out
     rows = {line.split()[0]: line.split() for line in out.splitlines() if line.startswith("J")}
-    assert set(rows) == {"J2", "J5"}
+    assert set(rows) == {"J2", "J3", "J5"}
     assert rows["J2"][2] == "IF" and rows["J2"][-1] == "plan" and rows["J5"][-1] == "ok"
-    assert "robot cell-1: 400 verdicts to 199.0 operating hours" in out
+    assert rows["J3"][-1] == "ok"
+    assert "robot cell-1: 600 verdicts to 199.0 operating hours" in out
     low, high = (float(x) for x in rows["J2"][-2].split("–"))
     assert low <= 264 - 199 <= high
     assert cli.main(["history", "--store", str(path), "--joint", "5", "--verdicts"]) == 0

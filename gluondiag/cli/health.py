@@ -13,26 +13,28 @@ def _interval(low: float, high: float) -> str:
     return f"{low:.0f}–{high:.0f}" if math.isfinite(low) and math.isfinite(high) else "–"
 
 
-def _trend_row(joint: int, history, options) -> str:
-    from ..health.verdicts import stored_trend
+def _trend_row(joint: int, columns, options) -> str:
+    """One joint's line of the table, from its verdict columns."""
+    from ..health.verdicts import column_trend
 
-    last = history[-1]
+    count, last = len(columns["hours"]), columns["state"][-1]
     try:
-        trend = stored_trend(history, **options)
+        trend = column_trend(columns, **options)
     except ValueError as exc:  # nothing observed, or no false-alarm rate recorded
-        return f"J{joint:<3}{len(history):>9}  {last.state:<7}{'':>44}{'unknown':<8}({exc})"
+        return f"J{joint:<3}{count:>9}  {last:<7}{'':>44}{'unknown':<8}({exc})"
     onset = f"{trend.onset_hours:.1f}" if math.isfinite(trend.onset_hours) else "–"
     width = f"{1e3 * trend.width_m:.2f}" if math.isfinite(trend.width_m) else "–"
     significant = math.isfinite(trend.life_interval_hours[1])
     rate = (f"{100 * trend.rate_per_hour:.2f}" if significant else
             "n.s." if math.isfinite(trend.rate_per_hour) else "–")
     life = f"{trend.life_hours:.0f}" if significant else "–"
-    return (f"J{joint:<3}{len(history):>9}  {last.state:<7}{onset:>10}{width:>8}{rate:>9}"
+    return (f"J{joint:<3}{count:>9}  {last:<7}{onset:>10}{width:>8}{rate:>9}"
             f"{life:>7} {_interval(*trend.life_interval_hours):<11}{trend.alarm:<6}")
 
 
 def _history(args) -> int:
     from ..health.store import HealthStore
+    from ..health.verdicts import attribute_to_neighbours, joint_columns
     from ..labels import N_JOINTS
 
     options = {"failure_width_m": args.failure_width, "coverage": args.coverage,
@@ -50,10 +52,11 @@ def _history(args) -> int:
                   f"{100 * args.coverage:g} % interval")
             print(f"{'joint':<4}{'verdicts':>9}  {'state':<7}{'onset [h]':>10}{'w [mm]':>8}"
                   f"{'%/h':>9}{'life':>7} {'[h]':<11}{'alarm':<6}")
+            columns = attribute_to_neighbours(store.columns(robot))
             for joint in [args.joint] if args.joint else range(1, N_JOINTS + 1):
-                rows = [verdict for verdict in history if verdict.joint == joint]
-                if rows:
-                    print(_trend_row(joint, rows, options))
+                own = joint_columns(columns, joint)
+                if own["hours"].size:
+                    print(_trend_row(joint, own, options))
             if args.joint and args.verdicts:
                 _print_verdicts(history)
     return EXIT_OK

@@ -198,7 +198,7 @@ class Trend:
 def joint_trend(hours, faulty, width_m, width_interval_m=None, *, false_alarm_rate: float,
                 false_onsets_per_year: float = 0.1,
                 failure_width_m: float = DEFAULT_FAILURE_WIDTH_M, coverage: float = 0.8,
-                bias_sd: float = 0.1, plan_hours: float = 720.0, act_hours: float = 168.0,
+                bias_sd: float = 0.07, plan_hours: float = 720.0, act_hours: float = 168.0,
                 n: int = 8, fit_from_m: float = DEFAULT_FIT_FROM_M) -> Trend:
     """One joint's :class:`Trend` from its verdicts (module docstring).
 
@@ -222,8 +222,10 @@ def joint_trend(hours, faulty, width_m, width_interval_m=None, *, false_alarm_ra
         The width at which the bearing must have been changed [m].
     coverage : float, default=0.8
         Coverage of the remaining life's interval.
-    bias_sd : float, default=0.1
-        Standard deviation of a width error shared by one joint's verdicts, relative (log).
+    bias_sd : float, default=0.07
+        Standard deviation of a width error shared by one joint's verdicts, relative (log):
+        0.07 gave the default diagnoser's 80 % intervals their coverage on simulated
+        run-to-failure histories (``benchmarks/bench_health.py``, its tuning seed).
     plan_hours, act_hours : float
         Alarm horizons for the life's lower bound [operating hours].
     n : int, default=8

@@ -5,8 +5,13 @@ from __future__ import annotations
 import numpy as np
 
 from ..labels import N_JOINTS, code_name
-from .store import TREND_COLUMNS, Verdict
+from .store import Verdict
 from .trend import Trend, joint_trend
+
+HEARD = "heard"
+"""The state :func:`attribute_to_neighbours` gives a faulty verdict a neighbour explains."""
+NOT_FAULTY = ("Norm", "n/o", HEARD)
+"""States that are not a fault found at the joint itself."""
 
 
 def update_verdicts(update, robot: str, hours: float, false_alarm_rate: float) -> list[Verdict]:
@@ -36,18 +41,40 @@ def joint_verdicts(codes, verdict, robot: str, hours: float,
     return rows
 
 
-def stored_trend(history: list[Verdict], **options) -> Trend:
-    """:func:`column_trend` of a list of one joint's stored verdicts."""
-    return column_trend({name: np.asarray([getattr(verdict, name) for verdict in history],
-                                          dtype=object if name == "state" else float)
-                         for name in TREND_COLUMNS if name != "joint"}, **options)
+def attribute_to_neighbours(columns: dict) -> dict:
+    """A robot's verdicts (:meth:`~gluondiag.health.store.HealthStore.columns`, every joint)
+    with each faulty verdict that a neighbour explains marked :data:`HEARD`.
+
+    A spall rings loudest at its own joint's sensor; the joint beside it in the arm's chain
+    (j - 1, j + 1) hears it too, weaker, and in a long run its diagnoser now and then calls
+    it a fault there, sized narrower. A faulty verdict is heard when, in the same window (the
+    same operating time), a neighbouring joint is faulty with a wider width estimate. Heard
+    verdicts count neither for nor against the joint's trend.
+    """
+    state, joint, hours = columns["state"], columns["joint"], columns["hours"]
+    faulty = ~np.isin(state, NOT_FAULTY)
+    width = np.where(faulty, columns["width_mm"], -np.inf)
+    widest = {}  # (joint, hours) -> the width a faulty verdict estimated there
+    for j, h, w in zip(joint[faulty], hours[faulty], width[faulty]):
+        widest[int(j), float(h)] = w
+    heard = np.array([f and max(widest.get((int(j) + step, float(h)), -np.inf)
+                                for step in (-1, 1)) > w
+                      for f, j, h, w in zip(faulty, joint, hours, width)], dtype=bool)
+    return {**columns, "state": np.where(heard, HEARD, state).astype(object)}
+
+
+def joint_columns(columns: dict, joint: int) -> dict:
+    """One joint's rows of a robot's verdict columns."""
+    own = columns["joint"] == joint
+    return {name: values[own] for name, values in columns.items()}
 
 
 def column_trend(columns: dict, **options) -> Trend:
     """:func:`~gluondiag.health.trend.joint_trend` of one joint's verdicts as columns
-    (:meth:`~gluondiag.health.store.HealthStore.columns`): the unobservable ones left out, the
+    (:meth:`~gluondiag.health.store.HealthStore.columns`, best after
+    :func:`attribute_to_neighbours`): the unobservable and the heard ones left out, the
     false-alarm rate the verdicts' own unless given."""
-    judged = columns["state"] != "n/o"
+    judged = ~np.isin(columns["state"], ("n/o", HEARD))
     if not judged.any():
         raise ValueError("no observed verdicts to trend")
     if "false_alarm_rate" not in options:
@@ -55,7 +82,7 @@ def column_trend(columns: dict, **options) -> Trend:
         if not np.isfinite(rates).any():
             raise ValueError("the verdicts record no false-alarm rate: give one")
         options["false_alarm_rate"] = float(np.nanmax(rates))
-    faulty = ~np.isin(columns["state"][judged], ("Norm", "n/o"))
+    faulty = ~np.isin(columns["state"][judged], NOT_FAULTY)
     width = np.where(faulty, 1e-3 * columns["width_mm"][judged], np.nan)
     interval = 1e-3 * np.column_stack([columns["width_low_mm"][judged],
                                        columns["width_high_mm"][judged]])

@@ -20,7 +20,7 @@ import numpy as np
 
 from .store import HealthStore, StoreError, UnknownRobotError
 from .trend import DEFAULT_FAILURE_WIDTH_M
-from .verdicts import column_trend
+from .verdicts import NOT_FAULTY, attribute_to_neighbours, column_trend, joint_columns
 
 
 def create_app(store, failure_width_m: float = DEFAULT_FAILURE_WIDTH_M):
@@ -52,8 +52,8 @@ def create_app(store, failure_width_m: float = DEFAULT_FAILURE_WIDTH_M):
     @app.get("/api/joint/<robot>/<int:joint>")
     def joint(robot: str, joint: int):
         return reading(lambda health: {"error": None, "spectrum": _spectrum(
-            health.spectrum(robot, joint)), **joint_series(health.columns(robot, joint),
-                                                           failure_width_m)})
+            health.spectrum(robot, joint)), **joint_series(joint_columns(
+                attribute_to_neighbours(health.columns(robot)), joint), failure_width_m)})
 
     return app
 
@@ -62,10 +62,10 @@ def fleet_summary(health: HealthStore, failure_width_m: float) -> list[dict]:
     """Each robot's joints: latest state, verdicts, and the trend (alarm, width, life)."""
     robots = []
     for robot in health.robots():
-        columns = health.columns(robot)
+        columns = attribute_to_neighbours(health.columns(robot))
         joints = []
         for joint in np.unique(columns["joint"]):
-            own = {name: values[columns["joint"] == joint] for name, values in columns.items()}
+            own = joint_columns(columns, joint)
             joints.append({"joint": int(joint), "state": str(own["state"][-1]),
                            "verdicts": len(own["hours"]), **_trend(own, failure_width_m)})
         hours = columns["hours"]
@@ -75,9 +75,10 @@ def fleet_summary(health: HealthStore, failure_width_m: float) -> list[dict]:
 
 
 def joint_series(columns: dict, failure_width_m: float) -> dict:
-    """One joint's verdicts (:meth:`HealthStore.columns`) as series for a chart, with its
-    trend."""
-    faulty = ~np.isin(columns["state"], ("Norm", "n/o"))
+    """One joint's verdicts (:meth:`HealthStore.columns`, after
+    :func:`~gluondiag.health.verdicts.attribute_to_neighbours`) as series for a chart, with
+    its trend."""
+    faulty = ~np.isin(columns["state"], NOT_FAULTY)
     hours = columns["hours"]
     return {"hours": hours[faulty].tolist(),
             **{key: [_number(value) for value in columns[name][faulty]] for key, name in (
