@@ -48,8 +48,9 @@ def attribute_to_neighbours(columns: dict) -> dict:
     A spall rings loudest at its own joint's sensor; the joint beside it in the arm's chain
     (j - 1, j + 1) hears it too, weaker, and in a long run its diagnoser now and then calls
     it a fault there, sized narrower. A faulty verdict is heard when, in the same window (the
-    same operating time), a neighbouring joint is faulty with a wider width estimate. Heard
-    verdicts count neither for nor against the joint's trend.
+    same operating time), a neighbouring joint is faulty with a wider width estimate (a
+    verdict without a width estimate is never heard, nor heard from). Heard verdicts count
+    neither for nor against the joint's trend.
     """
     state, joint, hours = columns["state"], columns["joint"], columns["hours"]
     faulty = ~np.isin(state, NOT_FAULTY)
