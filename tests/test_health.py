@@ -388,7 +388,8 @@ def test_a_faulty_verdict_beside_a_wider_fault_in_the_same_window_is_heard():
     rows = [(3, 1.0, "OFZ", 0.5), (4, 1.0, "OFZ", 0.3), (6, 1.0, "IF", 0.2),  # 4 heard
             (3, 2.0, "OFZ", 0.3), (4, 2.0, "OFZ", 0.3),  # equal: neither
             (3, 3.0, "Norm", math.nan), (4, 3.0, "IF", 0.2), (5, 3.0, "OF+OF", 0.6),  # 4 heard
-            (2, 4.0, "IF", 0.6), (4, 4.0, "IF", 0.2), (5, 5.0, "IF", 0.7), (4, 6.0, "IF", 0.2)]
+            (2, 4.0, "IF", 0.6), (4, 4.0, "IF", 0.2), (5, 5.0, "IF", 0.7), (4, 6.0, "IF", 0.2),
+            (1, 7.0, "IF", math.nan), (2, 7.0, "OFZ", 0.5)]  # no width: never heard
     columns = {"joint": np.array([r[0] for r in rows]), "hours": np.array([r[1] for r in rows]),
                "state": np.array([r[2] for r in rows], dtype=object),
                "width_mm": np.array([r[3] for r in rows]),

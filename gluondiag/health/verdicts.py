@@ -52,15 +52,15 @@ def attribute_to_neighbours(columns: dict) -> dict:
     verdict without a width estimate is never heard, nor heard from). Heard verdicts count
     neither for nor against the joint's trend.
     """
-    state, joint, hours = columns["state"], columns["joint"], columns["hours"]
+    state, joint = columns["state"], np.asarray(columns["joint"], dtype=int)
     faulty = ~np.isin(state, NOT_FAULTY)
-    width = np.where(faulty, columns["width_mm"], -np.inf)
-    widest = {}  # (joint, hours) -> the width a faulty verdict estimated there
-    for j, h, w in zip(joint[faulty], hours[faulty], width[faulty]):
-        widest[int(j), float(h)] = w
-    heard = np.array([f and max(widest.get((int(j) + step, float(h)), -np.inf)
-                                for step in (-1, 1)) > w
-                      for f, j, h, w in zip(faulty, joint, hours, width)], dtype=bool)
+    width = np.where(faulty & np.isfinite(columns["width_mm"]), columns["width_mm"], -np.inf)
+    windows, window = np.unique(columns["hours"], return_inverse=True)
+    # each window's faulty widths by joint, a joint of its own on either side of the arm
+    grid = np.full((len(windows), N_JOINTS + 2), -np.inf)
+    grid[window, joint] = width
+    beside = np.maximum(grid[window, joint - 1], grid[window, joint + 1])
+    heard = faulty & np.isfinite(width) & (beside > width)
     return {**columns, "state": np.where(heard, HEARD, state).astype(object)}
 
 
