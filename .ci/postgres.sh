@@ -13,7 +13,8 @@ start_postgres() {
         && apt-get install -y -q postgresql >/dev/null 2>&1 && bin=$(postgres_bin); } \
         || { echo "CI: PostgreSQL not installed: its store test will skip"; return 0; }
     dir=$(mktemp -d)
-    if [ "$(id -u)" = 0 ]; then chown postgres "$dir" && as=(runuser -u postgres --); fi
+    # (as root, as the postgres user, from a directory of its own)
+    if [ "$(id -u)" = 0 ]; then chown postgres "$dir" && as=(runuser -u postgres -- env -C "$dir"); fi
     port=$(python -c "import socket; s = socket.socket(); s.bind(('127.0.0.1', 0)); print(s.getsockname()[1])")
     if "${as[@]}" "$bin/initdb" -D "$dir/db" -A trust -U gluon >/dev/null \
         && "${as[@]}" "$bin/pg_ctl" -D "$dir/db" -w -l "$dir/log" \
