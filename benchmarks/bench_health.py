@@ -82,7 +82,7 @@ def main() -> None:
 
 def evaluate(plans, store) -> dict:
     """The figures of the module docstring, each joint's trend read causally."""
-    from gluondiag.health import HEARD, attribute_to_neighbours, column_trend, joint_columns
+    from gluondiag.health import UNJUDGED, attribute_to_neighbours, column_trend, joint_columns
 
     delays, covered, unbounded, half_errors, false_onsets, missed = [], [], 0, [], 0, 0
     for plan in plans:
@@ -90,7 +90,7 @@ def evaluate(plans, store) -> dict:
         failure = plan.end_hours if plan.joint is None else _failure_hours(plan)
         for joint in range(1, 7):
             own = joint_columns(columns, joint)
-            own = {name: values[~np.isin(own["state"], ("n/o", HEARD))]
+            own = {name: values[~np.isin(own["state"], UNJUDGED)]
                    for name, values in own.items()}
             trends = [column_trend({name: values[:k + 1] for name, values in own.items()})
                       for k in range(len(own["hours"]))]

@@ -46,19 +46,20 @@ def _history(args) -> int:
             print(f"{args.store}: no verdicts stored yet")
             return EXIT_OK
         for robot in robots:
-            history = store.history(robot, args.joint)
-            print(f"robot {robot}: {len(history)} verdicts to {store.last_hours(robot):.1f} "
-                  f"operating hours; life to {1e3 * args.failure_width:g} mm, "
-                  f"{100 * args.coverage:g} % interval")
+            columns = attribute_to_neighbours(store.columns(robot))
+            joints = [args.joint] if args.joint else range(1, N_JOINTS + 1)
+            shown = {joint: joint_columns(columns, joint) for joint in joints}
+            count, hours = sum(own["hours"].size for own in shown.values()), columns["hours"]
+            print(f"robot {robot}: {count} verdicts to "
+                  f"{float(hours[-1]) if hours.size else 0.0:.1f} operating hours; life to "
+                  f"{1e3 * args.failure_width:g} mm, {100 * args.coverage:g} % interval")
             print(f"{'joint':<4}{'verdicts':>9}  {'state':<7}{'onset [h]':>10}{'w [mm]':>8}"
                   f"{'%/h':>9}{'life':>7} {'[h]':<11}{'alarm':<6}")
-            columns = attribute_to_neighbours(store.columns(robot))
-            for joint in [args.joint] if args.joint else range(1, N_JOINTS + 1):
-                own = joint_columns(columns, joint)
+            for joint, own in shown.items():
                 if own["hours"].size:
                     print(_trend_row(joint, own, options))
             if args.joint and args.verdicts:
-                _print_verdicts(history)
+                _print_verdicts(store.history(robot, args.joint))
     return EXIT_OK
 
 

@@ -11,7 +11,7 @@ __getattr__, __dir__, __all__ = lazy_attributes(__name__, {
     "history": ("JointHistory", "draw_history"),
     "store": ("HealthStore", "StoreError", "UnknownRobotError", "Verdict"),
     "trend": ("ALARM_LEVELS", "OnsetRule", "Trend", "joint_trend", "onset_rule"),
-    "verdicts": ("HEARD", "attribute_to_neighbours", "column_trend", "joint_columns",
-                 "joint_verdicts", "update_verdicts"),
+    "verdicts": ("HEARD", "UNJUDGED", "attribute_to_neighbours", "column_trend",
+                 "joint_columns", "joint_verdicts", "update_verdicts"),
     "web": ("create_app", "fleet_summary", "joint_series"),
 })

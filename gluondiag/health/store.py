@@ -288,10 +288,14 @@ class HealthStore:
 
     def last_hours(self, robot: str) -> float:
         """The operating time of ``robot``'s latest verdict (0 for a robot not yet stored)."""
-        if robot not in self.robots():
-            return 0.0
-        hours = self.columns(robot)["hours"]
-        return float(hours[-1]) if hours.size else 0.0
+        import sqlalchemy as sa
+
+        robots, table = self._tables["robots"], self._tables["verdicts"]
+        query = (sa.select(sa.func.max(table.c.hours)).select_from(table.join(robots))
+                 .where(robots.c.name == robot))
+        with self._engine.connect() as connection:
+            latest = connection.execute(query).scalar()
+        return 0.0 if latest is None else float(latest)
 
 
 def _tables(metadata) -> dict:

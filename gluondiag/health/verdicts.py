@@ -10,7 +10,9 @@ from .trend import Trend, joint_trend
 
 HEARD = "heard"
 """The state :func:`attribute_to_neighbours` gives a faulty verdict a neighbour explains."""
-NOT_FAULTY = ("Norm", "n/o", HEARD)
+UNJUDGED = ("n/o", HEARD)
+"""States a joint's trend leaves out: not observable, or a neighbour's fault heard."""
+NOT_FAULTY = ("Norm", *UNJUDGED)
 """States that are not a fault found at the joint itself."""
 
 
@@ -75,7 +77,7 @@ def column_trend(columns: dict, **options) -> Trend:
     (:meth:`~gluondiag.health.store.HealthStore.columns`, best after
     :func:`attribute_to_neighbours`): the unobservable and the heard ones left out, the
     false-alarm rate the verdicts' own unless given."""
-    judged = ~np.isin(columns["state"], ("n/o", HEARD))
+    judged = ~np.isin(columns["state"], UNJUDGED)
     if not judged.any():
         raise ValueError("no observed verdicts to trend")
     if "false_alarm_rate" not in options:
