@@ -4,22 +4,23 @@ import pytest
 from gluondiag.robot import GLUON_6L3
 
 N_RANDOM_STATES = 500
-COMMITTED_FMU_HASH = pytest.StashKey[object]()
+COMMITTED_FMU = pytest.StashKey[object]()
 
 
 def pytest_configure(config):
-    from gluondiag.plant.build import built_hash, default_paths
+    from gluondiag.plant.build import built_hash, default_paths, motion_tables_match
 
     fmu_path = default_paths()[2]
-    config.stash[COMMITTED_FMU_HASH] = built_hash(fmu_path) if fmu_path.is_file() else None
+    config.stash[COMMITTED_FMU] = (built_hash(fmu_path), motion_tables_match(fmu_path)) \
+        if fmu_path.is_file() else (None, False)
 
 
 @pytest.fixture(scope="session")
-def committed_fmu_hash(pytestconfig):
-    """The source hash recorded in the committed FMU as the session began: the demo rebuilds a
-    stale FMU in place (``ensure_fmu``), which must not hide from the staleness test that the
-    committed one was stale."""
-    return pytestconfig.stash[COMMITTED_FMU_HASH]
+def committed_fmu(pytestconfig):
+    """(source hash, whether its motion tables match today's) of the committed FMU as the
+    session began: the demo rebuilds a stale FMU in place (``ensure_fmu``), which must not hide
+    from the staleness test that the committed one was stale."""
+    return pytestconfig.stash[COMMITTED_FMU]
 
 
 @pytest.fixture(scope="session")

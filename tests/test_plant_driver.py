@@ -196,5 +196,8 @@ def test_cli_build_fmu_writes_a_valid_fmu(tmp_path, capsys, monkeypatch):
             ours, theirs = rebuilt.read(name), committed.read(name)
             if name == "modelDescription.xml":
                 ours, theirs = (GENERATION_TOOL.sub(b"", text) for text in (ours, theirs))
-            if not name.startswith("binaries/"):
+            if name.startswith("resources/motion_"):   # computed here: this CPU's last bits
+                np.testing.assert_allclose(*(np.frombuffer(t, "<f8") for t in (ours, theirs)),
+                                           rtol=build.MOTION_TABLE_RTOL, err_msg=name)
+            elif not name.startswith("binaries/"):
                 assert ours == theirs, name

@@ -24,13 +24,42 @@ def fmpy_cli(*args, cwd=None):
                           capture_output=True, text=True, timeout=300)
 
 
-def test_committed_fmu_is_built_from_the_current_sources(committed_fmu_hash):
+def test_committed_fmu_is_built_from_the_current_sources(committed_fmu):
     package = MODELICA_DIR / "GluonRobot"
     for name, make in modelica_data.GENERATED.items():
         assert (package / name).read_text() == make(), f"{name} is stale: run gluondiag build-fmu"
-    assert committed_fmu_hash == build.source_hash(MODELICA_DIR, FMU_DIR), (
+    built_from, tables_match = committed_fmu
+    assert built_from == build.source_hash(MODELICA_DIR, FMU_DIR), (
         "fmu/fault_robot.fmu is stale with respect to modelica/ and its generator: "
         "run `gluondiag build-fmu`")
+    assert tables_match, "the FMU's motion tables are stale: run `gluondiag build-fmu`"
+
+
+def test_motion_tables_stale_by_a_changed_motion_not_by_the_cpus_last_bits(tmp_path,
+                                                                           monkeypatch):
+    """Another CPU's vectorised math moves the tables in the last bits (seen between AMD Zen
+    generations: 2.7e-15 at most): still current. A changed robot constant or motion: stale."""
+    fresh = build.motion_table
+
+    def moved_by(relative):
+        def table(motion_id):
+            rows = fresh(motion_id)
+            return np.concatenate([rows[:3], rows[3:] * (1 + relative)])
+        return table
+
+    assert build.motion_tables_match(FMU_PATH)
+    monkeypatch.setattr(build, "motion_table", moved_by(4e-16))
+    assert build.motion_tables_match(FMU_PATH)
+    assert build.is_current(FMU_PATH, MODELICA_DIR, FMU_DIR)
+    monkeypatch.setattr(build, "motion_table", moved_by(1e-6))
+    assert not build.motion_tables_match(FMU_PATH)
+    assert not build.is_current(FMU_PATH, MODELICA_DIR, FMU_DIR)
+    without = tmp_path / "no_tables.fmu"
+    with zipfile.ZipFile(FMU_PATH) as source, zipfile.ZipFile(without, "w") as copy:
+        for name in source.namelist():
+            if name != build.motion_resource(1):
+                copy.writestr(name, source.read(name))
+    assert not build.motion_tables_match(without)
 
 
 def test_the_staleness_check_sees_a_changed_source(tmp_path):

@@ -64,12 +64,12 @@ class DemoResult:
 
 def ensure_fmu(log=print) -> Path:
     """The FMU ``simulate`` runs, rebuilt first when the Modelica or exporter sources changed."""
-    from ..plant.build import build_fmu, built_hash, default_paths, source_hash
+    from ..plant.build import build_fmu, default_paths, is_current
 
     modelica_dir, fmu_dir, fmu_path = default_paths()
     if not modelica_dir.is_dir():
         return fmu_path  # an installed package: its FMU is the one it was built with
-    if fmu_path.is_file() and built_hash(fmu_path) == source_hash(modelica_dir, fmu_dir):
+    if fmu_path.is_file() and is_current(fmu_path, modelica_dir, fmu_dir):
         log(f"FMU up to date: {fmu_path}")
         return fmu_path
     log("FMU missing or stale: building it")

@@ -4,7 +4,8 @@ Steps: regenerate the Modelica constants from the Python sources of truth, compi
 pymoca to a sorted explicit ODE, generate C (CasADi) and compile it with the FMI wrapper
 (``fmu/fmi2_cosim.c``), tabulate the embedded motions (CasADi inverse dynamics) and zip
 modelDescription.xml, binaries/linux64/, sources/ and resources/. The FMU records a hash of
-everything it was built from (``resources/source_hash.txt``), so a test can tell a stale FMU.
+everything it was built from (``resources/source_hash.txt``) and its motion tables, so
+:func:`is_current` can tell a stale FMU.
 """
 
 from __future__ import annotations
@@ -39,6 +40,9 @@ CFLAGS = ("-O3", "-march=x86-64-v2", "-fno-math-errno", "-fno-trapping-math", "-
           "-fvisibility=hidden", "-std=c99")
 ZIP_DATE = (2026, 1, 1, 0, 0, 0)  # fixed, so that equal inputs give equal archives
 SOURCE_HASH_FILE = "resources/source_hash.txt"
+# Last-bit differences between CPUs are ~1e-16 relative; a changed motion or robot constant
+# moves the tables far more.
+MOTION_TABLE_RTOL = 1e-9
 
 
 @dataclass(frozen=True)
@@ -70,22 +74,50 @@ def source_files(modelica_dir: Path, fmu_dir: Path) -> list[Path]:
 
 
 def source_hash(modelica_dir: Path, fmu_dir: Path) -> str:
-    """Hash of what the FMU is built from: :func:`source_files`, the embedded motions' tables
-    and the joint count the C code is generated for.
+    """Hash of the files the FMU is built from (:func:`source_files`) and the joint count the C
+    code is generated for.
 
     The Python sources of the robot, bearing and label constants are not hashed as files:
     what the plant reads of them is in the generated Modelica constants
     (:mod:`~gluondiag.plant.modelica_data`, checked current by the tests) and in the motion
-    tables, so a docstring or a bearing catalogue entry leaves the FMU current while a
-    changed plant constant makes it stale."""
+    tables (:func:`is_current` compares those), so a docstring or a bearing catalogue entry
+    leaves the FMU current while a changed plant constant makes it stale."""
     digest = hashlib.sha256()
     for path in source_files(modelica_dir, fmu_dir):
         digest.update(path.name.encode())
         digest.update(path.read_bytes())
-    for motion_id in codegen.MOTION_IDS:
-        digest.update(motion_table(motion_id).tobytes())
     digest.update(f"joints={codegen.N_JOINTS}".encode())
     return digest.hexdigest()
+
+
+def is_current(fmu_path: Path, modelica_dir: Path, fmu_dir: Path) -> bool:
+    """Whether the FMU was built from today's sources (:func:`source_hash`) and holds today's
+    motion tables (:func:`motion_tables_match`)."""
+    return built_hash(fmu_path) == source_hash(modelica_dir, fmu_dir) \
+        and motion_tables_match(fmu_path)
+
+
+def motion_tables_match(fmu_path: Path) -> bool:
+    """Whether the FMU's embedded motion tables are :func:`motion_table`'s, to within
+    ``MOTION_TABLE_RTOL``: they are computed anew on this machine, whose vectorised math
+    (numpy's SIMD paths differ by CPU) may differ from the builder's in the last bits."""
+    with zipfile.ZipFile(fmu_path) as archive:
+        names = set(archive.namelist())
+        for motion_id in codegen.MOTION_IDS:
+            name = motion_resource(motion_id)
+            if name not in names:
+                return False
+            stored = np.frombuffer(archive.read(name), "<f8")
+            fresh = motion_table(motion_id)
+            if stored.shape != fresh.shape or not np.allclose(
+                    stored, fresh, rtol=MOTION_TABLE_RTOL, atol=MOTION_TABLE_RTOL):
+                return False
+    return True
+
+
+def motion_resource(motion_id: int) -> str:
+    """Where the FMU holds the table of embedded motion ``motion_id``."""
+    return f"resources/motion_{motion_id}.bin"
 
 
 def motion_table(motion_id: int) -> np.ndarray:
@@ -154,7 +186,7 @@ def build_fmu(output: Path | None = None, modelica_dir: Path | None = None,
             "modelDescription.xml": model_description.model_description(model, guid, tool).encode(),
             f"binaries/linux64/{library.name}": library.read_bytes(),
             SOURCE_HASH_FILE: (digest + "\n").encode(),
-            **{f"resources/motion_{k}.bin": motion_table(k).tobytes() for k in codegen.MOTION_IDS},
+            **{motion_resource(k): motion_table(k).tobytes() for k in codegen.MOTION_IDS},
             **{f"sources/{p.name}": p.read_bytes() for p in sorted(sources.iterdir())},
         }
         _write_zip(output, entries)
