@@ -224,7 +224,8 @@ def angle_domain(power, revolutions, moving, samples_per_rev: int) -> np.ndarray
     # Bin means as one sparse product (bins x frames, weight 1/count): far faster than a
     # reduceat over the rows of a wide array.
     weights = (1.0 / counts[index]).astype(power.dtype)
-    averaging = sparse.csr_matrix((weights, (index, used)), shape=(n_bins, len(power)))
+    rows = np.concatenate([[0], np.cumsum(counts)])  # the frames come in bin order
+    averaging = sparse.csr_matrix((weights, used, rows), shape=(n_bins, len(power)))
     binned = np.asarray(averaging @ power, dtype=np.float64)
     filled = np.flatnonzero(counts)
     if filled.size < n_bins:
