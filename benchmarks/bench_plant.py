@@ -6,7 +6,8 @@
 
 Prints simulated seconds per wall second of ``gluondiag.plant.simulate`` (one core; target
 >= 40x real time), for the repository's FMU and, with --baseline (may be repeated), for other
-FMU files in the same run (compare speeds within one run, never across machines). --profile
+FMU files in the same run, the FMUs taking turns (compare speeds within one run, never across
+machines). --profile
 rebuilds each FMU's own sources with -DGLUONDIAG_PROFILE (and today's compiler flags, so an old
 FMU's profile is of its code, not of its binary) and splits the time into the wrapper's blocks
 (slow segments, fast force, fast exponential step, outputs, the rest of the wrapper) and the
@@ -38,20 +39,24 @@ from gluondiag.robot import random_program  # noqa: E402
 BLOCKS = ("slow segments (RK4, cut values)", "fast force", "fast exponential step", "outputs")
 
 
-def speed(scenario: Scenario, fmu: Path, repeats: int) -> float:
-    simulate(Scenario(motion=1, duration=0.1), fmu)  # extract the FMU once
-    walls = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        simulate(scenario, fmu)
-        walls.append(time.perf_counter() - start)
-    return min(walls)
+def speeds(scenario: Scenario, fmus: list[Path], repeats: int) -> list[float]:
+    """The best wall time of each FMU over ``repeats`` rounds, the FMUs taking turns in each
+    round, so that a machine whose speed drifts over seconds slows them all alike."""
+    for fmu in fmus:
+        simulate(Scenario(motion=1, duration=0.1), fmu)  # extract each FMU once
+    walls = np.full((repeats, len(fmus)), np.inf)
+    for r in range(repeats):
+        for k, fmu in enumerate(fmus):
+            start = time.perf_counter()
+            simulate(scenario, fmu)
+            walls[r, k] = time.perf_counter() - start
+    return list(walls.min(axis=0))
 
 
 def profile(scenario: Scenario, fmu: Path) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         copy = recompiled(fmu, Path(tmp) / fmu.name, ("GLUONDIAG_PROFILE",))
-        simulate(Scenario(motion=1, duration=0.1), copy)  # extract it once, as speed() does
+        simulate(Scenario(motion=1, duration=0.1), copy)  # extract it once, as speeds() does
         n = int(round(scenario.total_duration() * scenario.fs))
         start = time.perf_counter()
         with Cosimulation(scenario, copy) as run:
@@ -107,8 +112,7 @@ def main() -> None:
     played = "the random program" if args.motion == "random" else f"motion {args.motion}"
     scenario = Scenario(motion=motion, duration=args.seconds, faults="2=IF,3=OFY", seed=1)
     fmus = [default_paths()[2], *args.baseline]
-    for fmu in fmus:
-        best = speed(scenario, fmu, args.repeats)
+    for fmu, best in zip(fmus, speeds(scenario, fmus, args.repeats)):
         print(f"{fmu}: {args.seconds:g} s of {played} at 10 kHz output in {best:.3f} s "
               f"(best of {args.repeats}) = {args.seconds / best:.1f}x real time")
         if args.profile:

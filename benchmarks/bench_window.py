@@ -1,7 +1,7 @@
 """Cost of one 10 s window through the per-joint diagnoser (features + verdict), beside older code.
 
     python benchmarks/bench_window.py --data gluondiag-demo/data/all_random \\
-        [--baseline /path/to/old/checkout ...] [--windows 40]
+        [--baseline /path/to/old/checkout ...] [--windows 40] [--rounds 3]
 
 Each checkout (this one, then every ``--baseline``: a source tree such as ``git worktree add
 /tmp/v080 0dde8b4``) runs in a process of its own: it fits its default diagnoser
@@ -9,7 +9,10 @@ Each checkout (this one, then every ``--baseline``: a source tree such as ``git 
 random programs; made as the demo makes it when the folder does not exist), then times
 ``predict`` of ``--windows`` held-out windows one at a time on one core (BLAS limited to one
 thread, features in the process), and ``predict`` of all of them as one batch with 1 and with 2
-feature workers (the better of two calls each). Compare times within one run only, never across machines.
+feature workers (the better of two calls each). The checkouts take turns for ``--rounds``
+rounds, each round a fresh process per checkout (the model fitted in the first and loaded after),
+so that a machine whose speed drifts over minutes slows them all alike; the figures are the
+medians over the rounds. Compare times within one run only, never across machines.
 """
 
 from __future__ import annotations
@@ -18,8 +21,11 @@ import argparse
 import json
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
+
+import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -31,23 +37,35 @@ def main() -> None:
     parser.add_argument("--baseline", type=Path, action="append", default=[],
                         help="another checkout to time in the same run (repeatable)")
     parser.add_argument("--windows", type=int, default=40, help="held-out windows timed")
+    parser.add_argument("--rounds", type=int, default=3, help="turns each checkout takes")
     parser.add_argument("--worker", type=Path, help=argparse.SUPPRESS)
+    parser.add_argument("--model", type=Path, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.worker is not None:
-        print(json.dumps(_timed(args.worker, args.data, args.windows)))
+        print(json.dumps(_timed(args.worker, args.data, args.windows, args.model)))
         return
     if not (args.data / "meta.json").exists():
         _make_data(args.data)
-    results = {}
-    for checkout in [ROOT, *args.baseline]:
-        done = subprocess.run([sys.executable, __file__, "--worker", str(checkout.resolve()),
-                               "--data", str(args.data), "--windows", str(args.windows)],
-                              capture_output=True, text=True, check=True)
-        results[str(checkout)] = found = json.loads(done.stdout.splitlines()[-1])
-        print(f"{checkout} ({found['version']}): one window {found['median_ms']:.1f} ms median "
-              f"(p10 {found['p10_ms']:.1f}, p90 {found['p90_ms']:.1f}) of {found['windows']}; "
-              f"a batch {found['batch_1_ms']:.1f} ms per window with 1 worker, "
-              f"{found['batch_2_ms']:.1f} with 2; fit {found['fit_s']:.0f} s", flush=True)
+    checkouts = [ROOT, *args.baseline]
+    rounds = {str(checkout): [] for checkout in checkouts}
+    with tempfile.TemporaryDirectory() as models:
+        for _ in range(args.rounds):
+            for k, checkout in enumerate(checkouts):
+                done = subprocess.run(
+                    [sys.executable, __file__, "--worker", str(checkout.resolve()), "--data",
+                     str(args.data), "--windows", str(args.windows), "--model",
+                     str(Path(models) / f"{k}.joblib")], capture_output=True, text=True, check=True)
+                rounds[str(checkout)].append(json.loads(done.stdout.splitlines()[-1]))
+    for checkout, found in rounds.items():
+        each = " ".join(f"{run['median_ms']:.1f}" for run in found)
+        median = {key: float(np.median([run[key] for run in found]))
+                  for key in ("median_ms", "p10_ms", "p90_ms", "batch_1_ms", "batch_2_ms")}
+        print(f"{checkout} ({found[0]['version']}): one window {median['median_ms']:.1f} ms median "
+              f"(p10 {median['p10_ms']:.1f}, p90 {median['p90_ms']:.1f}) of {found[0]['windows']}; "
+              f"a batch {median['batch_1_ms']:.1f} ms per window with 1 worker, "
+              f"{median['batch_2_ms']:.1f} with 2; fit {found[0]['fit_s']:.0f} s; "
+              f"the rounds' medians {each} ms",
+              flush=True)
 
 
 def _make_data(path: Path) -> None:
@@ -62,10 +80,11 @@ def _make_data(path: Path) -> None:
                  **demo.DEMO_RUNS["small"])
 
 
-def _timed(checkout: Path, data: Path, n_windows: int) -> dict:
-    """Fit the checkout's default diagnoser on ``data`` and time its ``predict``."""
+def _timed(checkout: Path, data: Path, n_windows: int, model_file: Path) -> dict:
+    """Fit the checkout's default diagnoser on ``data`` (or load it from ``model_file``, where
+    an earlier round left it) and time its ``predict``."""
     sys.path.insert(0, str(checkout))
-    import numpy as np
+    import joblib
     import threadpoolctl
 
     import gluondiag
@@ -76,12 +95,17 @@ def _timed(checkout: Path, data: Path, n_windows: int) -> dict:
         raise SystemExit(f"imported {gluondiag.__file__}, not the checkout {checkout}")
     dataset = load(data)
     train, test = dataset.train_test()
-    model = catalogue.make_diagnoser(fs=dataset.meta["fs"], channels=dataset.channels)
-    model.set_params(n_jobs=2)
-    start = time.perf_counter()
-    model.fit(np.asarray(train.X), train.y, defect_width=train.defect_width, groups=train.groups,
-              window_start=train.window_start, cycle_s=train.cycle_s)
-    fit_s = time.perf_counter() - start
+    fit_s = float("nan")
+    if model_file.exists():
+        model = joblib.load(model_file)
+    else:
+        model = catalogue.make_diagnoser(fs=dataset.meta["fs"], channels=dataset.channels)
+        model.set_params(n_jobs=2)
+        start = time.perf_counter()
+        model.fit(np.asarray(train.X), train.y, defect_width=train.defect_width,
+                  groups=train.groups, window_start=train.window_start, cycle_s=train.cycle_s)
+        fit_s = time.perf_counter() - start
+        joblib.dump(model, model_file)
     windows = np.asarray(test.X[np.linspace(0, len(test.X) - 1, n_windows).astype(int)])
     model.features_.set_params(n_jobs=None)
     times = []

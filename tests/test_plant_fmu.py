@@ -408,8 +408,9 @@ def _has_avx2() -> bool:
 
 
 @pytest.mark.skipif(not _has_avx2(), reason="the AVX2 clones run only on a processor with AVX2")
-def test_the_avx2_clones_give_the_bits_of_the_baseline_build(tmp_path):
-    """The committed FMU runs its per-step functions as AVX2 clones (no fused multiply-add: the
+def test_the_wide_clones_give_the_bits_of_the_baseline_build(tmp_path):
+    """The committed FMU runs its per-step functions as AVX-512 or AVX2 clones, the widest the
+    processor runs (no fused multiply-add: the
     same IEEE operations), built with -fno-trapping-math; a baseline-only build of its sources
     without that flag gives the same samples (C without contraction or fast-math fixes every
     rounding, so any gcc at any optimisation gives these bits: it is built unoptimised, in
@@ -421,7 +422,8 @@ def test_the_avx2_clones_give_the_bits_of_the_baseline_build(tmp_path):
     assert sources["model.c"].count("MODEL_WIDE int model_") == 8
     assert sources["fmi2_cosim.c"].count("MODEL_WIDE static void") == 5
     with zipfile.ZipFile(FMU_PATH) as archive:  # the clones are in the binary
-        assert b"avx2" in archive.read("binaries/linux64/fault_robot.so")
+        binary = archive.read("binaries/linux64/fault_robot.so")
+        assert b"model_fast_force.avx2" in binary and b"model_fast_force.avx512f" in binary
     source_only = _copy_without(FMU_PATH, "binaries/", tmp_path / "source_only.fmu")
     plain_flags = tuple(f for f in UNOPTIMISED_CFLAGS if f != "-fno-trapping-math")
     narrow = build.recompiled(source_only, tmp_path / "narrow.fmu", ("MODEL_WIDE=",), plain_flags)
