@@ -11,7 +11,8 @@
  * values, model_outputs_slow) is evaluated at the ends of each slow step and interpolated
  * linearly; the rest of the outputs at each output instant. The fast forces of the full steps,
  * and (in gluondiag_do_steps) the part of the outputs that does not read x_f, are evaluated
- * MODEL_LANES points at a time by the model's *_lanes functions (the same bits) and cached for
+ * MODEL_FORCE_LANES fast steps and MODEL_PRE_LANES output instants at a time by the model's
+ * *_lanes functions (the same bits) and cached for
  * the current slow segment. Inputs come either from the importer
  * (motion = 0, held over each doStep, as FMI prescribes) or from an embedded motion table
  * (motion = 1, 2: resources/motion_<k>.bin, evaluated at any time, repeating with its period).
@@ -76,11 +77,11 @@ typedef struct {
      * fast step group_h */
     double group_h;
     double group[GROUP_DOUBLES];
-    /* b of the full steps force_k0 .. force_k0 + MODEL_LANES - 1 of the current segment (element
-     * i of step force_k0 + l at i * MODEL_LANES + l), valid while force_cached */
+    /* b of the full steps force_k0 .. force_k0 + MODEL_FORCE_LANES - 1 of the current segment (element
+     * i of step force_k0 + l at i * MODEL_FORCE_LANES + l), valid while force_cached */
     int force_cached;
     double force_k0;
-    double force_cache[N_FAST_FORCE * MODEL_LANES];
+    double force_cache[N_FAST_FORCE * MODEL_FORCE_LANES];
     /* the inputs and the time-only part of the slow right-hand side at rhs_t, while rhs_cached */
     int rhs_cached;
     double rhs_t, rhs_u[N_INPUTS], rhs_pre[N_RHS_PRE];
@@ -88,8 +89,8 @@ typedef struct {
      * interval output_dt, set by gluondiag_do_steps; 0: none), valid while pre_cached */
     double output_dt;
     int pre_cached;
-    double pre_times[MODEL_LANES];
-    double pre_cache[N_PRE * MODEL_LANES];
+    double pre_times[MODEL_PRE_LANES];
+    double pre_cache[N_PRE * MODEL_PRE_LANES];
     Table tables[N_MOTIONS + 1];
     char resources[4096];
 } Instance;
@@ -401,34 +402,34 @@ static void fast_step(Instance *c, double t, double h, const double *columns) {
     PROFILED(PROFILE_EXPONENTIAL, exact_update(c, columns, z, 1));
 }
 
-/* Element i of lane l of a lane-major array (the *_lanes functions' layout): v[i] into it, and
- * back. */
-static void to_lane(double *lanes, const double *v, int n, int l) {
+/* Element i of lane l of a lane-major array of `width` lanes (the *_lanes functions' layout): v[i]
+ * into it, and back. */
+static void to_lane(double *lanes, int width, const double *v, int n, int l) {
     int i;
-    for (i = 0; i < n; i++) lanes[i * MODEL_LANES + l] = v[i];
+    for (i = 0; i < n; i++) lanes[i * width + l] = v[i];
 }
 
-static void from_lane(double *v, const double *lanes, int n, int l) {
+static void from_lane(double *v, const double *lanes, int width, int n, int l) {
     int i;
-    for (i = 0; i < n; i++) v[i] = lanes[i * MODEL_LANES + l];
+    for (i = 0; i < n; i++) v[i] = lanes[i * width + l];
 }
 
-/* b of MODEL_LANES full steps from the grid point k on, in one call of the lanes function
+/* b of MODEL_FORCE_LANES full steps from the grid point k on, in one call of the lanes function
  * (the same bits as fast_force_at at each step). Steps past the segment's end are computed
  * too, but never used: the cache is dropped with the segment. */
 MODEL_WIDE static void cache_forces(Instance *c, double k0) {
-    double t[MODEL_LANES], xs[N_SLOW], xs_lanes[N_SLOW * MODEL_LANES], u[N_INPUTS];
-    double u_lanes[N_INPUTS * MODEL_LANES];
+    double t[MODEL_FORCE_LANES], xs[N_SLOW], xs_lanes[N_SLOW * MODEL_FORCE_LANES], u[N_INPUTS];
+    double u_lanes[N_INPUTS * MODEL_FORCE_LANES];
     const double *arg[MODEL_ARG];
     double *res[MODEL_RES];
     int l;
-    for (l = 0; l < MODEL_LANES; l++) {
+    for (l = 0; l < MODEL_FORCE_LANES; l++) {
         t[l] = c->start_time + (k0 + l) * c->fast_step + 0.5 * c->fast_step;
         slow_state_at(c, t[l], xs);
-        to_lane(xs_lanes, xs, N_SLOW, l);
+        to_lane(xs_lanes, MODEL_FORCE_LANES, xs, N_SLOW, l);
         if (FAST_FORCE_USES_INPUTS) {
             inputs_at(c, t[l], u);
-            to_lane(u_lanes, u, N_INPUTS, l);
+            to_lane(u_lanes, MODEL_FORCE_LANES, u, N_INPUTS, l);
         }
     }
     arg[0] = t; arg[1] = xs_lanes; arg[2] = u_lanes; arg[3] = c->p; arg[4] = c->pc;
@@ -445,10 +446,10 @@ MODEL_WIDE static void fast_steps(Instance *c, double k, int m) {
     PROFILED(PROFILE_FORCE, {
         for (j = 0; j < m; j++) {
             double step = k + j;
-            if (!c->force_cached || step < c->force_k0 || step >= c->force_k0 + MODEL_LANES)
+            if (!c->force_cached || step < c->force_k0 || step >= c->force_k0 + MODEL_FORCE_LANES)
                 cache_forces(c, step);
-            from_lane(z + N_FAST + j * N_FAST_FORCE, c->force_cache, N_FAST_FORCE,
-                      (int)(step - c->force_k0));
+            from_lane(z + N_FAST + j * N_FAST_FORCE, c->force_cache, MODEL_FORCE_LANES,
+                      N_FAST_FORCE, (int)(step - c->force_k0));
         }
     });
     PROFILED(PROFILE_EXPONENTIAL, exact_update(c, c->group + GROUP_OFFSET(m), z, m));
@@ -498,20 +499,20 @@ static void pre_inputs_at(Instance *c, double time, double *t, double *xs, doubl
     for (i = 0; i < N_CUT; i++) cut[i] = (1 - s) * c->cut0[i] + s * c->cut1[i];
 }
 
-/* The early part at the MODEL_LANES output instants start_time + (k0 + l) output_dt, in one call
+/* The early part at the MODEL_PRE_LANES output instants start_time + (k0 + l) output_dt, in one call
  * of the lanes function; instants past the segment's end are computed too, never used. */
 MODEL_WIDE static void cache_pre(Instance *c, double k0) {
-    double t[MODEL_LANES], xs[N_SLOW], u[N_INPUTS], cut[N_CUT];
-    double xs_lanes[N_SLOW * MODEL_LANES], u_lanes[N_INPUTS * MODEL_LANES], cut_lanes[N_CUT * MODEL_LANES];
+    double t[MODEL_PRE_LANES], xs[N_SLOW], u[N_INPUTS], cut[N_CUT];
+    double xs_lanes[N_SLOW * MODEL_PRE_LANES], u_lanes[N_INPUTS * MODEL_PRE_LANES], cut_lanes[N_CUT * MODEL_PRE_LANES];
     const double *arg[MODEL_ARG];
     double *res[MODEL_RES];
     int l;
-    for (l = 0; l < MODEL_LANES; l++) {
+    for (l = 0; l < MODEL_PRE_LANES; l++) {
         c->pre_times[l] = c->start_time + (k0 + l) * c->output_dt;
         pre_inputs_at(c, c->pre_times[l], &t[l], xs, u, cut);
-        to_lane(xs_lanes, xs, N_SLOW, l);
-        to_lane(u_lanes, u, N_INPUTS, l);
-        to_lane(cut_lanes, cut, N_CUT, l);
+        to_lane(xs_lanes, MODEL_PRE_LANES, xs, N_SLOW, l);
+        to_lane(u_lanes, MODEL_PRE_LANES, u, N_INPUTS, l);
+        to_lane(cut_lanes, MODEL_PRE_LANES, cut, N_CUT, l);
     }
     arg[0] = t; arg[1] = xs_lanes; arg[2] = c->xf; arg[3] = u_lanes; arg[4] = c->p; arg[5] = c->pc;
     arg[6] = cut_lanes;
@@ -529,15 +530,15 @@ static void pre_at(Instance *c, double *pre) {
     int l;
     if (c->output_dt > 0) {
         double k = floor((c->time - c->start_time) / c->output_dt + 0.5);
-        for (l = 0; l < MODEL_LANES && c->pre_cached; l++)
+        for (l = 0; l < MODEL_PRE_LANES && c->pre_cached; l++)
             if (c->pre_times[l] == c->time) break;
-        if ((!c->pre_cached || l == MODEL_LANES) && c->start_time + k * c->output_dt == c->time
+        if ((!c->pre_cached || l == MODEL_PRE_LANES) && c->start_time + k * c->output_dt == c->time
             && c->t1 - c->time >= c->output_dt) {
             cache_pre(c, k);
             l = 0;
         }
-        if (c->pre_cached && l < MODEL_LANES) {
-            from_lane(pre, c->pre_cache, N_PRE, l);
+        if (c->pre_cached && l < MODEL_PRE_LANES) {
+            from_lane(pre, c->pre_cache, MODEL_PRE_LANES, N_PRE, l);
             return;
         }
     }

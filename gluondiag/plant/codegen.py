@@ -16,8 +16,9 @@ model.c holds the code of these functions (prefixed ``model_``):
 
 The once-per-run functions are CasADi's code; the per-step ones are ``gated_c``'s, which skips
 the work of switched-off impact terms (same operations, same results). The fast force and the
-outputs' early part also come as ``*_lanes`` functions that evaluate ``MODEL_LANES`` points at
-once (lane by lane the same bits), for the fast steps and output instants of a slow segment.
+outputs' early part also come as ``*_lanes`` functions that evaluate ``MODEL_FORCE_LANES`` fast
+steps and ``MODEL_PRE_LANES`` output instants of a slow segment at once (lane by lane the same
+bits).
 The per-step functions are marked ``MODEL_WIDE`` (``WIDE_C``): built by gcc on x86-64 Linux
 (glibc), each is compiled three times, for the baseline, for AVX2 and for AVX-512, and the loader
 picks the widest the processor runs. AVX2 does four doubles per instruction instead of two,
@@ -53,7 +54,8 @@ XF_INPUT, PRE_INPUT = 2, 7  # the outputs' x_f, and their early values
 XS_INPUT, RHS_PRE_INPUT = 1, 5  # the slow right-hand side's x_s, and its time-only values
 P_INPUTS = {4, 5}  # p and pc, which every function reads
 RHS_P_INPUTS = {3, 4}  # the same inputs of the slow right-hand side
-LANES = 10  # points per call of a *_lanes function: 2 x 5 fast steps, 10 output instants of 1 ms
+FORCE_LANES = 25  # fast steps per call of the force's lanes function: half a 1 ms segment at 20 us
+PRE_LANES = 10  # output instants per call of the outputs' early part: a 1 ms segment at 10 kHz
 FORCE_LANE_INPUTS = {0, 1, 2}  # t, x_s and u vary by lane; p and pc are shared
 PRE_LANE_INPUTS = {0, 1, 3, CUT_INPUT}  # t, x_s, u and the interpolated cut values
 LANE_FUNCTIONS = ("model_fast_force_lanes", "model_outputs_pre_lanes")
@@ -160,8 +162,8 @@ def model_c(functions: list[ca.Function]) -> str:
                 gated_c.program_c(outputs.slow, "model_outputs_slow"),
                 gated_c.program_c(outputs.pre, "model_outputs_pre"),
                 gated_c.program_c(outputs.post, "model_outputs"),
-                gated_c.lanes_c(force, LANE_FUNCTIONS[0], LANES, FORCE_LANE_INPUTS),
-                gated_c.lanes_c(outputs.pre, LANE_FUNCTIONS[1], LANES, PRE_LANE_INPUTS)]
+                gated_c.lanes_c(force, LANE_FUNCTIONS[0], FORCE_LANES, FORCE_LANE_INPUTS),
+                gated_c.lanes_c(outputs.pre, LANE_FUNCTIONS[1], PRE_LANES, PRE_LANE_INPUTS)]
     return generator.dump() + "\n" + WIDE_C + "\n".join(f"MODEL_WIDE {code}" for code in per_step)
 
 
@@ -212,7 +214,7 @@ def model_h(model: ExplicitModel, functions: list[ca.Function], guid: str) -> st
         f"#define N_FAST_FORCE {len(rows)}\n#define N_JOINTS {N_JOINTS}\n"
         f"#define N_CUT {max(outputs.n_cut, 1)}\n#define N_PRE {max(outputs.n_pre, 1)}\n"
         f"#define N_RHS_PRE {max(slow_rhs_programs(functions)[2], 1)}\n"
-        f"#define MODEL_LANES {LANES}\n" + WIDE_C +
+        f"#define MODEL_FORCE_LANES {FORCE_LANES}\n#define MODEL_PRE_LANES {PRE_LANES}\n" + WIDE_C +
         f"#define FAST_FORCE_USES_INPUTS {int(ca.depends_on(model.fast_force, model.u))}\n"
         f"#define N_MOTIONS {len(MOTION_IDS)}\n#define TABLE_COLS {4 * N_JOINTS}\n"
         f"#define VR_MOTION {refs.motion}\n#define VR_SLOW_STEP {refs.slow_step}\n"
