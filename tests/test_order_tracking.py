@@ -7,10 +7,12 @@ import pickle
 
 import numpy as np
 import pytest
+import threadpoolctl
 from sklearn.base import clone
 
 from gluondiag.channels import ACCELEROMETERS, WITH_ANGLES
 from gluondiag.features import OrderTrackingFeatures
+from gluondiag.features.order_tracking import BATCH_WINDOWS, _batches
 from joint_helpers import FS, impact_windows, shaft_windows
 
 
@@ -160,6 +162,26 @@ def test_parallel_batches_give_the_same_features(windows):
     one = OrderTrackingFeatures(fs=FS).fit(X).joint_features(X)
     two = OrderTrackingFeatures(fs=FS, n_jobs=2).fit(X).joint_features(X, progress=True)
     np.testing.assert_array_equal(one, two)
+
+
+def test_a_windows_features_do_not_depend_on_the_windows_judged_with_it(windows):
+    """The same bits alone, in batches of any size and on several BLAS threads: a verdict at
+    its threshold cannot flip with what else was sent to predict."""
+    X = np.concatenate([windows[0]] * 4)[:11]  # 11 windows: batches of 8 and 3, or 6 and 5
+    features = OrderTrackingFeatures(fs=FS).fit(X)
+    batched = features.joint_features(X)
+    alone = np.concatenate([features.joint_features(X[i:i + 1]) for i in range(len(X))])
+    np.testing.assert_array_equal(batched, alone)
+    with threadpoolctl.threadpool_limits(2):
+        np.testing.assert_array_equal(features.joint_features(X[2:9]), batched[2:9])
+
+
+def test_batches_share_the_windows_evenly_among_the_workers():
+    sizes = lambda n, workers: [b.stop - b.start for b in _batches(n, workers)]  # noqa: E731
+    assert sizes(40, 2) == [7, 6, 7, 7, 6, 7]  # 20 windows a worker (batches of 8: 24 and 16)
+    assert sizes(40, 1) == [8] * 5
+    assert sizes(8, 2) == [8] and sizes(9, 2) == [4, 5] and sizes(0, 2) == []
+    assert sum(sizes(1001, 3)) == 1001 and max(sizes(1001, 3)) <= BATCH_WINDOWS
 
 
 @pytest.mark.parametrize("revolutions", [3.0, 3.7, 4.5, 6.0])

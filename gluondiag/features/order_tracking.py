@@ -24,7 +24,7 @@ neutral values and the columns a model selects (:meth:`OrderTrackingFeatures.col
 from __future__ import annotations
 
 import numpy as np
-from joblib import Parallel, delayed
+from joblib import Parallel, delayed, effective_n_jobs
 from sklearn.utils.validation import check_is_fitted
 
 from .. import channels as layouts
@@ -263,11 +263,10 @@ class OrderTrackingFeatures(WindowTransformer):
         """
         check_is_fitted(self)
         X = self._validate_windows(X, reset=False)
-        batches = [slice(start, start + BATCH_WINDOWS)
-                   for start in range(0, len(X), BATCH_WINDOWS)]
+        batches = _batches(len(X), 1 if self.n_jobs is None else effective_n_jobs(self.n_jobs))
         with progress_bar(total=len(X), unit="window", desc="order tracking", enabled=progress,
                           leave=False) as bar:
-            if self.n_jobs in (None, 1) or len(X) <= BATCH_WINDOWS:
+            if self.n_jobs in (None, 1) or len(batches) <= 1:
                 # memory-mapped windows read a batch at a time, none left mapped
                 computed = (self._batch(read_rows(X, batch)) for batch in batches)
             else:  # the workers map their batches of a memory-mapped X, and let them go
@@ -398,3 +397,14 @@ class OrderTrackingFeatures(WindowTransformer):
             shares.append(power_by_bin / total if total > 0 else np.full(n_bins, 1.0 / n_bins))
             levels.append(np.log10(max(total, LEVEL_FLOOR)))
         return {"shares": np.concatenate(shares), "profiles": profiles.ravel(), "levels": levels}
+
+
+def _batches(n_windows: int, n_workers: int) -> list[slice]:
+    """Batches of at most ``BATCH_WINDOWS`` windows, as many as a multiple of the workers and
+    of sizes that differ by one at most, so that every worker gets the same share."""
+    count = -(-n_windows // BATCH_WINDOWS)
+    if n_workers > 1 and count > 1:
+        count = -(-count // n_workers) * n_workers
+    edges = np.linspace(0, n_windows, count + 1).round().astype(int) if count else [0]
+    return [slice(int(a), int(b)) for a, b in zip(edges[:-1], edges[1:]) if b > a]
+

@@ -3,9 +3,12 @@ of any shaft's windows (:mod:`gluondiag.orders`)."""
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 from scipy import fft, ndimage, sparse
+from threadpoolctl import ThreadpoolController
 
 from ..validation import check_band
 
@@ -116,13 +119,24 @@ def band_power(x, fs: float, band, frame: int = 64, hop: int = 10):
         raise ValueError(f"x must be (n_windows, n_steps >= {frame}, n_channels), got {x.shape}")
     frequencies, basis = _band_basis(fs, band, frame)
     frames = sliding_window_view(x.transpose(0, 2, 1), frame, axis=2)[:, :, ::hop]
-    products = frames.reshape(-1, frame) @ basis
-    n_bins = frequencies.size
-    np.square(products, out=products)
-    power = products[:, :n_bins] + products[:, n_bins:]
     n, n_channels, n_frames = frames.shape[:3]
+    n_bins = frequencies.size
+    power = np.empty((n, n_channels * n_frames, n_bins), dtype=np.float32)
+    # A product per window on one BLAS thread: a window's bits then depend neither on the
+    # windows beside it in the batch nor on the threads (OpenBLAS splits a product by them).
+    with _blas().limit(limits=1, user_api="blas"):
+        for k in range(n):
+            products = frames[k].reshape(-1, frame) @ basis
+            np.square(products, out=products)
+            np.add(products[:, :n_bins], products[:, n_bins:], out=power[k])
     power = power.reshape(n, n_channels, n_frames, n_bins).transpose(0, 2, 1, 3)
     return power, np.arange(n_frames) * hop + frame // 2, frequencies
+
+
+@functools.cache
+def _blas() -> ThreadpoolController:
+    """numpy's BLAS, found once (finding it walks the loaded libraries: ms after scipy)."""
+    return ThreadpoolController()
 
 
 def band_frequencies(fs: float, band, frame: int) -> np.ndarray:
