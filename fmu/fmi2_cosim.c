@@ -77,8 +77,8 @@ typedef struct {
      * fast step group_h */
     double group_h;
     double group[GROUP_DOUBLES];
-    /* b of the full steps force_k0 .. force_k0 + MODEL_FORCE_LANES - 1 of the current segment (element
-     * i of step force_k0 + l at i * MODEL_FORCE_LANES + l), valid while force_cached */
+    /* b of the full steps force_k0 .. force_k0 + MODEL_FORCE_LANES - 1 of the current segment
+     * (element i of step force_k0 + l at i * MODEL_FORCE_LANES + l), valid while force_cached */
     int force_cached;
     double force_k0;
     double force_cache[N_FAST_FORCE * MODEL_FORCE_LANES];
@@ -499,8 +499,8 @@ static void pre_inputs_at(Instance *c, double time, double *t, double *xs, doubl
     for (i = 0; i < N_CUT; i++) cut[i] = (1 - s) * c->cut0[i] + s * c->cut1[i];
 }
 
-/* The early part at the MODEL_PRE_LANES output instants start_time + (k0 + l) output_dt, in one call
- * of the lanes function; instants past the segment's end are computed too, never used. */
+/* The early part at the MODEL_PRE_LANES output instants start_time + (k0 + l) output_dt, in one
+ * call of the lanes function; instants past the segment's end are computed too, never used. */
 MODEL_WIDE static void cache_pre(Instance *c, double k0) {
     double t[MODEL_PRE_LANES], xs[N_SLOW], u[N_INPUTS], cut[N_CUT];
     double xs_lanes[N_SLOW * MODEL_PRE_LANES], u_lanes[N_INPUTS * MODEL_PRE_LANES], cut_lanes[N_CUT * MODEL_PRE_LANES];

@@ -405,6 +405,5 @@ def _batches(n_windows: int, n_workers: int) -> list[slice]:
     count = -(-n_windows // BATCH_WINDOWS)
     if n_workers > 1 and count > 1:
         count = -(-count // n_workers) * n_workers
-    edges = np.linspace(0, n_windows, count + 1).round().astype(int) if count else [0]
+    edges = np.linspace(0, n_windows, count + 1).round().astype(int)
     return [slice(int(a), int(b)) for a, b in zip(edges[:-1], edges[1:]) if b > a]
-

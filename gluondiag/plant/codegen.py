@@ -22,8 +22,7 @@ bits).
 The per-step functions are marked ``MODEL_WIDE`` (``WIDE_C``): built by gcc on x86-64 Linux
 (glibc), each is compiled three times, for the baseline, for AVX2 and for AVX-512, and the loader
 picks the widest the processor runs. AVX2 does four doubles per instruction instead of two,
-AVX-512 eight (a ten-lane call in one instruction and a remainder, 5 % faster than AVX2 on an AMD
-Zen 5); the clones enable no fused multiply-add (and -std=c99 no contraction), so every version
+AVX-512 eight (10 % faster than AVX2 on an AMD Zen 5); the clones enable no fused multiply-add (and -std=c99 no contraction), so every version
 does the same IEEE operations and gives the same bits. Do not widen them to ``avx2,fma`` or
 ``arch=haswell``: that changes the bits.
 
